@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(riderless VERSION 0.1.0 LANGUAGES C CXX)
+
+# Cyclone's idlc emits C; everything of ours is C++20.
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(RIDERLESS_BUILD_TESTS "Build the unit and integration tests" ON)
+option(RIDERLESS_BUILD_BENCHMARKS "Build the Google Benchmark kernels" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(RiderlessDependencies)
+include(RiderlessTargets)
+
+if(RIDERLESS_BUILD_TESTS)
+  enable_testing()
+endif()
+
+# Layers, bottom up. Each folder only uses the ones above it in this list.
+#   idl        topic types, generated for both vendors
+#   services   middleware-neutral bus; the only place with vendor headers
+#   model      the LPV bicycle: A(v), B, from the paper or from geometry
+#   gains      gain schedule file, closed-loop check, LMI synthesis
+#   plant      riderless-plant
+#   controller riderless-controller
+#   monitor    riderless-monitor
+#   tools      riderless (umbrella), riderless-bench
+#   tests      multi-process integration tests
+# RIDERLESS_COMPONENTS builds a subset (e.g. "model;gains") for work on one layer.
+set(RIDERLESS_ALL_COMPONENTS idl services model gains plant controller monitor tools tests)
+set(RIDERLESS_COMPONENTS "${RIDERLESS_ALL_COMPONENTS}" CACHE STRING "Folders to build")
+foreach(component IN LISTS RIDERLESS_ALL_COMPONENTS)
+  if(component IN_LIST RIDERLESS_COMPONENTS AND EXISTS ${CMAKE_SOURCE_DIR}/${component}/CMakeLists.txt)
+    if(component STREQUAL "tests" AND NOT RIDERLESS_BUILD_TESTS)
+      continue()
+    endif()
+    add_subdirectory(${component})
+  endif()
+endforeach()

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package riderless needs to build, run and test.
+# Idempotent: packages already present are skipped; `apt-get update` runs at most once.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git
+  # middleware: both vendors, their code generators and tools
+  libfastrtps-dev libfastcdr-dev fastddsgen openjdk-17-jre-headless
+  cyclonedds-dev cyclonedds-tools
+  # maths and the SDP solvers
+  libeigen3-dev libsdp-dev libsdpa-dev libdsdp-dev liblapack-dev libblas-dev libopenblas-dev
+  libmumps-seq-dev
+  # command line, files, logging
+  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev googletest libbenchmark-dev rt-tests
+  # network namespaces, packet filtering (multi-host tests), plots
+  iproute2 nftables gnuplot-nox
+)
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps.sh: must run as root (apt-get install); try: sudo $0" >&2
+  exit 2
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps.sh: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps.sh: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -23,6 +23,8 @@ riderless_require(FASTDDSGEN "fastddsgen (IDL compiler for Fast DDS)" fastddsgen
 
 find_package(CycloneDDS QUIET)
 riderless_require(CycloneDDS_FOUND "Cyclone DDS 0.10" cyclonedds-dev)
+find_program(IDLC idlc)
+riderless_require(IDLC "idlc (IDL compiler for Cyclone DDS)" cyclonedds-dev)
 
 find_package(CLI11 QUIET)
 riderless_require(CLI11_FOUND "CLI11" libcli11-dev)

@@ -1,0 +1,19 @@
+# The bus: one neutral interface (include/riderless/bus), two vendor backends (src/fastdds,
+# src/cyclonedds). This is the only folder that sees a vendor header: the generated types
+# and vendor libraries are PRIVATE dependencies, so nothing above inherits their includes.
+
+riderless_library(riderless_bus
+  SOURCES
+    src/bus.cc
+    src/options.cc
+    src/fastdds/fast_participant.cc
+    src/cyclonedds/cyclone_participant.cc
+  DEPS CLI11::CLI11 Threads::Threads
+  PRIVATE_DEPS riderless_idl_fastdds riderless_idl_cyclonedds)
+
+# Process-level helpers every executable shares (command line, exit codes).
+riderless_library(riderless_service
+  SOURCES src/cli.cc
+  DEPS CLI11::CLI11)
+
+riderless_test(bus_options_test SOURCES src/options_test.cc DEPS riderless_bus)

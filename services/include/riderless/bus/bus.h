@@ -1,0 +1,106 @@
+#pragma once
+
+/// @file
+/// The middleware-neutral bus: a participant on one DDS domain, typed writers and readers
+/// for the topics in topics.h. A Fast DDS and a Cyclone DDS backend implement it; a process
+/// picks one at run time and talks on the wire to processes that picked the other.
+///
+/// Everything above services/ uses only this header, topics.h, messages.h and options.h.
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "riderless/bus/messages.h"
+#include "riderless/bus/options.h"
+#include "riderless/bus/topics.h"
+
+namespace riderless::bus {
+
+/// What a writer knows about the readers it matched (DDS publication statuses).
+struct WriterStatus {
+  std::int32_t matched_readers = 0;
+  std::uint64_t offered_deadline_missed = 0;  ///< total, DDS offered-deadline-missed
+};
+
+/// What a reader knows about the writers it matched (DDS subscription statuses).
+struct ReaderStatus {
+  std::int32_t matched_writers = 0;
+  std::int32_t alive_writers = 0;                 ///< DDS liveliness-changed alive_count
+  std::uint64_t liveliness_changes = 0;           ///< total alive/not-alive transitions
+  std::uint64_t requested_deadline_missed = 0;    ///< total, DDS requested-deadline-missed
+  std::uint64_t samples_lost = 0;                 ///< total, DDS sample-lost
+  std::uint64_t samples_rejected = 0;             ///< total, DDS sample-rejected
+};
+
+template <typename T>
+class Writer {
+ public:
+  virtual ~Writer() = default;
+  /// Publishes one sample. Never blocks on a best-effort topic; on a reliable one it may
+  /// block up to the vendor's max_blocking_time. Returns false if the middleware refused it.
+  virtual bool Write(const T& sample) = 0;
+  virtual WriterStatus Status() = 0;
+};
+
+template <typename T>
+class Reader {
+ public:
+  virtual ~Reader() = default;
+  /// Takes the oldest unread sample into `out`; false when there is none. Does not block.
+  /// For State and Command it does not allocate.
+  virtual bool Take(T& out) = 0;
+  /// Blocks until an unread sample is available (true) or `timeout` passes (false).
+  virtual bool Wait(std::chrono::nanoseconds timeout) = 0;
+  virtual ReaderStatus Status() = 0;
+};
+
+/// A DDS domain participant of one vendor.
+class Participant {
+ public:
+  virtual ~Participant() = default;
+
+  Middleware middleware() const { return options_.middleware; }
+  const BusOptions& options() const { return options_; }
+
+  template <typename T>
+  std::unique_ptr<Writer<T>> CreateWriter() {
+    return DoCreateWriter(static_cast<const T*>(nullptr));
+  }
+  template <typename T>
+  std::unique_ptr<Reader<T>> CreateReader() {
+    return DoCreateReader(static_cast<const T*>(nullptr));
+  }
+
+ protected:
+  explicit Participant(BusOptions options) : options_(std::move(options)) {}
+
+#define RIDERLESS_BUS_DECLARE(T)                                         \
+  virtual std::unique_ptr<Writer<T>> DoCreateWriter(const T* tag) = 0;   \
+  virtual std::unique_ptr<Reader<T>> DoCreateReader(const T* tag) = 0;
+  RIDERLESS_BUS_DECLARE(State)
+  RIDERLESS_BUS_DECLARE(Command)
+  RIDERLESS_BUS_DECLARE(Health)
+  RIDERLESS_BUS_DECLARE(GainSchedule)
+  RIDERLESS_BUS_DECLARE(GainScheduleAck)
+#undef RIDERLESS_BUS_DECLARE
+
+ private:
+  BusOptions options_;
+};
+
+/// Creates a participant on `options.domain_id` with the chosen vendor and network setup.
+/// Throws BusError with what failed and what to check.
+std::unique_ptr<Participant> CreateParticipant(const BusOptions& options);
+
+class BusError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// CLOCK_MONOTONIC in ns: the clock of every *_time_ns field.
+std::int64_t MonotonicNowNs();
+
+}  // namespace riderless::bus

@@ -1,0 +1,65 @@
+#pragma once
+
+/// @file
+/// How a process joins the bus: which vendor, which domain, which network. Parsed the same
+/// way by every executable (AddBusOptions), so `--middleware`, `--domain`, `--peers` and
+/// `--interface` mean the same everywhere.
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace CLI {
+class App;
+}
+
+namespace riderless::bus {
+
+enum class Middleware : std::uint8_t { kFastDds, kCycloneDds };
+
+std::string_view ToString(Middleware m);
+/// "fastdds" | "cyclonedds"; throws std::invalid_argument naming the accepted values.
+Middleware ParseMiddleware(std::string_view name);
+
+/// Where discovery and data go.
+enum class Network : std::uint8_t {
+  /// Our configuration (the default): bind to `interface_address` only, multicast off,
+  /// discovery by unicast to `peers` on the well-known RTPS ports of participant indices
+  /// 0..max_participant_index. Out of the box that is 127.0.0.1 only.
+  kConfigured,
+  /// Leave the network to the vendor's own configuration: CYCLONEDDS_URI for Cyclone,
+  /// FASTRTPS_DEFAULT_PROFILES_FILE / DEFAULT_FASTRTPS_PROFILES.xml for Fast DDS (or their
+  /// built-in defaults, which multicast on every interface). For users who tune DDS by XML.
+  kVendor,
+};
+
+struct BusOptions {
+  Middleware middleware = Middleware::kCycloneDds;
+  /// DDS domain id. The RTPS port mapping allows 0..232 with the default port parameters.
+  std::int32_t domain_id = 0;
+  Network network = Network::kConfigured;
+  /// Local address to bind (kConfigured). 127.0.0.1 keeps everything on this machine.
+  std::string interface_address = "127.0.0.1";
+  /// Unicast discovery peers (kConfigured): addresses of the hosts the other services run on.
+  std::vector<std::string> peers = {"127.0.0.1"};
+  /// Highest participant index probed on each peer; bounds the number of participants per
+  /// host and domain (plant, controller, monitor, tools, ...).
+  std::int32_t max_participant_index = 15;
+};
+
+inline constexpr std::int32_t kMaxDomainId = 232;
+
+/// The default middleware: $RIDERLESS_MIDDLEWARE if set (validated), else Cyclone DDS.
+Middleware DefaultMiddleware();
+
+/// Adds --middleware, --domain, --network, --interface and --peers to `app`, with their
+/// environment defaults (RIDERLESS_MIDDLEWARE, RIDERLESS_DOMAIN), and validates them.
+void AddBusOptions(CLI::App& app, BusOptions& options);
+
+/// Checks ranges and addresses; throws std::invalid_argument with what and what is accepted.
+void Validate(const BusOptions& options);
+
+}  // namespace riderless::bus

@@ -1,0 +1,92 @@
+#include "riderless/bus/bus.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <ctime>
+#include <sstream>
+
+#include "backends.h"
+
+namespace riderless::bus {
+
+std::string_view ToString(HealthLevel level) {
+  switch (level) {
+    case HealthLevel::kOk:
+      return "OK";
+    case HealthLevel::kWarn:
+      return "WARN";
+    case HealthLevel::kError:
+      return "ERROR";
+    case HealthLevel::kStale:
+      return "STALE";
+  }
+  return "?";
+}
+
+std::int64_t MonotonicNowNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::unique_ptr<Participant> CreateParticipant(const BusOptions& options) {
+  Validate(options);
+  switch (options.middleware) {
+    case Middleware::kFastDds:
+      return internal::CreateFastDdsParticipant(options);
+    case Middleware::kCycloneDds:
+      return internal::CreateCycloneDdsParticipant(options);
+  }
+  throw BusError("unknown middleware");
+}
+
+namespace internal {
+
+namespace {
+
+bool UdpPortFree(const std::string& address, std::uint16_t port) {
+  int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  sockaddr_in sa{};
+  sa.sin_family = AF_INET;
+  sa.sin_port = htons(port);
+  ::inet_pton(AF_INET, address.c_str(), &sa.sin_addr);
+  // No SO_REUSEADDR: the probe must fail wherever a vendor already holds the port.
+  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) == 0;
+  ::close(fd);
+  return ok;
+}
+
+}  // namespace
+
+std::int32_t FindFreeParticipantIndex(const std::string& address, std::int32_t domain,
+                                      std::int32_t from, std::int32_t max_index) {
+  for (std::int32_t i = from; i <= max_index; ++i) {
+    if (UdpPortFree(address, MetatrafficUnicastPort(domain, i)) &&
+        UdpPortFree(address, UserUnicastPort(domain, i))) {
+      return i;
+    }
+  }
+  return -1;
+}
+
+std::string CycloneConfigXml(const BusOptions& o) {
+  std::ostringstream x;
+  // Multicast off and unicast peers: discovery goes only where we say. Without peers on a
+  // loopback-only setup, Cyclone and Fast DDS take ~8 s to find each other (dds-notes.md).
+  x << "<CycloneDDS><Domain id=\"any\"><General><Interfaces>"
+    << "<NetworkInterface address=\"" << o.interface_address << "\"/>"
+    << "</Interfaces><AllowMulticast>false</AllowMulticast></General>"
+    << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    << "<MaxAutoParticipantIndex>" << o.max_participant_index << "</MaxAutoParticipantIndex>"
+    << "<Peers>";
+  for (const auto& p : o.peers) x << "<Peer address=\"" << p << "\"/>";
+  x << "</Peers></Discovery></Domain></CycloneDDS>";
+  return x.str();
+}
+
+}  // namespace internal
+}  // namespace riderless::bus

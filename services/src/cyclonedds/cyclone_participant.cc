@@ -1,0 +1,393 @@
+// The Cyclone DDS 0.10 backend of the bus.
+
+#include <dds/dds.h>
+
+#include <cstring>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+
+#include "../backends.h"
+#include "cyclonedds/riderless.h"
+
+namespace riderless::bus::internal {
+namespace {
+
+// ---- conversions between our messages and idlc's C structs --------------------------
+
+template <std::size_t N, std::size_t M>
+void CopyOut(const BoundedString<N>& from, char (&to)[M]) {
+  static_assert(M == N + 1, "IDL bound and BoundedString capacity disagree");
+  std::memcpy(to, from.c_str(), from.size() + 1);
+}
+template <std::size_t N, std::size_t M>
+void CopyIn(const char (&from)[M], BoundedString<N>& to) {
+  static_assert(M == N + 1, "IDL bound and BoundedString capacity disagree");
+  to.assign(std::string_view(from, strnlen(from, N)));
+}
+
+template <typename T>
+struct Cyclone;
+
+template <>
+struct Cyclone<State> {
+  using Vendor = riderless_msg_State;
+  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_State_desc; }
+  static void ToVendor(const State& m, Vendor& v) {
+    v.bicycle_id = m.bicycle_id;
+    v.source_id = m.source_id;
+    v.sequence_number = m.sequence_number;
+    v.sample_time_ns = m.sample_time_ns;
+    v.phi = m.phi;
+    v.delta = m.delta;
+    v.phi_dot = m.phi_dot;
+    v.delta_dot = m.delta_dot;
+    v.speed = m.speed;
+    v.applied_torque = m.applied_torque;
+    v.roll_disturbance = m.roll_disturbance;
+    v.command_latency_ns = m.command_latency_ns;
+    v.commands_late = m.commands_late;
+    v.commands_missing = m.commands_missing;
+    v.commands_rejected = m.commands_rejected;
+    CopyOut(m.model_name, v.model_name);
+    v.actuator_limit = m.actuator_limit;
+  }
+  static void FromVendor(const Vendor& v, State& m) {
+    m.bicycle_id = v.bicycle_id;
+    m.source_id = v.source_id;
+    m.sequence_number = v.sequence_number;
+    m.sample_time_ns = v.sample_time_ns;
+    m.phi = v.phi;
+    m.delta = v.delta;
+    m.phi_dot = v.phi_dot;
+    m.delta_dot = v.delta_dot;
+    m.speed = v.speed;
+    m.applied_torque = v.applied_torque;
+    m.roll_disturbance = v.roll_disturbance;
+    m.command_latency_ns = v.command_latency_ns;
+    m.commands_late = v.commands_late;
+    m.commands_missing = v.commands_missing;
+    m.commands_rejected = v.commands_rejected;
+    CopyIn(v.model_name, m.model_name);
+    m.actuator_limit = v.actuator_limit;
+  }
+};
+
+template <>
+struct Cyclone<Command> {
+  using Vendor = riderless_msg_Command;
+  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_Command_desc; }
+  static void ToVendor(const Command& m, Vendor& v) {
+    v.bicycle_id = m.bicycle_id;
+    v.source_id = m.source_id;
+    v.state_sequence_number = m.state_sequence_number;
+    v.state_sample_time_ns = m.state_sample_time_ns;
+    v.sent_time_ns = m.sent_time_ns;
+    v.compute_time_ns = m.compute_time_ns;
+    v.torque = m.torque;
+    v.torque_unsaturated = m.torque_unsaturated;
+    v.saturated = m.saturated;
+    v.speed_clamped = m.speed_clamped;
+    v.failsafe = m.failsafe;
+    CopyOut(m.schedule_id, v.schedule_id);
+  }
+  static void FromVendor(const Vendor& v, Command& m) {
+    m.bicycle_id = v.bicycle_id;
+    m.source_id = v.source_id;
+    m.state_sequence_number = v.state_sequence_number;
+    m.state_sample_time_ns = v.state_sample_time_ns;
+    m.sent_time_ns = v.sent_time_ns;
+    m.compute_time_ns = v.compute_time_ns;
+    m.torque = v.torque;
+    m.torque_unsaturated = v.torque_unsaturated;
+    m.saturated = v.saturated;
+    m.speed_clamped = v.speed_clamped;
+    m.failsafe = v.failsafe;
+    CopyIn(v.schedule_id, m.schedule_id);
+  }
+};
+
+template <>
+struct Cyclone<Health> {
+  using Vendor = riderless_msg_Health;
+  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_Health_desc; }
+  static void ToVendor(const Health& m, Vendor& v) {
+    v.bicycle_id = m.bicycle_id;
+    v.source_id = m.source_id;
+    v.time_ns = m.time_ns;
+    CopyOut(m.rule, v.rule);
+    v.level = static_cast<riderless_msg_HealthLevel>(m.level);
+    CopyOut(m.subject, v.subject);
+    v.value = m.value;
+    CopyOut(m.message, v.message);
+  }
+  static void FromVendor(const Vendor& v, Health& m) {
+    m.bicycle_id = v.bicycle_id;
+    m.source_id = v.source_id;
+    m.time_ns = v.time_ns;
+    CopyIn(v.rule, m.rule);
+    m.level = static_cast<HealthLevel>(v.level);
+    CopyIn(v.subject, m.subject);
+    m.value = v.value;
+    CopyIn(v.message, m.message);
+  }
+};
+
+template <>
+struct Cyclone<GainSchedule> {
+  using Vendor = riderless_msg_GainSchedule;
+  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_GainSchedule_desc; }
+  // The vendor struct borrows m.document's buffer; it lives only for the dds_write call.
+  static void ToVendor(const GainSchedule& m, Vendor& v) {
+    v.bicycle_id = m.bicycle_id;
+    v.request_id = m.request_id;
+    CopyOut(m.schedule_id, v.schedule_id);
+    v.document = const_cast<char*>(m.document.c_str());
+  }
+  static void FromVendor(const Vendor& v, GainSchedule& m) {
+    m.bicycle_id = v.bicycle_id;
+    m.request_id = v.request_id;
+    CopyIn(v.schedule_id, m.schedule_id);
+    m.document = v.document != nullptr ? v.document : "";
+  }
+};
+
+template <>
+struct Cyclone<GainScheduleAck> {
+  using Vendor = riderless_msg_GainScheduleAck;
+  static const dds_topic_descriptor_t* Descriptor() {
+    return &riderless_msg_GainScheduleAck_desc;
+  }
+  static void ToVendor(const GainScheduleAck& m, Vendor& v) {
+    v.bicycle_id = m.bicycle_id;
+    v.source_id = m.source_id;
+    v.request_id = m.request_id;
+    CopyOut(m.schedule_id, v.schedule_id);
+    v.accepted = m.accepted;
+    CopyOut(m.active_schedule_id, v.active_schedule_id);
+    CopyOut(m.reason, v.reason);
+  }
+  static void FromVendor(const Vendor& v, GainScheduleAck& m) {
+    m.bicycle_id = v.bicycle_id;
+    m.source_id = v.source_id;
+    m.request_id = v.request_id;
+    CopyIn(v.schedule_id, m.schedule_id);
+    m.accepted = v.accepted;
+    CopyIn(v.active_schedule_id, m.active_schedule_id);
+    CopyIn(v.reason, m.reason);
+  }
+};
+
+// ---- entities ---------------------------------------------------------------------
+
+void Check(dds_return_t rc, const std::string& what) {
+  if (rc < 0) {
+    throw BusError("Cyclone DDS: " + what + " failed: " + dds_strretcode(rc));
+  }
+}
+
+// Owns a dds_entity_t; deleting an entity deletes its children.
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t e) : e_(e) {}
+  Entity(Entity&& o) noexcept : e_(o.e_) { o.e_ = 0; }
+  Entity& operator=(Entity&& o) noexcept {
+    std::swap(e_, o.e_);
+    return *this;
+  }
+  ~Entity() {
+    if (e_ > 0) dds_delete(e_);
+  }
+  dds_entity_t get() const { return e_; }
+
+ private:
+  dds_entity_t e_ = 0;
+};
+
+dds_qos_t* MakeQos(const TopicQos& q) {
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos,
+                       q.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
+                                                               : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_MSECS(100));
+  dds_qset_durability(qos, q.durability == Durability::kTransientLocal
+                               ? DDS_DURABILITY_TRANSIENT_LOCAL
+                               : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.history_depth);
+  if (q.deadline.count() > 0) dds_qset_deadline(qos, q.deadline.count());
+  // Plain CDR only: Fast DDS 2.9 never delivers XCDR2 from Cyclone (dds-notes.md).
+  const dds_data_representation_id_t xcdr1[] = {DDS_DATA_REPRESENTATION_XCDR1};
+  dds_qset_data_representation(qos, 1, xcdr1);
+  return qos;
+}
+
+struct QosDeleter {
+  void operator()(dds_qos_t* q) const { dds_delete_qos(q); }
+};
+using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
+
+template <typename T>
+class CycloneWriter final : public Writer<T> {
+ public:
+  CycloneWriter(dds_entity_t participant, dds_entity_t topic) {
+    QosPtr qos(MakeQos(Topic<T>::kSpec.qos));
+    dds_entity_t w = dds_create_writer(participant, topic, qos.get(), nullptr);
+    Check(w, "creating the writer of " + std::string(Topic<T>::kSpec.name));
+    writer_ = Entity(w);
+  }
+  bool Write(const T& sample) override {
+    Cyclone<T>::ToVendor(sample, vendor_);
+    return dds_write(writer_.get(), &vendor_) == DDS_RETCODE_OK;
+  }
+  WriterStatus Status() override {
+    WriterStatus s;
+    dds_publication_matched_status_t pm{};
+    if (dds_get_publication_matched_status(writer_.get(), &pm) == DDS_RETCODE_OK) {
+      s.matched_readers = static_cast<std::int32_t>(pm.current_count);
+    }
+    dds_offered_deadline_missed_status_t dm{};
+    if (dds_get_offered_deadline_missed_status(writer_.get(), &dm) == DDS_RETCODE_OK) {
+      s.offered_deadline_missed = dm.total_count;
+    }
+    return s;
+  }
+
+ private:
+  Entity writer_;
+  typename Cyclone<T>::Vendor vendor_{};
+};
+
+template <typename T>
+class CycloneReader final : public Reader<T> {
+ public:
+  CycloneReader(dds_entity_t participant, dds_entity_t topic) {
+    QosPtr qos(MakeQos(Topic<T>::kSpec.qos));
+    dds_entity_t r = dds_create_reader(participant, topic, qos.get(), nullptr);
+    Check(r, "creating the reader of " + std::string(Topic<T>::kSpec.name));
+    reader_ = Entity(r);
+    dds_entity_t cond = dds_create_readcondition(r, DDS_ANY_STATE);
+    Check(cond, "creating a read condition");
+    dds_entity_t ws = dds_create_waitset(participant);
+    Check(ws, "creating a waitset");
+    waitset_ = Entity(ws);
+    Check(dds_waitset_attach(ws, cond, 0), "attaching the read condition");
+  }
+  bool Take(T& out) override {
+    // Loaned samples: Cyclone keeps the loan buffer, so a steady state allocates nothing.
+    for (;;) {
+      void* samples[1] = {nullptr};
+      dds_sample_info_t info;
+      const dds_return_t n = dds_take(reader_.get(), samples, &info, 1, 1);
+      if (n <= 0) return false;
+      const bool valid = info.valid_data;
+      if (valid) {
+        Cyclone<T>::FromVendor(*static_cast<const typename Cyclone<T>::Vendor*>(samples[0]),
+                               out);
+      }
+      dds_return_loan(reader_.get(), samples, n);
+      if (valid) return true;  // else a dispose/unregister notification: skip it
+    }
+  }
+  bool Wait(std::chrono::nanoseconds timeout) override {
+    return dds_waitset_wait(waitset_.get(), nullptr, 0, timeout.count()) > 0;
+  }
+  ReaderStatus Status() override {
+    dds_subscription_matched_status_t sm{};
+    if (dds_get_subscription_matched_status(reader_.get(), &sm) == DDS_RETCODE_OK) {
+      status_.matched_writers = static_cast<std::int32_t>(sm.current_count);
+    }
+    dds_liveliness_changed_status_t lc{};
+    if (dds_get_liveliness_changed_status(reader_.get(), &lc) == DDS_RETCODE_OK) {
+      status_.alive_writers = static_cast<std::int32_t>(lc.alive_count);
+      status_.liveliness_changes += static_cast<std::uint64_t>(std::abs(lc.alive_count_change)) +
+                                    static_cast<std::uint64_t>(std::abs(lc.not_alive_count_change));
+    }
+    dds_requested_deadline_missed_status_t dm{};
+    if (dds_get_requested_deadline_missed_status(reader_.get(), &dm) == DDS_RETCODE_OK) {
+      status_.requested_deadline_missed = dm.total_count;
+    }
+    dds_sample_lost_status_t sl{};
+    if (dds_get_sample_lost_status(reader_.get(), &sl) == DDS_RETCODE_OK) {
+      status_.samples_lost = sl.total_count;
+    }
+    dds_sample_rejected_status_t sr{};
+    if (dds_get_sample_rejected_status(reader_.get(), &sr) == DDS_RETCODE_OK) {
+      status_.samples_rejected = sr.total_count;
+    }
+    return status_;
+  }
+
+ private:
+  Entity reader_;  // declared before the waitset so the waitset goes first
+  Entity waitset_;
+  ReaderStatus status_;
+};
+
+// Cyclone reads a domain's configuration once per process, when the domain is created; a
+// process may hold several participants on one domain (tests do), so create it once.
+dds_entity_t EnsureDomain(const BusOptions& o) {
+  static std::mutex mutex;
+  static std::unordered_map<std::int32_t, dds_entity_t> domains;
+  std::lock_guard lock(mutex);
+  if (auto it = domains.find(o.domain_id); it != domains.end()) return it->second;
+  dds_entity_t d = 0;
+  if (o.network == Network::kConfigured) {
+    const std::string xml = CycloneConfigXml(o);
+    d = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
+    Check(d, "creating domain " + std::to_string(o.domain_id) + " on " + o.interface_address);
+  }
+  domains.emplace(o.domain_id, d);
+  return d;
+}
+
+class CycloneParticipant final : public Participant {
+ public:
+  explicit CycloneParticipant(const BusOptions& o) : Participant(o) {
+    EnsureDomain(o);
+    dds_entity_t p = dds_create_participant(static_cast<dds_domainid_t>(o.domain_id), nullptr,
+                                            nullptr);
+    Check(p, "creating a participant on domain " + std::to_string(o.domain_id) +
+                 (o.network == Network::kVendor ? " (CYCLONEDDS_URI)" : ""));
+    participant_ = Entity(p);
+  }
+
+ protected:
+#define RIDERLESS_CYCLONE_DEFINE(T)                                                   \
+  std::unique_ptr<Writer<T>> DoCreateWriter(const T*) override {                      \
+    return std::make_unique<CycloneWriter<T>>(participant_.get(), TopicFor<T>());     \
+  }                                                                                   \
+  std::unique_ptr<Reader<T>> DoCreateReader(const T*) override {                      \
+    return std::make_unique<CycloneReader<T>>(participant_.get(), TopicFor<T>());     \
+  }
+  RIDERLESS_CYCLONE_DEFINE(State)
+  RIDERLESS_CYCLONE_DEFINE(Command)
+  RIDERLESS_CYCLONE_DEFINE(Health)
+  RIDERLESS_CYCLONE_DEFINE(GainSchedule)
+  RIDERLESS_CYCLONE_DEFINE(GainScheduleAck)
+#undef RIDERLESS_CYCLONE_DEFINE
+
+ private:
+  template <typename T>
+  dds_entity_t TopicFor() {
+    const std::string name(Topic<T>::kSpec.name);
+    if (auto it = topics_.find(name); it != topics_.end()) return it->second;
+    dds_entity_t t =
+        dds_create_topic(participant_.get(), Cyclone<T>::Descriptor(), name.c_str(), nullptr,
+                         nullptr);
+    Check(t, "creating topic " + name);
+    topics_.emplace(name, t);
+    return t;
+  }
+
+  Entity participant_;
+  std::unordered_map<std::string, dds_entity_t> topics_;  // children of participant_
+};
+
+}  // namespace
+
+std::unique_ptr<Participant> CreateCycloneDdsParticipant(const BusOptions& options) {
+  return std::make_unique<CycloneParticipant>(options);
+}
+
+}  // namespace riderless::bus::internal

@@ -1,0 +1,453 @@
+// The Fast DDS 2.9 backend of the bus.
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <cstring>
+#include <string>
+#include <unordered_map>
+
+#include "../backends.h"
+#include "fastdds/riderless.h"
+#include "fastdds/riderlessPubSubTypes.h"
+
+namespace riderless::bus::internal {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::fixed_string;
+
+// ---- conversions between our messages and fastddsgen's classes ---------------------
+
+template <std::size_t N>
+void CopyOut(const BoundedString<N>& from, fixed_string<N>& to) {
+  to = from.c_str();
+}
+template <std::size_t N>
+void CopyIn(const fixed_string<N>& from, BoundedString<N>& to) {
+  to.assign(std::string_view(from.c_str(), strnlen(from.c_str(), N)));
+}
+
+template <typename T>
+struct Fast;
+
+template <>
+struct Fast<State> {
+  using Vendor = riderless::msg::State;
+  using PubSub = riderless::msg::StatePubSubType;
+  static void ToVendor(const State& m, Vendor& v) {
+    v.bicycle_id(m.bicycle_id);
+    v.source_id(m.source_id);
+    v.sequence_number(m.sequence_number);
+    v.sample_time_ns(m.sample_time_ns);
+    v.phi(m.phi);
+    v.delta(m.delta);
+    v.phi_dot(m.phi_dot);
+    v.delta_dot(m.delta_dot);
+    v.speed(m.speed);
+    v.applied_torque(m.applied_torque);
+    v.roll_disturbance(m.roll_disturbance);
+    v.command_latency_ns(m.command_latency_ns);
+    v.commands_late(m.commands_late);
+    v.commands_missing(m.commands_missing);
+    v.commands_rejected(m.commands_rejected);
+    CopyOut(m.model_name, v.model_name());
+    v.actuator_limit(m.actuator_limit);
+  }
+  static void FromVendor(const Vendor& v, State& m) {
+    m.bicycle_id = v.bicycle_id();
+    m.source_id = v.source_id();
+    m.sequence_number = v.sequence_number();
+    m.sample_time_ns = v.sample_time_ns();
+    m.phi = v.phi();
+    m.delta = v.delta();
+    m.phi_dot = v.phi_dot();
+    m.delta_dot = v.delta_dot();
+    m.speed = v.speed();
+    m.applied_torque = v.applied_torque();
+    m.roll_disturbance = v.roll_disturbance();
+    m.command_latency_ns = v.command_latency_ns();
+    m.commands_late = v.commands_late();
+    m.commands_missing = v.commands_missing();
+    m.commands_rejected = v.commands_rejected();
+    CopyIn(v.model_name(), m.model_name);
+    m.actuator_limit = v.actuator_limit();
+  }
+};
+
+template <>
+struct Fast<Command> {
+  using Vendor = riderless::msg::Command;
+  using PubSub = riderless::msg::CommandPubSubType;
+  static void ToVendor(const Command& m, Vendor& v) {
+    v.bicycle_id(m.bicycle_id);
+    v.source_id(m.source_id);
+    v.state_sequence_number(m.state_sequence_number);
+    v.state_sample_time_ns(m.state_sample_time_ns);
+    v.sent_time_ns(m.sent_time_ns);
+    v.compute_time_ns(m.compute_time_ns);
+    v.torque(m.torque);
+    v.torque_unsaturated(m.torque_unsaturated);
+    v.saturated(m.saturated);
+    v.speed_clamped(m.speed_clamped);
+    v.failsafe(m.failsafe);
+    CopyOut(m.schedule_id, v.schedule_id());
+  }
+  static void FromVendor(const Vendor& v, Command& m) {
+    m.bicycle_id = v.bicycle_id();
+    m.source_id = v.source_id();
+    m.state_sequence_number = v.state_sequence_number();
+    m.state_sample_time_ns = v.state_sample_time_ns();
+    m.sent_time_ns = v.sent_time_ns();
+    m.compute_time_ns = v.compute_time_ns();
+    m.torque = v.torque();
+    m.torque_unsaturated = v.torque_unsaturated();
+    m.saturated = v.saturated();
+    m.speed_clamped = v.speed_clamped();
+    m.failsafe = v.failsafe();
+    CopyIn(v.schedule_id(), m.schedule_id);
+  }
+};
+
+template <>
+struct Fast<Health> {
+  using Vendor = riderless::msg::Health;
+  using PubSub = riderless::msg::HealthPubSubType;
+  static void ToVendor(const Health& m, Vendor& v) {
+    v.bicycle_id(m.bicycle_id);
+    v.source_id(m.source_id);
+    v.time_ns(m.time_ns);
+    CopyOut(m.rule, v.rule());
+    v.level(static_cast<riderless::msg::HealthLevel>(m.level));
+    CopyOut(m.subject, v.subject());
+    v.value(m.value);
+    CopyOut(m.message, v.message());
+  }
+  static void FromVendor(const Vendor& v, Health& m) {
+    m.bicycle_id = v.bicycle_id();
+    m.source_id = v.source_id();
+    m.time_ns = v.time_ns();
+    CopyIn(v.rule(), m.rule);
+    m.level = static_cast<HealthLevel>(v.level());
+    CopyIn(v.subject(), m.subject);
+    m.value = v.value();
+    CopyIn(v.message(), m.message);
+  }
+};
+
+template <>
+struct Fast<GainSchedule> {
+  using Vendor = riderless::msg::GainSchedule;
+  using PubSub = riderless::msg::GainSchedulePubSubType;
+  static void ToVendor(const GainSchedule& m, Vendor& v) {
+    v.bicycle_id(m.bicycle_id);
+    v.request_id(m.request_id);
+    CopyOut(m.schedule_id, v.schedule_id());
+    v.document(m.document);
+  }
+  static void FromVendor(const Vendor& v, GainSchedule& m) {
+    m.bicycle_id = v.bicycle_id();
+    m.request_id = v.request_id();
+    CopyIn(v.schedule_id(), m.schedule_id);
+    m.document = v.document();
+  }
+};
+
+template <>
+struct Fast<GainScheduleAck> {
+  using Vendor = riderless::msg::GainScheduleAck;
+  using PubSub = riderless::msg::GainScheduleAckPubSubType;
+  static void ToVendor(const GainScheduleAck& m, Vendor& v) {
+    v.bicycle_id(m.bicycle_id);
+    v.source_id(m.source_id);
+    v.request_id(m.request_id);
+    CopyOut(m.schedule_id, v.schedule_id());
+    v.accepted(m.accepted);
+    CopyOut(m.active_schedule_id, v.active_schedule_id());
+    CopyOut(m.reason, v.reason());
+  }
+  static void FromVendor(const Vendor& v, GainScheduleAck& m) {
+    m.bicycle_id = v.bicycle_id();
+    m.source_id = v.source_id();
+    m.request_id = v.request_id();
+    CopyIn(v.schedule_id(), m.schedule_id);
+    m.accepted = v.accepted();
+    CopyIn(v.active_schedule_id(), m.active_schedule_id);
+    CopyIn(v.reason(), m.reason);
+  }
+};
+
+// ---- QoS from the one table ----------------------------------------------------------
+
+Duration_t ToDuration(std::chrono::nanoseconds ns) {
+  const auto s = std::chrono::duration_cast<std::chrono::seconds>(ns);
+  return Duration_t(static_cast<std::int32_t>(s.count()),
+                    static_cast<std::uint32_t>((ns - s).count()));
+}
+
+template <typename Qos>
+void ApplyCommon(const TopicQos& q, Qos& qos) {
+  qos.reliability().kind = q.reliability == Reliability::kReliable
+                               ? dds::RELIABLE_RELIABILITY_QOS
+                               : dds::BEST_EFFORT_RELIABILITY_QOS;
+  // Explicit: Fast DDS's default writer durability is TRANSIENT_LOCAL (dds-notes.md).
+  qos.durability().kind = q.durability == Durability::kTransientLocal
+                              ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
+                              : dds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = q.history_depth;
+  if (q.deadline.count() > 0) qos.deadline().period = ToDuration(q.deadline);
+  // Our transports are UDP only; data sharing would bypass them between Fast processes.
+  qos.data_sharing().off();
+}
+
+dds::DataWriterQos WriterQos(const TopicQos& q) {
+  dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;
+  ApplyCommon(q, qos);
+  if (q.heartbeat_period.count() > 0) {
+    qos.reliable_writer_qos().times.heartbeatPeriod = ToDuration(q.heartbeat_period);
+  }
+  qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  // Plain CDR (XCDR1), as Cyclone is told too.
+  qos.representation().m_value.assign({dds::XCDR_DATA_REPRESENTATION});
+  return qos;
+}
+
+dds::DataReaderQos ReaderQos(const TopicQos& q) {
+  dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
+  ApplyCommon(q, qos);
+  qos.type_consistency().representation.m_value.assign({dds::XCDR_DATA_REPRESENTATION});
+  return qos;
+}
+
+// ---- entities ----------------------------------------------------------------------
+
+template <typename T>
+class FastWriter final : public Writer<T> {
+ public:
+  FastWriter(dds::Publisher* publisher, dds::Topic* topic) : publisher_(publisher) {
+    writer_ = publisher->create_datawriter(topic, WriterQos(Topic<T>::kSpec.qos));
+    if (writer_ == nullptr) {
+      throw BusError("Fast DDS: creating the writer of " + std::string(Topic<T>::kSpec.name) +
+                     " failed");
+    }
+  }
+  ~FastWriter() override { publisher_->delete_datawriter(writer_); }
+  bool Write(const T& sample) override {
+    Fast<T>::ToVendor(sample, vendor_);
+    return writer_->write(&vendor_);
+  }
+  WriterStatus Status() override {
+    WriterStatus s;
+    dds::PublicationMatchedStatus pm;
+    if (writer_->get_publication_matched_status(pm) == ReturnOk()) {
+      s.matched_readers = pm.current_count;
+    }
+    dds::OfferedDeadlineMissedStatus dm;
+    if (writer_->get_offered_deadline_missed_status(dm) == ReturnOk()) {
+      s.offered_deadline_missed = static_cast<std::uint64_t>(dm.total_count);
+    }
+    return s;
+  }
+
+ private:
+  static eprosima::fastrtps::types::ReturnCode_t ReturnOk() {
+    return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+  dds::Publisher* publisher_;
+  dds::DataWriter* writer_ = nullptr;
+  typename Fast<T>::Vendor vendor_;
+};
+
+template <typename T>
+class FastReader final : public Reader<T> {
+ public:
+  FastReader(dds::Subscriber* subscriber, dds::Topic* topic) : subscriber_(subscriber) {
+    reader_ = subscriber->create_datareader(topic, ReaderQos(Topic<T>::kSpec.qos));
+    if (reader_ == nullptr) {
+      throw BusError("Fast DDS: creating the reader of " + std::string(Topic<T>::kSpec.name) +
+                     " failed");
+    }
+  }
+  ~FastReader() override { subscriber_->delete_datareader(reader_); }
+  bool Take(T& out) override {
+    dds::SampleInfo info;
+    while (reader_->take_next_sample(&vendor_, &info) == Ok()) {
+      if (info.valid_data) {
+        Fast<T>::FromVendor(vendor_, out);
+        return true;
+      }
+    }
+    return false;
+  }
+  bool Wait(std::chrono::nanoseconds timeout) override {
+    return reader_->wait_for_unread_message(ToDuration(timeout));
+  }
+  ReaderStatus Status() override {
+    dds::SubscriptionMatchedStatus sm;
+    if (reader_->get_subscription_matched_status(sm) == Ok()) {
+      status_.matched_writers = sm.current_count;
+    }
+    dds::LivelinessChangedStatus lc;
+    if (reader_->get_liveliness_changed_status(lc) == Ok()) {
+      status_.alive_writers = lc.alive_count;
+      status_.liveliness_changes += static_cast<std::uint64_t>(std::abs(lc.alive_count_change)) +
+                                    static_cast<std::uint64_t>(std::abs(lc.not_alive_count_change));
+    }
+    dds::RequestedDeadlineMissedStatus dm;
+    if (reader_->get_requested_deadline_missed_status(dm) == Ok()) {
+      status_.requested_deadline_missed = static_cast<std::uint64_t>(dm.total_count);
+    }
+    dds::SampleLostStatus sl;
+    if (reader_->get_sample_lost_status(sl) == Ok()) {
+      status_.samples_lost = static_cast<std::uint64_t>(sl.total_count);
+    }
+    dds::SampleRejectedStatus sr;
+    if (reader_->get_sample_rejected_status(sr) == Ok()) {
+      status_.samples_rejected = sr.total_count;
+    }
+    return status_;
+  }
+
+ private:
+  static eprosima::fastrtps::types::ReturnCode_t Ok() {
+    return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+  dds::Subscriber* subscriber_;
+  dds::DataReader* reader_ = nullptr;
+  typename Fast<T>::Vendor vendor_;
+  ReaderStatus status_;
+};
+
+dds::DomainParticipantQos ConfiguredQos(const BusOptions& o, std::int32_t index) {
+  dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
+  qos.name("riderless");
+  // UDPv4 on the chosen interface only: no shared memory (it would not cross to Cyclone or
+  // into another network namespace), nothing on interfaces we were not given.
+  qos.transport().use_builtin_transports = false;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.push_back(o.interface_address);
+  qos.transport().user_transports.push_back(udp);
+
+  auto& wire = qos.wire_protocol();
+  wire.participant_id = index;
+  // An explicit metatraffic unicast locator replaces the default multicast one: no
+  // multicast at all (Fast DDS docs, "Disabling multicast").
+  rtps::Locator_t meta;
+  rtps::IPLocator::setIPv4(meta, o.interface_address);
+  meta.port = MetatrafficUnicastPort(o.domain_id, index);
+  wire.builtin.metatrafficUnicastLocatorList.push_back(meta);
+  rtps::Locator_t user;
+  rtps::IPLocator::setIPv4(user, o.interface_address);
+  user.port = UserUnicastPort(o.domain_id, index);
+  wire.default_unicast_locator_list.push_back(user);
+  // Unicast discovery: every participant index on every peer, like Cyclone does.
+  for (const auto& peer : o.peers) {
+    for (std::int32_t i = 0; i <= o.max_participant_index; ++i) {
+      rtps::Locator_t l;
+      rtps::IPLocator::setIPv4(l, peer);
+      l.port = MetatrafficUnicastPort(o.domain_id, i);
+      wire.builtin.initialPeersList.push_back(l);
+    }
+  }
+  return qos;
+}
+
+class FastParticipant final : public Participant {
+ public:
+  explicit FastParticipant(const BusOptions& o) : Participant(o) {
+    auto* factory = dds::DomainParticipantFactory::get_instance();
+    if (o.network == Network::kVendor) {
+      // The factory has already loaded FASTRTPS_DEFAULT_PROFILES_FILE (or the default XML
+      // file) when present; its default participant profile is PARTICIPANT_QOS_DEFAULT.
+      participant_ = factory->create_participant(o.domain_id, dds::PARTICIPANT_QOS_DEFAULT);
+    } else {
+      // Take the lowest free participant index; retry on a race with another process.
+      for (std::int32_t from = 0; participant_ == nullptr;) {
+        const std::int32_t index = FindFreeParticipantIndex(o.interface_address, o.domain_id,
+                                                            from, o.max_participant_index);
+        if (index < 0) break;
+        participant_ = factory->create_participant(o.domain_id, ConfiguredQos(o, index));
+        from = index + 1;
+      }
+    }
+    if (participant_ == nullptr) {
+      throw BusError("Fast DDS: no participant on domain " + std::to_string(o.domain_id) +
+                     (o.network == Network::kVendor
+                          ? " with the XML profile"
+                          : " on " + o.interface_address + ": all participant indices 0.." +
+                                std::to_string(o.max_participant_index) +
+                                " busy (raise --max-participants)"));
+    }
+    publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+    subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+    if (publisher_ == nullptr || subscriber_ == nullptr) {
+      throw BusError("Fast DDS: creating the publisher/subscriber failed");
+    }
+  }
+  ~FastParticipant() override {
+    // Writers and readers must be gone by now (they are owned by the caller).
+    participant_->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+
+ protected:
+#define RIDERLESS_FAST_DEFINE(T)                                                \
+  std::unique_ptr<Writer<T>> DoCreateWriter(const T*) override {                \
+    return std::make_unique<FastWriter<T>>(publisher_, TopicFor<T>());          \
+  }                                                                             \
+  std::unique_ptr<Reader<T>> DoCreateReader(const T*) override {                \
+    return std::make_unique<FastReader<T>>(subscriber_, TopicFor<T>());         \
+  }
+  RIDERLESS_FAST_DEFINE(State)
+  RIDERLESS_FAST_DEFINE(Command)
+  RIDERLESS_FAST_DEFINE(Health)
+  RIDERLESS_FAST_DEFINE(GainSchedule)
+  RIDERLESS_FAST_DEFINE(GainScheduleAck)
+#undef RIDERLESS_FAST_DEFINE
+
+ private:
+  template <typename T>
+  dds::Topic* TopicFor() {
+    const std::string name(Topic<T>::kSpec.name);
+    if (auto it = topics_.find(name); it != topics_.end()) return it->second;
+    dds::TypeSupport type(new typename Fast<T>::PubSub());
+    // The IDL scoped name, as Cyclone's idlc also names it.
+    if (type.get_type_name() != Topic<T>::kSpec.type_name) {
+      throw BusError("Fast DDS: generated type name " + type.get_type_name() +
+                     " differs from " + std::string(Topic<T>::kSpec.type_name));
+    }
+    type.register_type(participant_);
+    dds::Topic* t =
+        participant_->create_topic(name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw BusError("Fast DDS: creating topic " + name + " failed");
+    topics_.emplace(name, t);
+    return t;
+  }
+
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  std::unordered_map<std::string, dds::Topic*> topics_;
+};
+
+}  // namespace
+
+std::unique_ptr<Participant> CreateFastDdsParticipant(const BusOptions& options) {
+  return std::make_unique<FastParticipant>(options);
+}
+
+}  // namespace riderless::bus::internal

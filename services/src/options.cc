@@ -1,0 +1,108 @@
+#include "riderless/bus/options.h"
+
+#include <arpa/inet.h>
+
+#include <cstdlib>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace riderless::bus {
+
+std::string_view ToString(Middleware m) {
+  switch (m) {
+    case Middleware::kFastDds:
+      return "fastdds";
+    case Middleware::kCycloneDds:
+      return "cyclonedds";
+  }
+  return "?";
+}
+
+Middleware ParseMiddleware(std::string_view name) {
+  if (name == "fastdds" || name == "fast") return Middleware::kFastDds;
+  if (name == "cyclonedds" || name == "cyclone") return Middleware::kCycloneDds;
+  throw std::invalid_argument("unknown middleware '" + std::string(name) +
+                              "': expected 'fastdds' or 'cyclonedds'");
+}
+
+Middleware DefaultMiddleware() {
+  const char* env = std::getenv("RIDERLESS_MIDDLEWARE");
+  if (env == nullptr || *env == '\0') return Middleware::kCycloneDds;
+  try {
+    return ParseMiddleware(env);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("RIDERLESS_MIDDLEWARE: ") + e.what());
+  }
+}
+
+namespace {
+
+bool IsIpv4(const std::string& s) {
+  in_addr a{};
+  return inet_pton(AF_INET, s.c_str(), &a) == 1;
+}
+
+}  // namespace
+
+void Validate(const BusOptions& o) {
+  if (o.domain_id < 0 || o.domain_id > kMaxDomainId) {
+    throw std::invalid_argument("domain id " + std::to_string(o.domain_id) +
+                                " out of range: expected 0.." + std::to_string(kMaxDomainId));
+  }
+  if (o.max_participant_index < 0 || o.max_participant_index > 119) {
+    throw std::invalid_argument("max participant index " +
+                                std::to_string(o.max_participant_index) +
+                                " out of range: expected 0..119");
+  }
+  if (o.network == Network::kConfigured) {
+    if (!IsIpv4(o.interface_address)) {
+      throw std::invalid_argument("interface address '" + o.interface_address +
+                                  "' is not an IPv4 address (e.g. 127.0.0.1)");
+    }
+    if (o.peers.empty()) {
+      throw std::invalid_argument("no discovery peers: give at least one IPv4 address");
+    }
+    for (const auto& p : o.peers) {
+      if (!IsIpv4(p)) {
+        throw std::invalid_argument("peer '" + p + "' is not an IPv4 address");
+      }
+    }
+  }
+}
+
+void AddBusOptions(CLI::App& app, BusOptions& options) {
+  options.middleware = DefaultMiddleware();
+  auto* mw = app.add_option_function<std::string>(
+      "--middleware",
+      [&options](const std::string& v) { options.middleware = ParseMiddleware(v); },
+      "DDS vendor: fastdds | cyclonedds (default: $RIDERLESS_MIDDLEWARE, else cyclonedds)");
+  mw->check(CLI::IsMember({"fastdds", "cyclonedds", "fast", "cyclone"}));
+  mw->group("Bus");
+  app.add_option("--domain", options.domain_id, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
+      ->envname("RIDERLESS_DOMAIN")
+      ->check(CLI::Range(0, kMaxDomainId))
+      ->group("Bus");
+  app.add_option_function<std::string>(
+         "--network",
+         [&options](const std::string& v) {
+           options.network = v == "vendor" ? Network::kVendor : Network::kConfigured;
+         },
+         "configured: bind --interface, unicast discovery to --peers, no multicast (default); "
+         "vendor: the vendor's own XML configuration (CYCLONEDDS_URI, Fast DDS profiles)")
+      ->check(CLI::IsMember({"configured", "vendor"}))
+      ->group("Bus");
+  app.add_option("--interface", options.interface_address,
+                 "local IPv4 address DDS binds to (default 127.0.0.1: this machine only)")
+      ->group("Bus");
+  app.add_option("--peers", options.peers,
+                 "IPv4 addresses of the hosts to discover (default 127.0.0.1)")
+      ->delimiter(',')
+      ->group("Bus");
+  app.add_option("--max-participants", options.max_participant_index,
+                 "highest participant index probed per peer (default 15)")
+      ->check(CLI::Range(0, 119))
+      ->group("Bus");
+}
+
+}  // namespace riderless::bus

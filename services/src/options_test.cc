@@ -1,0 +1,77 @@
+#include "riderless/bus/options.h"
+
+#include <cstdlib>
+
+#include <CLI/CLI.hpp>
+#include <gtest/gtest.h>
+
+namespace riderless::bus {
+namespace {
+
+TEST(BusOptions, ParsesMiddlewareNames) {
+  EXPECT_EQ(ParseMiddleware("fastdds"), Middleware::kFastDds);
+  EXPECT_EQ(ParseMiddleware("cyclonedds"), Middleware::kCycloneDds);
+  try {
+    ParseMiddleware("opendds");
+    FAIL() << "accepted an unknown vendor";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("expected 'fastdds' or 'cyclonedds'"),
+              std::string::npos);
+  }
+}
+
+TEST(BusOptions, RejectsOutOfRangeDomainAndBadAddresses) {
+  BusOptions o;
+  o.domain_id = 233;
+  EXPECT_THROW(Validate(o), std::invalid_argument);
+  o.domain_id = 7;
+  EXPECT_NO_THROW(Validate(o));
+  o.peers = {"not-an-address"};
+  EXPECT_THROW(Validate(o), std::invalid_argument);
+  o.peers = {};
+  EXPECT_THROW(Validate(o), std::invalid_argument);
+}
+
+TEST(BusOptions, CommandLineSetsEveryField) {
+  ::unsetenv("RIDERLESS_MIDDLEWARE");
+  ::unsetenv("RIDERLESS_DOMAIN");
+  CLI::App app{"t"};
+  BusOptions o;
+  AddBusOptions(app, o);
+  const char* argv[] = {"t", "--middleware", "fastdds", "--domain", "42",
+                        "--peers", "10.0.0.1,10.0.0.2", "--interface", "10.0.0.1"};
+  app.parse(9, const_cast<char**>(argv));
+  EXPECT_EQ(o.middleware, Middleware::kFastDds);
+  EXPECT_EQ(o.domain_id, 42);
+  EXPECT_EQ(o.peers, (std::vector<std::string>{"10.0.0.1", "10.0.0.2"}));
+  EXPECT_EQ(o.interface_address, "10.0.0.1");
+}
+
+TEST(BusOptions, EnvironmentGivesTheDefaults) {
+  ::setenv("RIDERLESS_MIDDLEWARE", "fastdds", 1);
+  ::setenv("RIDERLESS_DOMAIN", "17", 1);
+  CLI::App app{"t"};
+  BusOptions o;
+  AddBusOptions(app, o);
+  const char* argv[] = {"t"};
+  app.parse(1, const_cast<char**>(argv));
+  EXPECT_EQ(o.middleware, Middleware::kFastDds);
+  EXPECT_EQ(o.domain_id, 17);
+  ::setenv("RIDERLESS_MIDDLEWARE", "zenoh", 1);
+  CLI::App app2{"t"};
+  EXPECT_THROW(AddBusOptions(app2, o), std::invalid_argument);
+  ::unsetenv("RIDERLESS_MIDDLEWARE");
+  ::unsetenv("RIDERLESS_DOMAIN");
+}
+
+TEST(BusOptions, OutOfRangeDomainOnTheCommandLineIsAParseError) {
+  ::unsetenv("RIDERLESS_DOMAIN");
+  CLI::App app{"t"};
+  BusOptions o;
+  AddBusOptions(app, o);
+  const char* argv[] = {"t", "--domain", "300"};
+  EXPECT_THROW(app.parse(3, const_cast<char**>(argv)), CLI::ValidationError);
+}
+
+}  // namespace
+}  // namespace riderless::bus

@@ -1,0 +1,22 @@
+# Integration tests: real processes on the real middleware, each test on its own DDS domain
+# (test_domains.h), all DDS traffic on loopback or in network namespaces the tests create.
+
+add_library(riderless_test_support STATIC process.cc)
+target_include_directories(riderless_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(riderless_test_support PUBLIC
+  RIDERLESS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  RIDERLESS_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/tests"
+  RIDERLESS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_options(riderless_test_support PRIVATE ${RIDERLESS_WARNINGS})
+
+# A helper process for the bus tests (not installed).
+add_executable(bus_probe bus_probe.cc)
+target_link_libraries(bus_probe PRIVATE riderless_bus riderless_service nlohmann_json::nlohmann_json)
+target_compile_options(bus_probe PRIVATE ${RIDERLESS_WARNINGS})
+set_target_properties(bus_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+riderless_test(cross_vendor_test
+  SOURCES cross_vendor_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS dds TIMEOUT 90)
+add_dependencies(cross_vendor_test bus_probe)

@@ -1,0 +1,248 @@
+// bus_probe: a small program the integration tests run as a real process on one vendor, to
+// check what another process on the same or the other vendor sends or answers.
+//
+//   bus_probe send    --middleware X --domain D [--count N]   publish the reference samples
+//   bus_probe receive --middleware Y --domain D               check them field by field
+//   bus_probe pong    --middleware Y --domain D               answer each State with a Command
+//   bus_probe ping    --middleware X --domain D --count N     measure State→Command round trip
+//
+// receive prints one JSON line {"topic":..., "received":n, "mismatched":m} per topic and
+// exits 0 only when every topic arrived intact; ping prints discovery time and round-trip
+// percentiles as JSON.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "reference_samples.h"
+#include "riderless/bus/bus.h"
+#include "riderless/service/cli.h"
+
+using namespace riderless::bus;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+template <typename T>
+bool WaitMatched(Writer<T>& w, Clock::time_point deadline) {
+  while (Clock::now() < deadline) {
+    if (w.Status().matched_readers > 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+
+int Send(Participant& p, int count, double seconds) {
+  auto state = p.CreateWriter<State>();
+  auto command = p.CreateWriter<Command>();
+  auto health = p.CreateWriter<Health>();
+  auto gains = p.CreateWriter<GainSchedule>();
+  auto ack = p.CreateWriter<GainScheduleAck>();
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  // Best-effort topics are sent over and over until the receiver has had time; reliable
+  // ones once each, after the receiver matched (health is volatile: a sample written before
+  // the match is, correctly, not delivered).
+  const bool matched = WaitMatched(*state, end) && WaitMatched(*command, end) &&
+                       WaitMatched(*health, end) && WaitMatched(*gains, end) &&
+                       WaitMatched(*ack, end);
+  if (!matched) {
+    std::cerr << "bus_probe: no receiver matched every topic\n";
+    return 1;
+  }
+  for (int i = 0; i < count; ++i) {
+    gains->Write(testing_samples::Reference<GainSchedule>(i));
+    ack->Write(testing_samples::Reference<GainScheduleAck>(i));
+    health->Write(testing_samples::Reference<Health>(i));
+  }
+  while (Clock::now() < end) {
+    for (int i = 0; i < count; ++i) {
+      state->Write(testing_samples::Reference<State>(i));
+      command->Write(testing_samples::Reference<Command>(i));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return 0;
+}
+
+template <typename T>
+struct Tally {
+  std::unique_ptr<Reader<T>> reader;
+  int count;
+  std::vector<bool> seen;
+  int received = 0;
+  int mismatched = 0;
+  void Poll() {
+    T s;
+    while (reader->Take(s)) {
+      const int i = testing_samples::IndexOf(s);
+      if (i < 0 || i >= count || !(s == testing_samples::Reference<T>(i))) {
+        ++mismatched;
+        continue;
+      }
+      if (!seen[static_cast<std::size_t>(i)]) {
+        seen[static_cast<std::size_t>(i)] = true;
+        ++received;
+      }
+    }
+  }
+  bool Done() const { return received == count; }
+  nlohmann::json Report() const {
+    return {{"topic", std::string(Topic<T>::kSpec.name)},
+            {"received", received},
+            {"expected", count},
+            {"mismatched", mismatched}};
+  }
+};
+
+template <typename T>
+Tally<T> MakeTally(Participant& p, int count) {
+  return Tally<T>{p.CreateReader<T>(), count, std::vector<bool>(static_cast<std::size_t>(count)),
+                  0, 0};
+}
+
+int Receive(Participant& p, int count, double seconds) {
+  auto state = MakeTally<State>(p, count);
+  auto command = MakeTally<Command>(p, count);
+  auto health = MakeTally<Health>(p, count);
+  auto gains = MakeTally<GainSchedule>(p, count);
+  auto ack = MakeTally<GainScheduleAck>(p, count);
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  // Gains and acks are keep-last-1 per bicycle in the QoS table, and the reference samples
+  // give each index its own bicycle_id, so all of them arrive.
+  while (Clock::now() < end) {
+    state.Poll();
+    command.Poll();
+    health.Poll();
+    gains.Poll();
+    ack.Poll();
+    if (state.Done() && command.Done() && health.Done() && gains.Done() && ack.Done()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  bool ok = true;
+  for (const auto& r : {state.Report(), command.Report(), health.Report(), gains.Report(),
+                        ack.Report()}) {
+    std::cout << r.dump() << "\n";
+    ok = ok && r["received"] == r["expected"] && r["mismatched"] == 0;
+  }
+  std::cout.flush();
+  return ok ? 0 : 1;
+}
+
+int Pong(Participant& p, double seconds) {
+  auto states = p.CreateReader<State>();
+  auto commands = p.CreateWriter<Command>();
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  State s;
+  Command c;
+  while (Clock::now() < end) {
+    if (!states->Wait(std::chrono::milliseconds(100))) continue;
+    while (states->Take(s)) {
+      c.bicycle_id = s.bicycle_id;
+      c.state_sequence_number = s.sequence_number;
+      c.state_sample_time_ns = s.sample_time_ns;
+      c.sent_time_ns = MonotonicNowNs();
+      commands->Write(c);
+    }
+  }
+  return 0;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(i, v.size() - 1)];
+}
+
+int Ping(Participant& p, int count, double period_ms, double seconds) {
+  const auto t0 = Clock::now();
+  auto states = p.CreateWriter<State>();
+  auto commands = p.CreateReader<Command>();
+  const auto end = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  // Discovery: until the pong's reader matched and its answer comes back.
+  State s;
+  Command c;
+  double discovery_s = -1;
+  if (WaitMatched(*states, end)) {
+    for (std::uint64_t seq = 1; Clock::now() < end && discovery_s < 0; ++seq) {
+      s.sequence_number = seq;
+      s.sample_time_ns = MonotonicNowNs();
+      states->Write(s);
+      if (commands->Wait(std::chrono::milliseconds(20))) {
+        while (commands->Take(c)) {}
+        discovery_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      }
+    }
+  }
+  if (discovery_s < 0) {
+    std::cout << nlohmann::json{{"error", "no answer from pong"}}.dump() << "\n";
+    return 1;
+  }
+  std::vector<double> rtt_us;
+  rtt_us.reserve(static_cast<std::size_t>(count));
+  int lost = 0;
+  auto next = Clock::now();
+  for (int i = 0; i < count && Clock::now() < end; ++i) {
+    next += std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double, std::milli>(period_ms));
+    std::this_thread::sleep_until(next);
+    s.sequence_number = 1'000'000 + static_cast<std::uint64_t>(i);
+    s.sample_time_ns = MonotonicNowNs();
+    states->Write(s);
+    bool got = false;
+    const auto wait_until = Clock::now() + std::chrono::milliseconds(50);
+    while (!got && Clock::now() < wait_until) {
+      if (!commands->Wait(std::chrono::milliseconds(50))) break;
+      while (commands->Take(c)) {
+        if (c.state_sequence_number == s.sequence_number) {
+          rtt_us.push_back(static_cast<double>(MonotonicNowNs() - c.state_sample_time_ns) / 1e3);
+          got = true;
+        }
+      }
+    }
+    if (!got) ++lost;
+  }
+  nlohmann::json out = {{"discovery_s", discovery_s},
+                        {"samples", rtt_us.size()},
+                        {"lost", lost},
+                        {"rtt_us",
+                         {{"p50", Percentile(rtt_us, 0.5)},
+                          {"p99", Percentile(rtt_us, 0.99)},
+                          {"max", Percentile(rtt_us, 1.0)}}}};
+  std::cout << out.dump() << "\n";
+  return rtt_us.empty() ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return riderless::service::RunMain("bus_probe", [&] {
+    CLI::App app{"bus_probe: exercise the riderless bus from a separate process", "bus_probe"};
+    BusOptions bus;
+    AddBusOptions(app, bus);
+    std::string role;
+    int count = 8;
+    double seconds = 10;
+    double period_ms = 1;
+    app.add_option("role", role, "send | receive | ping | pong")
+        ->required()
+        ->check(CLI::IsMember({"send", "receive", "ping", "pong"}));
+    app.add_option("--count", count, "samples per topic (send/receive) or pings")
+        ->check(CLI::Range(1, 1'000'000));
+    app.add_option("--seconds", seconds, "give up after this long");
+    app.add_option("--period-ms", period_ms, "ping period");
+    riderless::service::ParseOrExit(app, argc, argv);
+    auto p = CreateParticipant(bus);
+    if (role == "send") return Send(*p, count, seconds);
+    if (role == "receive") return Receive(*p, count, seconds);
+    if (role == "pong") return Pong(*p, seconds);
+    return Ping(*p, count, period_ms, seconds);
+  });
+}

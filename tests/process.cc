@@ -1,0 +1,136 @@
+#include "process.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+extern char** environ;
+
+namespace riderless::testing {
+
+std::string BinDir() { return RIDERLESS_BIN_DIR; }
+std::string TestBinDir() { return RIDERLESS_TEST_BIN_DIR; }
+
+namespace {
+
+std::string TempPath(const std::string& tag) {
+  const char* tmp = std::getenv("TMPDIR");
+  std::string dir = tmp != nullptr ? tmp : "/tmp";
+  std::string templ = dir + "/riderless-" + tag + "-XXXXXX";
+  std::vector<char> buf(templ.begin(), templ.end());
+  buf.push_back('\0');
+  const int fd = ::mkstemp(buf.data());
+  if (fd < 0) throw std::runtime_error("mkstemp failed");
+  ::close(fd);
+  return buf.data();
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+Process::Process(std::vector<std::string> argv, std::map<std::string, std::string> env)
+    : argv_(std::move(argv)) {
+  out_path_ = TempPath("out");
+  err_path_ = TempPath("err");
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out_path_.c_str(), O_WRONLY | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err_path_.c_str(), O_WRONLY | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+
+  std::map<std::string, std::string> all;
+  for (char** e = environ; *e != nullptr; ++e) {
+    std::string kv = *e;
+    const auto eq = kv.find('=');
+    if (eq != std::string::npos) all[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  for (const auto& [k, v] : env) all[k] = v;
+  std::vector<std::string> env_strings;
+  for (const auto& [k, v] : all) env_strings.push_back(k + "=" + v);
+  std::vector<char*> envp;
+  for (auto& s : env_strings) envp.push_back(s.data());
+  envp.push_back(nullptr);
+  std::vector<char*> args;
+  for (auto& a : argv_) args.push_back(a.data());
+  args.push_back(nullptr);
+
+  const int rc = posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), envp.data());
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) {
+    throw std::runtime_error("cannot start " + argv_[0] + ": " + std::strerror(rc));
+  }
+}
+
+Process::~Process() {
+  if (pid_ > 0 && !exited_) Kill();
+  ::unlink(out_path_.c_str());
+  ::unlink(err_path_.c_str());
+}
+
+int Process::Wait(std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (!exited_) {
+    int st = 0;
+    const pid_t r = ::waitpid(pid_, &st, WNOHANG);
+    if (r == pid_) {
+      exited_ = true;
+      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      break;
+    }
+    if (std::chrono::steady_clock::now() >= end) return -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return status_;
+}
+
+bool Process::Running() { return Wait(std::chrono::milliseconds(0)) == -1; }
+
+int Process::Stop(int sig, std::chrono::milliseconds grace) {
+  if (!exited_) ::kill(pid_, sig);
+  const int rc = Wait(grace);
+  if (rc != -1) return rc;
+  Kill();
+  return status_;
+}
+
+void Process::Kill() {
+  if (exited_) return;
+  ::kill(pid_, SIGKILL);
+  Wait(std::chrono::milliseconds(5000));
+}
+
+std::string Process::Stdout() const { return ReadFile(out_path_); }
+std::string Process::Stderr() const { return ReadFile(err_path_); }
+
+std::vector<std::string> Process::StdoutLines() const {
+  std::vector<std::string> lines;
+  std::istringstream in(Stdout());
+  for (std::string l; std::getline(in, l);) {
+    if (!l.empty()) lines.push_back(l);
+  }
+  return lines;
+}
+
+std::string Process::Describe() const {
+  std::string cmd;
+  for (const auto& a : argv_) cmd += a + " ";
+  return "command: " + cmd + "\n--- stdout ---\n" + Stdout() + "\n--- stderr ---\n" + Stderr();
+}
+
+}  // namespace riderless::testing

@@ -1,0 +1,19 @@
+#pragma once
+
+// One DDS domain id per integration test, so `ctest -j` never mixes two tests' traffic.
+// An enum numbers them, which makes a clash impossible; add new tests at the end. Tests
+// with several cases (the four vendor pairings) take a block of ids.
+
+namespace riderless::testing {
+
+inline constexpr int kPairings = 4;
+
+enum TestDomain : int {
+  kDomainCrossVendorTopics = 20,                       // +pairing
+  kDomainCrossVendorRoundTrip = kDomainCrossVendorTopics + kPairings,
+  kDomainBusProbeBadInput = kDomainCrossVendorRoundTrip + kPairings,
+  kDomainClosedLoop = kDomainBusProbeBadInput + 1,     // +pairing
+  kDomainNextFree = kDomainClosedLoop + kPairings,
+};
+
+}  // namespace riderless::testing

@@ -34,10 +34,11 @@ endif()
 #   plant      riderless-plant
 #   controller riderless-controller
 #   monitor    riderless-monitor
-#   tools      riderless (umbrella), riderless-bench
+#   bench      riderless-bench: latency and jitter measurement runs
+#   tools      riderless (umbrella: runs plant, controller and monitor together)
 #   tests      multi-process integration tests
 # RIDERLESS_COMPONENTS builds a subset (e.g. "model;gains") for work on one layer.
-set(RIDERLESS_ALL_COMPONENTS idl services model gains plant controller monitor tools tests)
+set(RIDERLESS_ALL_COMPONENTS idl services model gains plant controller monitor bench tools tests)
 set(RIDERLESS_COMPONENTS "${RIDERLESS_ALL_COMPONENTS}" CACHE STRING "Folders to build")
 foreach(component IN LISTS RIDERLESS_ALL_COMPONENTS)
   if(component IN_LIST RIDERLESS_COMPONENTS AND EXISTS ${CMAKE_SOURCE_DIR}/${component}/CMakeLists.txt)

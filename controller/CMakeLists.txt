@@ -1,0 +1,24 @@
+# riderless-controller: the control law behind a small interface, the lock-free schedule
+# swap, the loader that checks schedules off the real-time path, and the service.
+
+riderless_library(riderless_controller
+  SOURCES src/gain_scheduled_controller.cc src/schedule_loader.cc
+  DEPS riderless_gains riderless_model)
+
+riderless_executable(riderless-controller
+  SOURCES src/controller_main.cc src/controller_node.cc
+  DEPS riderless_controller riderless_bus riderless_service spdlog::spdlog nlohmann_json::nlohmann_json)
+target_compile_definitions(riderless-controller PRIVATE
+  RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")
+
+riderless_test(realtime_box_test SOURCES src/realtime_box_test.cc DEPS riderless_controller)
+riderless_test(gain_scheduled_controller_test
+  SOURCES src/gain_scheduled_controller_test.cc
+  DEPS riderless_controller)
+riderless_benchmark(control_law_benchmark
+  SOURCES control_law_benchmark.cc
+  DEPS riderless_controller)
+if(TARGET control_law_benchmark)
+  target_compile_definitions(control_law_benchmark PRIVATE
+    RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")
+endif()

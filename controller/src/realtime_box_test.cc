@@ -1,0 +1,87 @@
+#include "riderless/controller/realtime_box.h"
+
+#include <atomic>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+namespace riderless::controller {
+namespace {
+
+struct Config {
+  explicit Config(int v) : value(v) { ++alive; }
+  ~Config() { --alive; }
+  int value;
+  static inline std::atomic<int> alive{0};
+};
+
+TEST(RealtimeBox, EmptyUntilFirstPublish) {
+  RealtimeBox<Config> box;
+  EXPECT_EQ(box.Acquire(), nullptr);
+  box.Publish(std::make_unique<Config>(1));
+  bool swapped = false;
+  ASSERT_NE(box.Acquire(&swapped), nullptr);
+  EXPECT_TRUE(swapped);
+  EXPECT_EQ(box.current()->value, 1);
+  EXPECT_EQ(box.Acquire(&swapped)->value, 1);
+  EXPECT_FALSE(swapped);
+}
+
+TEST(RealtimeBox, NewestPublishWinsAndNothingLeaks) {
+  {
+    RealtimeBox<Config> box;
+    box.Publish(std::make_unique<Config>(1));
+    box.Publish(std::make_unique<Config>(2));  // supersedes 1 before the loop saw it
+    EXPECT_EQ(Config::alive, 1);
+    EXPECT_EQ(box.Acquire()->value, 2);
+    box.Publish(std::make_unique<Config>(3));
+    EXPECT_EQ(box.Acquire()->value, 3);  // 2 is parked for the loader
+    EXPECT_EQ(Config::alive, 2);
+    EXPECT_TRUE(box.Reclaim());
+    EXPECT_EQ(Config::alive, 1);
+  }
+  EXPECT_EQ(Config::alive, 0);
+}
+
+TEST(RealtimeBox, SwapIsDeferredNotBlockedWhileTheLoaderHasNotReclaimed) {
+  RealtimeBox<Config> box;
+  box.Publish(std::make_unique<Config>(1));
+  box.Acquire();
+  box.Publish(std::make_unique<Config>(2));
+  EXPECT_EQ(box.Acquire()->value, 2);  // 1 retired
+  box.Publish(std::make_unique<Config>(3));
+  bool swapped = true;
+  EXPECT_EQ(box.Acquire(&swapped)->value, 2);  // retired slot full: keep 2 this period
+  EXPECT_FALSE(swapped);
+  box.Reclaim();
+  EXPECT_EQ(box.Acquire(&swapped)->value, 3);
+  EXPECT_TRUE(swapped);
+}
+
+TEST(RealtimeBox, ConcurrentPublishAndAcquireSeeOnlyWholeObjects) {
+  RealtimeBox<Config> box;
+  std::atomic<bool> done{false};
+  std::thread loader([&] {
+    for (int i = 1; i <= 20000; ++i) {
+      box.Publish(std::make_unique<Config>(i));
+      box.Reclaim();
+    }
+    done = true;
+  });
+  int last = 0;
+  long acquisitions = 0;
+  while (!done || box.Acquire()->value != 20000) {
+    Config* c = box.Acquire();
+    if (c == nullptr) continue;
+    ASSERT_GE(c->value, last);  // never goes back to an older configuration
+    last = c->value;
+    ++acquisitions;
+  }
+  loader.join();
+  box.Reclaim();
+  EXPECT_GT(acquisitions, 0);
+  EXPECT_EQ(last <= 20000, true);
+}
+
+}  // namespace
+}  // namespace riderless::controller

@@ -1,0 +1,24 @@
+# riderless-monitor: a rule engine that knows nothing of DDS (fed samples and time, unit
+# tested with synthetic streams), and the service that wires it to the bus.
+
+riderless_library(riderless_monitor
+  SOURCES src/channel.cc src/config.cc src/engine.cc src/output.cc
+  DEPS nlohmann_json::nlohmann_json)
+# The engine reads the bus's plain message structs (riderless/bus/messages.h, header-only,
+# no vendor code) but links nothing of the bus, so its tests and benchmark carry no DDS.
+target_include_directories(riderless_monitor PUBLIC
+  $<TARGET_PROPERTY:riderless_bus,INTERFACE_INCLUDE_DIRECTORIES>)
+
+riderless_executable(riderless-monitor
+  SOURCES src/monitor_main.cc
+  DEPS riderless_monitor riderless_bus riderless_service Threads::Threads)
+
+riderless_test(monitor_engine_test SOURCES src/engine_test.cc DEPS riderless_monitor)
+riderless_test(monitor_config_test SOURCES src/config_test.cc DEPS riderless_monitor)
+riderless_benchmark(monitor_rules_benchmark
+  SOURCES rules_benchmark.cc
+  DEPS riderless_monitor)
+if(TARGET monitor_config_test)
+  target_compile_definitions(monitor_config_test PRIVATE
+    RIDERLESS_MONITOR_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+endif()

@@ -1,0 +1,106 @@
+#pragma once
+
+/// @file
+/// The monitor's thresholds: one struct with sensible defaults, optionally overridden by a
+/// JSON file (format "riderless.monitor-config/1", documented in monitor/README.md). Every
+/// angle in the file is in degrees and every time in milliseconds or seconds as the key's
+/// suffix says; in this struct everything is SI (rad, ns, fractions).
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace riderless::monitor {
+
+/// A bad config file: the message names the file, the key and what was expected.
+class ConfigError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+struct MonitorConfig {
+  /// The control period the rules measure against (--period-ms), ns.
+  std::int64_t period_ns = 10'000'000;
+
+  /// How a level goes down again: a condition must have stayed below its (lowered)
+  /// threshold for this long before the level drops. Raising is immediate.
+  std::int64_t clear_hold_ns = 500'000'000;
+
+  struct Saturation {
+    /// Sliding window for the fraction at the limit, ns.
+    std::int64_t window_ns = 1'000'000'000;
+    /// Any saturated command in the window raises WARN (each saturated one is counted).
+    bool warn_on_any = true;
+    /// Fraction of the window's commands at the limit that raises WARN / ERROR.
+    double warn_fraction = 0.05;
+    double error_fraction = 0.5;
+  } saturation;
+
+  struct Deadline {
+    /// A command answering its state later than this (State.command_latency_ns) is a miss;
+    /// 0 means one period.
+    std::int64_t budget_ns = 0;
+    /// Misses (late, missing or rejected commands) within the window that raise WARN / ERROR.
+    std::int64_t window_ns = 1'000'000'000;
+    int warn_misses = 1;
+    int error_misses = 10;
+    /// State stream: |interval − period| of consecutive states (plant clock) above these
+    /// raises WARN / ERROR; a sequence gap (states never seen) counts in `state_gap_*`.
+    std::int64_t jitter_warn_ns = 2'000'000;
+    std::int64_t jitter_error_ns = 5'000'000;
+    int state_gap_warn = 1;    ///< states missing from the stream within the window
+    int state_gap_error = 10;
+    /// Controller compute time (Command.compute_time_ns) that raises WARN / ERROR.
+    std::int64_t compute_warn_ns = 1'000'000;
+    std::int64_t compute_error_ns = 5'000'000;
+  } deadline;
+
+  struct Roll {
+    double warn_rad = 5.0 * 3.14159265358979323846 / 180.0;
+    double error_rad = 15.0 * 3.14159265358979323846 / 180.0;
+    /// |φ| at or above this: fallen (ERROR, latched until the plant restarts). The plant's
+    /// default fall angle is 30°.
+    double fallen_rad = 30.0 * 3.14159265358979323846 / 180.0;
+    /// |φ| must drop this far below a threshold before its level can clear.
+    double hysteresis_rad = 1.0 * 3.14159265358979323846 / 180.0;
+  } roll;
+
+  struct Liveness {
+    /// Silent for this many periods: WARN; for `stale_periods`: STALE.
+    int warn_periods = 5;
+    int stale_periods = 10;
+    /// Nothing at all since the monitor started, for this long: STALE (covers discovery).
+    std::int64_t startup_grace_ns = 5'000'000'000;
+    /// Two source ids on one topic for one bicycle, both heard within this many periods:
+    /// a second source (ERROR). A new source after a longer silence is a restart (WARN).
+    int second_source_periods = 3;
+    /// How long a restart keeps the level at WARN.
+    std::int64_t restart_hold_ns = 2'000'000'000;
+    /// false for the uncontrolled scenario: no controller expected, none reported.
+    bool expect_controller = true;
+  } liveness;
+
+  struct Gains {
+    /// How long a rejected schedule (or a speed outside the certified range) keeps WARN.
+    std::int64_t rejected_hold_ns = 5'000'000'000;
+  } gains;
+
+  /// The deadline budget in force (budget_ns, or one period when it is 0).
+  std::int64_t budget_ns() const { return deadline.budget_ns > 0 ? deadline.budget_ns : period_ns; }
+};
+
+/// Overrides `config` with the keys present in the JSON `text` ("where" names the source in
+/// messages). Unknown keys, wrong types and out-of-range values throw ConfigError.
+void ApplyConfigJson(std::string_view text, std::string_view where, MonitorConfig& config);
+
+/// Reads `path` and applies it (ApplyConfigJson). Throws ConfigError if unreadable.
+MonitorConfig LoadConfig(const std::string& path, MonitorConfig defaults = {});
+
+/// Checks the thresholds are ordered (warn < error < fallen, ...). Throws ConfigError.
+void Validate(const MonitorConfig& config, std::string_view where);
+
+/// The config as the JSON document a file would hold (for --print-config and the README).
+std::string ToJson(const MonitorConfig& config);
+
+}  // namespace riderless::monitor

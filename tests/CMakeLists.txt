@@ -1,13 +1,13 @@
 # Integration tests: real processes on the real middleware, each test on its own DDS domain
 # (test_domains.h), all DDS traffic on loopback or in network namespaces the tests create.
 
-add_library(riderless_test_support STATIC process.cc)
-target_include_directories(riderless_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(riderless_test_support PUBLIC
+add_library(riderless_test_support INTERFACE)
+target_include_directories(riderless_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(riderless_test_support INTERFACE riderless_service)
+target_compile_definitions(riderless_test_support INTERFACE
   RIDERLESS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
   RIDERLESS_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/tests"
   RIDERLESS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_compile_options(riderless_test_support PRIVATE ${RIDERLESS_WARNINGS})
 
 # A helper process for the bus tests (not installed).
 add_executable(bus_probe bus_probe.cc)
@@ -20,3 +20,10 @@ riderless_test(cross_vendor_test
   DEPS riderless_test_support nlohmann_json::nlohmann_json
   LABELS dds TIMEOUT 90)
 add_dependencies(cross_vendor_test bus_probe)
+
+# riderless-monitor as a real process, fed by an in-test bus participant on the other vendor.
+riderless_test(monitor_process_test
+  SOURCES monitor_process_test.cc
+  DEPS riderless_test_support riderless_bus nlohmann_json::nlohmann_json
+  LABELS dds TIMEOUT 60)
+add_dependencies(monitor_process_test riderless-monitor)

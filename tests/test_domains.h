@@ -13,7 +13,10 @@ enum TestDomain : int {
   kDomainCrossVendorRoundTrip = kDomainCrossVendorTopics + kPairings,
   kDomainBusProbeBadInput = kDomainCrossVendorRoundTrip + kPairings,
   kDomainClosedLoop = kDomainBusProbeBadInput + 1,     // +pairing
-  kDomainNextFree = kDomainClosedLoop + kPairings,
+  kDomainMonitorProcess = kDomainClosedLoop + kPairings,  // +vendor combination (2)
+  kDomainMonitorBadInput = kDomainMonitorProcess + 2,
+  kDomainBenchRun = kDomainMonitorBadInput + 1,          // +case (4)
+  kDomainNextFree = kDomainBenchRun + 4,
 };
 
 }  // namespace riderless::testing

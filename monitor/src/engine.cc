@@ -501,7 +501,11 @@ class BicycleRules {
 
   void ProposeSaturation(std::int64_t now, int /*this_one*/) {
     const auto& s = c_.saturation;
-    const double f = saturation_window_.fraction();
+    // Fraction of the window's time at the limit: saturated commands over the commands a
+    // full window holds (so the very first command, saturated, is 1 %, not 100 %).
+    const auto expected = static_cast<std::uint64_t>(s.window_ns / c_.period_ns);
+    const double f = static_cast<double>(saturation_window_.hits()) /
+                     static_cast<double>(std::max<std::uint64_t>({saturation_window_.total(), expected, 1}));
     const Level desired = f >= s.error_fraction ? Level::kError
                           : (f >= s.warn_fraction || (s.warn_on_any && saturation_window_.hits() > 0))
                               ? Level::kWarn

@@ -1,0 +1,46 @@
+# riderless_plant_sim: the simulated bicycle behind the Plant interface, its speed profiles,
+# disturbances, sensors, scenarios, recorder and summary. No DDS here: riderless-plant's DDS
+# modes wrap PlantLoop with a bus-backed CommandSource.
+
+riderless_library(riderless_plant_sim
+  SOURCES
+    src/bicycle_simulator.cc
+    src/model_inspection.cc
+    src/plant_loop.cc
+    src/recorder.cc
+    src/roll_disturbance.cc
+    src/run_summary.cc
+    src/scenario.cc
+    src/sensors.cc
+    src/speed_profile.cc
+  DEPS riderless_model nlohmann_json::nlohmann_json Threads::Threads)
+
+riderless_executable(riderless-plant
+  SOURCES src/plant_main.cc
+  DEPS riderless_plant_sim riderless_model CLI11::CLI11 spdlog::spdlog)
+
+riderless_test(riderless_plant_sim_test
+  SOURCES
+    src/bicycle_simulator_test.cc
+    src/model_inspection_test.cc
+    src/recorder_test.cc
+    src/roll_disturbance_test.cc
+    src/run_summary_test.cc
+    src/scenario_test.cc
+    src/sensors_test.cc
+    src/speed_profile_test.cc
+    src/test_gains.cc
+    src/alloc_counter.cc
+    src/plant_main_test.cc
+  DEPS riderless_plant_sim
+  LABELS plant)
+if(TARGET riderless_plant_sim_test)
+  target_compile_definitions(riderless_plant_sim_test PRIVATE
+    RIDERLESS_PLANT_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    RIDERLESS_PLANT_EXE="$<TARGET_FILE:riderless-plant>")
+  add_dependencies(riderless_plant_sim_test riderless-plant)
+endif()
+
+riderless_benchmark(riderless_plant_simulator_benchmark
+  SOURCES simulator_benchmark.cc
+  DEPS riderless_plant_sim)

@@ -1,0 +1,59 @@
+#pragma once
+
+/// @file
+/// Where the periodic loop gets its steering torque. In-process here (a fixed gain vector, or
+/// nothing for the uncontrolled bicycle); the DDS modes of riderless-plant implement the same
+/// interface with the command topic (the latest Command, judged against the period).
+
+#include <array>
+#include <cstdint>
+
+#include "riderless/plant/plant_interface.h"
+
+namespace riderless::plant {
+
+/// One period's command as the loop sees it.
+struct CommandSample {
+  enum class Status {
+    kFresh,    ///< answers this period's state, in time
+    kLate,     ///< the newest command answers an earlier state (counted as late)
+    kMissing,  ///< no command at all this period (counted as missing)
+  };
+  Status status = Status::kMissing;
+  double torque = 0.0;      ///< N·m; meaningful unless kMissing
+  double latency_us = 0.0;  ///< state sent → command received; 0 for in-process sources
+};
+
+class CommandSource {
+ public:
+  virtual ~CommandSource() = default;
+  /// The command for the period that starts with `state`. **Real-time path**: no allocation,
+  /// no blocking beyond what the mode defines (lockstep waits with a timeout).
+  virtual CommandSample Command(const PlantState& state) = 0;
+};
+
+/// No controller: the uncontrolled bicycle. Always a fresh zero torque.
+class ZeroCommandSource final : public CommandSource {
+ public:
+  CommandSample Command(const PlantState&) override {
+    return {CommandSample::Status::kFresh, 0.0, 0.0};
+  }
+};
+
+/// u = K·x with x = [φ, δ, φ̇, δ̇] (the paper's u = K(v)x sign convention, so a stabilising K
+/// has the signs the closed loop needs; no speed scheduling). Computed synchronously, so the
+/// command is always fresh with zero latency.
+class FixedGainCommandSource final : public CommandSource {
+ public:
+  explicit FixedGainCommandSource(const std::array<double, 4>& k) : k_(k) {}
+  CommandSample Command(const PlantState& s) override {
+    const double u = k_[0] * s.phi + k_[1] * s.delta + k_[2] * s.phi_dot + k_[3] * s.delta_dot;
+    return {CommandSample::Status::kFresh, u, 0.0};
+  }
+  const std::array<double, 4>& gains() const { return k_; }
+
+ private:
+  std::array<double, 4> k_;
+};
+
+}  // namespace riderless::plant

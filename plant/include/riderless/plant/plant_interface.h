@@ -1,0 +1,84 @@
+#pragma once
+
+/// @file
+/// The plant as the periodic loop sees it, in the style of a ros2_control hardware
+/// interface: the loop reads the state, writes the steering torque, and advances one period.
+/// Behind it today: the simulated bicycle (BicycleSimulator). Later: a gateway to the real
+/// bicycle over a serial link, where read() returns the latest sensor frame, write() queues the
+/// torque frame and advance() waits for (or checks) the next frame from the bicycle.
+///
+/// Every method here runs in the real-time loop: implementations must not allocate, lock or
+/// block on I/O in read(), write() or advance().
+
+#include <cstdint>
+#include <string_view>
+
+namespace riderless::plant {
+
+/// What the plant reports at the start of a period. With the sensor chain on, the angles,
+/// rates and speed are the *measured* values; otherwise the exact simulated state.
+struct PlantState {
+  double t = 0.0;          ///< time since the start of the run, s
+  double phi = 0.0;        ///< roll angle, rad (positive: leaning right)
+  double delta = 0.0;      ///< steer angle, rad (positive: steering right)
+  double phi_dot = 0.0;    ///< roll rate, rad/s
+  double delta_dot = 0.0;  ///< steer rate, rad/s
+  double v = 0.0;          ///< forward speed, m/s
+  std::uint64_t period = 0;  ///< index of the period this state starts
+  bool fallen = false;     ///< the run is over: |φ| reached the fall angle
+};
+
+/// What happened to a torque passed to write().
+enum class CommandStatus {
+  kApplied,    ///< within the actuator limit, applied as given
+  kSaturated,  ///< finite and plausible but beyond the actuator limit: clamped to it
+  kRejected,   ///< non-finite or implausibly large: not applied; the last valid torque holds
+};
+
+/// What happened over one completed period, for the recorder and the summary. A hardware
+/// gateway reports the measured state in `x` and NaN for what it cannot know (t_phi).
+struct PeriodRecord {
+  std::uint64_t period = 0;
+  double t = 0.0;          ///< start of the period, s
+  double x[4] = {0, 0, 0, 0};  ///< state [φ, δ, φ̇, δ̇] at t (true state for the simulator)
+  double v = 0.0;          ///< speed at t, m/s
+  double u_cmd = 0.0;      ///< last torque passed to write() for this period (may be NaN)
+  double u_applied = 0.0;  ///< torque actually held over the period, N·m
+  double t_phi = 0.0;      ///< mean roll-torque disturbance over the period, N·m
+  bool saturated = false;  ///< the valid command exceeded the actuator limit
+  double phi_end = 0.0;    ///< roll at the end of the period, rad (true value for the simulator)
+  CommandStatus status = CommandStatus::kApplied;  ///< of the last write() for this period
+};
+
+class Plant {
+ public:
+  virtual ~Plant() = default;
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+
+  /// The state at the start of the current period. **Real-time path.**
+  virtual PlantState read() = 0;
+
+  /// The steering torque (N·m) to hold over the current period (zero-order hold). May be
+  /// called more than once before advance(); the last call wins. If it is not called at all,
+  /// the previous period's torque holds. **Real-time path.**
+  virtual CommandStatus write(double steer_torque) = 0;
+
+  /// Ends the current period: the simulator integrates over it, the hardware gateway waits for
+  /// the bicycle's next frame. Does nothing once the plant reports fallen. **Real-time path.**
+  virtual void advance() = 0;
+
+  /// The period advance() last completed (all zero before the first advance()).
+  virtual const PeriodRecord& last_period() const = 0;
+
+  /// The period, s (10 ms for the prototype).
+  virtual double period() const = 0;
+
+  /// Short identifier for logs, e.g. "sim:paper".
+  virtual std::string_view name() const = 0;
+
+ protected:
+  Plant() = default;
+};
+
+}  // namespace riderless::plant

@@ -1,0 +1,71 @@
+#pragma once
+
+/// @file
+/// Per-period CSV record of a run. The periodic path only copies a row into a preallocated
+/// lock-free ring (Record() never blocks and never allocates; a full ring drops the row and
+/// counts it); a background thread formats the rows, writes them with whole lines per write
+/// and flushes each batch, so a killed run leaves a readable file up to the last batch
+/// (≤ one writer interval, 20 ms by default, behind).
+///
+/// Header, exactly:  t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us
+/// SI units and radians; u_cmd is NaN ("nan") for a period with no command.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <thread>
+
+#include "riderless/plant/spsc_ring.h"
+
+namespace riderless::plant {
+
+/// One CSV row.
+struct RecordRow {
+  double t, phi, delta, phi_dot, delta_dot, v, u_cmd, u_applied, t_phi, latency_us;
+};
+
+inline constexpr const char* kRecordHeader =
+    "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us";
+
+class Recorder {
+ public:
+  /// Opens (truncates) `path`, writes and flushes the header, starts the writer thread.
+  /// `capacity` rows of buffer (default 8192: 80 s of 10 ms periods even if the disk stalls).
+  /// Throws std::runtime_error naming the path if it cannot be opened.
+  explicit Recorder(const std::string& path, std::size_t capacity = 8192,
+                    std::chrono::milliseconds writer_interval = std::chrono::milliseconds(20));
+  /// Stop()s.
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  /// Queues one row. **Real-time safe**: a copy into the ring; false (counted in dropped())
+  /// if the ring is full.
+  bool Record(const RecordRow& row) noexcept;
+
+  /// Writes whatever is queued, stops the writer and closes the file. Idempotent. Throws
+  /// std::runtime_error if a write failed (disk full...).
+  void Stop();
+
+  std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
+  std::uint64_t written() const noexcept { return written_.load(std::memory_order_relaxed); }
+  const std::string& path() const { return path_; }
+
+ private:
+  void WriterLoop();
+  bool Drain();  // false on a write error
+
+  std::string path_;
+  int fd_ = -1;
+  SpscRing<RecordRow> ring_;
+  std::chrono::milliseconds interval_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> dropped_{0}, written_{0};
+  std::atomic<bool> failed_{false};
+  std::string error_;
+  std::thread writer_;
+  bool stopped_ = false;
+};
+
+}  // namespace riderless::plant

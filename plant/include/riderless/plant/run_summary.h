@@ -1,0 +1,75 @@
+#pragma once
+
+/// @file
+/// The end-of-run summary (`--json`), accumulated period by period without allocation.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace riderless::plant {
+
+/// Command latencies in 1 µs bins up to `max_us`, plus an overflow count and the exact
+/// maximum. Allocates once, at construction; Add() is **real-time safe**.
+class LatencyHistogram {
+ public:
+  explicit LatencyHistogram(std::uint32_t max_us = 100000);
+  void Add(double latency_us) noexcept;
+  std::uint64_t count() const { return count_; }
+  /// The q-quantile (0 ≤ q ≤ 1), µs, to 1 µs resolution (the lower edge of the bin holding
+  /// it; the exact max for samples beyond max_us). 0 when empty.
+  double Quantile(double q) const;
+  double max() const { return max_; }
+
+ private:
+  std::vector<std::uint32_t> bins_;
+  std::uint64_t overflow_ = 0, count_ = 0;
+  double max_ = 0.0;
+};
+
+/// Accumulates a run. Add*() are **real-time safe**.
+class RunSummary {
+ public:
+  explicit RunSummary(double dt) : dt_(dt) {}
+
+  /// One period: the roll at its start, the command as received, the torque applied, whether
+  /// it was saturated (|valid command| > limit).
+  void AddPeriod(double phi, double u_cmd, double u_applied, bool saturated) noexcept;
+  void AddLate() noexcept { ++late_; }
+  void AddMissing() noexcept { ++missing_; }
+  void AddRejected() noexcept { ++rejected_; }
+  void AddLatency(double us) noexcept { latency_.Add(us); }
+  /// The end of the run: final time and roll, fallen or not.
+  void Finish(double t_end, double phi_final, bool fallen) noexcept;
+  void SetDroppedRows(std::uint64_t n) noexcept { dropped_rows_ = n; }
+
+  /// {"fallen", "t_end", "phi_final_rad", "phi_max_abs_rad", "u_max_abs_Nm", "u_cmd_max_abs_Nm",
+  ///  "saturated_s", "late_commands", "missing_commands", "rejected_commands", "periods",
+  ///  "dropped_rows", "latency_us": {"p50", "p99", "max"}}
+  nlohmann::json ToJson() const;
+
+  bool fallen() const { return fallen_; }
+  double t_end() const { return t_end_; }
+  double phi_final() const { return phi_final_; }
+  double phi_max_abs() const { return phi_max_abs_; }
+  double u_max_abs() const { return u_max_abs_; }
+  double saturated_s() const { return static_cast<double>(saturated_periods_) * dt_; }
+  std::uint64_t periods() const { return periods_; }
+  std::uint64_t late() const { return late_; }
+  std::uint64_t missing() const { return missing_; }
+  std::uint64_t rejected() const { return rejected_; }
+  const LatencyHistogram& latency() const { return latency_; }
+
+ private:
+  double dt_;
+  bool fallen_ = false;
+  double t_end_ = 0.0, phi_final_ = 0.0, phi_max_abs_ = 0.0;
+  double u_max_abs_ = 0.0, u_cmd_max_abs_ = 0.0;
+  std::uint64_t periods_ = 0, saturated_periods_ = 0;
+  std::uint64_t late_ = 0, missing_ = 0, rejected_ = 0, dropped_rows_ = 0;
+  LatencyHistogram latency_;
+};
+
+}  // namespace riderless::plant

@@ -1,0 +1,167 @@
+#include "riderless/plant/model_inspection.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "riderless/model/analysis.h"
+
+namespace riderless::plant {
+namespace {
+
+bool ParseNumber(const std::string& s, double* out) {
+  std::size_t used = 0;
+  try {
+    *out = std::stod(s, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return used == s.size() && std::isfinite(*out);
+}
+
+std::string FindOnPath(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    if (dir.empty()) dir = ".";
+    const std::string candidate = dir + "/" + program;
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return {};
+}
+
+std::string Quote(const std::string& s) {  // for a gnuplot string literal
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+std::size_t SpeedRange::count() const {
+  return static_cast<std::size_t>(std::floor((stop - start) / step + 1e-9)) + 1;
+}
+
+SpeedRange ParseSpeedRange(const std::string& text) {
+  const auto fail = [&](const std::string& what) -> SpeedRange {
+    throw std::invalid_argument("--speeds '" + text + "': " + what +
+                                "; expected start:stop:step in m/s, e.g. 0:10:0.5");
+  };
+  std::vector<std::string> parts;
+  std::stringstream in(text);
+  std::string part;
+  while (std::getline(in, part, ':')) parts.push_back(part);
+  if (parts.size() != 3 || text.back() == ':') return fail("not three fields");
+  SpeedRange r;
+  if (!ParseNumber(parts[0], &r.start)) return fail("start '" + parts[0] + "' is not a finite number");
+  if (!ParseNumber(parts[1], &r.stop)) return fail("stop '" + parts[1] + "' is not a finite number");
+  if (!ParseNumber(parts[2], &r.step)) return fail("step '" + parts[2] + "' is not a finite number");
+  if (r.start < 0) return fail("start < 0 (the model is for forward motion)");
+  if (r.stop < r.start) return fail("stop < start");
+  if (!(r.step > 0)) return fail("step ≤ 0");
+  if ((r.stop - r.start) / r.step > 1e5) return fail("more than 100000 speeds");
+  return r;
+}
+
+nlohmann::json EigenvalueReport(const model::LpvModel& m, const SpeedRange& speeds) {
+  nlohmann::json out;
+  out["model"] = m.name();
+  out["source"] = m.source();
+  const auto weave = model::WeaveSpeed(m);
+  const auto capsize = model::CapsizeSpeed(m);
+  out["weave_speed"] = weave ? nlohmann::json(*weave) : nlohmann::json(nullptr);
+  out["capsize_speed"] = capsize ? nlohmann::json(*capsize) : nlohmann::json(nullptr);
+  nlohmann::json list = nlohmann::json::array();
+  for (std::size_t i = 0; i < speeds.count(); ++i) {
+    const double v = speeds.at(i);
+    nlohmann::json ev = nlohmann::json::array();
+    for (const auto& z : model::Eigenvalues(m, v)) ev.push_back({z.real(), z.imag()});
+    list.push_back({{"v", v}, {"eigenvalues", ev}});
+  }
+  out["speeds"] = std::move(list);
+  return out;
+}
+
+void PlotEigenvalues(const nlohmann::json& report, const std::string& png_path) {
+  const std::string gnuplot = FindOnPath("gnuplot");
+  if (gnuplot.empty()) {
+    throw std::runtime_error("--plot " + png_path + ": gnuplot not found on PATH; install the "
+                             "Debian package gnuplot-nox (apt-get install gnuplot-nox)");
+  }
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("riderless-plot-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path data = dir / "eigenvalues.dat";
+  const fs::path script = dir / "plot.gp";
+  const fs::path errors = dir / "gnuplot.err";
+  {
+    std::ofstream d(data);
+    // One block per eigenvalue index (sorted by real part): v re im.
+    for (int k = 0; k < 4; ++k) {
+      for (const auto& s : report.at("speeds")) {
+        const auto& z = s.at("eigenvalues").at(k);
+        d << s.at("v").get<double>() << ' ' << z.at(0).get<double>() << ' '
+          << z.at(1).get<double>() << '\n';
+      }
+      d << "\n\n";
+    }
+  }
+  {
+    std::ofstream g(script);
+    const std::string name = report.at("model").get<std::string>();
+    g << "set terminal pngcairo size 1400,600 enhanced font 'Sans,11'\n"
+      << "set output " << Quote(png_path) << "\n"
+      << "set multiplot layout 1,2 title " << Quote("Eigenvalues of A(v), model " + name) << "\n"
+      << "set grid\nset key off\n"
+      << "set title 'Complex plane (cf. Fig. 3); o: lowest speed'\n"
+      << "set xlabel 'Re {/Symbol l} (1/s)'\nset ylabel 'Im {/Symbol l} (1/s)'\n"
+      << "plot for [k=0:3] " << Quote(data.string())
+      << " index k using 2:3 with points pt 7 ps 0.6 lc k+1, "
+      << "for [k=0:3] " << Quote(data.string())
+      << " index k every ::0::0 using 2:3 with points pt 6 ps 2.5 lw 2 lc rgb 'red'\n"
+      << "set title 'Real (solid) and imaginary (dotted) parts vs speed (cf. Fig. 4)'\n"
+      << "set xlabel 'v (m/s)'\nset ylabel '{/Symbol l} (1/s)'\n"
+      << "set xzeroaxis lt -1\n";
+    for (const char* key : {"weave_speed", "capsize_speed"}) {
+      if (!report.at(key).is_null()) {
+        const double v = report.at(key).get<double>();
+        g << "set arrow from " << v << ", graph 0 to " << v
+          << ", graph 1 nohead dt 2 lc rgb 'gray40'\n"
+          << "set label " << Quote(std::string(key[0] == 'w' ? "v_w" : "v_c") + " = " +
+                                   std::to_string(v).substr(0, 5))
+          << " at " << v << ", graph 0.95 offset 0.5,0\n";
+      }
+    }
+    g << "plot for [k=0:3] " << Quote(data.string())
+      << " index k using 1:2 with linespoints pt 7 ps 0.5 lc k+1, "
+      << "for [k=0:3] " << Quote(data.string())
+      << " index k using 1:($3 >= 0 ? $3 : 1/0) with lines dt 3 lc k+1\n"
+      << "unset multiplot\n";
+  }
+  const std::string command = "'" + gnuplot + "' '" + script.string() + "' 2> '" +
+                              errors.string() + "'";
+  const int status = std::system(command.c_str());
+  std::string err;
+  {
+    std::ifstream e(errors);
+    std::getline(e, err, '\0');
+  }
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  if (status != 0) {
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    throw std::runtime_error("--plot " + png_path + ": gnuplot failed (exit status " +
+                             std::to_string(code) + "): " + err);
+  }
+}
+
+}  // namespace riderless::plant

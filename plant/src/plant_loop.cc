@@ -1,0 +1,69 @@
+#include "riderless/plant/plant_loop.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace riderless::plant {
+
+PlantLoop::PlantLoop(Plant& plant, CommandSource& source, RunSummary& summary,
+                     Recorder* recorder, double duration)
+    : plant_(plant), source_(source), summary_(summary), recorder_(recorder) {
+  if (!(std::isfinite(duration) && duration > 0)) {
+    throw std::invalid_argument("PlantLoop: duration " + std::to_string(duration) +
+                                " s; expected a positive number of seconds");
+  }
+  max_periods_ = static_cast<std::uint64_t>(std::llround(duration / plant.period()));
+}
+
+bool PlantLoop::done() const { return periods_ >= max_periods_ || plant_.read().fallen; }
+
+PlantLoop::TickResult PlantLoop::Tick() {
+  TickResult result;
+  if (done()) return result;
+  const PlantState state = plant_.read();
+  result.command = source_.Command(state);
+  const CommandSample& c = result.command;
+  double u_cmd = std::numeric_limits<double>::quiet_NaN();
+  if (c.status == CommandSample::Status::kMissing) {
+    summary_.AddMissing();  // nothing written: the previous torque holds
+  } else {
+    if (c.status == CommandSample::Status::kLate) summary_.AddLate();
+    summary_.AddLatency(c.latency_us);
+    u_cmd = c.torque;
+    if (plant_.write(c.torque) == CommandStatus::kRejected) {
+      summary_.AddRejected();
+      result.rejected_burst_started = !in_rejected_burst_;
+      in_rejected_burst_ = true;
+    } else {
+      in_rejected_burst_ = false;
+    }
+  }
+  plant_.advance();
+  ++periods_;
+  const PeriodRecord& r = plant_.last_period();
+  summary_.AddPeriod(r.x[0], u_cmd, r.u_applied, r.saturated);
+  if (recorder_ != nullptr) {
+    recorder_->Record({r.t, r.x[0], r.x[1], r.x[2], r.x[3], r.v, u_cmd, r.u_applied, r.t_phi,
+                       c.status == CommandSample::Status::kMissing
+                           ? std::numeric_limits<double>::quiet_NaN()
+                           : c.latency_us});
+  }
+  result.ran = true;
+  return result;
+}
+
+std::uint64_t PlantLoop::RunToEnd() {
+  std::uint64_t n = 0;
+  while (Tick().ran) ++n;
+  return n;
+}
+
+void PlantLoop::Finish() {
+  const PlantState s = plant_.read();
+  summary_.Finish(s.t, periods_ > 0 ? plant_.last_period().phi_end : s.phi, s.fallen);
+  if (recorder_ != nullptr) summary_.SetDroppedRows(recorder_->dropped());
+}
+
+}  // namespace riderless::plant

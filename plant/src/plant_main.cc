@@ -1,0 +1,218 @@
+// riderless-plant: the simulated bicycle.
+//
+// Modes (one per run):
+//   --eigenvalues   model inspection: eigenvalues over a speed range, weave/capsize speeds,
+//                   optionally a plot (no simulation)
+//   --scenario      offline run: the scenario against an in-process command source (a fixed
+//                   gain vector, or none), as fast as it computes, no DDS
+// The DDS real-time and lockstep modes plug in as further CommandSource implementations and
+// pacing around the same PlantLoop::Tick() (see RunSimulation below).
+
+#include <array>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "riderless/model/model_loader.h"
+#include "riderless/plant/bicycle_simulator.h"
+#include "riderless/plant/command_source.h"
+#include "riderless/plant/model_inspection.h"
+#include "riderless/plant/plant_loop.h"
+#include "riderless/plant/recorder.h"
+#include "riderless/plant/run_summary.h"
+#include "riderless/plant/scenario.h"
+
+namespace {
+
+using riderless::plant::CommandSource;
+
+struct Options {
+  std::optional<std::string> model;
+  bool eigenvalues = false;
+  std::string speeds = "0:10:0.5";
+  bool json = false;
+  std::string plot;
+  std::string scenario;
+  std::string gains_vector;
+  bool no_controller = false;
+  std::optional<double> duration;
+  std::string record;
+  bool sensors = false;
+  std::uint64_t seed = 1;
+  std::optional<double> torque_limit;
+  std::optional<double> fall_angle_deg;
+};
+
+std::array<double, 4> ParseGains(const std::string& text) {
+  std::array<double, 4> k{};
+  std::stringstream in(text);
+  std::string part;
+  int n = 0;
+  while (std::getline(in, part, ',')) {
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (n >= 4 || used != part.size() || part.empty() || !std::isfinite(x)) {
+      throw std::invalid_argument("--gains-vector '" + text +
+                                  "': expected four finite numbers k_phi,k_delta,k_phi_dot,"
+                                  "k_delta_dot (u = K·x, N·m/rad and N·m·s/rad)");
+    }
+    k[n++] = x;
+  }
+  if (n != 4) {
+    throw std::invalid_argument("--gains-vector '" + text + "': " + std::to_string(n) +
+                                " numbers; expected four k_phi,k_delta,k_phi_dot,k_delta_dot");
+  }
+  return k;
+}
+
+int RunEigenvalues(const Options& o) {
+  const auto model = riderless::model::LoadModel(o.model.value_or("paper"));
+  const auto range = riderless::plant::ParseSpeedRange(o.speeds);
+  const nlohmann::json report = riderless::plant::EigenvalueReport(model, range);
+  if (!o.plot.empty()) riderless::plant::PlotEigenvalues(report, o.plot);
+  if (o.json) {
+    std::cout << report.dump() << "\n";
+    return 0;
+  }
+  auto speed = [](const nlohmann::json& j) {
+    return j.is_null() ? std::string("none in [0, 20] m/s") : std::to_string(j.get<double>()) + " m/s";
+  };
+  std::cout << "model " << model.name() << " (" << model.source() << ")\n"
+            << "weave speed   " << speed(report["weave_speed"]) << "\n"
+            << "capsize speed " << speed(report["capsize_speed"]) << "\n";
+  for (const auto& s : report["speeds"]) {
+    std::printf("v = %6.3f m/s:", s["v"].get<double>());
+    for (const auto& z : s["eigenvalues"])
+      std::printf("  %9.4f%+9.4fi", z[0].get<double>(), z[1].get<double>());
+    std::printf("\n");
+  }
+  return 0;
+}
+
+// The simulation loop for any command source. The DDS modes add pacing (clock_nanosleep
+// with TIMER_ABSTIME, or waiting for the answering command) around loop.Tick().
+nlohmann::json RunSimulation(riderless::plant::BicycleSimulator& sim, CommandSource& source,
+                             double duration, const std::string& record_path) {
+  std::unique_ptr<riderless::plant::Recorder> recorder;
+  if (!record_path.empty()) recorder = std::make_unique<riderless::plant::Recorder>(record_path);
+  riderless::plant::RunSummary summary(sim.period());
+  riderless::plant::PlantLoop loop(sim, source, summary, recorder.get(), duration);
+  for (;;) {
+    const auto r = loop.Tick();
+    if (!r.ran) break;
+    if (r.rejected_burst_started) {
+      spdlog::warn("t = {:.2f} s: rejected steering command {} (non-finite or |u| > {} N·m); "
+                   "holding the last valid torque {} N·m",
+                   sim.t(), r.command.torque, sim.config().plausible_torque,
+                   sim.last_valid_torque());
+    }
+  }
+  loop.Finish();
+  if (recorder) {
+    recorder->Stop();
+    summary.SetDroppedRows(recorder->dropped());
+  }
+  return summary.ToJson();
+}
+
+int RunScenario(const Options& o) {
+  riderless::plant::Scenario scenario = riderless::plant::LoadScenario(o.scenario);
+  const std::string model_spec = o.model.value_or(scenario.model.value_or("paper"));
+  const auto model = riderless::model::LoadModel(model_spec);
+  if (o.fall_angle_deg) {
+    if (!(*o.fall_angle_deg > 0 && *o.fall_angle_deg <= 90))
+      throw std::invalid_argument("--fall-angle-deg: expected an angle in (0, 90] degrees");
+    scenario.fall_angle = *o.fall_angle_deg * M_PI / 180.0;
+  }
+  if (o.torque_limit) scenario.torque_limit = *o.torque_limit;
+  const double duration = o.duration.value_or(scenario.duration);
+
+  riderless::plant::SimulatorConfig config;
+  config.sensors.enabled = o.sensors;
+  config.sensors.seed = o.seed;
+  riderless::plant::BicycleSimulator sim = riderless::plant::MakeSimulator(scenario, model, config);
+
+  std::unique_ptr<CommandSource> source;
+  const bool controlled = scenario.controlled && !o.no_controller;
+  if (controlled) {
+    if (o.gains_vector.empty()) {
+      throw std::invalid_argument("scenario '" + scenario.name +
+                                  "' is controlled: give --gains-vector k_phi,k_delta,"
+                                  "k_phi_dot,k_delta_dot (u = K·x) or --no-controller");
+    }
+    source = std::make_unique<riderless::plant::FixedGainCommandSource>(ParseGains(o.gains_vector));
+  } else {
+    if (!o.gains_vector.empty())
+      spdlog::warn("scenario '{}' runs without a controller; --gains-vector ignored", scenario.name);
+    source = std::make_unique<riderless::plant::ZeroCommandSource>();
+  }
+
+  nlohmann::json summary = RunSimulation(sim, *source, duration, o.record);
+  summary["scenario"] = scenario.name;
+  summary["model"] = model.name();
+  summary["controlled"] = controlled;
+  if (o.json) {
+    std::cout << summary.dump() << "\n";
+  } else {
+    std::printf("%s on %s: %s at t = %.2f s, |phi| max %.2f deg, final %.2f deg, |u| max %.3f N·m, "
+                "saturated %.2f s\n",
+                scenario.name.c_str(), model.name().c_str(),
+                summary["fallen"].get<bool>() ? "FELL" : "upright", summary["t_end"].get<double>(),
+                summary["phi_max_abs_rad"].get<double>() * 180 / M_PI,
+                summary["phi_final_rad"].get<double>() * 180 / M_PI,
+                summary["u_max_abs_Nm"].get<double>(), summary["saturated_s"].get<double>());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"riderless-plant: the simulated riderless bicycle (Cerone et al. 2010)"};
+  Options o;
+  app.add_option("--model", o.model, "paper | benchmark | bicycle parameter file (JSON)");
+  auto* eig = app.add_flag("--eigenvalues", o.eigenvalues,
+                           "print the open-loop eigenvalues over --speeds, weave and capsize speeds");
+  app.add_option("--speeds", o.speeds, "speed range start:stop:step in m/s")->capture_default_str();
+  app.add_option("--plot", o.plot, "with --eigenvalues: also draw them to this PNG (gnuplot)");
+  app.add_flag("--json", o.json, "print one JSON object instead of text");
+  auto* scen = app.add_option("--scenario", o.scenario,
+                              "run a scenario offline: paper-uncontrolled | paper-controlled | "
+                              "paper-slap | scenario file (JSON)");
+  app.add_option("--gains-vector", o.gains_vector,
+                 "fixed state feedback u = K·x: k_phi,k_delta,k_phi_dot,k_delta_dot");
+  app.add_flag("--no-controller", o.no_controller, "run a controlled scenario with zero torque");
+  app.add_option("--duration", o.duration, "override the scenario's duration, s");
+  app.add_option("--record", o.record, "write every period to this CSV file");
+  app.add_flag("--sensors", o.sensors, "simulate the prototype's sensor chain (seeded)");
+  app.add_option("--seed", o.seed, "sensor noise seed")->capture_default_str();
+  app.add_option("--torque-limit", o.torque_limit, "actuator limit, N·m (default 1.5)");
+  app.add_option("--fall-angle-deg", o.fall_angle_deg, "fall angle, degrees (default 30)");
+  eig->excludes(scen);
+  scen->excludes(eig);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (o.eigenvalues) return RunEigenvalues(o);
+    if (!o.scenario.empty()) return RunScenario(o);
+    std::cerr << "riderless-plant: choose a mode: --eigenvalues or --scenario NAME|FILE "
+                 "(see --help)\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "riderless-plant: " << e.what() << "\n";
+    return 1;
+  }
+}

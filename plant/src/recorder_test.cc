@@ -1,0 +1,119 @@
+#include "riderless/plant/recorder.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace riderless::plant {
+namespace {
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("riderless-" + std::to_string(::getpid()) + "-" + name))
+      .string();
+}
+
+// Parses a record file: the header, then rows of 10 numbers. Fails the test on a malformed line.
+std::vector<std::vector<double>> ReadCsv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  EXPECT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, kRecordHeader);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream fields(line);
+    std::string f;
+    while (std::getline(fields, f, ',')) row.push_back(f == "nan" ? std::nan("") : std::stod(f));
+    EXPECT_EQ(row.size(), 10u) << "line: " << line;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+RecordRow Row(int k) {
+  const double t = k * 0.01;
+  return {t, 0.1 * k, -0.2, 0.3, 0.4, 1.7, k % 7 == 0 ? std::nan("") : 0.5, 0.5, -26.0, 12.5};
+}
+
+TEST(RecorderTest, FileIsParseableAfterTheWriterStops) {
+  const std::string path = TempPath("rec.csv");
+  {
+    Recorder rec(path);
+    for (int k = 0; k < 1050; ++k) {
+      ASSERT_TRUE(rec.Record(Row(k)));
+      if (k % 100 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    rec.Stop();
+    EXPECT_EQ(rec.written(), 1050u);
+    EXPECT_EQ(rec.dropped(), 0u);
+  }
+  const auto rows = ReadCsv(path);
+  ASSERT_EQ(rows.size(), 1050u);
+  EXPECT_DOUBLE_EQ(rows[3][0], 0.03);
+  EXPECT_DOUBLE_EQ(rows[3][1], 0.3);
+  EXPECT_TRUE(std::isnan(rows[7][6]));
+  EXPECT_DOUBLE_EQ(rows[8][8], -26.0);
+  EXPECT_DOUBLE_EQ(rows[8][9], 12.5);
+  std::filesystem::remove(path);
+}
+
+TEST(RecorderTest, FullRingDropsAndCounts) {
+  const std::string path = TempPath("drop.csv");
+  Recorder rec(path, /*capacity=*/8, std::chrono::milliseconds(10000));
+  int accepted = 0;
+  for (int k = 0; k < 20; ++k) accepted += rec.Record(Row(k)) ? 1 : 0;
+  EXPECT_EQ(accepted, 8);
+  EXPECT_EQ(rec.dropped(), 12u);
+  // Stop() still writes what was queued, without waiting for the interval.
+  const auto start = std::chrono::steady_clock::now();
+  rec.Stop();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(11));
+  EXPECT_EQ(ReadCsv(path).size(), 8u);
+  std::filesystem::remove(path);
+}
+
+TEST(RecorderTest, KilledRunLeavesAReadableFile) {
+  const std::string path = TempPath("killed.csv");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    Recorder rec(path, 8192, std::chrono::milliseconds(5));
+    for (int k = 0;; ++k) {
+      rec.Record(Row(k));
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status));
+  const auto rows = ReadCsv(path);  // header and whole rows only
+  EXPECT_GT(rows.size(), 50u);
+  for (std::size_t i = 0; i < rows.size(); ++i) EXPECT_NEAR(rows[i][0], 0.01 * i, 1e-9);
+  std::filesystem::remove(path);
+}
+
+TEST(RecorderTest, UnwritablePathNamesIt) {
+  try {
+    Recorder rec("/nonexistent-dir/x.csv");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-dir/x.csv"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace riderless::plant

@@ -47,8 +47,8 @@ int Send(Participant& p, int count, double seconds) {
   auto ack = p.CreateWriter<GainScheduleAck>();
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   // Best-effort topics are sent over and over until the receiver has had time; reliable
-  // ones once each, after the receiver matched (health is volatile: a sample written before
-  // the match is, correctly, not delivered).
+  // ones once each, after the receiver matched (they are all transient-local, so a reader
+  // that completes its side of discovery a moment later still gets them).
   const bool matched = WaitMatched(*state, end) && WaitMatched(*command, end) &&
                        WaitMatched(*health, end) && WaitMatched(*gains, end) &&
                        WaitMatched(*ack, end);

@@ -54,12 +54,14 @@ struct Topic<Command> {
                                    {Reliability::kBestEffort, Durability::kVolatile, 1,
                                     kControlPeriod, std::chrono::nanoseconds(0)}};
 };
-// Health: every level change matters to an operator, so reliable; a late-joining dashboard
-// gets the last few changes per bicycle.
+// Health: every level change matters to an operator, so reliable; transient-local so a
+// dashboard that joins late still gets the last changes per bicycle, i.e. the levels now.
+// (Volatile would also lose changes written in the moment between one side matching and the
+// other: Cyclone's volatile reader starts from the writer's next sample.)
 template <>
 struct Topic<Health> {
   static constexpr TopicSpec kSpec{"riderless/health", "riderless::msg::Health",
-                                   {Reliability::kReliable, Durability::kVolatile, 32,
+                                   {Reliability::kReliable, Durability::kTransientLocal, 32,
                                     std::chrono::nanoseconds(0), std::chrono::milliseconds(50)}};
 };
 // Gains and acknowledgements: reliable and transient-local, so a controller that starts

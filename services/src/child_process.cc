@@ -1,4 +1,4 @@
-#include "process.h"
+#include "riderless/service/child_process.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -16,10 +16,16 @@
 
 extern char** environ;
 
-namespace riderless::testing {
+namespace riderless::service {
 
-std::string BinDir() { return RIDERLESS_BIN_DIR; }
-std::string TestBinDir() { return RIDERLESS_TEST_BIN_DIR; }
+std::string ExecutableDir() {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  std::string p(buf, static_cast<std::size_t>(n));
+  const auto slash = p.rfind('/');
+  return slash == std::string::npos ? "." : p.substr(0, slash);
+}
 
 namespace {
 
@@ -44,14 +50,17 @@ std::string ReadFile(const std::string& path) {
 
 }  // namespace
 
-Process::Process(std::vector<std::string> argv, std::map<std::string, std::string> env)
+ChildProcess::ChildProcess(std::vector<std::string> argv, std::map<std::string, std::string> env,
+                           enum Stderr err)
     : argv_(std::move(argv)) {
   out_path_ = TempPath("out");
-  err_path_ = TempPath("err");
+  if (err == Stderr::kCapture) err_path_ = TempPath("err");
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, out_path_.c_str(), O_WRONLY | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, err_path_.c_str(), O_WRONLY | O_TRUNC, 0644);
+  if (!err_path_.empty()) {
+    posix_spawn_file_actions_addopen(&fa, 2, err_path_.c_str(), O_WRONLY | O_TRUNC, 0644);
+  }
   posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
 
   std::map<std::string, std::string> all;
@@ -77,13 +86,13 @@ Process::Process(std::vector<std::string> argv, std::map<std::string, std::strin
   }
 }
 
-Process::~Process() {
+ChildProcess::~ChildProcess() {
   if (pid_ > 0 && !exited_) Kill();
   ::unlink(out_path_.c_str());
-  ::unlink(err_path_.c_str());
+  if (!err_path_.empty()) ::unlink(err_path_.c_str());
 }
 
-int Process::Wait(std::chrono::milliseconds timeout) {
+int ChildProcess::Wait(std::chrono::milliseconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   while (!exited_) {
     int st = 0;
@@ -99,9 +108,9 @@ int Process::Wait(std::chrono::milliseconds timeout) {
   return status_;
 }
 
-bool Process::Running() { return Wait(std::chrono::milliseconds(0)) == -1; }
+bool ChildProcess::Running() { return Wait(std::chrono::milliseconds(0)) == -1; }
 
-int Process::Stop(int sig, std::chrono::milliseconds grace) {
+int ChildProcess::Stop(int sig, std::chrono::milliseconds grace) {
   if (!exited_) ::kill(pid_, sig);
   const int rc = Wait(grace);
   if (rc != -1) return rc;
@@ -109,16 +118,18 @@ int Process::Stop(int sig, std::chrono::milliseconds grace) {
   return status_;
 }
 
-void Process::Kill() {
+void ChildProcess::Kill() {
   if (exited_) return;
   ::kill(pid_, SIGKILL);
   Wait(std::chrono::milliseconds(5000));
 }
 
-std::string Process::Stdout() const { return ReadFile(out_path_); }
-std::string Process::Stderr() const { return ReadFile(err_path_); }
+std::string ChildProcess::Stdout() const { return ReadFile(out_path_); }
+std::string ChildProcess::Stderr() const {
+  return err_path_.empty() ? std::string() : ReadFile(err_path_);
+}
 
-std::vector<std::string> Process::StdoutLines() const {
+std::vector<std::string> ChildProcess::StdoutLines() const {
   std::vector<std::string> lines;
   std::istringstream in(Stdout());
   for (std::string l; std::getline(in, l);) {
@@ -127,10 +138,10 @@ std::vector<std::string> Process::StdoutLines() const {
   return lines;
 }
 
-std::string Process::Describe() const {
+std::string ChildProcess::Describe() const {
   std::string cmd;
   for (const auto& a : argv_) cmd += a + " ";
   return "command: " + cmd + "\n--- stdout ---\n" + Stdout() + "\n--- stderr ---\n" + Stderr();
 }
 
-}  // namespace riderless::testing
+}  // namespace riderless::service

@@ -1,8 +1,11 @@
 #include "riderless/plant/model_inspection.h"
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -122,13 +125,13 @@ void PlotEigenvalues(const nlohmann::json& report, const std::string& png_path) 
       << "set output " << Quote(png_path) << "\n"
       << "set multiplot layout 1,2 title " << Quote("Eigenvalues of A(v), model " + name) << "\n"
       << "set grid\nset key off\n"
-      << "set title 'Complex plane (cf. Fig. 3); o: lowest speed'\n"
+      << "set title 'Complex plane (cf. Fig. 3); red: Re > 0, blue: Re < 0; o: lowest speed'\n"
       << "set xlabel 'Re {/Symbol l} (1/s)'\nset ylabel 'Im {/Symbol l} (1/s)'\n"
       << "plot for [k=0:3] " << Quote(data.string())
-      << " index k using 2:3 with points pt 7 ps 0.6 lc k+1, "
+      << " index k using 2:3:($2 > 0 ? 0xd62728 : 0x1f77b4) with points pt 7 ps 0.6 lc rgb variable, "
       << "for [k=0:3] " << Quote(data.string())
       << " index k every ::0::0 using 2:3 with points pt 6 ps 2.5 lw 2 lc rgb 'red'\n"
-      << "set title 'Real (solid) and imaginary (dotted) parts vs speed (cf. Fig. 4)'\n"
+      << "set title 'Real parts (red > 0, blue < 0; cf. Fig. 4) and imaginary parts (gray) vs speed'\n"
       << "set xlabel 'v (m/s)'\nset ylabel '{/Symbol l} (1/s)'\n"
       << "set xzeroaxis lt -1\n";
     for (const char* key : {"weave_speed", "capsize_speed"}) {
@@ -138,18 +141,30 @@ void PlotEigenvalues(const nlohmann::json& report, const std::string& png_path) 
           << ", graph 1 nohead dt 2 lc rgb 'gray40'\n"
           << "set label " << Quote(std::string(key[0] == 'w' ? "v_w" : "v_c") + " = " +
                                    std::to_string(v).substr(0, 5))
-          << " at " << v << ", graph 0.95 offset 0.5,0\n";
+          << " at " << v << ", graph " << (key[0] == 'w' ? 0.95 : 0.89) << " offset 0.5,0\n";
       }
     }
     g << "plot for [k=0:3] " << Quote(data.string())
-      << " index k using 1:2 with linespoints pt 7 ps 0.5 lc k+1, "
+      << " index k using 1:2:($2 > 0 ? 0xd62728 : 0x1f77b4) with points pt 7 ps 0.5 lc rgb variable, "
       << "for [k=0:3] " << Quote(data.string())
-      << " index k using 1:($3 >= 0 ? $3 : 1/0) with lines dt 3 lc k+1\n"
+      << " index k using 1:($3 > 0 ? $3 : 1/0) with points pt 7 ps 0.2 lc rgb 'gray60'\n"
       << "unset multiplot\n";
   }
-  const std::string command = "'" + gnuplot + "' '" + script.string() + "' 2> '" +
-                              errors.string() + "'";
-  const int status = std::system(command.c_str());
+  // posix_spawn, not system(): no shell, so no quoting of paths.
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, errors.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::string arg0 = gnuplot, arg1 = script.string();
+  char* argv[] = {arg0.data(), arg1.data(), nullptr};
+  pid_t pid = 0;
+  int status = posix_spawn(&pid, gnuplot.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (status == 0) {
+    int wstatus = 0;
+    while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
+    }
+    status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
+  }
   std::string err;
   {
     std::ifstream e(errors);
@@ -158,9 +173,8 @@ void PlotEigenvalues(const nlohmann::json& report, const std::string& png_path) 
   std::error_code ec;
   fs::remove_all(dir, ec);
   if (status != 0) {
-    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    throw std::runtime_error("--plot " + png_path + ": gnuplot failed (exit status " +
-                             std::to_string(code) + "): " + err);
+    throw std::runtime_error("--plot " + png_path + ": gnuplot failed (status " +
+                             std::to_string(status) + "): " + err);
   }
 }
 

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Installs what is missing (deploy/install-deps.sh) and builds riderless into ./build.
+# Usage: deploy/build.sh [extra cmake -D options]
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+cd "$top"
+if [ "$(id -u)" -eq 0 ]; then
+  bash deploy/install-deps.sh
+else
+  echo "build.sh: not root, skipping package installation (run deploy/install-deps.sh as root)" >&2
+fi
+generator=()
+command -v ninja >/dev/null && generator=(-G Ninja)
+cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@"
+cmake --build build --parallel "$(nproc)"

@@ -1,0 +1,120 @@
+#include "bus_command_source.h"
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+namespace riderless::plant {
+
+BusCommandSource::BusCommandSource(bus::Participant& participant, const Plant& plant,
+                                   std::uint32_t bicycle_id, std::string model_name,
+                                   double actuator_limit, CommandDeadline deadline,
+                                   std::uint32_t source_id)
+    : states_(participant.CreateWriter<bus::State>()),
+      commands_(participant.CreateReader<bus::Command>()),
+      plant_(plant),
+      deadline_(deadline) {
+  out_.bicycle_id = bicycle_id;
+  out_.source_id = source_id;
+  out_.model_name = model_name;
+  out_.actuator_limit = actuator_limit;
+}
+
+void BusCommandSource::Publish(const PlantState& s, std::uint64_t sequence) {
+  const PeriodRecord& last = plant_.last_period();
+  out_.sequence_number = sequence;
+  out_.sample_time_ns = period_start_ns_;
+  out_.phi = s.phi;
+  out_.delta = s.delta;
+  out_.phi_dot = s.phi_dot;
+  out_.delta_dot = s.delta_dot;
+  out_.speed = s.v;
+  out_.applied_torque = last.u_applied;
+  out_.roll_disturbance = last.t_phi;
+  out_.command_latency_ns = last_latency_ns_;
+  out_.commands_late = late_;
+  out_.commands_missing = missing_;
+  out_.commands_rejected = rejected_;
+  states_->Write(out_);
+}
+
+CommandSample BusCommandSource::Command(const PlantState& state) {
+  if (period_start_ns_ == 0) period_start_ns_ = bus::MonotonicNowNs();
+  const std::uint64_t seq = state.period;
+  Publish(state, seq);
+  if (deadline_.uncontrolled) return {CommandSample::Status::kFresh, 0.0, 0.0};
+  const std::int64_t until =
+      deadline_.lockstep ? bus::MonotonicNowNs() + deadline_.lockstep_timeout_ns
+                         : period_start_ns_ + deadline_.period_ns - deadline_.guard_ns;
+  CommandSample result;
+  bool fresh = false, any = false;
+  double torque = 0;
+  std::int64_t arrival = 0;
+  while (!fresh) {
+    while (commands_->Take(in_)) {
+      if (in_.bicycle_id != out_.bicycle_id) continue;
+      // A failsafe command from a controller that lost us answers no state.
+      if (in_.state_sequence_number == seq && in_.state_sample_time_ns == period_start_ns_ &&
+          !in_.failsafe) {
+        fresh = true;
+        torque = in_.torque;
+        arrival = bus::MonotonicNowNs();
+      } else if (!fresh) {
+        any = true;
+        torque = in_.torque;
+      }
+    }
+    if (fresh) break;
+    const std::int64_t now = bus::MonotonicNowNs();
+    if (now >= until) break;
+    commands_->Wait(std::chrono::nanoseconds(until - now));
+  }
+  if (fresh) {
+    result.status = CommandSample::Status::kFresh;
+    last_latency_ns_ = arrival - period_start_ns_;
+    result.latency_us = static_cast<double>(last_latency_ns_) / 1e3;
+  } else if (any) {
+    // Answers an older state (or is a failsafe zero): applied, but late.
+    result.status = CommandSample::Status::kLate;
+    ++late_;
+    last_latency_ns_ = -1;
+  } else {
+    result.status = CommandSample::Status::kMissing;
+    ++missing_;
+    last_latency_ns_ = -1;
+  }
+  result.torque = torque;
+  return result;
+}
+
+bool BusCommandSource::Handshake(const PlantState& initial, std::int64_t timeout_ns) {
+  const std::int64_t end = bus::MonotonicNowNs() + timeout_ns;
+  // The run's sequence numbers start at 0 and a controller takes a lower sequence from the
+  // same source as stale, so the handshake speaks as another source (and with sequence
+  // numbers the run never reaches).
+  const std::uint32_t run_source = out_.source_id;
+  out_.source_id = run_source ^ 0x80000000u;
+  for (std::uint64_t k = 1ull << 62; bus::MonotonicNowNs() < end; ++k) {
+    period_start_ns_ = bus::MonotonicNowNs();
+    Publish(initial, k);
+    const std::int64_t until = std::min(end, period_start_ns_ + deadline_.period_ns);
+    while (bus::MonotonicNowNs() < until) {
+      if (commands_->Wait(std::chrono::nanoseconds(until - bus::MonotonicNowNs()))) {
+        while (commands_->Take(in_)) {
+          if (in_.bicycle_id == out_.bicycle_id && in_.state_sequence_number == k) {
+            while (commands_->Take(in_)) {
+            }
+            period_start_ns_ = 0;
+            out_.source_id = run_source;
+            return true;
+          }
+        }
+      }
+    }
+  }
+  period_start_ns_ = 0;
+  out_.source_id = run_source;
+  return false;
+}
+
+}  // namespace riderless::plant

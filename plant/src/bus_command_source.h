@@ -1,0 +1,69 @@
+#pragma once
+
+// The plant's side of the bus: each period publish the State, then take the Command that
+// answers it. Private to plant/ (riderless-plant's realtime and lockstep modes).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "riderless/bus/bus.h"
+#include "riderless/plant/command_source.h"
+#include "riderless/plant/plant_interface.h"
+
+namespace riderless::plant {
+
+/// How long a period waits for its command.
+struct CommandDeadline {
+  /// Real time: the command must arrive before the period's end less `guard_ns` (which
+  /// leaves the integration and the publication their share of the period). Lockstep: the
+  /// run waits up to `lockstep_timeout_ns` and counts a timeout as a missing command.
+  bool lockstep = false;
+  std::int64_t period_ns = 10'000'000;
+  std::int64_t guard_ns = 500'000;
+  std::int64_t lockstep_timeout_ns = 1'000'000'000;
+  /// No controller (the uncontrolled scenario): publish the state, apply zero, wait for nothing.
+  bool uncontrolled = false;
+};
+
+/// The period's command comes from riderless/command. Order within a period k starting at
+/// t_k: publish State k → wait for the Command answering k (until the deadline) → the loop
+/// applies it over [t_k, t_k+1]. So a command that is in time acts over the whole period it
+/// answers, as in the paper's 10 ms digital loop whose computation takes a small fraction
+/// of the period; the latency itself is measured and recorded, not simulated.
+class BusCommandSource final : public CommandSource {
+ public:
+  BusCommandSource(bus::Participant& participant, const Plant& plant, std::uint32_t bicycle_id,
+                   std::string model_name, double actuator_limit, CommandDeadline deadline,
+                   std::uint32_t source_id);
+
+  /// **Real-time path**: publishes, then waits on the command reader until the deadline.
+  CommandSample Command(const PlantState& state) override;
+
+  /// Before the run: publish the initial state until a controller answers it (true), or
+  /// `timeout_ns` passes (false). Proves discovery complete both ways, which "matched"
+  /// alone does not across vendors.
+  bool Handshake(const PlantState& initial, std::int64_t timeout_ns);
+
+  /// Commands whose torque the plant refused (non-finite or implausible), for the State.
+  void CountRejected() { ++rejected_; }
+  std::uint64_t late() const { return late_; }
+  std::uint64_t missing() const { return missing_; }
+  /// The start time of the current period (the State's sample time), CLOCK_MONOTONIC ns.
+  void SetPeriodStart(std::int64_t t_ns) { period_start_ns_ = t_ns; }
+
+ private:
+  void Publish(const PlantState& state, std::uint64_t sequence);
+
+  std::unique_ptr<bus::Writer<bus::State>> states_;
+  std::unique_ptr<bus::Reader<bus::Command>> commands_;
+  const Plant& plant_;
+  CommandDeadline deadline_;
+  bus::State out_;
+  bus::Command in_;
+  std::int64_t period_start_ns_ = 0;
+  std::int64_t last_latency_ns_ = -1;
+  std::uint64_t late_ = 0, missing_ = 0, rejected_ = 0;
+};
+
+}  // namespace riderless::plant

@@ -1,0 +1,158 @@
+#include "plant_service.h"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <memory>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "bus_command_source.h"
+#include "riderless/bus/bus.h"
+#include "riderless/plant/plant_loop.h"
+#include "riderless/plant/recorder.h"
+#include "riderless/plant/run_summary.h"
+#include "riderless/service/latency_histogram.h"
+#include "riderless/service/shutdown.h"
+
+namespace riderless::plant {
+namespace {
+
+timespec ToTimespec(std::int64_t ns) {
+  return {static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+}
+
+// Asks for what a real-time loop wants and says plainly what it got.
+nlohmann::json EnterRealtime(const BusRunOptions& o) {
+  nlohmann::json rt = {{"requested", o.rt}};
+  if (!o.rt) return rt;
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+    rt["memory_locked"] = true;
+  } else {
+    rt["memory_locked"] = false;
+    spdlog::warn("--rt: memory not locked ({}); page faults may delay periods", std::strerror(errno));
+  }
+  sched_param sp{};
+  sp.sched_priority = o.rt_priority;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0) {
+    rt["sched_fifo_priority"] = o.rt_priority;
+  } else {
+    rt["sched_fifo_priority"] = nullptr;
+    spdlog::warn("--rt: SCHED_FIFO not permitted ({}); running with the normal scheduler "
+                 "(needs root or CAP_SYS_NICE / an rtprio limit)",
+                 std::strerror(errno));
+  }
+  if (o.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(o.cpu, &set);
+    const bool pinned = pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
+    rt["cpu"] = pinned ? nlohmann::json(o.cpu) : nlohmann::json(nullptr);
+    if (!pinned) spdlog::warn("--rt: could not pin to CPU {}", o.cpu);
+  }
+  return rt;
+}
+
+}  // namespace
+
+nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
+  auto participant = bus::CreateParticipant(o.bus);
+  CommandDeadline deadline;
+  deadline.lockstep = o.lockstep;
+  deadline.period_ns = static_cast<std::int64_t>(sim.period() * 1e9 + 0.5);
+  deadline.lockstep_timeout_ns = o.lockstep_timeout_ms * 1'000'000;
+  deadline.uncontrolled = !o.controlled;
+  BusCommandSource source(*participant, sim, o.bicycle_id, o.model_name,
+                          sim.config().torque_limit, deadline, service::ProcessSourceId());
+
+  if (o.controlled) {
+    spdlog::info("waiting up to {:.0f} s for a controller on domain {} ({})",
+                 o.wait_for_controller_s, o.bus.domain_id, bus::ToString(o.bus.middleware));
+    if (!source.Handshake(sim.read(), static_cast<std::int64_t>(o.wait_for_controller_s * 1e9))) {
+      throw std::runtime_error("no controller answered within " +
+                               std::to_string(o.wait_for_controller_s) +
+                               " s: is riderless-controller running on domain " +
+                               std::to_string(o.bus.domain_id) + " with a matching --bicycle-id?");
+    }
+    spdlog::info("controller answered; starting the run");
+  }
+
+  std::unique_ptr<Recorder> recorder;
+  if (!o.record_path.empty()) recorder = std::make_unique<Recorder>(o.record_path);
+  RunSummary summary(sim.period());
+  PlantLoop loop(sim, source, summary, recorder.get(), o.duration_s);
+
+  // Said by this thread, not the loop: rejected-command bursts, counted by the loop.
+  std::atomic<std::uint64_t> bursts{0};
+  std::atomic<bool> finished{false};
+  std::thread reporter([&] {
+    std::uint64_t said = 0;
+    while (!finished.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (const auto b = bursts.load(); b != said) {
+        spdlog::warn("{} burst(s) of rejected steering commands (non-finite or |u| > {} N·m): "
+                     "the last valid torque was held",
+                     b - said, sim.config().plausible_torque);
+        said = b;
+      }
+    }
+  });
+
+  const nlohmann::json rt = EnterRealtime(o);
+  service::LatencyHistogram wake_jitter(20'000);  // wake-up lateness against the timer
+  std::uint64_t overruns = 0;
+  const std::int64_t period_ns = deadline.period_ns;
+  std::int64_t next = bus::MonotonicNowNs();
+  for (;;) {
+    if (service::ShutdownRequested()) break;
+    const std::int64_t start = o.lockstep ? bus::MonotonicNowNs() : next;
+    if (!o.lockstep) wake_jitter.Record(bus::MonotonicNowNs() - next);
+    source.SetPeriodStart(start);
+    const PlantLoop::TickResult r = loop.Tick();
+    if (!r.ran) break;
+    if (r.command.status != CommandSample::Status::kMissing &&
+        sim.last_period().status == CommandStatus::kRejected) {
+      source.CountRejected();
+    }
+    if (r.rejected_burst_started) bursts.fetch_add(1);
+    if (!o.lockstep) {
+      next += period_ns;
+      const std::int64_t now = bus::MonotonicNowNs();
+      if (now > next) {
+        // This period ran past the start of the next: skip ahead rather than run a burst
+        // of catch-up periods, and count it.
+        ++overruns;
+        next += ((now - next) / period_ns + 1) * period_ns;
+      }
+      const timespec ts = ToTimespec(next);
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+        if (service::ShutdownRequested()) break;
+      }
+    }
+  }
+  finished.store(true);
+  reporter.join();
+  loop.Finish();
+  if (recorder) {
+    recorder->Stop();
+    summary.SetDroppedRows(recorder->dropped());
+  }
+  nlohmann::json out = summary.ToJson();
+  out["mode"] = o.lockstep ? "lockstep" : "realtime";
+  out["middleware"] = std::string(bus::ToString(o.bus.middleware));
+  out["domain"] = o.bus.domain_id;
+  out["rt"] = rt;
+  if (!o.lockstep) {
+    out["period_jitter_us"] = wake_jitter.ToJson();
+    out["period_overruns"] = overruns;
+  }
+  return out;
+}
+
+}  // namespace riderless::plant

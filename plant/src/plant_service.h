@@ -1,0 +1,35 @@
+#pragma once
+
+// riderless-plant on the bus: the real-time mode (an absolute-time 10 ms timer) and the
+// lockstep mode (time advances when the answering command arrives). Private to plant/.
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "riderless/bus/options.h"
+#include "riderless/plant/bicycle_simulator.h"
+
+namespace riderless::plant {
+
+struct BusRunOptions {
+  bus::BusOptions bus;
+  bool lockstep = false;
+  bool controlled = true;
+  std::uint32_t bicycle_id = 1;
+  std::string model_name;
+  double wait_for_controller_s = 15;       ///< handshake timeout before the run starts
+  std::int64_t lockstep_timeout_ms = 1000;  ///< lockstep: a command later than this is missing
+  bool rt = false;                          ///< SCHED_FIFO, locked memory, pinned CPU
+  int rt_priority = 80;
+  int cpu = -1;                             ///< with rt: pin to this CPU (-1: leave)
+  double duration_s = 10.5;
+  std::string record_path;
+};
+
+/// Runs the scenario already loaded into `sim` over the bus; returns the run summary (the
+/// same object as the offline mode's, plus timing of the loop itself).
+nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& options);
+
+}  // namespace riderless::plant

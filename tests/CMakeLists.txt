@@ -27,3 +27,10 @@ riderless_test(monitor_process_test
   DEPS riderless_test_support riderless_bus nlohmann_json::nlohmann_json
   LABELS dds TIMEOUT 60)
 add_dependencies(monitor_process_test riderless-monitor)
+
+# riderless-bench as a real process: a short run's report, CSV and picture.
+riderless_test(bench_process_test
+  SOURCES bench_process_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS dds TIMEOUT 60)
+add_dependencies(bench_process_test riderless-bench)

@@ -1,0 +1,13 @@
+# riderless-bench: measurement runs (latency, jitter, deadline misses) with ddsperf and
+# cyclictest as the floor. The measurement records, their analysis and the report are a
+# library, so that a full-loop mode (the real plant and controller) can reuse them.
+
+riderless_library(riderless_bench
+  SOURCES src/distribution.cc src/measurement.cc src/baselines.cc src/report.cc src/ping_pong.cc
+  DEPS riderless_bus riderless_service nlohmann_json::nlohmann_json Threads::Threads)
+
+riderless_executable(riderless-bench
+  SOURCES src/bench_main.cc
+  DEPS riderless_bench riderless_bus riderless_service CLI11::CLI11)
+
+riderless_test(bench_report_test SOURCES src/report_test.cc DEPS riderless_bench)

@@ -1,0 +1,68 @@
+#pragma once
+
+/// @file
+/// The floor, measured in the same run on the same machine: Cyclone's `ddsperf` ping-pong
+/// (what the middleware alone does) and `cyclictest` (what the kernel's timers alone do).
+/// Both are optional: a missing tool or a failed run gives null figures and a reason.
+///
+/// `ddsperf` runs under a loopback-only Cyclone configuration (CYCLONEDDS_URI: interface
+/// 127.0.0.1, no multicast, unicast peer 127.0.0.1) — by default it would pick the
+/// machine's real interface. It prints HALF the round trip; the figures here are doubled
+/// to the real round trip.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace riderless::bench {
+
+/// Percentile figures of a baseline, µs.
+struct BaselineFigures {
+  double p50 = 0, p90 = 0, p99 = 0, max = 0;
+  std::uint64_t samples = 0;
+};
+
+struct BaselineResult {
+  std::optional<BaselineFigures> figures;  ///< nullopt: not available
+  std::string error;                       ///< why not, when not
+  std::string command;                     ///< what ran
+  std::string note;                        ///< how to read the figures
+};
+
+/// ddsperf's per-second "ping" report lines ("... 50% 18.104us 90% 34.5us 99% 51.8us max
+/// 494.9us cnt 997"), aggregated: count-weighted mean of each second's percentiles, the
+/// overall max; then doubled (ddsperf prints half the round trip). nullopt if none found.
+std::optional<BaselineFigures> ParseDdsperfOutput(const std::string& text);
+
+/// cyclictest's --json file: the thread-0 histogram (1 µs bins; overflows above the
+/// histogram's range count as the reported max). nullopt if unreadable.
+std::optional<BaselineFigures> ParseCyclictestJson(const std::string& text);
+
+/// The loopback-only Cyclone configuration (XML) the ddsperf baseline runs under.
+std::string LoopbackCycloneConfig();
+
+struct BaselineOptions {
+  int domain_id = 0;
+  std::int64_t period_ns = 10'000'000;
+  double seconds = 5;        ///< run time of each baseline
+  int rt_priority = 0;       ///< 0: SCHED_OTHER (like the ping loop by default)
+  bool mlock = true;
+  std::string work_dir = "/tmp";
+};
+
+/// `ddsperf -i D -u pong waitset` and `ddsperf -i D -u -D S ping <rate>Hz waitset` at the
+/// measurement's own rate, best-effort like the state and command topics.
+BaselineResult RunDdsperf(const BaselineOptions& o);
+/// `cyclictest -q -l <loops> -i <period µs> -h <range> [-m] [-p P] --json FILE`; retries
+/// without -m (mlockall) when that is not permitted.
+BaselineResult RunCyclictest(const BaselineOptions& o);
+
+/// {"p50", "p90", "p99", "max", "samples"} or null.
+nlohmann::ordered_json ToJson(const std::optional<BaselineFigures>& f);
+
+/// The absolute path of `program` found on $PATH, or "".
+std::string FindOnPath(const std::string& program);
+
+}  // namespace riderless::bench

@@ -1,0 +1,61 @@
+#pragma once
+
+/// @file
+/// What a measurement run records and what it makes of it. A run is a periodic loop on one
+/// process (the pinging side, standing in for the plant): each cycle it wakes at an absolute
+/// time, sends a state and waits for the command that answers it. Every time here is that
+/// one process's CLOCK_MONOTONIC, so the hosts need no clock sync. The ping-pong mode fills
+/// it today; a full-loop mode (the real plant and controller) can fill the same records and
+/// reuse the analysis and the report.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "riderless/bench/distribution.h"
+
+namespace riderless::bench {
+
+/// One period of the loop, all on the measuring process's clock, ns.
+struct Cycle {
+  std::int64_t scheduled_ns = 0;   ///< the ideal wake-up: start + k·period
+  std::int64_t woke_ns = 0;        ///< when the loop actually woke
+  std::int64_t sent_ns = 0;        ///< the state's sample time (written right after)
+  std::int64_t answered_ns = -1;   ///< the answering command's arrival; -1: none arrived
+};
+
+struct Measurement {
+  std::string pairing;          ///< "<ping vendor>:<pong vendor>"
+  std::string ping_middleware;  ///< the measuring side
+  std::string pong_middleware;  ///< the answering side
+  std::int64_t period_ns = 0;
+  std::int64_t budget_ns = 0;   ///< an answer later than this after its state is a miss
+  double discovery_s = 0;       ///< until the first answer came back
+  std::vector<Cycle> cycles;
+  std::uint64_t duplicates = 0; ///< answers for a state already answered (ignored)
+};
+
+/// The figures of one run (or of several pooled).
+struct Figures {
+  std::int64_t period_ns = 0;
+  std::int64_t budget_ns = 0;
+  std::uint64_t cycles = 0;
+  Distribution latency_us;         ///< state sent → its command arrived
+  Distribution jitter_us;          ///< wake-up − scheduled (period error of the abs-time loop)
+  Distribution interval_error_us;  ///< |wake-to-wake interval − period|
+  std::uint64_t deadline_misses = 0;  ///< late + lost
+  std::uint64_t late = 0;   ///< answered later than the budget
+  std::uint64_t lost = 0;   ///< never answered
+
+  static Figures Of(const Measurement& m);
+  void Append(const Figures& other);
+
+  /// {"cycles", "period_ms", "budget_ms", "deadline_misses", "late", "lost",
+  ///  "latency_us": {p50, p90, p99, p99_9, max, ...}, "jitter_us": {...},
+  ///  "interval_error_us": {...}} and, with histograms, "histograms": {"latency_us": ...}.
+  nlohmann::ordered_json ToJson(bool histograms) const;
+};
+
+}  // namespace riderless::bench

@@ -1,0 +1,242 @@
+#include "riderless/bench/baselines.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "riderless/service/child_process.h"
+
+namespace riderless::bench {
+namespace {
+
+using service::ChildProcess;
+using namespace std::chrono_literals;
+
+double ToUs(double value, const std::string& unit) {
+  if (unit == "ns") return value / 1e3;
+  if (unit == "ms") return value * 1e3;
+  if (unit == "s") return value * 1e6;
+  return value;  // "us"
+}
+
+std::string Tail(const std::string& s, std::size_t n = 300) {
+  std::string t = s.size() > n ? s.substr(s.size() - n) : s;
+  std::replace(t.begin(), t.end(), '\n', ' ');
+  return t;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+std::string FindOnPath(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::stringstream ss(path != nullptr ? path : "/usr/bin:/bin");
+  std::string dir;
+  while (std::getline(ss, dir, ':')) {
+    const std::string candidate = (dir.empty() ? "." : dir) + "/" + program;
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "";
+}
+
+std::optional<BaselineFigures> ParseDdsperfOutput(const std::string& text) {
+  // [pid] 1.000  host:pid size 12 mean 24.979us min 12.208us 50% 18.104us 90% 34.540us
+  //   99% 51.824us max 494.905us cnt 997
+  static const std::regex line(
+      R"(50% ([0-9.]+)(ns|us|ms|s) 90% ([0-9.]+)(ns|us|ms|s) 99% ([0-9.]+)(ns|us|ms|s) max ([0-9.]+)(ns|us|ms|s) cnt ([0-9]+))");
+  double w50 = 0, w90 = 0, w99 = 0, mx = 0;
+  std::uint64_t n = 0;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), line); it != std::sregex_iterator(); ++it) {
+    const auto& m = *it;
+    const auto cnt = std::stoull(m[9]);
+    if (cnt == 0) continue;
+    const double c = static_cast<double>(cnt);
+    w50 += c * ToUs(std::stod(m[1]), m[2]);
+    w90 += c * ToUs(std::stod(m[3]), m[4]);
+    w99 += c * ToUs(std::stod(m[5]), m[6]);
+    mx = std::max(mx, ToUs(std::stod(m[7]), m[8]));
+    n += cnt;
+  }
+  if (n == 0) return std::nullopt;
+  const double d = static_cast<double>(n);
+  // ddsperf prints half the round trip: double everything to the real round trip.
+  return BaselineFigures{2 * w50 / d, 2 * w90 / d, 2 * w99 / d, 2 * mx, n};
+}
+
+std::optional<BaselineFigures> ParseCyclictestJson(const std::string& text) {
+  const auto j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.contains("thread")) return std::nullopt;
+  const auto& threads = j["thread"];
+  if (!threads.is_object() || threads.empty()) return std::nullopt;
+  const auto& t = threads.begin().value();
+  if (!t.contains("histogram") || !t.contains("cycles")) return std::nullopt;
+  std::vector<std::pair<double, std::uint64_t>> bins;
+  std::uint64_t in_range = 0;
+  for (const auto& [k, v] : t["histogram"].items()) {
+    bins.emplace_back(std::stod(k), v.get<std::uint64_t>());
+    in_range += v.get<std::uint64_t>();
+  }
+  std::sort(bins.begin(), bins.end());
+  const auto cycles = t["cycles"].get<std::uint64_t>();
+  const double mx = t.value("max", 0.0);
+  auto percentile = [&](double q) {
+    const auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(cycles)));
+    std::uint64_t seen = 0;
+    for (const auto& [us, c] : bins) {
+      seen += c;
+      if (seen >= rank) return us;
+    }
+    return mx;  // in the overflow above the histogram's range: the max bounds it
+  };
+  if (cycles == 0) return std::nullopt;
+  (void)in_range;
+  return BaselineFigures{percentile(0.5), percentile(0.9), percentile(0.99), mx, cycles};
+}
+
+std::string LoopbackCycloneConfig() {
+  return R"(<?xml version="1.0" encoding="UTF-8"?>
+<CycloneDDS xmlns="https://cdds.io/config">
+  <Domain id="any">
+    <General>
+      <Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>
+      <AllowMulticast>false</AllowMulticast>
+    </General>
+    <Discovery>
+      <ParticipantIndex>auto</ParticipantIndex>
+      <MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>
+      <Peers><Peer address="127.0.0.1"/></Peers>
+    </Discovery>
+  </Domain>
+</CycloneDDS>
+)";
+}
+
+BaselineResult RunDdsperf(const BaselineOptions& o) {
+  BaselineResult r;
+  r.note = "real round trip: 2 x what ddsperf prints (it prints half the round trip); "
+           "count-weighted mean of its per-second percentiles; best-effort, waitset, on "
+           "loopback only";
+  const std::string exe = FindOnPath("ddsperf");
+  if (exe.empty()) {
+    r.error = "ddsperf not found on PATH (Debian package cyclonedds-tools)";
+    return r;
+  }
+  const std::string config = o.work_dir + "/riderless-bench-ddsperf-" + std::to_string(::getpid()) + ".xml";
+  {
+    std::ofstream out(config);
+    out << LoopbackCycloneConfig();
+    if (!out) {
+      r.error = "cannot write " + config;
+      return r;
+    }
+  }
+  const std::map<std::string, std::string> env = {{"CYCLONEDDS_URI", "file://" + config}};
+  const double rate_hz = 1e9 / static_cast<double>(o.period_ns);
+  char rate[64];
+  std::snprintf(rate, sizeof rate, "%.3fHz", rate_hz);
+  const std::string domain = std::to_string(o.domain_id);
+  const auto secs = std::to_string(static_cast<int>(std::ceil(o.seconds)));
+  const auto pong_secs = std::to_string(static_cast<int>(std::ceil(o.seconds)) + 10);
+  r.command = "CYCLONEDDS_URI=file://" + config + " " + exe + " -i " + domain + " -u -D " + secs +
+              " ping " + rate + " waitset  (and: ddsperf -i " + domain + " -u pong waitset)";
+  try {
+    ChildProcess pong({exe, "-i", domain, "-u", "-D", pong_secs, "pong", "waitset"}, env);
+    std::this_thread::sleep_for(200ms);
+    // -Qminmatch/-Qinitwait: wait for the pong before pinging, and give up if it never shows.
+    ChildProcess ping({exe, "-i", domain, "-u", "-D", secs, "-Qminmatch:1", "-Qinitwait:10", "ping", rate,
+                       "waitset"},
+                      env);
+    const int rc = ping.Wait(std::chrono::milliseconds(static_cast<int>(o.seconds * 1000) + 20000));
+    pong.Stop(SIGINT, 3s);
+    const std::string out = ping.Stdout() + "\n" + ping.Stderr();
+    r.figures = ParseDdsperfOutput(out);
+    if (!r.figures) {
+      r.error = "ddsperf ping printed no round-trip figures (exit " + std::to_string(rc) + "): " + Tail(out);
+    }
+  } catch (const std::exception& e) {
+    r.error = std::string("could not run ddsperf: ") + e.what();
+  }
+  ::unlink(config.c_str());
+  return r;
+}
+
+BaselineResult RunCyclictest(const BaselineOptions& o) {
+  BaselineResult r;
+  r.note = "wake-up latency of an absolute-time clock_nanosleep loop on CLOCK_MONOTONIC at the "
+           "same period (what the bench calls jitter); " +
+           std::string(o.rt_priority > 0 ? "SCHED_FIFO priority " + std::to_string(o.rt_priority)
+                                         : "SCHED_OTHER, like the ping loop");
+  const std::string exe = FindOnPath("cyclictest");
+  if (exe.empty()) {
+    r.error = "cyclictest not found on PATH (Debian package rt-tests)";
+    return r;
+  }
+  const std::string json = o.work_dir + "/riderless-bench-cyclictest-" + std::to_string(::getpid()) + ".json";
+  const std::int64_t period_us = std::max<std::int64_t>(1, o.period_ns / 1000);
+  const auto loops = std::max<std::int64_t>(10, static_cast<std::int64_t>(o.seconds * 1e6 / static_cast<double>(period_us)));
+  // 1 µs bins up to two periods (at least 1 ms); beyond that the reported max bounds p99.
+  const auto range = std::clamp<std::int64_t>(2 * period_us, 1000, 100000);
+  std::vector<std::string> argv = {exe, "-q", "-l", std::to_string(loops), "-i",
+                                   std::to_string(period_us), "-h", std::to_string(range),
+                                   "--json=" + json};
+  if (o.rt_priority > 0) {
+    argv.insert(argv.end(), {"-p", std::to_string(o.rt_priority), "--policy=fifo"});
+  } else {
+    argv.push_back("--policy=other");
+  }
+  auto attempt = [&](bool mlock, std::string& why) -> std::optional<BaselineFigures> {
+    std::vector<std::string> a = argv;
+    if (mlock) a.push_back("-m");
+    r.command.clear();
+    for (const auto& s : a) r.command += (r.command.empty() ? "" : " ") + s;
+    ::unlink(json.c_str());
+    try {
+      ChildProcess p(a);
+      const int rc = p.Wait(std::chrono::milliseconds(static_cast<int>(o.seconds * 1000) + 20000));
+      if (rc != 0) {
+        if (rc == -1) p.Kill();
+        why = "cyclictest exited " + std::to_string(rc) + ": " + Tail(p.Stderr());
+        return std::nullopt;
+      }
+      auto f = ParseCyclictestJson(ReadFile(json));
+      if (!f) why = "cyclictest wrote no readable --json result";
+      return f;
+    } catch (const std::exception& e) {
+      why = std::string("could not run cyclictest: ") + e.what();
+      return std::nullopt;
+    }
+  };
+  std::string why;
+  r.figures = attempt(o.mlock, why);
+  if (!r.figures && o.mlock) {
+    std::string why2;
+    r.figures = attempt(false, why2);  // mlockall may need privileges: try without
+    if (!r.figures) why += "; without -m: " + why2;
+  }
+  if (!r.figures) r.error = why;
+  ::unlink(json.c_str());
+  return r;
+}
+
+nlohmann::ordered_json ToJson(const std::optional<BaselineFigures>& f) {
+  if (!f) return nullptr;
+  auto r3 = [](double v) { return std::round(v * 1000) / 1000; };
+  return {{"p50", r3(f->p50)}, {"p90", r3(f->p90)}, {"p99", r3(f->p99)}, {"max", r3(f->max)},
+          {"samples", f->samples}};
+}
+
+}  // namespace riderless::bench

@@ -1,0 +1,356 @@
+#include "riderless/bench/report.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "riderless/service/child_process.h"
+
+namespace riderless::bench {
+namespace {
+
+using nlohmann::ordered_json;
+
+constexpr double kLatencyTargetRatio = 1.5;  // issue 6: p99 within 1.5x ddsperf's round trip
+constexpr double kJitterTargetRatio = 2.0;   // p99 within 2x cyclictest's
+
+ordered_json Ratio(double num, const std::optional<BaselineFigures>& base, double BaselineFigures::*field) {
+  if (!base || (*base).*field <= 0) return nullptr;
+  return std::round(num / ((*base).*field) * 1000) / 1000;
+}
+
+ordered_json FiguresWithRatios(const Figures& f, const Baselines& b, bool histograms) {
+  ordered_json j = f.ToJson(histograms);
+  const auto& dp = b.ddsperf.figures;
+  const auto& ct = b.cyclictest.figures;
+  const double lat50 = f.latency_us.Percentile(0.5), lat99 = f.latency_us.Percentile(0.99);
+  const double jit99 = f.jitter_us.Percentile(0.99), jitmax = f.jitter_us.Max();
+  ordered_json r;
+  r["latency_p50_to_ddsperf_rtt_p50"] = f.latency_us.empty() ? nullptr : Ratio(lat50, dp, &BaselineFigures::p50);
+  r["latency_p99_to_ddsperf_rtt_p99"] = f.latency_us.empty() ? nullptr : Ratio(lat99, dp, &BaselineFigures::p99);
+  r["jitter_p99_to_cyclictest_p99"] = Ratio(jit99, ct, &BaselineFigures::p99);
+  r["jitter_max_to_cyclictest_max"] = Ratio(jitmax, ct, &BaselineFigures::max);
+  j["ratios"] = r;
+  ordered_json meets;
+  meets["zero_deadline_misses"] = f.deadline_misses == 0;
+  meets["latency_p99_within_1_5x_ddsperf"] =
+      r["latency_p99_to_ddsperf_rtt_p99"].is_null()
+          ? ordered_json(nullptr)
+          : ordered_json(r["latency_p99_to_ddsperf_rtt_p99"].get<double>() <= kLatencyTargetRatio);
+  meets["jitter_p99_within_2x_cyclictest"] =
+      r["jitter_p99_to_cyclictest_p99"].is_null()
+          ? ordered_json(nullptr)
+          : ordered_json(r["jitter_p99_to_cyclictest_p99"].get<double>() <= kJitterTargetRatio);
+  j["meets_targets"] = meets;
+  return j;
+}
+
+ordered_json BaselineJson(const Baselines& b) {
+  ordered_json j;
+  j["ddsperf_rtt_us"] = ToJson(b.ddsperf.figures);
+  j["cyclictest_us"] = ToJson(b.cyclictest.figures);
+  auto detail = [&](const BaselineResult& r) {
+    ordered_json d;
+    d["available"] = r.figures.has_value();
+    d["reason"] = b.ran ? (r.figures ? ordered_json(nullptr) : ordered_json(r.error))
+                        : ordered_json("not run (--no-baselines)");
+    d["command"] = r.command;
+    d["note"] = r.note;
+    return d;
+  };
+  j["ddsperf"] = detail(b.ddsperf);
+  j["cyclictest"] = detail(b.cyclictest);
+  return j;
+}
+
+std::string Escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o;
+}
+
+}  // namespace
+
+ordered_json MakeReport(const std::vector<Measurement>& runs, const Baselines& b,
+                        const ordered_json& setup) {
+  Figures pooled;
+  ordered_json run_list = ordered_json::array();
+  for (const auto& m : runs) {
+    const Figures f = Figures::Of(m);
+    pooled.Append(f);
+    ordered_json r;
+    r["pairing"] = m.pairing;
+    r["ping_middleware"] = m.ping_middleware;
+    r["pong_middleware"] = m.pong_middleware;
+    r["discovery_s"] = std::round(m.discovery_s * 1000) / 1000;
+    r["duplicates"] = m.duplicates;
+    r.update(FiguresWithRatios(f, b, true));
+    run_list.push_back(r);
+  }
+  ordered_json j;
+  j["tool"] = "riderless-bench";
+  j["format"] = "riderless.bench-report/1";
+  if (runs.size() == 1) {
+    j["pairing"] = runs[0].pairing;
+  } else {
+    j["pooled"] = true;
+    ordered_json names = ordered_json::array();
+    for (const auto& m : runs) names.push_back(m.pairing);
+    j["pairings"] = names;
+  }
+  j.update(FiguresWithRatios(pooled, b, false));
+  j["baseline"] = BaselineJson(b);
+  j["clock"] = "CLOCK_MONOTONIC of the pinging process (it stands in for the plant): latency = "
+               "command arrival - state sample time, jitter = wake-up - scheduled wake-up";
+  j["setup"] = setup;
+  j["runs"] = run_list;
+  return j;
+}
+
+void WriteCsv(const std::string& path, const std::vector<Measurement>& runs) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("--csv " + path + ": cannot write the file");
+  out << "pairing,cycle,scheduled_ms,jitter_us,latency_us,miss\n";
+  char buf[160];
+  for (const auto& m : runs) {
+    const std::int64_t t0 = m.cycles.empty() ? 0 : m.cycles.front().scheduled_ns;
+    for (std::size_t i = 0; i < m.cycles.size(); ++i) {
+      const Cycle& c = m.cycles[i];
+      const bool answered = c.answered_ns >= 0;
+      const double lat = answered ? static_cast<double>(c.answered_ns - c.sent_ns) / 1e3 : 0;
+      const bool miss = !answered || c.answered_ns - c.sent_ns > m.budget_ns;
+      if (answered) {
+        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,%.3f,%.3f,%d\n", m.pairing.c_str(), i,
+                      static_cast<double>(c.scheduled_ns - t0) / 1e6,
+                      static_cast<double>(c.woke_ns - c.scheduled_ns) / 1e3, lat, miss ? 1 : 0);
+      } else {
+        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,%.3f,,1\n", m.pairing.c_str(), i,
+                      static_cast<double>(c.scheduled_ns - t0) / 1e6,
+                      static_cast<double>(c.woke_ns - c.scheduled_ns) / 1e3);
+      }
+      out << buf;
+    }
+  }
+  if (!out) throw std::runtime_error("--csv " + path + ": write failed");
+}
+
+std::string WritePlot(const std::string& path, const std::vector<Measurement>& runs,
+                      const ordered_json& report) {
+  const auto dot = path.rfind('.');
+  const std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
+  if (ext != "png" && ext != "svg" && ext != "html") {
+    return "--plot " + path + ": the extension must be .png, .svg or .html";
+  }
+  const std::string gnuplot = FindOnPath("gnuplot");
+  if (gnuplot.empty()) return "gnuplot not found on PATH (Debian package gnuplot-nox)";
+
+  const std::string image = ext == "html" ? path + ".svg.tmp" : path;
+  const std::string script_path = path + ".gp.tmp";
+  std::ostringstream g;
+  g << (ext == "png" ? "set terminal pngcairo size 1400,1000 font 'sans,10'\n"
+                     : "set terminal svg size 1400,1000 dynamic font 'sans,10'\n");
+  g << "set output \"" << Escape(image) << "\"\n";
+  // Data blocks: per run, the latency and jitter histograms, sorted samples for percentile
+  // curves, and the latency over the run.
+  std::vector<Figures> figs;
+  for (const auto& m : runs) figs.push_back(Figures::Of(m));
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const Figures& f = figs[r];
+    for (int which = 0; which < 2; ++which) {
+      const Distribution& d = which == 0 ? f.latency_us : f.jitter_us;
+      const Histogram h = which == 0 ? d.MakeHistogram(1, 1e6, 20) : d.MakeHistogram(0.1, 1e6, 20);
+      g << "$h" << which << "_" << r << " << EOD\n";
+      for (std::size_t i = 0; i < h.counts.size(); ++i) {
+        g << std::sqrt(h.edges_us[i] * h.edges_us[i + 1]) << " " << h.counts[i] << "\n";
+      }
+      if (h.counts.empty()) g << "1 0\n";
+      g << "EOD\n";
+      // Percentile curve: x = 1/(1-q) ("nines"), y = value; thinned to ~400 points.
+      std::vector<double> sorted = d.samples();
+      std::sort(sorted.begin(), sorted.end());
+      g << "$p" << which << "_" << r << " << EOD\n";
+      const std::size_t n = sorted.size();
+      for (std::size_t k = 0; k < 400 && n > 1; ++k) {
+        const double q = 1.0 - std::pow(10.0, -4.0 * static_cast<double>(k) / 399.0);
+        const auto idx = std::min(n - 1, static_cast<std::size_t>(std::ceil(q * static_cast<double>(n))) );
+        g << 1.0 / std::max(1e-6, 1.0 - q) << " " << sorted[idx] << "\n";
+      }
+      if (n <= 1) g << "1 0\n";
+      g << "EOD\n";
+    }
+    g << "$t_" << r << " << EOD\n";
+    const auto& cy = runs[r].cycles;
+    const std::size_t step = std::max<std::size_t>(1, cy.size() / 5000);
+    for (std::size_t i = 0; i < cy.size(); i += step) {
+      if (cy[i].answered_ns >= 0) {
+        g << i << " " << static_cast<double>(cy[i].answered_ns - cy[i].sent_ns) / 1e3 << "\n";
+      }
+    }
+    if (cy.empty() || Figures::Of(runs[r]).latency_us.empty()) g << "0 NaN\n";
+    g << "EOD\n";
+  }
+  const auto& base = report["baseline"];
+  auto mark = [&](const ordered_json& v, const char* label, const char* color, bool vertical) {
+    if (!v.is_number()) return;
+    const double x = v.get<double>();
+    if (vertical) {
+      g << "set arrow from " << x << ", graph 0 to " << x << ", graph 1 nohead dt 2 lw 1.5 lc rgb '"
+        << color << "'\n";
+      g << "set label \"" << label << "\" at " << x << ", graph 0.03 left rotate by 90 offset -0.6,0 tc rgb '"
+        << color << "' font ',9'\n";
+    } else {
+      g << "set arrow from graph 0, first " << x << " to graph 1, first " << x
+        << " nohead dt 2 lw 1.5 lc rgb '" << color << "'\n";
+      g << "set label \"" << label << "\" at graph 0.01, first " << x << " offset 0,0.6 tc rgb '"
+        << color << "' font ',9'\n";
+    }
+  };
+  const double period_us = runs.empty() ? 10000 : static_cast<double>(runs[0].period_ns) / 1e3;
+  // Ranges that always show the deadline and the baselines next to the data.
+  double lat_lo = period_us, lat_hi = period_us, jit_lo = 1e9, jit_hi = 1;
+  for (const Figures& f : figs) {
+    if (!f.latency_us.empty()) {
+      lat_lo = std::min(lat_lo, f.latency_us.Min());
+      lat_hi = std::max(lat_hi, f.latency_us.Max());
+    }
+    if (!f.jitter_us.empty()) {
+      jit_lo = std::min(jit_lo, f.jitter_us.Min());
+      jit_hi = std::max(jit_hi, f.jitter_us.Max());
+    }
+  }
+  for (const char* k : {"ddsperf_rtt_us", "cyclictest_us"}) {
+    if (!report["baseline"].contains(k) || !report["baseline"][k].is_object()) continue;
+    for (const char* q : {"p50", "p99"}) {
+      const double v = report["baseline"][k][q].get<double>();
+      if (std::string(k) == "ddsperf_rtt_us") {
+        lat_lo = std::min(lat_lo, v);
+        lat_hi = std::max(lat_hi, v);
+      } else {
+        jit_lo = std::min(jit_lo, v);
+        jit_hi = std::max(jit_hi, v);
+      }
+    }
+  }
+  lat_lo = std::max(0.1, lat_lo / 1.5);
+  lat_hi *= 1.5;
+  jit_lo = std::max(0.1, std::min(jit_lo, jit_hi) / 1.5);
+  jit_hi *= 1.5;
+  char lat_range[96], jit_range[96];
+  std::snprintf(lat_range, sizeof lat_range, "[%g:%g]", lat_lo, lat_hi);
+  std::snprintf(jit_range, sizeof jit_range, "[%g:%g]", jit_lo, jit_hi);
+  std::ostringstream title;
+  title << "riderless-bench: " << report.value("cycles", 0) << " cycles at "
+        << report.value("period_ms", 0.0) << " ms; deadline misses " << report.value("deadline_misses", 0);
+  g << "set multiplot layout 2,2 title \"" << Escape(title.str()) << "\" font ',13'\n";
+  g << "set grid\nset key top right opaque box\nset logscale x\n";
+  // 1: latency histograms.
+  g << "set title 'state-to-command latency: histogram'\nset xlabel 'latency (µs)'\nset ylabel 'cycles'\n"
+       "set logscale y\nset yrange [0.8:*]\nset xrange " << lat_range << "\n";
+  if (base.contains("ddsperf_rtt_us") && base["ddsperf_rtt_us"].is_object()) {
+    mark(base["ddsperf_rtt_us"]["p50"], "ddsperf RTT p50", "#555555", true);
+    mark(base["ddsperf_rtt_us"]["p99"], "ddsperf RTT p99", "#000000", true);
+  }
+  mark(ordered_json(period_us), "deadline", "#cc0000", true);
+  g << "plot ";
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    g << (r ? ", " : "") << "$h0_" << r << " using 1:2 with steps lw 2 title '" << runs[r].pairing << "'";
+  }
+  g << "\nunset arrow\nunset label\n";
+  // 2: latency percentiles.
+  g << "set title 'latency by percentile'\nset xlabel 'percentile'\nset ylabel 'latency (µs)'\n"
+       "set logscale y\nset yrange " << lat_range << "\nset xrange [1:10000]\n"
+       "set xtics ('0' 1, '50' 2, '90' 10, '99' 100, '99.9' 1000, '99.99' 10000)\n";
+  if (base.contains("ddsperf_rtt_us") && base["ddsperf_rtt_us"].is_object()) {
+    mark(base["ddsperf_rtt_us"]["p99"], "ddsperf RTT p99", "#000000", false);
+  }
+  mark(ordered_json(period_us), "deadline", "#cc0000", false);
+  g << "plot ";
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    g << (r ? ", " : "") << "$p0_" << r << " using 1:2 with lines lw 2 title '" << runs[r].pairing << "'";
+  }
+  g << "\nunset arrow\nunset label\nset xtics autofreq\n";
+  // 3: jitter histograms.
+  g << "set title 'loop period error (wake-up - scheduled): histogram'\nset xlabel 'jitter (µs)'\n"
+       "set ylabel 'cycles'\nset logscale y\nset yrange [0.8:*]\nset xrange " << jit_range << "\n";
+  if (base.contains("cyclictest_us") && base["cyclictest_us"].is_object()) {
+    mark(base["cyclictest_us"]["p99"], "cyclictest p99", "#000000", true);
+  }
+  g << "plot ";
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    g << (r ? ", " : "") << "$h1_" << r << " using 1:2 with steps lw 2 title '" << runs[r].pairing << "'";
+  }
+  g << "\nunset arrow\nunset label\n";
+  // 4: latency over the run.
+  g << "set title 'latency over the run'\nunset logscale x\nset xlabel 'cycle'\nset ylabel 'latency (µs)'\n"
+       "set logscale y\nset yrange " << lat_range << "\nset xrange [*:*]\n";
+  mark(ordered_json(period_us), "deadline", "#cc0000", false);
+  g << "plot ";
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    g << (r ? ", " : "") << "$t_" << r << " using 1:2 with points pt 7 ps 0.3 title '" << runs[r].pairing << "'";
+  }
+  g << "\nunset multiplot\n";
+  {
+    std::ofstream s(script_path);
+    s << g.str();
+  }
+  std::string err;
+  try {
+    service::ChildProcess p({gnuplot, script_path});
+    const int rc = p.Wait(std::chrono::seconds(60));
+    if (rc != 0) err = "gnuplot failed (exit " + std::to_string(rc) + "): " + p.Stderr().substr(0, 400);
+  } catch (const std::exception& e) {
+    err = std::string("could not run gnuplot: ") + e.what();
+  }
+  ::unlink(script_path.c_str());
+  if (!err.empty() || ext != "html") return err;
+
+  // HTML: the SVG inline, with the headline figures as a table above it.
+  std::ifstream in(image);
+  std::stringstream svg;
+  svg << in.rdbuf();
+  ::unlink(image.c_str());
+  std::ofstream html(path);
+  if (!html) return "--plot " + path + ": cannot write the file";
+  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>riderless-bench</title>"
+          "<style>body{font-family:sans-serif;margin:2em}td,th{padding:0.2em 0.8em;text-align:right}"
+          "th{background:#eee}</style></head><body>\n<h1>riderless-bench</h1>\n<table>\n"
+          "<tr><th>pairing</th><th>cycles</th><th>misses</th><th>latency p50</th><th>p99</th>"
+          "<th>p99.9</th><th>max</th><th>jitter p99</th><th>max</th><th>p99 / ddsperf</th>"
+          "<th>jitter p99 / cyclictest</th></tr>\n";
+  auto cell = [](const ordered_json& v) {
+    if (v.is_number_float()) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.1f", v.get<double>());
+      return std::string(b);
+    }
+    return v.is_null() ? std::string("–") : v.dump();
+  };
+  for (const auto& r : report["runs"]) {
+    html << "<tr><td>" << r["pairing"].get<std::string>() << "</td><td>" << r["cycles"] << "</td><td>"
+         << r["deadline_misses"] << "</td><td>" << cell(r["latency_us"]["p50"]) << " µs</td><td>"
+         << cell(r["latency_us"]["p99"]) << " µs</td><td>" << cell(r["latency_us"]["p99_9"])
+         << " µs</td><td>" << cell(r["latency_us"]["max"]) << " µs</td><td>" << cell(r["jitter_us"]["p99"])
+         << " µs</td><td>" << cell(r["jitter_us"]["max"]) << " µs</td><td>"
+         << cell(r["ratios"]["latency_p99_to_ddsperf_rtt_p99"]) << "</td><td>"
+         << cell(r["ratios"]["jitter_p99_to_cyclictest_p99"]) << "</td></tr>\n";
+  }
+  html << "</table>\n<p>Baselines: ddsperf round trip p50 " << cell(base["ddsperf_rtt_us"].is_object() ? base["ddsperf_rtt_us"]["p50"] : ordered_json(nullptr))
+       << " µs, p99 " << cell(base["ddsperf_rtt_us"].is_object() ? base["ddsperf_rtt_us"]["p99"] : ordered_json(nullptr))
+       << " µs (2 × what ddsperf prints); cyclictest p99 "
+       << cell(base["cyclictest_us"].is_object() ? base["cyclictest_us"]["p99"] : ordered_json(nullptr)) << " µs, max "
+       << cell(base["cyclictest_us"].is_object() ? base["cyclictest_us"]["max"] : ordered_json(nullptr)) << " µs.</p>\n";
+  const std::string s = svg.str();
+  const auto at = s.find("<svg");
+  html << (at == std::string::npos ? s : s.substr(at)) << "\n</body></html>\n";
+  return html ? "" : "--plot " + path + ": write failed";
+}
+
+}  // namespace riderless::bench

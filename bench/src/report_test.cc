@@ -1,0 +1,147 @@
+// The measurement analysis and the report, on synthetic runs and on captured tool output.
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "riderless/bench/baselines.h"
+#include "riderless/bench/distribution.h"
+#include "riderless/bench/measurement.h"
+#include "riderless/bench/report.h"
+
+namespace riderless::bench {
+namespace {
+
+TEST(BenchDistribution, NearestRankPercentiles) {
+  Distribution d;
+  for (int i = 1; i <= 1000; ++i) d.Add(i);
+  EXPECT_EQ(d.Percentile(0.5), 500);
+  EXPECT_EQ(d.Percentile(0.99), 990);
+  EXPECT_EQ(d.Percentile(0.999), 999);
+  EXPECT_EQ(d.Max(), 1000);
+  EXPECT_EQ(d.Min(), 1);
+  EXPECT_DOUBLE_EQ(d.Mean(), 500.5);
+  const auto j = d.ToJson();
+  for (const char* k : {"p50", "p90", "p99", "p99_9", "max"}) EXPECT_TRUE(j[k].is_number()) << k;
+  EXPECT_TRUE(Distribution{}.ToJson()["p50"].is_null());
+}
+
+TEST(BenchDistribution, HistogramCountsEverySample) {
+  Distribution d;
+  for (int i = 0; i < 100; ++i) d.Add(100 + i);
+  d.Add(5000);
+  const Histogram h = d.MakeHistogram();
+  std::uint64_t n = 0;
+  for (auto c : h.counts) n += c;
+  EXPECT_EQ(n, 101u);
+  EXPECT_EQ(h.edges_us.size(), h.counts.size() + 1);
+  EXPECT_LE(h.edges_us.front(), 100);
+  EXPECT_GT(h.edges_us.back(), 5000);
+}
+
+Measurement Synthetic() {
+  Measurement m;
+  m.pairing = "cyclonedds:fastdds";
+  m.ping_middleware = "cyclonedds";
+  m.pong_middleware = "fastdds";
+  m.period_ns = 1'000'000;
+  m.budget_ns = 1'000'000;
+  for (int k = 0; k < 100; ++k) {
+    Cycle c;
+    c.scheduled_ns = 1'000'000'000 + k * m.period_ns;
+    c.woke_ns = c.scheduled_ns + 50'000;
+    c.sent_ns = c.woke_ns + 1'000;
+    c.answered_ns = c.sent_ns + 100'000;
+    if (k == 10) c.answered_ns = c.sent_ns + 1'500'000;  // late
+    if (k == 20) c.answered_ns = -1;                      // lost
+    m.cycles.push_back(c);
+  }
+  return m;
+}
+
+TEST(BenchFigures, LatencyJitterAndMisses) {
+  const Figures f = Figures::Of(Synthetic());
+  EXPECT_EQ(f.cycles, 100u);
+  EXPECT_EQ(f.late, 1u);
+  EXPECT_EQ(f.lost, 1u);
+  EXPECT_EQ(f.deadline_misses, 2u);
+  EXPECT_EQ(f.latency_us.count(), 99u);
+  EXPECT_DOUBLE_EQ(f.latency_us.Percentile(0.5), 100);
+  EXPECT_DOUBLE_EQ(f.latency_us.Max(), 1500);
+  EXPECT_DOUBLE_EQ(f.jitter_us.Percentile(0.99), 50);
+  EXPECT_DOUBLE_EQ(f.interval_error_us.Max(), 0);
+}
+
+constexpr const char* kDdsperfOutput = R"([11241] participant vm:11241: new (self)
+[11241] 1.000  vm:11231 size 12 mean 24.979us min 12.208us 50% 18.000us 90% 34.540us 99% 50.000us max 494.905us cnt 1000
+[11241] 1.000  rss:7.2MB vcsw:2041 ivcsw:433 ddsperf:1%+1% recvUC:1%+0%
+[11241] 2.000  vm:11231 size 12 mean 24.958us min 12.198us 50% 20.000us 90% 34.380us 99% 60.000us max 1.200ms cnt 1000
+)";
+
+TEST(BenchBaselines, DdsperfFiguresAreDoubledToTheRealRoundTrip) {
+  const auto f = ParseDdsperfOutput(kDdsperfOutput);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_DOUBLE_EQ(f->p50, 2 * 19.0);
+  EXPECT_DOUBLE_EQ(f->p99, 2 * 55.0);
+  EXPECT_DOUBLE_EQ(f->max, 2 * 1200.0);
+  EXPECT_EQ(f->samples, 2000u);
+  EXPECT_FALSE(ParseDdsperfOutput("[1] participant gone\n").has_value());
+}
+
+TEST(BenchBaselines, CyclictestHistogramWithOverflow) {
+  const std::string json = R"({"thread": {"0": {"histogram": {"80": 90, "85": 8, "300": 1},
+                               "cycles": 100, "min": 80, "max": 3676, "avg": 109.9}}})";
+  const auto f = ParseCyclictestJson(json);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->p50, 80);
+  EXPECT_EQ(f->p99, 300);
+  EXPECT_EQ(f->max, 3676);
+  // One cycle beyond the histogram's range: the 100th percentile is bounded by the max.
+  EXPECT_FALSE(ParseCyclictestJson("not json").has_value());
+}
+
+TEST(BenchReport, EveryFigureOfTheContract) {
+  Baselines b;
+  b.ran = true;
+  b.ddsperf.figures = BaselineFigures{40, 60, 100, 900, 2000};
+  b.cyclictest.error = "cyclictest not found on PATH (Debian package rt-tests)";
+  const auto r = MakeReport({Synthetic()}, b, {{"host", "test"}});
+  EXPECT_EQ(r["cycles"], 100);
+  EXPECT_EQ(r["deadline_misses"], 2);
+  for (const char* d : {"latency_us", "jitter_us"}) {
+    for (const char* k : {"p50", "p90", "p99", "p99_9", "max"}) {
+      EXPECT_TRUE(r[d][k].is_number()) << d << "." << k;
+    }
+  }
+  EXPECT_EQ(r["baseline"]["ddsperf_rtt_us"]["p50"], 40.0);
+  EXPECT_EQ(r["baseline"]["ddsperf_rtt_us"]["p99"], 100.0);
+  EXPECT_TRUE(r["baseline"]["cyclictest_us"].is_null());
+  EXPECT_NE(r["baseline"]["cyclictest"]["reason"].get<std::string>().find("rt-tests"), std::string::npos);
+  EXPECT_DOUBLE_EQ(r["ratios"]["latency_p99_to_ddsperf_rtt_p99"].get<double>(), 15.0);
+  EXPECT_TRUE(r["ratios"]["jitter_p99_to_cyclictest_p99"].is_null());
+  ASSERT_EQ(r["runs"].size(), 1u);
+  EXPECT_TRUE(r["runs"][0].contains("histograms"));
+}
+
+TEST(BenchReport, CsvHasOneLinePerCycle) {
+  const std::string path = ::testing::TempDir() + "/bench.csv";
+  WriteCsv(path, {Synthetic()});
+  std::ifstream in(path);
+  std::string line;
+  int n = 0;
+  std::getline(in, line);
+  EXPECT_EQ(line, "pairing,cycle,scheduled_ms,jitter_us,latency_us,miss");
+  std::string lost;
+  while (std::getline(in, line)) {
+    ++n;
+    if (n == 21) lost = line;
+  }
+  EXPECT_EQ(n, 100);
+  EXPECT_EQ(lost, "cyclonedds:fastdds,20,20.000000,50.000,,1");
+}
+
+}  // namespace
+}  // namespace riderless::bench

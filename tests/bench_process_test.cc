@@ -1,0 +1,105 @@
+// riderless-bench as a real process: a few thousand cycles produce a well-formed report with
+// every figure, the CSV and the picture; bad input is a one-line usage error. (How fast the
+// figures are is for measurement runs to say, never asserted here.)
+
+#include <sys/stat.h>
+
+#include <chrono>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "process.h"
+#include "test_domains.h"
+
+namespace riderless::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string Bench() { return BinDir() + "/riderless-bench"; }
+
+void ExpectFigures(const nlohmann::json& d, const std::string& where) {
+  for (const char* k : {"p50", "p90", "p99", "p99_9", "max"}) {
+    EXPECT_TRUE(d.contains(k) && d[k].is_number()) << where << "." << k << " in " << d.dump();
+  }
+}
+
+int Lines(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) ++n;
+  return n;
+}
+
+TEST(BenchProcess, TwoThousandCyclesGiveEveryFigureWithBaselines) {
+  const std::string dir = ::testing::TempDir();
+  const std::string csv = dir + "/bench-run.csv", plot = dir + "/bench-run.png",
+                    out = dir + "/bench-run.json";
+  Process p({Bench(), "--domain", std::to_string(kDomainBenchRun), "--cycles", "2000",
+             "--period-ms", "1", "--baseline-seconds", "3", "--json", "--csv", csv, "--plot",
+             plot, "--out", out});
+  ASSERT_EQ(p.Wait(40s), 0) << p.Describe();
+  const auto lines = p.StdoutLines();
+  ASSERT_EQ(lines.size(), 1u) << p.Describe();
+  const auto j = nlohmann::json::parse(lines[0]);
+  EXPECT_EQ(j["cycles"], 2000);
+  EXPECT_TRUE(j["deadline_misses"].is_number_unsigned()) << j.dump();
+  ExpectFigures(j["latency_us"], "latency_us");
+  ExpectFigures(j["jitter_us"], "jitter_us");
+  ASSERT_TRUE(j.contains("baseline"));
+  const auto& b = j["baseline"];
+  // Each baseline: figures, or null with the reason why not.
+  for (const auto& [key, detail, fields] :
+       {std::tuple{"ddsperf_rtt_us", "ddsperf", std::vector<std::string>{"p50", "p99"}},
+        std::tuple{"cyclictest_us", "cyclictest", std::vector<std::string>{"p99", "max"}}}) {
+    ASSERT_TRUE(b.contains(key)) << b.dump();
+    if (b[key].is_null()) {
+      EXPECT_TRUE(b[detail]["reason"].is_string()) << b.dump();
+    } else {
+      for (const auto& f : fields) EXPECT_TRUE(b[key][f].is_number()) << key << "." << f;
+    }
+  }
+  for (const char* r : {"latency_p99_to_ddsperf_rtt_p99", "jitter_p99_to_cyclictest_p99"}) {
+    EXPECT_TRUE(j["ratios"].contains(r)) << j["ratios"].dump();
+  }
+  ASSERT_EQ(j["runs"].size(), 1u);
+  EXPECT_EQ(j["runs"][0]["pairing"], "cyclonedds:cyclonedds");
+  EXPECT_TRUE(j["runs"][0]["histograms"]["latency_us"]["counts"].is_array());
+  EXPECT_EQ(Lines(csv), 2001);  // header + one per cycle
+  struct stat st {};
+  EXPECT_EQ(::stat(plot.c_str(), &st), 0) << j["outputs"].dump();
+  EXPECT_GT(st.st_size, 1000);
+  std::ifstream f(out);
+  EXPECT_EQ(nlohmann::json::parse(f)["cycles"], 2000);
+  // The progress line went to stderr.
+  EXPECT_NE(p.Stderr().find("2000/2000 cycles"), std::string::npos) << p.Stderr();
+}
+
+TEST(BenchProcess, CrossVendorPairing) {
+  Process p({Bench(), "--domain", std::to_string(kDomainBenchRun + 1), "--cycles", "2000",
+             "--period-ms", "1", "--pairing", "fastdds:cyclonedds", "--no-baselines", "--json",
+             "--quiet"});
+  ASSERT_EQ(p.Wait(30s), 0) << p.Describe();
+  const auto j = nlohmann::json::parse(p.StdoutLines().at(0));
+  EXPECT_EQ(j["pairing"], "fastdds:cyclonedds");
+  EXPECT_EQ(j["runs"][0]["ping_middleware"], "fastdds");
+  EXPECT_EQ(j["runs"][0]["pong_middleware"], "cyclonedds");
+  ExpectFigures(j["latency_us"], "latency_us");
+  EXPECT_TRUE(j["baseline"]["ddsperf_rtt_us"].is_null());
+  EXPECT_EQ(j["baseline"]["ddsperf"]["reason"], "not run (--no-baselines)");
+}
+
+TEST(BenchProcess, BadPairingIsAOneLineUsageError) {
+  Process p({Bench(), "--pairing", "fastdds:opendds", "--domain", std::to_string(kDomainBenchRun + 2)});
+  EXPECT_EQ(p.Wait(10s), 2) << p.Describe();
+  const std::string err = p.Stderr();
+  EXPECT_NE(err.find("opendds"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+}
+
+}  // namespace
+}  // namespace riderless::testing

@@ -58,7 +58,9 @@ class SpeedProfile {
   std::size_t SegmentFor(double t) const;
 
   std::vector<SpeedPoint> points_;
-  mutable std::size_t hint_ = 0;  // last segment used: the simulator asks in time order
+  // Last segment used (the simulator asks in time order). Makes At()/SlopeAt() unsafe to call
+  // from two threads on one profile at once: each simulator owns its copy.
+  mutable std::size_t hint_ = 0;
 };
 
 }  // namespace riderless::plant

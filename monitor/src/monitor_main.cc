@@ -95,12 +95,14 @@ struct Options {
   double period_ms = 10;
   bool print_config = false;
   bool publish_health = true;
+  bool no_controller = false;
 };
 
 int Run(const Options& o) {
   monitor::MonitorConfig config;
   if (!o.config_path.empty()) config = monitor::LoadConfig(o.config_path);
   config.period_ns = static_cast<std::int64_t>(o.period_ms * 1e6);
+  if (o.no_controller) config.liveness.expect_controller = false;
   monitor::Validate(config, o.config_path.empty() ? "--period-ms" : o.config_path);
   if (o.print_config) {
     std::cout << monitor::ToJson(config) << "\n";
@@ -234,6 +236,8 @@ int main(int argc, char** argv) {
     app.add_flag("--print-config", o.print_config,
                  "print the thresholds in force (defaults + --config) as JSON and exit");
     app.add_flag("!--no-health", o.publish_health, "do not publish on riderless/health");
+    app.add_flag("--no-controller", o.no_controller,
+                 "uncontrolled run: no controller expected (liveness.expect_controller false)");
     service::ParseOrExit(app, argc, argv);
     return Run(o);
   });

@@ -13,8 +13,12 @@ Figures Figures::Of(const Measurement& m) {
   f.jitter_us.Reserve(m.cycles.size());
   for (std::size_t i = 0; i < m.cycles.size(); ++i) {
     const Cycle& c = m.cycles[i];
+    if (c.skipped) {
+      ++f.skipped;
+      continue;
+    }
     f.jitter_us.Add(static_cast<double>(c.woke_ns - c.scheduled_ns) / 1e3);
-    if (i > 0) {
+    if (i > 0 && !m.cycles[i - 1].skipped) {
       const std::int64_t interval = c.woke_ns - m.cycles[i - 1].woke_ns;
       f.interval_error_us.Add(static_cast<double>(std::llabs(interval - m.period_ns)) / 1e3);
     }
@@ -26,7 +30,7 @@ Figures Figures::Of(const Measurement& m) {
     f.latency_us.Add(static_cast<double>(latency) / 1e3);
     if (latency > m.budget_ns) ++f.late;
   }
-  f.deadline_misses = f.late + f.lost;
+  f.deadline_misses = f.late + f.lost + f.skipped;
   return f;
 }
 
@@ -42,6 +46,7 @@ void Figures::Append(const Figures& o) {
   deadline_misses += o.deadline_misses;
   late += o.late;
   lost += o.lost;
+  skipped += o.skipped;
 }
 
 nlohmann::ordered_json Figures::ToJson(bool histograms) const {
@@ -52,6 +57,7 @@ nlohmann::ordered_json Figures::ToJson(bool histograms) const {
   j["deadline_misses"] = deadline_misses;
   j["late"] = late;
   j["lost"] = lost;
+  j["skipped"] = skipped;
   j["latency_us"] = latency_us.ToJson();
   j["jitter_us"] = jitter_us.ToJson();
   j["interval_error_us"] = interval_error_us.ToJson();

@@ -95,6 +95,16 @@ Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progres
   for (std::uint64_t k = 0; k < total; ++k) {
     Cycle* cy = cycle_of(base + k);
     cy->scheduled_ns = start + static_cast<std::int64_t>(k) * o.period_ns;
+    if (bus::MonotonicNowNs() >= cy->scheduled_ns + o.period_ns) {
+      // A stall made the loop overrun this whole period: skip it (a miss) instead of
+      // sending a burst of states to catch up.
+      cy->skipped = true;
+      if (progress != nullptr && k >= warm.size()) {
+        progress->done.store(static_cast<int>(k - warm.size() + 1), std::memory_order_relaxed);
+        progress->misses.fetch_add(1, std::memory_order_relaxed);
+      }
+      continue;
+    }
     SleepUntil(cy->scheduled_ns);
     cy->woke_ns = bus::MonotonicNowNs();
     s.sequence_number = base + k;

@@ -118,21 +118,27 @@ ordered_json MakeReport(const std::vector<Measurement>& runs, const Baselines& b
 void WriteCsv(const std::string& path, const std::vector<Measurement>& runs) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("--csv " + path + ": cannot write the file");
-  out << "pairing,cycle,scheduled_ms,jitter_us,latency_us,miss\n";
+  out << "pairing,cycle,scheduled_ms,jitter_us,latency_us,miss,skipped\n";
   char buf[160];
   for (const auto& m : runs) {
     const std::int64_t t0 = m.cycles.empty() ? 0 : m.cycles.front().scheduled_ns;
     for (std::size_t i = 0; i < m.cycles.size(); ++i) {
       const Cycle& c = m.cycles[i];
+      if (c.skipped) {
+        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,,,1,1\n", m.pairing.c_str(), i,
+                      static_cast<double>(c.scheduled_ns - t0) / 1e6);
+        out << buf;
+        continue;
+      }
       const bool answered = c.answered_ns >= 0;
       const double lat = answered ? static_cast<double>(c.answered_ns - c.sent_ns) / 1e3 : 0;
       const bool miss = !answered || c.answered_ns - c.sent_ns > m.budget_ns;
       if (answered) {
-        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,%.3f,%.3f,%d\n", m.pairing.c_str(), i,
+        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,%.3f,%.3f,%d,0\n", m.pairing.c_str(), i,
                       static_cast<double>(c.scheduled_ns - t0) / 1e6,
                       static_cast<double>(c.woke_ns - c.scheduled_ns) / 1e3, lat, miss ? 1 : 0);
       } else {
-        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,%.3f,,1\n", m.pairing.c_str(), i,
+        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,%.3f,,1,0\n", m.pairing.c_str(), i,
                       static_cast<double>(c.scheduled_ns - t0) / 1e6,
                       static_cast<double>(c.woke_ns - c.scheduled_ns) / 1e3);
       }

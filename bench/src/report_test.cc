@@ -57,6 +57,7 @@ Measurement Synthetic() {
     c.answered_ns = c.sent_ns + 100'000;
     if (k == 10) c.answered_ns = c.sent_ns + 1'500'000;  // late
     if (k == 20) c.answered_ns = -1;                      // lost
+    if (k == 30) c.skipped = true;                        // overrun
     m.cycles.push_back(c);
   }
   return m;
@@ -67,8 +68,10 @@ TEST(BenchFigures, LatencyJitterAndMisses) {
   EXPECT_EQ(f.cycles, 100u);
   EXPECT_EQ(f.late, 1u);
   EXPECT_EQ(f.lost, 1u);
-  EXPECT_EQ(f.deadline_misses, 2u);
-  EXPECT_EQ(f.latency_us.count(), 99u);
+  EXPECT_EQ(f.skipped, 1u);
+  EXPECT_EQ(f.deadline_misses, 3u);
+  EXPECT_EQ(f.latency_us.count(), 98u);
+  EXPECT_EQ(f.jitter_us.count(), 99u);
   EXPECT_DOUBLE_EQ(f.latency_us.Percentile(0.5), 100);
   EXPECT_DOUBLE_EQ(f.latency_us.Max(), 1500);
   EXPECT_DOUBLE_EQ(f.jitter_us.Percentile(0.99), 50);
@@ -110,7 +113,7 @@ TEST(BenchReport, EveryFigureOfTheContract) {
   b.cyclictest.error = "cyclictest not found on PATH (Debian package rt-tests)";
   const auto r = MakeReport({Synthetic()}, b, {{"host", "test"}});
   EXPECT_EQ(r["cycles"], 100);
-  EXPECT_EQ(r["deadline_misses"], 2);
+  EXPECT_EQ(r["deadline_misses"], 3);
   for (const char* d : {"latency_us", "jitter_us"}) {
     for (const char* k : {"p50", "p90", "p99", "p99_9", "max"}) {
       EXPECT_TRUE(r[d][k].is_number()) << d << "." << k;
@@ -133,14 +136,14 @@ TEST(BenchReport, CsvHasOneLinePerCycle) {
   std::string line;
   int n = 0;
   std::getline(in, line);
-  EXPECT_EQ(line, "pairing,cycle,scheduled_ms,jitter_us,latency_us,miss");
+  EXPECT_EQ(line, "pairing,cycle,scheduled_ms,jitter_us,latency_us,miss,skipped");
   std::string lost;
   while (std::getline(in, line)) {
     ++n;
     if (n == 21) lost = line;
   }
   EXPECT_EQ(n, 100);
-  EXPECT_EQ(lost, "cyclonedds:fastdds,20,20.000000,50.000,,1");
+  EXPECT_EQ(lost, "cyclonedds:fastdds,20,20.000000,50.000,,1,0");
 }
 
 }  // namespace

@@ -24,6 +24,9 @@ struct Cycle {
   std::int64_t woke_ns = 0;        ///< when the loop actually woke
   std::int64_t sent_ns = 0;        ///< the state's sample time (written right after)
   std::int64_t answered_ns = -1;   ///< the answering command's arrival; -1: none arrived
+  /// The loop was already a whole period late for this cycle (after a stall): it was skipped
+  /// rather than sent in a burst, as cyclictest and a real-time loop do; a deadline miss.
+  bool skipped = false;
 };
 
 struct Measurement {
@@ -45,14 +48,15 @@ struct Figures {
   Distribution latency_us;         ///< state sent → its command arrived
   Distribution jitter_us;          ///< wake-up − scheduled (period error of the abs-time loop)
   Distribution interval_error_us;  ///< |wake-to-wake interval − period|
-  std::uint64_t deadline_misses = 0;  ///< late + lost
-  std::uint64_t late = 0;   ///< answered later than the budget
-  std::uint64_t lost = 0;   ///< never answered
+  std::uint64_t deadline_misses = 0;  ///< late + lost + skipped
+  std::uint64_t late = 0;     ///< answered later than the budget
+  std::uint64_t lost = 0;     ///< sent, never answered
+  std::uint64_t skipped = 0;  ///< not sent: the loop overran the whole period
 
   static Figures Of(const Measurement& m);
   void Append(const Figures& other);
 
-  /// {"cycles", "period_ms", "budget_ms", "deadline_misses", "late", "lost",
+  /// {"cycles", "period_ms", "budget_ms", "deadline_misses", "late", "lost", "skipped",
   ///  "latency_us": {p50, p90, p99, p99_9, max, ...}, "jitter_us": {...},
   ///  "interval_error_us": {...}} and, with histograms, "histograms": {"latency_us": ...}.
   nlohmann::ordered_json ToJson(bool histograms) const;

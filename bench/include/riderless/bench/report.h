@@ -25,7 +25,7 @@ struct Baselines {
 nlohmann::ordered_json MakeReport(const std::vector<Measurement>& runs, const Baselines& b,
                                   const nlohmann::ordered_json& setup);
 
-/// One line per cycle: pairing,cycle,scheduled_ms,jitter_us,latency_us,miss.
+/// One line per cycle: pairing,cycle,scheduled_ms,jitter_us,latency_us,miss,skipped.
 void WriteCsv(const std::string& path, const std::vector<Measurement>& runs);
 
 /// Draws latency and jitter distributions (histograms, percentile curves, latency over the

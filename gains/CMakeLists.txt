@@ -1,0 +1,63 @@
+# riderless_gains: the gain schedule file and its one parser, the real-time evaluator, the
+# closed-loop check, and the paper's LMI synthesis on CSDP, SDPA and DSDP.
+# Tools: riderless-synth (design), riderless-gains (check/show; push is added by tools/).
+
+# SDPA is a static library: it needs the MUMPS (sequential), OpenBLAS and gfortran libraries
+# it was built with. The package records that link line as SDPA_LIBS in its make.inc.
+set(RIDERLESS_SDPA_MAKE_INC /usr/share/sdpa/make.inc CACHE FILEPATH "SDPA's make.inc")
+if(NOT EXISTS ${RIDERLESS_SDPA_MAKE_INC})
+  message(FATAL_ERROR "riderless: ${RIDERLESS_SDPA_MAKE_INC} not found; install libsdpa-dev")
+endif()
+file(STRINGS ${RIDERLESS_SDPA_MAKE_INC} _sdpa_libs_line REGEX "^SDPA_LIBS[ \t]*=")
+string(REGEX REPLACE "^SDPA_LIBS[ \t]*=[ \t]*" "" _sdpa_libs "${_sdpa_libs_line}")
+separate_arguments(RIDERLESS_SDPA_LINK UNIX_COMMAND "${_sdpa_libs}")
+
+riderless_library(riderless_gains
+  SOURCES
+    src/gain_schedule.cc
+    src/gain_schedule_evaluator.cc
+    src/schedule_check.cc
+    src/sdp_problem.cc
+    src/sdp_solver.cc
+    src/csdp_solver.cc
+    src/sdpa_solver.cc
+    src/dsdp_solver.cc
+    src/stdout_capture.cc
+    src/lmi_synthesis.cc
+  DEPS riderless_model Eigen3::Eigen
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Threads::Threads
+    ${CSDP_LIBRARY} ${DSDP_LIBRARY} ${RIDERLESS_SDPA_LINK} ${LAPACK_LIBRARIES})
+target_include_directories(riderless_gains PRIVATE ${CSDP_INCLUDE_DIR} ${DSDP_INCLUDE_DIR}
+  ${SDPA_INCLUDE_DIR})
+# CSDP's headers are C and assume NOSHORTS/bit64 are unset; its ijtok macro etc. are not used.
+set_source_files_properties(src/sdpa_solver.cc src/csdp_solver.cc src/dsdp_solver.cc
+  PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter;-Wno-register")
+
+riderless_executable(riderless-synth SOURCES tools/riderless_synth_main.cc
+  DEPS riderless_gains CLI11::CLI11)
+riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc
+  DEPS riderless_gains CLI11::CLI11)
+
+riderless_test(riderless_gains_test
+  SOURCES
+    src/gain_schedule_test.cc
+    src/gain_schedule_evaluator_test.cc
+    src/sdp_solver_test.cc
+    src/lmi_synthesis_test.cc
+    src/schedule_check_test.cc
+    src/paper_schedule_test.cc
+  DEPS riderless_gains nlohmann_json::nlohmann_json
+  LABELS gains)
+if(TARGET riderless_gains_test)
+  target_compile_definitions(riderless_gains_test PRIVATE
+    RIDERLESS_GAINS_SCHEDULES="${CMAKE_CURRENT_SOURCE_DIR}/schedules")
+endif()
+
+riderless_benchmark(riderless_gains_evaluator_benchmark
+  SOURCES gain_schedule_evaluator_benchmark.cc DEPS riderless_gains)
+if(TARGET riderless_gains_evaluator_benchmark)
+  target_compile_definitions(riderless_gains_evaluator_benchmark PRIVATE
+    RIDERLESS_GAINS_SCHEDULES="${CMAKE_CURRENT_SOURCE_DIR}/schedules")
+endif()
+riderless_benchmark(riderless_gains_synth_benchmark
+  SOURCES synth_benchmark.cc DEPS riderless_gains)

@@ -1,0 +1,541 @@
+#include "riderless/gains/gain_schedule.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <nlohmann/json.hpp>
+
+namespace riderless::gains {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// --- Messages -------------------------------------------------------------------------
+
+[[noreturn]] void Fail(const std::string& source, const std::string& key, const std::string& found,
+                       const std::string& expected) {
+  std::ostringstream os;
+  os << source << ": key '" << key << "': " << found << "; expected " << expected;
+  throw std::invalid_argument(os.str());
+}
+
+std::string Describe(const Json& j) {
+  std::string s = j.dump();
+  if (s.size() > 40) s = s.substr(0, 37) + "...";
+  return std::string(j.type_name()) + " " + s;
+}
+
+// --- A SAX front end that remembers where in the document an error happened -----------
+// nlohmann's DOM parser reports an overflowing literal (1e999) without saying where; this
+// handler builds the same DOM while tracking the key path, so the message can name it.
+
+class PathTrackingSax {
+ public:
+  explicit PathTrackingSax(Json& root) : dom_(root, false) {}
+
+  bool null() { return Value(dom_.null()); }
+  bool boolean(bool b) { return Value(dom_.boolean(b)); }
+  bool number_integer(Json::number_integer_t v) { return Value(dom_.number_integer(v)); }
+  bool number_unsigned(Json::number_unsigned_t v) { return Value(dom_.number_unsigned(v)); }
+  bool number_float(Json::number_float_t v, const Json::string_t& s) {
+    return Value(dom_.number_float(v, s));
+  }
+  bool string(Json::string_t& s) { return Value(dom_.string(s)); }
+  bool binary(Json::binary_t& b) { return Value(dom_.binary(b)); }
+  bool start_object(std::size_t n) {
+    levels_.push_back({false, {}, 0});
+    return dom_.start_object(n);
+  }
+  bool key(Json::string_t& k) {
+    levels_.back().key = k;
+    return dom_.key(k);
+  }
+  bool end_object() {
+    levels_.pop_back();
+    return Value(dom_.end_object());
+  }
+  bool start_array(std::size_t n) {
+    levels_.push_back({true, {}, 0});
+    return dom_.start_array(n);
+  }
+  bool end_array() {
+    levels_.pop_back();
+    return Value(dom_.end_array());
+  }
+  bool parse_error(std::size_t position, const std::string& /*token*/,
+                   const nlohmann::detail::exception& ex) {
+    position_ = position;
+    what_ = ex.what();
+    path_ = Path();
+    return false;
+  }
+
+  const std::string& what() const { return what_; }
+  const std::string& path() const { return path_; }
+  std::size_t position() const { return position_; }
+
+ private:
+  struct Level {
+    bool array;
+    std::string key;
+    std::size_t index;
+  };
+  bool Value(bool ok) {
+    if (!levels_.empty() && levels_.back().array) ++levels_.back().index;
+    return ok;
+  }
+  std::string Path() const {
+    std::string p;
+    for (const Level& l : levels_) {
+      if (l.array) {
+        p += "[" + std::to_string(l.index) + "]";
+      } else if (!l.key.empty()) {
+        p += (p.empty() ? "" : ".") + l.key;
+      }
+    }
+    return p.empty() ? "(document)" : p;
+  }
+
+  nlohmann::detail::json_sax_dom_parser<Json> dom_;
+  std::vector<Level> levels_;
+  std::string what_, path_;
+  std::size_t position_ = 0;
+};
+
+// --- Typed readers ---------------------------------------------------------------------
+
+struct Reader {
+  const std::string& source;
+
+  const Json& Member(const Json& object, const std::string& path, const char* key) const {
+    if (!object.is_object()) Fail(source, path, "found " + Describe(object), "an object");
+    const auto it = object.find(key);
+    const std::string full = path.empty() ? key : path + "." + key;
+    if (it == object.end()) Fail(source, full, "missing", "it to be present");
+    return *it;
+  }
+
+  double Number(const Json& j, const std::string& path) const {
+    if (!j.is_number()) Fail(source, path, "found " + Describe(j), "a finite number");
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) Fail(source, path, "found " + Describe(j), "a finite number");
+    return v;
+  }
+
+  double PositiveNumber(const Json& j, const std::string& path) const {
+    const double v = Number(j, path);
+    if (!(v > 0.0)) Fail(source, path, "found " + Describe(j), "a number > 0");
+    return v;
+  }
+
+  std::string String(const Json& j, const std::string& path) const {
+    if (!j.is_string()) Fail(source, path, "found " + Describe(j), "a string");
+    return j.get<std::string>();
+  }
+
+  int Integer(const Json& j, const std::string& path) const {
+    if (!j.is_number_integer()) Fail(source, path, "found " + Describe(j), "an integer");
+    return j.get<int>();
+  }
+
+  const Json& Array(const Json& j, const std::string& path, std::size_t size,
+                    const char* what) const {
+    if (!j.is_array() || (size != 0 && j.size() != size)) {
+      std::ostringstream expected;
+      if (size != 0) {
+        expected << "an array of " << size << " " << what;
+      } else {
+        expected << "an array of " << what;
+      }
+      Fail(source, path,
+           j.is_array() ? "found an array of " + std::to_string(j.size()) + " elements"
+                        : "found " + Describe(j),
+           expected.str());
+    }
+    return j;
+  }
+
+  RowVector4 Row4(const Json& j, const std::string& path) const {
+    Array(j, path, 4, "numbers");
+    RowVector4 r;
+    for (int i = 0; i < 4; ++i) r(i) = Number(j[i], path + "[" + std::to_string(i) + "]");
+    return r;
+  }
+
+  Matrix4 Mat4(const Json& j, const std::string& path) const {
+    Array(j, path, 4, "rows of 4 numbers");
+    Matrix4 m;
+    for (int i = 0; i < 4; ++i) m.row(i) = Row4(j[i], path + "[" + std::to_string(i) + "]");
+    return m;
+  }
+};
+
+Json ToJson(const RowVector4& r) { return Json::array({r(0), r(1), r(2), r(3)}); }
+Json ToJson(const Vector4& r) { return Json::array({r(0), r(1), r(2), r(3)}); }
+Json ToJson(const Matrix4& m) {
+  Json a = Json::array();
+  for (int i = 0; i < 4; ++i) a.push_back(ToJson(RowVector4(m.row(i))));
+  return a;
+}
+
+Json ToJsonUnchecked(const GainSchedule& s) {
+  const DesignParameters& d = s.design;
+  Json j;
+  j["format"] = std::string(kGainScheduleFormat);
+  j["schedule_id"] = s.schedule_id;
+  j["label"] = s.label;
+  j["design"] = {{"v_min", d.v_min},
+                 {"v_max", d.v_max},
+                 {"grid_intervals", d.grid_intervals},
+                 {"rho", d.rho},
+                 {"zeta", d.zeta},
+                 {"omega_n", d.omega_n},
+                 {"disk_radius", d.disk_radius},
+                 {"actuator_limit", d.actuator_limit},
+                 {"margin", d.margin},
+                 {"y_max", d.y_max},
+                 {"trace_weight", d.trace_weight},
+                 {"two_sided_rate", d.two_sided_rate},
+                 {"decay_rate", d.decay_rate},
+                 {"state_scale", d.state_scale},
+                 {"objective", d.objective},
+                 {"solver", d.solver},
+                 {"status", d.status},
+                 {"iterations", d.iterations},
+                 {"solve_time_s", d.solve_time_s},
+                 {"refinements", d.refinements}};
+  j["model"] = {{"name", s.model.name()},
+                {"source", s.model.source()},
+                {"A0", ToJson(s.model.A0())},
+                {"A1", ToJson(s.model.A1())},
+                {"A2", ToJson(s.model.A2())},
+                {"B", ToJson(s.model.B())},
+                {"E", ToJson(s.model.E())}};
+  j["interpolation"] = ToString(s.interpolation);
+  j["certified_range"] = Json::array({s.certified_range[0], s.certified_range[1]});
+  j["speeds"] = s.speeds;
+  Json k = Json::array(), y = Json::array(), kbar = Json::array();
+  for (const auto& r : s.K) k.push_back(ToJson(r));
+  for (const auto& m : s.Y) y.push_back(ToJson(m));
+  for (const auto& r : s.Kbar) kbar.push_back(ToJson(r));
+  j["K"] = std::move(k);
+  j["Y"] = std::move(y);
+  j["Kbar"] = std::move(kbar);
+  return j;
+}
+
+// Checks the parts of a schedule that the parser checks after reading the numbers.
+void Validate(const GainSchedule& s, const std::string& source) {
+  const std::size_t n = s.speeds.size();
+  if (n < 2) Fail(source, "speeds", "found " + std::to_string(n) + " speeds", "at least 2");
+  for (std::size_t i = 1; i < n; ++i) {
+    if (!(s.speeds[i] > s.speeds[i - 1])) {
+      std::ostringstream found;
+      found << "speeds[" << i << "] = " << s.speeds[i] << " after " << s.speeds[i - 1];
+      Fail(source, "speeds[" + std::to_string(i) + "]", found.str(),
+           "strictly increasing speeds");
+    }
+  }
+  auto length = [&](const char* key, std::size_t size) {
+    if (size != n) {
+      Fail(source, key, "found " + std::to_string(size) + " entries",
+           std::to_string(n) + " (one per speed)");
+    }
+  };
+  length("K", s.K.size());
+  length("Y", s.Y.size());
+  length("Kbar", s.Kbar.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string key = "Y[" + std::to_string(i) + "]";
+    const Matrix4& y = s.Y[i];
+    const double scale = std::max(1.0, y.cwiseAbs().maxCoeff());
+    if ((y - y.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) {
+      Fail(source, key, "not symmetric", "a symmetric positive definite 4x4 matrix");
+    }
+    Eigen::SelfAdjointEigenSolver<Matrix4> es(y, Eigen::EigenvaluesOnly);
+    if (!(es.eigenvalues()(0) > 1e-12 * scale)) {
+      std::ostringstream found;
+      found << "smallest eigenvalue " << es.eigenvalues()(0);
+      Fail(source, key, found.str(), "a symmetric positive definite 4x4 matrix");
+    }
+    if (s.interpolation == Interpolation::kPaper) {
+      // K = K̄·Y⁻¹ at the grid points, or the file contradicts itself.
+      const RowVector4 k = y.llt().solve(s.Kbar[i].transpose()).transpose();
+      const double err = (k - s.K[i]).cwiseAbs().maxCoeff();
+      if (err > 1e-6 * std::max(1.0, k.cwiseAbs().maxCoeff())) {
+        std::ostringstream found;
+        found << "K[" << i << "] differs from Kbar[" << i << "]·Y[" << i << "]⁻¹ by " << err;
+        Fail(source, "K[" + std::to_string(i) + "]", found.str(),
+             "K = Kbar·Y⁻¹ at every grid point (interpolation \"paper\")");
+      }
+    }
+  }
+  const double lo = s.certified_range[0], hi = s.certified_range[1];
+  if (!std::isfinite(lo) || !std::isfinite(hi) || lo > hi || lo < s.speeds.front() - 1e-12 ||
+      hi > s.speeds.back() + 1e-12) {
+    std::ostringstream found, expected;
+    found << "[" << lo << ", " << hi << "]";
+    expected << "lo <= hi within the grid [" << s.speeds.front() << ", " << s.speeds.back()
+             << "]";
+    Fail(source, "certified_range", found.str(), expected.str());
+  }
+}
+
+std::uint64_t Fnv1a(std::uint64_t h, const void* data, std::size_t size) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+}  // namespace
+
+const char* ToString(Interpolation interpolation) {
+  return interpolation == Interpolation::kPaper ? "paper" : "linear-K";
+}
+
+GainSchedule ParseGainSchedule(std::string_view text, const std::string& source) {
+  Json root;
+  {
+    PathTrackingSax sax(root);
+    const bool ok = Json::sax_parse(text, &sax);
+    if (!ok) {
+      std::ostringstream found;
+      found << "not valid JSON at byte " << sax.position()
+            << (sax.position() >= text.size() ? " (the text ends early: truncated?)" : "")
+            << " (" << sax.what() << ")";
+      Fail(source, sax.path(), found.str(),
+           "a complete JSON document with finite numbers (format " +
+               std::string(kGainScheduleFormat) + ")");
+    }
+  }
+  const Reader r{source};
+  if (!root.is_object()) Fail(source, "(document)", "found " + Describe(root), "a JSON object");
+  const std::string format = r.String(r.Member(root, "", "format"), "format");
+  if (format != kGainScheduleFormat) {
+    Fail(source, "format", "found \"" + format + "\"", "\"" + std::string(kGainScheduleFormat) + "\"");
+  }
+
+  GainSchedule s;
+  s.schedule_id = r.String(r.Member(root, "", "schedule_id"), "schedule_id");
+  if (s.schedule_id.empty()) Fail(source, "schedule_id", "found an empty string", "a non-empty id");
+  if (root.contains("label")) s.label = r.String(root["label"], "label");
+
+  const Json& d = r.Member(root, "", "design");
+  DesignParameters& p = s.design;
+  p.v_min = r.Number(r.Member(d, "design", "v_min"), "design.v_min");
+  p.v_max = r.Number(r.Member(d, "design", "v_max"), "design.v_max");
+  if (!(p.v_max > p.v_min)) Fail(source, "design.v_max", "not above design.v_min", "v_max > v_min");
+  p.grid_intervals = r.Integer(r.Member(d, "design", "grid_intervals"), "design.grid_intervals");
+  if (p.grid_intervals < 1) Fail(source, "design.grid_intervals", "found < 1", "an integer >= 1");
+  p.rho = r.Number(r.Member(d, "design", "rho"), "design.rho");
+  if (p.rho < 0) Fail(source, "design.rho", "found a negative number", "a number >= 0");
+  p.zeta = r.Number(r.Member(d, "design", "zeta"), "design.zeta");
+  if (!(p.zeta >= 0 && p.zeta < 1)) Fail(source, "design.zeta", "found " + std::to_string(p.zeta), "0 <= zeta < 1");
+  p.omega_n = r.PositiveNumber(r.Member(d, "design", "omega_n"), "design.omega_n");
+  p.disk_radius = r.PositiveNumber(r.Member(d, "design", "disk_radius"), "design.disk_radius");
+  p.actuator_limit =
+      r.PositiveNumber(r.Member(d, "design", "actuator_limit"), "design.actuator_limit");
+  p.margin = r.Number(r.Member(d, "design", "margin"), "design.margin");
+  p.y_max = r.Number(r.Member(d, "design", "y_max"), "design.y_max");
+  if (p.y_max < 0) Fail(source, "design.y_max", "found a negative number", "0 (no bound) or > 1");
+  {
+    const Json& t = r.Member(d, "design", "two_sided_rate");
+    if (!t.is_boolean()) Fail(source, "design.two_sided_rate", "found " + Describe(t), "true or false");
+    p.two_sided_rate = t.get<bool>();
+  }
+  p.decay_rate = r.Number(r.Member(d, "design", "decay_rate"), "design.decay_rate");
+  if (p.decay_rate < 0) Fail(source, "design.decay_rate", "found a negative number", "a number >= 0");
+  p.trace_weight = r.Number(r.Member(d, "design", "trace_weight"), "design.trace_weight");
+  p.state_scale =
+      r.PositiveNumber(r.Member(d, "design", "state_scale"), "design.state_scale");
+  p.objective = r.String(r.Member(d, "design", "objective"), "design.objective");
+  p.solver = r.String(r.Member(d, "design", "solver"), "design.solver");
+  p.status = r.String(r.Member(d, "design", "status"), "design.status");
+  p.iterations = r.Integer(r.Member(d, "design", "iterations"), "design.iterations");
+  p.solve_time_s = r.Number(r.Member(d, "design", "solve_time_s"), "design.solve_time_s");
+  p.refinements = r.Integer(r.Member(d, "design", "refinements"), "design.refinements");
+
+  const Json& m = r.Member(root, "", "model");
+  const std::string model_name = r.String(r.Member(m, "model", "name"), "model.name");
+  const std::string model_source =
+      m.contains("source") ? r.String(m["source"], "model.source") : std::string();
+  s.model = model::LpvModel(model_name, r.Mat4(r.Member(m, "model", "A0"), "model.A0"),
+                            r.Mat4(r.Member(m, "model", "A1"), "model.A1"),
+                            r.Mat4(r.Member(m, "model", "A2"), "model.A2"),
+                            r.Row4(r.Member(m, "model", "B"), "model.B").transpose(),
+                            r.Row4(r.Member(m, "model", "E"), "model.E").transpose(),
+                            model_source);
+
+  const std::string interp = r.String(r.Member(root, "", "interpolation"), "interpolation");
+  if (interp == "paper") {
+    s.interpolation = Interpolation::kPaper;
+  } else if (interp == "linear-K") {
+    s.interpolation = Interpolation::kLinearK;
+  } else {
+    Fail(source, "interpolation", "found \"" + interp + "\"", "\"paper\" or \"linear-K\"");
+  }
+
+  const Json& speeds = r.Array(r.Member(root, "", "speeds"), "speeds", 0, "speeds in m/s");
+  for (std::size_t i = 0; i < speeds.size(); ++i) {
+    s.speeds.push_back(r.Number(speeds[i], "speeds[" + std::to_string(i) + "]"));
+  }
+  const std::size_t n = s.speeds.size();
+  const Json& k = r.Member(root, "", "K");
+  const Json& y = r.Member(root, "", "Y");
+  const Json& kbar = r.Member(root, "", "Kbar");
+  r.Array(k, "K", n, "gain rows [k_phi, k_delta, k_phi_dot, k_delta_dot] (one per speed)");
+  r.Array(y, "Y", n, "4x4 matrices (one per speed)");
+  r.Array(kbar, "Kbar", n, "rows of 4 numbers (one per speed)");
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string idx = "[" + std::to_string(i) + "]";
+    s.K.push_back(r.Row4(k[i], "K" + idx));
+    s.Y.push_back(r.Mat4(y[i], "Y" + idx));
+    s.Kbar.push_back(r.Row4(kbar[i], "Kbar" + idx));
+  }
+  const Json& range = r.Array(r.Member(root, "", "certified_range"), "certified_range", 2,
+                              "speeds [lo, hi] in m/s");
+  s.certified_range = {r.Number(range[0], "certified_range[0]"),
+                       r.Number(range[1], "certified_range[1]")};
+  Validate(s, source);
+  return s;
+}
+
+GainSchedule ParseGainScheduleFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw std::invalid_argument(path + ": cannot open the gain schedule file (" +
+                                std::strerror(errno) + ")");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseGainSchedule(text.str(), path);
+}
+
+std::string SerializeGainSchedule(const GainSchedule& schedule) {
+  Validate(schedule, "schedule '" + schedule.schedule_id + "'");
+  if (schedule.schedule_id.empty()) {
+    throw std::invalid_argument("SerializeGainSchedule: the schedule has no schedule_id");
+  }
+  return ToJsonUnchecked(schedule).dump(1) + "\n";
+}
+
+void WriteFileAtomically(const std::string& path, std::string_view contents) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path dir =
+      target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
+  std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+  const int fd = mkstemp(tmpl.data());
+  if (fd < 0) {
+    throw std::runtime_error(path + ": cannot create a temporary file in " + dir.string() +
+                             " (" + std::strerror(errno) + "); the file was not changed");
+  }
+  auto fail = [&](const char* step) {
+    const int err = errno;
+    close(fd);
+    unlink(tmpl.c_str());
+    throw std::runtime_error(path + ": " + step + " failed (" + std::strerror(err) +
+                             "); the file was not changed");
+  };
+  std::size_t off = 0;
+  while (off < contents.size()) {
+    const ssize_t w = write(fd, contents.data() + off, contents.size() - off);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      fail("writing the temporary file");
+    }
+    off += static_cast<std::size_t>(w);
+  }
+  if (fchmod(fd, 0644) != 0) fail("fchmod");
+  if (fsync(fd) != 0) fail("fsync");
+  if (close(fd) != 0) {
+    const int err = errno;
+    unlink(tmpl.c_str());
+    throw std::runtime_error(path + ": close failed (" + std::strerror(err) +
+                             "); the file was not changed");
+  }
+  if (std::rename(tmpl.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    unlink(tmpl.c_str());
+    throw std::runtime_error(path + ": rename failed (" + std::strerror(err) +
+                             "); the file was not changed");
+  }
+  // Make the rename itself durable.
+  const int dfd = open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dfd >= 0) {
+    fsync(dfd);
+    close(dfd);
+  }
+}
+
+void WriteGainScheduleFile(const GainSchedule& schedule, const std::string& path) {
+  WriteFileAtomically(path, SerializeGainSchedule(schedule));
+}
+
+void RequireSameModel(const GainSchedule& s, const model::LpvModel& bicycle,
+                      const std::string& source, double tol) {
+  if (s.model.SameAs(bicycle, tol)) return;
+  std::ostringstream found, expected;
+  found << "the schedule was designed for model '" << s.model.name() << "'";
+  if (s.model.name() == bicycle.name()) {
+    const std::pair<const char*, std::pair<const Matrix4*, const Matrix4*>> mats[] = {
+        {"A0", {&s.model.A0(), &bicycle.A0()}},
+        {"A1", {&s.model.A1(), &bicycle.A1()}},
+        {"A2", {&s.model.A2(), &bicycle.A2()}}};
+    bool named = false;
+    for (const auto& [name, pair] : mats) {
+      for (int i = 0; i < 4 && !named; ++i) {
+        for (int j = 0; j < 4 && !named; ++j) {
+          if (std::abs((*pair.first)(i, j) - (*pair.second)(i, j)) > tol) {
+            found << " whose " << name << "(" << i << "," << j << ") = " << (*pair.first)(i, j)
+                  << " differs from " << (*pair.second)(i, j);
+            named = true;
+          }
+        }
+      }
+    }
+    if (!named) found << " whose B or E differs";
+  }
+  expected << "a schedule designed for model '" << bicycle.name() << "' (same coefficients)";
+  Fail(source, "model", found.str(), expected.str());
+}
+
+std::string ComputeScheduleId(const GainSchedule& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const auto& v) { h = Fnv1a(h, v.data(), sizeof(double) * v.size()); };
+  h = Fnv1a(h, s.model.name().data(), s.model.name().size());
+  mix(s.model.A0());
+  mix(s.model.A1());
+  mix(s.model.A2());
+  mix(s.model.B());
+  mix(s.model.E());
+  h = Fnv1a(h, s.speeds.data(), sizeof(double) * s.speeds.size());
+  for (const auto& k : s.K) mix(k);
+  for (const auto& y : s.Y) mix(y);
+  for (const auto& k : s.Kbar) mix(k);
+  const int interp = static_cast<int>(s.interpolation);
+  h = Fnv1a(h, &interp, sizeof interp);
+  h = Fnv1a(h, s.certified_range.data(), sizeof(double) * 2);
+  std::ostringstream os;
+  os << (s.label.empty() ? "schedule" : s.label) << '-' << std::hex << std::setw(16)
+     << std::setfill('0') << h;
+  return os.str();
+}
+
+}  // namespace riderless::gains

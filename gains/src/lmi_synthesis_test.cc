@@ -1,0 +1,89 @@
+#include "riderless/gains/lmi_synthesis.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "riderless/gains/gain_schedule_evaluator.h"
+
+namespace riderless::gains {
+namespace {
+
+SynthesisOptions SmallDesign() {
+  SynthesisOptions o;
+  o.v_min = 1.5;
+  o.v_max = 2.5;
+  o.grid_intervals = 10;
+  return o;
+}
+
+TEST(LmiSynthesisTest, PaperDiskRadius) {
+  EXPECT_DOUBLE_EQ(PaperDiskRadius(20.0, 0.6), 25.0);
+}
+
+TEST(LmiSynthesisTest, ProblemSize) {
+  const std::vector<double> speeds{1.0, 1.5, 2.0};
+  const LmiProblem p = BuildLmiProblem(model::PaperPrototype(), speeds, SmallDesign());
+  EXPECT_EQ(p.sdp.num_variables(), 3 * 15);
+  // Per point: positivity, disk, sector, objective (no y-bound by default), and 2 rate
+  // blocks per adjacent segment (2 at the ends, 4 inside).
+  EXPECT_EQ(p.sdp.num_blocks(), 3 * 4 + 2 + 4 + 2);
+  int rate = 0;
+  for (LmiFamily f : p.block_family) rate += f == LmiFamily::kRate;
+  EXPECT_EQ(rate, 8);
+  SynthesisOptions o = SmallDesign();
+  o.y_max = 1e4;
+  o.two_sided_rate = false;  // the paper's forward differences (+ backward at the last point)
+  const LmiProblem q = BuildLmiProblem(model::PaperPrototype(), speeds, o);
+  EXPECT_EQ(q.sdp.num_blocks(), 3 * 5 + 2 + 2 + 2);
+}
+
+TEST(LmiSynthesisTest, SmallGridIsFeasibleAndTheCheckPasses) {
+  const SynthesisResult r = Synthesize(model::PaperPrototype(), SmallDesign());
+  const GainSchedule& s = r.schedule;
+  ASSERT_GE(s.speeds.size(), 11u);
+  EXPECT_TRUE(r.check.passed) << FormatCheckReport(r.check, true);
+  EXPECT_EQ(s.certified_range[0], 1.5);
+  EXPECT_EQ(s.certified_range[1], 2.5);
+  EXPECT_GE(r.check.worst_damping, 0.6 - 1e-6);
+  EXPECT_LE(r.check.max_abs_lambda, 25.0 * (1 + 1e-6));
+  EXPECT_LT(r.check.max_real_part, 0.0);
+  EXPECT_TRUE(r.check.rate_ok);
+  EXPECT_EQ(s.design.disk_radius, 25.0);
+  EXPECT_EQ(s.schedule_id, ComputeScheduleId(s));
+  // The schedule survives its own file format.
+  const GainSchedule back = ParseGainSchedule(SerializeGainSchedule(s), "mem");
+  EXPECT_EQ(back.K.size(), s.K.size());
+}
+
+TEST(LmiSynthesisTest, InfeasibleSettingsNameTheConstraintFamily) {
+  SynthesisOptions o = SmallDesign();
+  o.grid_intervals = 4;
+  o.max_refinements = 0;
+  o.omega_n = 0.5;  // a pole disk of radius 0.625 rad/s
+  try {
+    Synthesize(model::PaperPrototype(), o);
+    FAIL() << "a disk of radius 0.625 rad/s was accepted";
+  } catch (const InfeasibleDesign& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("disk (9)"), std::string::npos) << what;
+    EXPECT_NE(what.find("--omega-n"), std::string::npos) << what;
+    ASSERT_FALSE(e.culprits().empty());
+    EXPECT_EQ(e.culprits().front(), LmiFamily::kDisk);
+  }
+}
+
+TEST(LmiSynthesisTest, RejectsBadOptions) {
+  SynthesisOptions o = SmallDesign();
+  o.zeta = 1.0;
+  EXPECT_THROW(Synthesize(model::PaperPrototype(), o), std::invalid_argument);
+  o = SmallDesign();
+  o.v_max = o.v_min;
+  EXPECT_THROW(Synthesize(model::PaperPrototype(), o), std::invalid_argument);
+  o = SmallDesign();
+  o.solver = "mosek";
+  EXPECT_THROW(Synthesize(model::PaperPrototype(), o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace riderless::gains

@@ -1,0 +1,304 @@
+#include "riderless/gains/schedule_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "riderless/gains/gain_schedule_evaluator.h"
+#include "riderless/model/analysis.h"
+
+namespace riderless::gains {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kPi = 3.14159265358979323846;
+
+// Largest λ of Y^(−1/2)·M·Y^(−1/2) (M symmetrised), with Y = C·Cᵀ: scale-free, in 1/s.
+double MaxEigRelative(const Matrix4& m, const Eigen::LLT<Matrix4>& y) {
+  const Matrix4 c_inv = y.matrixL().solve(Matrix4::Identity());
+  const Matrix4 n = c_inv * (0.5 * (m + m.transpose())) * c_inv.transpose();
+  Eigen::SelfAdjointEigenSolver<Matrix4> es(0.5 * (n + n.transpose()), Eigen::EigenvaluesOnly);
+  return es.eigenvalues()(3);
+}
+
+// Peak |u| of ẋ = (A + BK)x, x(0) = x0, u = Kx, by RK4 over `duration`.
+double SimulatePeakTorque(const Matrix4& acl, const RowVector4& k, const Vector4& x0,
+                          double duration, double dt) {
+  Vector4 x = x0;
+  double peak = std::abs(k * x);
+  const int steps = static_cast<int>(std::ceil(duration / dt));
+  for (int i = 0; i < steps; ++i) {
+    const Vector4 k1 = acl * x;
+    const Vector4 k2 = acl * (x + 0.5 * dt * k1);
+    const Vector4 k3 = acl * (x + 0.5 * dt * k2);
+    const Vector4 k4 = acl * (x + dt * k3);
+    x += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    peak = std::max(peak, std::abs(k * x));
+    if (!x.allFinite()) return std::numeric_limits<double>::infinity();
+  }
+  return peak;
+}
+
+std::vector<SpeedRange> Merge(const std::vector<SpeedSample>& samples, bool (*pick)(const SpeedSample&, double),
+                              double arg) {
+  std::vector<SpeedRange> out;
+  bool open = false;
+  for (const SpeedSample& s : samples) {
+    if (pick(s, arg)) {
+      if (!open) out.push_back({s.v, s.v});
+      out.back().second = s.v;
+      open = true;
+    } else {
+      open = false;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+CheckReport CheckSchedule(const GainSchedule& schedule, const model::LpvModel& model,
+                          const CheckOptions& o) {
+  if (o.points_per_interval < 10) {
+    throw std::invalid_argument("CheckSchedule: points_per_interval must be >= 10");
+  }
+  if (!std::isfinite(o.phi0_deg) || !(o.sim_duration_s >= 0) || !(o.sim_step_s > 0)) {
+    throw std::invalid_argument("CheckSchedule: phi0, simulation duration and step must be finite");
+  }
+  const GainScheduleEvaluator eval(schedule);
+  const auto& grid = schedule.speeds;
+  const int n = static_cast<int>(grid.size());
+  const double zeta = schedule.design.zeta;
+  const double radius = schedule.design.disk_radius;
+  const double rho = schedule.design.rho;
+  const Vector4 b = model.B();
+
+  CheckReport rep;
+  rep.zeta = zeta;
+  rep.disk_radius = radius;
+  rep.rho = rho;
+  rep.phi0_deg = o.phi0_deg;
+  rep.actuator_limit = schedule.design.actuator_limit;
+  rep.worst_damping = std::numeric_limits<double>::infinity();
+  rep.max_rate_eig = -std::numeric_limits<double>::infinity();
+  rep.min_unstable_pbh = std::numeric_limits<double>::infinity();
+  const Vector4 x0(o.phi0_deg * kPi / 180.0, 0.0, 0.0, 0.0);
+  double max_v0 = 0.0, max_kyk = 0.0;
+
+  // Fine grid: points_per_interval points in every design interval, plus the last speed.
+  std::vector<std::pair<double, int>> fine;  // (v, segment; −1 marks an interior grid point)
+  for (int j = 0; j + 1 < n; ++j) {
+    for (int k = 0; k < o.points_per_interval; ++k) {
+      const double t = static_cast<double>(k) / o.points_per_interval;
+      fine.push_back({grid[j] + t * (grid[j + 1] - grid[j]), k == 0 && j > 0 ? -1 : j});
+    }
+  }
+  fine.push_back({grid.back(), n - 2});
+
+  int grid_index = 0;
+  for (const auto& [v, seg] : fine) {
+    SpeedSample s;
+    s.v = v;
+    const GainAt g = eval.EvaluateOnGrid(v);
+    s.K = g.K;
+    const Matrix4 a = model.A(v);
+    const Matrix4 acl = a + b * s.K;
+    Eigen::EigenSolver<Matrix4> es(acl, false);
+    s.min_damping = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 4; ++i) {
+      const std::complex<double> l = es.eigenvalues()(i);
+      const double mag = std::abs(l);
+      s.max_abs_lambda = std::max(s.max_abs_lambda, mag);
+      s.max_real_part = i == 0 ? l.real() : std::max(s.max_real_part, l.real());
+      s.min_damping = std::min(s.min_damping, mag > 0 ? -l.real() / mag : 0.0);
+    }
+    s.in_region = s.min_damping >= zeta - o.damping_tolerance &&
+                  s.max_abs_lambda <= radius * (1.0 + o.radius_tolerance);
+
+    // Rate condition (8) with the interpolated Y(v), K̄(v).
+    Matrix4 y;
+    RowVector4 kbar;
+    eval.Interpolants(v, &y, &kbar);
+    const Matrix4 m = a * y + b * kbar;
+    const Matrix4 l = m + m.transpose();
+    std::vector<int> segments;
+    if (seg >= 0) {
+      segments.push_back(seg);
+    } else {
+      while (grid_index + 1 < n && grid[grid_index + 1] <= v) ++grid_index;
+      segments = {grid_index - 1, grid_index};
+    }
+    s.rate_max_eig = -std::numeric_limits<double>::infinity();
+    const Eigen::LLT<Matrix4> llt(y);
+    for (int sg : segments) {
+      const Matrix4 slope = (schedule.Y[sg + 1] - schedule.Y[sg]) / (grid[sg + 1] - grid[sg]);
+      s.rate_max_eig = std::max({s.rate_max_eig, MaxEigRelative(l + rho * slope, llt),
+                                 MaxEigRelative(l - rho * slope, llt)});
+    }
+    s.rate_ok = s.rate_max_eig < 0.0;
+
+    const model::ControllabilityReport c = model::Controllability(model, v);
+    s.worst_unstable_pbh = c.worst_unstable_pbh;
+
+    // Torque figures.
+    const double u0 = std::abs(s.K * x0);
+    if (u0 > rep.initial_torque) {
+      rep.initial_torque = u0;
+      rep.initial_torque_v = v;
+    }
+    max_v0 = std::max(max_v0, x0.dot(llt.solve(x0)));
+    max_kyk = std::max(max_kyk, (s.K * y * s.K.transpose())(0, 0));
+
+    if (s.min_damping < rep.worst_damping) {
+      rep.worst_damping = s.min_damping;
+      rep.worst_damping_v = v;
+    }
+    if (s.max_abs_lambda > rep.max_abs_lambda) {
+      rep.max_abs_lambda = s.max_abs_lambda;
+      rep.max_abs_lambda_v = v;
+    }
+    if (rep.samples.empty() || s.max_real_part > rep.max_real_part) {
+      rep.max_real_part = s.max_real_part;
+      rep.max_real_part_v = v;
+    }
+    if (s.rate_max_eig > rep.max_rate_eig) {
+      rep.max_rate_eig = s.rate_max_eig;
+      rep.max_rate_eig_v = v;
+    }
+    if (s.worst_unstable_pbh < rep.min_unstable_pbh) {
+      rep.min_unstable_pbh = s.worst_unstable_pbh;
+      rep.min_unstable_pbh_v = v;
+    }
+    if (!s.passed()) {
+      if (seg >= 0) {
+        rep.failing_segments.push_back(seg);
+      } else {
+        rep.failing_segments.push_back(segments[0]);
+        rep.failing_segments.push_back(segments[1]);
+      }
+    }
+    rep.samples.push_back(s);
+  }
+  std::sort(rep.failing_segments.begin(), rep.failing_segments.end());
+  rep.failing_segments.erase(std::unique(rep.failing_segments.begin(), rep.failing_segments.end()),
+                             rep.failing_segments.end());
+  rep.rate_ok = rep.max_rate_eig < 0.0;
+  rep.failing = Merge(rep.samples, [](const SpeedSample& s, double) { return !s.passed(); }, 0.0);
+  rep.passed = rep.failing.empty();
+  rep.weak_control = Merge(
+      rep.samples, [](const SpeedSample& s, double t) { return s.worst_unstable_pbh < t; },
+      o.pbh_threshold);
+  const auto passing = Merge(rep.samples, [](const SpeedSample& s, double) { return s.passed(); }, 0.0);
+  rep.certified = {kNaN, kNaN};
+  double best = -1.0;
+  for (const SpeedRange& r : passing) {
+    if (r.second - r.first > best) {
+      best = r.second - r.first;
+      rep.certified = r;
+    }
+  }
+  rep.lyapunov_torque_bound = std::sqrt(max_v0 * max_kyk);
+
+  // Locate the weakest controllability more precisely than the fine grid: golden-section
+  // search for the minimum of the PBH measure between the neighbours of the worst sample.
+  if (std::isfinite(rep.min_unstable_pbh)) {
+    size_t k = 0;
+    while (k < rep.samples.size() && rep.samples[k].v != rep.min_unstable_pbh_v) ++k;
+    double a = rep.samples[k > 0 ? k - 1 : k].v;
+    double c = rep.samples[k + 1 < rep.samples.size() ? k + 1 : k].v;
+    auto pbh = [&](double v) { return model::Controllability(model, v).worst_unstable_pbh; };
+    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+    for (int it = 0; it < 60 && c - a > 1e-9; ++it) {
+      const double x1 = c - g * (c - a), x2 = a + g * (c - a);
+      if (pbh(x1) < pbh(x2)) {
+        c = x2;
+      } else {
+        a = x1;
+      }
+    }
+    const double v = 0.5 * (a + c);
+    if (const double p = pbh(v); p < rep.min_unstable_pbh) {
+      rep.min_unstable_pbh = p;
+      rep.min_unstable_pbh_v = v;
+      if (p < o.pbh_threshold && rep.weak_control.empty()) rep.weak_control.push_back({v, v});
+    }
+  }
+
+  // Frozen-speed runs from x0 at every design grid speed (at most ~200 of them).
+  const int stride = std::max(1, n / 200);
+  for (int j = 0; j < n; j += stride) {
+    const GainAt g = eval.EvaluateOnGrid(grid[j]);
+    const double peak = SimulatePeakTorque(model.A(grid[j]) + b * g.K, g.K, x0, o.sim_duration_s,
+                                           o.sim_step_s);
+    if (peak > rep.simulated_peak_torque) {
+      rep.simulated_peak_torque = peak;
+      rep.simulated_peak_v = grid[j];
+    }
+  }
+  return rep;
+}
+
+std::string FormatRanges(const std::vector<SpeedRange>& ranges) {
+  if (ranges.empty()) return "none";
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(3);
+  for (size_t i = 0; i < ranges.size(); ++i) {
+    os << (i ? ", " : "") << "[" << ranges[i].first << ", " << ranges[i].second << "]";
+  }
+  os << " m/s";
+  return os.str();
+}
+
+std::string FormatCheckReport(const CheckReport& r, bool per_speed) {
+  std::ostringstream os;
+  os << std::setprecision(4);
+  const double lo = r.samples.empty() ? 0.0 : r.samples.front().v;
+  const double hi = r.samples.empty() ? 0.0 : r.samples.back().v;
+  os << "closed loop A(v) + B K(v) at " << r.samples.size() << " speeds in [" << lo << ", " << hi
+     << "] m/s (design region: damping >= " << r.zeta << ", |lambda| <= " << r.disk_radius
+     << " rad/s, |dv/dt| <= " << r.rho << " m/s^2)\n";
+  os << "  worst damping ratio   " << r.worst_damping << " at v = " << r.worst_damping_v << " m/s\n";
+  os << "  largest |lambda|      " << r.max_abs_lambda << " rad/s at v = " << r.max_abs_lambda_v
+     << " m/s\n";
+  os << "  largest real part     " << r.max_real_part << " 1/s at v = " << r.max_real_part_v
+     << " m/s\n";
+  os << "  rate condition (8)    " << (r.rate_ok ? "holds" : "FAILS")
+     << " between grid points: max eigenvalue of Y^-1/2 (AY + BKbar + (.)^T +- rho dY/dv) Y^-1/2 = "
+     << r.max_rate_eig << " 1/s at v = " << r.max_rate_eig_v << " m/s (< 0 holds; -2x the decay rate)\n";
+  os << "  torque for phi0 = " << r.phi0_deg << " deg: initial |K x0| <= " << r.initial_torque
+     << " N·m (v = " << r.initial_torque_v << "), frozen-speed simulated peak "
+     << r.simulated_peak_torque << " N·m (v = " << r.simulated_peak_v
+     << "), Lyapunov bound for any |dv/dt| <= rho: " << r.lyapunov_torque_bound
+     << " N·m; actuator limit " << r.actuator_limit << " N·m"
+     << (r.simulated_peak_torque > r.actuator_limit ? "  ** EXCEEDED **" : "") << "\n";
+  os << "  controllability       smallest PBH measure of an unstable open-loop mode "
+     << r.min_unstable_pbh << " at v = " << r.min_unstable_pbh_v
+     << " m/s; steering loses control of an unstable mode at: " << FormatRanges(r.weak_control)
+     << "\n";
+  os << "  inside design region  " << (r.passed ? "yes, at every checked speed" : "NO")
+     << "\n  failing speeds        " << FormatRanges(r.failing) << "\n";
+  if (std::isnan(r.certified.first)) {
+    os << "  certified range       none\n";
+  } else {
+    os << "  certified range       " << FormatRanges({r.certified}) << "\n";
+  }
+  if (per_speed && !r.passed) {
+    os << "  v [m/s]   damping   |lambda|   max Re    rate eig\n";
+    for (const SpeedSample& s : r.samples) {
+      if (s.passed()) continue;
+      os << "  " << std::setw(7) << s.v << "  " << std::setw(8) << s.min_damping << "  "
+         << std::setw(8) << s.max_abs_lambda << "  " << std::setw(8) << s.max_real_part << "  "
+         << std::setw(9) << s.rate_max_eig << "\n";
+    }
+  }
+  return os.str();
+}
+
+}  // namespace riderless::gains

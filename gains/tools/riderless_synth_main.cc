@@ -1,0 +1,141 @@
+// riderless-synth: designs a gain schedule with the paper's gridded LMIs (7)–(10) on a real
+// SDP solver, checks it on a 10x finer grid (refining where it fails) and writes it
+// atomically. Exit codes: 0 written and certified on the whole range; 3 written, but
+// certified only on part of the range (the check names the rest); 1 infeasible or the
+// solver failed (nothing written); 2 bad options.
+
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "riderless/gains/gain_schedule.h"
+#include "riderless/gains/lmi_synthesis.h"
+#include "riderless/model/model_loader.h"
+
+namespace {
+
+using namespace riderless;
+
+int Usage(const std::string& message) {
+  std::cerr << "riderless-synth: " << message << "\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"riderless-synth: LPV gain-schedule design (Cerone et al. 2010, eqs. 7-10)"};
+  gains::SynthesisOptions o;
+  std::string model_spec = "paper";
+  std::string out;
+  std::string write_sdpa;
+  double disk_radius = 0.0;
+  bool quiet = false;
+  app.add_option("--model", model_spec, "paper | benchmark | bicycle parameter FILE")
+      ->capture_default_str();
+  app.add_option("--v-min", o.v_min, "lowest design speed, m/s")->capture_default_str();
+  app.add_option("--v-max", o.v_max, "highest design speed (the paper's gamma), m/s")
+      ->capture_default_str();
+  app.add_option("--grid", o.grid_intervals, "N: grid intervals (N+1 speeds)")->capture_default_str();
+  app.add_option("--rho", o.rho, "bound on |dv/dt|, m/s^2")->capture_default_str();
+  app.add_option("--zeta", o.zeta, "minimum closed-loop damping ratio")->capture_default_str();
+  app.add_option("--omega-n", o.omega_n,
+                 "the paper's omega_n, rad/s; disk radius = omega_n/sqrt(1-zeta^2)")
+      ->capture_default_str();
+  app.add_option("--disk-radius", disk_radius,
+                 "override the pole-disk radius, rad/s (default: from --omega-n and --zeta)");
+  app.add_option("--actuator-limit", o.actuator_limit, "steering torque limit, N·m")
+      ->capture_default_str();
+  app.add_option("--solver", o.solver, "csdp | sdpa | dsdp")
+      ->check(CLI::IsMember({"csdp", "sdpa", "dsdp"}))
+      ->capture_default_str();
+  app.add_option("--margin", o.margin, "epsilon of the strict LMIs (with Y >= I)")
+      ->capture_default_str();
+  app.add_option("--y-max", o.y_max, "Y <= y_max I in the scaled state (bounds cond(Y)); 0: none")
+      ->capture_default_str();
+  app.add_option("--decay-rate", o.decay_rate,
+                 "alpha: guaranteed decay rate in the rate LMIs (8), 1/s")
+      ->capture_default_str();
+  app.add_option("--trace-weight", o.trace_weight, "mu of the objective's trace term")
+      ->capture_default_str();
+  bool one_sided = false;
+  app.add_flag("--one-sided-rate", one_sided,
+               "impose (8) with forward differences only, as the paper (cheaper)");
+  app.add_option("--state-scale", o.state_scale,
+                 "s of the scaled state [phi, delta, phidot/s, deltadot/s] of the LMIs, 1/s")
+      ->capture_default_str();
+  app.add_option("--max-refinements", o.max_refinements,
+                 "rounds of halving the grid where the fine check fails")
+      ->capture_default_str();
+  app.add_option("--phi0-deg", o.check.phi0_deg, "initial roll for the torque figures, deg")
+      ->capture_default_str();
+  app.add_option("--out", out, "where to write the schedule (atomically)")->required();
+  app.add_option("--label", o.label, "label, the prefix of the schedule id")->capture_default_str();
+  app.add_option("--write-sdpa", write_sdpa,
+                 "also write the first round's SDP in SDPA sparse format (.dat-s) to this file");
+  app.add_flag("--verbose-solver", o.verbose_solver, "show the solver's iteration log on stderr");
+  app.add_flag("--quiet", quiet, "no progress lines");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    if (const auto nl = what.find('\n'); nl != std::string::npos) what.resize(nl);
+    return Usage(what);
+  }
+  if (app.count("--disk-radius")) o.disk_radius = disk_radius;
+  o.two_sided_rate = !one_sided;
+  if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
+
+  std::optional<model::LpvModel> bicycle;
+  try {
+    bicycle = model::LoadModel(model_spec);
+  } catch (const std::exception& e) {
+    return Usage(std::string("--model: ") + e.what());
+  }
+  try {
+    if (!write_sdpa.empty()) {
+      std::vector<double> speeds;
+      for (int j = 0; j <= o.grid_intervals; ++j) {
+        speeds.push_back(o.v_min + (o.v_max - o.v_min) * j / o.grid_intervals);
+      }
+      const gains::LmiProblem p = gains::BuildLmiProblem(*bicycle, speeds, o);
+      std::ofstream f(write_sdpa);
+      p.sdp.WriteSdpaSparse(f);
+      if (!f) return Usage("--write-sdpa: cannot write " + write_sdpa);
+    }
+    const gains::SynthesisResult r = gains::Synthesize(*bicycle, o);
+    gains::WriteGainScheduleFile(r.schedule, out);
+    const auto& last = r.solves.back();
+    std::cerr << gains::FormatCheckReport(r.check);
+    double total = 0.0;
+    for (const auto& s : r.solves) total += s.solution.seconds;
+    std::cout << "solver " << last.solver << ": " << gains::ToString(last.solution.status) << " ("
+              << last.solution.native_status << "), " << last.solution.iterations
+              << " iterations, " << last.solution.seconds << " s on " << last.grid_points
+              << " grid speeds (" << r.solves.size() << " solve" << (r.solves.size() > 1 ? "s" : "")
+              << ", " << total << " s in all)\n";
+    std::cout << "wrote " << out << " (schedule_id " << r.schedule.schedule_id
+              << "), certified on " << gains::FormatRanges({r.check.certified}) << "\n";
+    if (!r.check.passed) {
+      std::cout << "WARNING: the fine check fails at " << gains::FormatRanges(r.check.failing)
+                << "; the schedule is certified only on the range above\n";
+      return 3;
+    }
+    return 0;
+  } catch (const gains::InfeasibleDesign& e) {
+    std::cerr << "riderless-synth: infeasible: " << e.what() << "\n"
+              << "riderless-synth: no file written\n";
+    return 1;
+  } catch (const std::invalid_argument& e) {
+    return Usage(e.what());
+  } catch (const std::exception& e) {
+    std::cerr << "riderless-synth: " << e.what() << "\nriderless-synth: no file written\n";
+    return 1;
+  }
+}

@@ -3,10 +3,12 @@
 // Modes (one per run):
 //   --eigenvalues   model inspection: eigenvalues over a speed range, weave/capsize speeds,
 //                   optionally a plot (no simulation)
-//   --scenario      offline run: the scenario against an in-process command source (a fixed
-//                   gain vector, or none), as fast as it computes, no DDS
-// The DDS real-time and lockstep modes plug in as further CommandSource implementations and
-// pacing around the same PlantLoop::Tick() (see RunSimulation below).
+//   --scenario      a run of the scenario, in one of three --mode s:
+//                   realtime  on the bus, State every 10 ms on an absolute-time timer
+//                   lockstep  on the bus, time advances when the answering Command arrives
+//                   offline   no DDS: an in-process fixed gain vector (--gains-vector) or none
+// All three drive the same PlantLoop::Tick(); only the CommandSource and the pacing differ
+// (plant_service.cc for the bus modes).
 
 #include <array>
 #include <cstdio>
@@ -29,6 +31,10 @@
 #include "riderless/plant/recorder.h"
 #include "riderless/plant/run_summary.h"
 #include "riderless/plant/scenario.h"
+#include "riderless/bus/options.h"
+#include "riderless/service/cli.h"
+#include "riderless/service/shutdown.h"
+#include "plant_service.h"
 
 namespace {
 
@@ -49,6 +55,8 @@ struct Options {
   std::uint64_t seed = 1;
   std::optional<double> torque_limit;
   std::optional<double> fall_angle_deg;
+  std::string mode;  // "" = offline with --gains-vector, else realtime
+  riderless::plant::BusRunOptions bus_run;
 };
 
 std::array<double, 4> ParseGains(const std::string& text) {
@@ -147,6 +155,39 @@ int RunScenario(const Options& o) {
 
   std::unique_ptr<CommandSource> source;
   const bool controlled = scenario.controlled && !o.no_controller;
+  const std::string mode = !o.mode.empty() ? o.mode : (o.gains_vector.empty() ? "realtime" : "offline");
+  if (mode != "offline") {
+    if (!o.gains_vector.empty()) {
+      throw std::invalid_argument("--gains-vector is for --mode offline; on the bus the gains "
+                                  "come from riderless-controller");
+    }
+    riderless::plant::BusRunOptions b = o.bus_run;
+    b.lockstep = mode == "lockstep";
+    b.controlled = controlled;
+    b.model_name = model.name();
+    b.duration_s = duration;
+    b.record_path = o.record;
+    riderless::service::InstallShutdownHandlers();
+    nlohmann::json summary = riderless::plant::RunOnBus(sim, b);
+    summary["scenario"] = scenario.name;
+    summary["model"] = model.name();
+    summary["controlled"] = controlled;
+    if (o.json) {
+      std::cout << summary.dump() << std::endl;
+    } else {
+      std::printf("%s on %s (%s, %s): %s at t = %.2f s, |phi| max %.2f deg, final %.2f deg, "
+                  "|u| max %.3f N·m, late %llu, missing %llu\n",
+                  scenario.name.c_str(), model.name().c_str(), mode.c_str(),
+                  summary["middleware"].get<std::string>().c_str(),
+                  summary["fallen"].get<bool>() ? "FELL" : "upright", summary["t_end"].get<double>(),
+                  summary["phi_max_abs_rad"].get<double>() * 180 / M_PI,
+                  summary["phi_final_rad"].get<double>() * 180 / M_PI,
+                  summary["u_max_abs_Nm"].get<double>(),
+                  static_cast<unsigned long long>(summary["late_commands"].get<std::uint64_t>()),
+                  static_cast<unsigned long long>(summary["missing_commands"].get<std::uint64_t>()));
+    }
+    return 0;
+  }
   if (controlled) {
     if (o.gains_vector.empty()) {
       throw std::invalid_argument("scenario '" + scenario.name +
@@ -201,9 +242,31 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "sensor noise seed")->capture_default_str();
   app.add_option("--torque-limit", o.torque_limit, "actuator limit, N·m (default 1.5)");
   app.add_option("--fall-angle-deg", o.fall_angle_deg, "fall angle, degrees (default 30)");
+  app.add_option("--mode", o.mode,
+                 "with --scenario: realtime (10 ms timer, on the bus; the default) | lockstep "
+                 "(on the bus, time advances with each command) | offline (no DDS; the default "
+                 "with --gains-vector)")
+      ->check(CLI::IsMember({"realtime", "lockstep", "offline"}));
+  riderless::bus::AddBusOptions(app, o.bus_run.bus);
+  app.add_option("--bicycle-id", o.bus_run.bicycle_id, "this bicycle's id on the domain")
+      ->capture_default_str();
+  app.add_option("--wait-for-controller", o.bus_run.wait_for_controller_s,
+                 "bus modes: how long to wait for a controller to answer before the run, s")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--lockstep-timeout-ms", o.bus_run.lockstep_timeout_ms,
+                 "lockstep: a command not here after this long counts as missing")
+      ->check(CLI::Range(1, 60'000))
+      ->capture_default_str();
+  app.add_flag("--rt", o.bus_run.rt,
+               "realtime: SCHED_FIFO, locked memory (says so when not permitted)");
+  app.add_option("--rt-priority", o.bus_run.rt_priority, "with --rt: SCHED_FIFO priority")
+      ->check(CLI::Range(1, 99))
+      ->capture_default_str();
+  app.add_option("--cpu", o.bus_run.cpu, "with --rt: pin the loop to this CPU");
   eig->excludes(scen);
   scen->excludes(eig);
-  CLI11_PARSE(app, argc, argv);
+  riderless::service::ParseOrExit(app, argc, argv);
 
   try {
     if (o.eigenvalues) return RunEigenvalues(o);

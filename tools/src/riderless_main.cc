@@ -120,8 +120,9 @@ int Run(const RunOptions& o) {
       break;
     }
   }
-  const int controller_rc = controller ? controller->Stop(SIGINT, 5s) : 0;
+  // The monitor first: it would otherwise report the controller's orderly exit as a loss.
   const int monitor_rc = monitor ? monitor->Stop(SIGINT, 5s) : 0;
+  const int controller_rc = controller ? controller->Stop(SIGINT, 5s) : 0;
   if (monitor && !monitor->Stderr().empty() && !o.json) std::cerr << monitor->Stderr();
 
   nlohmann::json summary = {{"scenario", o.scenario},

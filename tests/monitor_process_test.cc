@@ -7,6 +7,7 @@
 #include <csignal>
 #include <chrono>
 #include <numbers>
+#include <ostream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -30,6 +31,7 @@ struct Vendors {
   const char* feeder;
   const char* monitor;
   int index;
+  friend void PrintTo(const Vendors& v, std::ostream* os) { *os << v.feeder << " -> " << v.monitor; }
 };
 
 class MonitorProcess : public ::testing::TestWithParam<Vendors> {};

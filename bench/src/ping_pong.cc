@@ -23,10 +23,11 @@ Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progres
   auto commands = p.CreateReader<bus::Command>();
   const std::int64_t budget = o.budget_ns > 0 ? o.budget_ns : o.period_ns;
 
-  // Sequence numbers of this run start at a random base, so an answer meant for another run
+  // Sequence numbers of this run start at a random point, so an answer meant for another run
   // (a pong of an earlier pairing still winding down) is never taken for one of ours.
   std::mt19937_64 rng(std::random_device{}());
-  const std::uint64_t base = (rng() & 0xffff'ffffULL) << 24;
+  const std::uint64_t first_probe = (rng() & 0xffff'ffffULL) << 24;
+  std::uint64_t base = 0;  // the first measured cycle's sequence number, set after discovery
   const std::uint64_t total = static_cast<std::uint64_t>(o.warmup + o.cycles);
 
   Measurement m;
@@ -62,18 +63,20 @@ Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progres
     }
   };
 
-  // Discovery: probe every 10 ms (sequence numbers below the base) until one comes back.
+  // Discovery: probe every 10 ms until one comes back. Probes count up to the base (like a
+  // plant's sequence, so a monitor listening sees no restart), and are never measured.
   const std::int64_t t0 = bus::MonotonicNowNs();
   const std::int64_t give_up = t0 + static_cast<std::int64_t>(o.discovery_timeout_s * 1e9);
   bool found = false;
-  for (std::uint64_t probe = 1; !found && bus::MonotonicNowNs() < give_up; ++probe) {
-    s.sequence_number = base - probe;
+  std::uint64_t probe = first_probe;
+  for (; !found && bus::MonotonicNowNs() < give_up; ++probe) {
+    s.sequence_number = probe;
     s.sample_time_ns = bus::MonotonicNowNs();
     states->Write(s);
     if (commands->Wait(std::chrono::milliseconds(10))) {
       while (commands->Take(c)) {
-        if (c.bicycle_id == o.bicycle_id && c.state_sequence_number < base &&
-            c.state_sequence_number >= base - probe) {
+        if (c.bicycle_id == o.bicycle_id && c.state_sequence_number >= first_probe &&
+            c.state_sequence_number <= probe) {
           found = true;
         }
       }
@@ -84,6 +87,8 @@ Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progres
                              " s on domain " + std::to_string(p.options().domain_id) +
                              " (is a pong running on the same domain and network?)");
   }
+  // The measured cycles continue the probes' sequence (no gap for a listening monitor).
+  base = probe;
   m.discovery_s = static_cast<double>(bus::MonotonicNowNs() - t0) / 1e9;
   if (progress != nullptr) {
     progress->total = o.cycles;

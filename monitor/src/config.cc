@@ -141,6 +141,7 @@ void ApplyConfigJson(std::string_view text, std::string_view where, MonitorConfi
     sec.Count("state_gap_error", c.deadline.state_gap_error);
     sec.Number("compute_warn_ms", 1e6, c.deadline.compute_warn_ns);
     sec.Number("compute_error_ms", 1e6, c.deadline.compute_error_ns);
+    sec.Count("bus_warn_misses", c.deadline.bus_warn_misses);
     sec.RejectUnknown();
   }
   if (const json* s = top.Object("roll")) {
@@ -226,7 +227,8 @@ std::string ToJson(const MonitorConfig& c) {
         {"state_gap_warn", c.deadline.state_gap_warn},
         {"state_gap_error", c.deadline.state_gap_error},
         {"compute_warn_ms", ms(c.deadline.compute_warn_ns)},
-        {"compute_error_ms", ms(c.deadline.compute_error_ns)}}},
+        {"compute_error_ms", ms(c.deadline.compute_error_ns)},
+        {"bus_warn_misses", c.deadline.bus_warn_misses}}},
       {"roll",
        {{"warn_deg", c.roll.warn_rad / kDeg},
         {"error_deg", c.roll.error_rad / kDeg},

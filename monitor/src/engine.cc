@@ -40,6 +40,7 @@ struct Stream {
   std::uint32_t restart_from = 0;
   bool restart_by_sequence = false;
   std::uint64_t restarts = 0;
+  std::int64_t restart_reported_ns = kNever;
   Channel channel;
 
   enum class Arrival { kSame, kFirst, kRestart, kSecond };
@@ -57,7 +58,8 @@ struct Stream {
     }
     if (src == source) {
       Arrival a = Arrival::kSame;
-      if (has_sequence && has_seq && seq < last_seq) {
+      // A restarted loop counts from 0 again; one step back is only a reordered sample.
+      if (has_sequence && has_seq && seq < last_seq && (seq == 0 || last_seq - seq > 1)) {
         // The same process id counting from the start again: a restarted loop.
         restart_ns = now;
         restart_from = src;
@@ -263,6 +265,10 @@ class BicycleRules {
   /// more), but from a new process (WARN for restart_hold).
   void ReportRestart(Stream& st, const char* who, std::int64_t now) {
     const bool changed = st.channel.Force(Level::kWarn);
+    // Restart after restart (a crash loop) is reported once per restart_hold, not each time;
+    // the count goes on in the value.
+    if (!changed && now - st.restart_reported_ns < c_.liveness.restart_hold_ns) return;
+    st.restart_reported_ns = now;
     Emit(Rule::kLiveness, st.channel, changed ? st.channel.previous() : st.channel.level(), who,
          st.source, static_cast<double>(st.restarts), now, RestartMessage(st, who));
   }
@@ -389,7 +395,10 @@ class BicycleRules {
       last_seq_ = s.sequence_number;
       last_sample_ns_ = s.sample_time_ns;
     }
-    gap_window_.Add(now, static_cast<std::uint32_t>(std::min<std::int64_t>(gap, 1'000'000)), 1);
+    // A window cannot miss more states than it has periods (a jump of millions is one
+    // discontinuity, not millions of losses).
+    gap = std::min<std::int64_t>(gap, c_.deadline.window_ns / c_.period_ns);
+    gap_window_.Add(now, static_cast<std::uint32_t>(gap), 1);
     ProposeState(now, jitter, gap);
   }
 
@@ -685,8 +694,10 @@ void Engine::OnReaderStatus(std::string_view topic, const ReaderCounters& s, std
                       s.alive_writers)};
     Emit(std::move(e));
   }
-  // DDS's own deadline-missed and sample-lost counters, summed over every instance.
-  const std::uint64_t inc =
+  // DDS's own deadline-missed and sample-lost counters, summed over every instance; not
+  // counted once no writer is matched (DDS goes on counting the deadline of a gone writer's
+  // instance, which liveness already reports).
+  const std::uint64_t inc = s.matched_writers == 0 ? 0 :
       (s.requested_deadline_missed >= t->last.requested_deadline_missed
            ? s.requested_deadline_missed - t->last.requested_deadline_missed
            : 0) +
@@ -694,14 +705,14 @@ void Engine::OnReaderStatus(std::string_view topic, const ReaderCounters& s, std
   t->misses.Add(now, static_cast<std::uint32_t>(std::min<std::uint64_t>(inc, 1'000'000)), 1);
   t->last = s;
   const auto n = static_cast<std::int64_t>(t->misses.hits());
-  const Level dl = n >= config_.deadline.error_misses ? Level::kWarn : Level::kOk;
+  const Level dl = n >= config_.deadline.bus_warn_misses ? Level::kWarn : Level::kOk;
   if (t->deadline.Propose(dl, now, config_.clear_hold_ns)) {
     Event e{now, 0, Rule::kDeadline, t->deadline.level(), t->deadline.previous(), subject, 0,
             static_cast<double>(n),
             Fmt("DDS reported %lld deadline misses or lost samples on %s in the last %.1f s "
                 "(warn at %d)",
                 static_cast<long long>(n), t->topic.c_str(), Sec(config_.deadline.window_ns),
-                config_.deadline.error_misses)};
+                config_.deadline.bus_warn_misses)};
     Emit(std::move(e));
   }
 }

@@ -5,11 +5,17 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <ostream>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "riderless/monitor/output.h"
+
+namespace riderless::bus {
+// Readable levels in failure messages.
+inline void PrintTo(HealthLevel l, std::ostream* os) { *os << monitor::LevelName(l); }
+}  // namespace riderless::bus
 
 namespace riderless::monitor {
 namespace {
@@ -17,6 +23,9 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::int64_t kPeriod = 10'000'000;
 constexpr std::int64_t kStart = 1'000'000'000'000;
+// Periods for a level to come down: the default hold, and a one-second window plus the hold.
+const int kClear = static_cast<int>(MonitorConfig{}.clear_hold_ns / kPeriod) + 10;
+const int kWindowClear = 100 + kClear;
 
 /// A plant and a controller for one bicycle, on the monitor's clock, one period per Step.
 class Sim {
@@ -157,8 +166,10 @@ TEST(MonitorEngine, SaturationWarnsOnTheFirstAndAlarmsOnTheFractionOfTheLastSeco
   EXPECT_EQ(ev[1].level, L::kError);
   EXPECT_GE(ev[1].value, 0.5);  // the fraction that crossed
   EXPECT_NE(ev[1].message.find("actuator limit"), std::string::npos) << ev[1].message;
-  // Unsaturated again: down once the window has emptied and the hold passed.
-  sim.Steps(200, P{});
+  // Unsaturated again: ERROR steps down to WARN after a hold, and WARN to OK once the window
+  // has emptied and another hold passed.
+  sim.Steps(kWindowClear + kClear, P{});
+  EXPECT_EQ(sim.Levels(Rule::kSaturation, "controller"), (std::vector<L>{L::kWarn, L::kError, L::kWarn, L::kOk}));
   EXPECT_EQ(sim.Current(Rule::kSaturation, "controller"), L::kOk) << sim.Dump();
   EXPECT_EQ(sim.engine().summary().saturated_commands, 61u);
 }
@@ -188,9 +199,9 @@ TEST(MonitorEngine, RollWarnsAlarmsAndLatchesFallen) {
 TEST(MonitorEngine, RollRecoversWithHysteresis) {
   Sim sim;
   sim.Step(P{.phi = 16 * kDeg});
-  sim.Steps(100, P{.phi = 10 * kDeg});
+  sim.Steps(kClear, P{.phi = 10 * kDeg});
   EXPECT_EQ(sim.Current(Rule::kRoll, "plant"), L::kWarn) << sim.Dump();
-  sim.Steps(100, P{.phi = 0.5 * kDeg});
+  sim.Steps(kClear, P{.phi = 0.5 * kDeg});
   EXPECT_EQ(sim.Current(Rule::kRoll, "plant"), L::kOk) << sim.Dump();
   EXPECT_EQ(sim.Levels(Rule::kRoll, "plant"), (std::vector<L>{L::kError, L::kWarn, L::kOk}));
 }
@@ -301,7 +312,7 @@ TEST(MonitorEngine, SecondSourceOnTheSameTopicIsAnError) {
   ASSERT_FALSE(ev.empty());
   EXPECT_NE(ev[0].message.find("second controller"), std::string::npos) << ev[0].message;
   // The second one goes away: back to OK after the hold.
-  sim.Steps(100, P{});
+  sim.Steps(kClear, P{});
   EXPECT_EQ(sim.Current(Rule::kLiveness, "controller"), L::kOk) << sim.Dump();
 }
 
@@ -317,14 +328,14 @@ TEST(MonitorEngine, LateCommandsAreDeadlineMisses) {
   EXPECT_NE(ev[0].message.find("12.000 ms"), std::string::npos) << ev[0].message;
   EXPECT_EQ(ev[1].value, 10);
   EXPECT_EQ(sim.engine().summary().deadline_misses, 11u);
-  sim.Steps(200, P{});
+  sim.Steps(kWindowClear + kClear, P{});
   EXPECT_EQ(sim.Current(Rule::kDeadline, "command"), L::kOk) << sim.Dump();
 }
 
 TEST(MonitorEngine, GapsAndJitterInTheStateStream) {
   Sim sim;
   sim.Steps(100, P{});
-  sim.Step(P{.state_jitter_ns = 3'000'000});
+  sim.Step(P{.state_jitter_ns = 6'000'000});
   EXPECT_EQ(sim.Current(Rule::kDeadline, "state"), L::kWarn) << sim.Dump();
   sim.Steps(200, P{});
   EXPECT_EQ(sim.Current(Rule::kDeadline, "state"), L::kOk) << sim.Dump();

@@ -25,7 +25,7 @@ struct MonitorConfig {
 
   /// How a level goes down again: a condition must have stayed below its (lowered)
   /// threshold for this long before the level drops. Raising is immediate.
-  std::int64_t clear_hold_ns = 500'000'000;
+  std::int64_t clear_hold_ns = 1'000'000'000;
 
   struct Saturation {
     /// Sliding window for the fraction at the limit, ns.
@@ -47,13 +47,17 @@ struct MonitorConfig {
     int error_misses = 10;
     /// State stream: |interval − period| of consecutive states (plant clock) above these
     /// raises WARN / ERROR; a sequence gap (states never seen) counts in `state_gap_*`.
-    std::int64_t jitter_warn_ns = 2'000'000;
-    std::int64_t jitter_error_ns = 5'000'000;
+    std::int64_t jitter_warn_ns = 5'000'000;   // half a period late
+    std::int64_t jitter_error_ns = 10'000'000; // a whole period: the next state was due
     int state_gap_warn = 1;    ///< states missing from the stream within the window
     int state_gap_error = 10;
     /// Controller compute time (Command.compute_time_ns) that raises WARN / ERROR.
     std::int64_t compute_warn_ns = 1'000'000;
     std::int64_t compute_error_ns = 5'000'000;
+    /// The bus's own DDS requested-deadline-missed + sample-lost counts, domain-wide, that
+    /// raise WARN within the window. High by default: with the DDS deadline equal to the
+    /// period, DDS counts every interval a little over the period, i.e. ordinary jitter.
+    int bus_warn_misses = 50;
   } deadline;
 
   struct Roll {

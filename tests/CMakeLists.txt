@@ -34,3 +34,12 @@ riderless_test(bench_process_test
   DEPS riderless_test_support nlohmann_json::nlohmann_json
   LABELS dds TIMEOUT 60)
 add_dependencies(bench_process_test riderless-bench)
+
+# The paper's experiments through real processes, each vendor pairing (issue 5).
+riderless_test(closed_loop_test
+  SOURCES closed_loop_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS dds TIMEOUT 120)
+if(TARGET closed_loop_test)
+  add_dependencies(closed_loop_test riderless riderless-plant riderless-controller riderless-monitor)
+endif()

@@ -17,6 +17,7 @@ struct Pairing {
   const char* sender;
   const char* receiver;
   int index;
+  friend void PrintTo(const Pairing& p, std::ostream* os) { *os << p.index; }
 };
 
 class CrossVendor : public ::testing::TestWithParam<Pairing> {};

@@ -16,7 +16,12 @@ enum TestDomain : int {
   kDomainMonitorProcess = kDomainClosedLoop + kPairings,  // +vendor combination (2)
   kDomainMonitorBadInput = kDomainMonitorProcess + 2,
   kDomainBenchRun = kDomainMonitorBadInput + 1,          // +case (4)
-  kDomainNextFree = kDomainBenchRun + 4,
+  kDomainSlap = kDomainBenchRun + 4,                   // +pairing
+  kDomainUncontrolled = kDomainSlap + kPairings,
+  kDomainLiveSwap = kDomainUncontrolled + 1,
+  kDomainControllerRestart = kDomainLiveSwap + 1,
+  kDomainGainsPushBadInput = kDomainControllerRestart + 1,
+  kDomainNextFree = kDomainGainsPushBadInput + 1,
 };
 
 }  // namespace riderless::testing

@@ -1,0 +1,117 @@
+#include "gains_push.h"
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "riderless/bus/bus.h"
+#include "riderless/gains/gain_schedule.h"
+
+namespace riderless::gains_tool {
+namespace {
+
+struct PushArgs {
+  std::string file;
+  bus::BusOptions bus;
+  std::uint32_t bicycle_id = 1;
+  double timeout_s = 10;
+  bool force = false;
+  bool json = false;
+};
+
+int Push(const PushArgs& a) {
+  std::ifstream in(a.file, std::ios::binary);
+  if (!in) {
+    std::cerr << "riderless-gains push: " << a.file << ": cannot be read\n";
+    return 2;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  bus::GainSchedule msg;
+  msg.bicycle_id = a.bicycle_id;
+  msg.document = ss.str();
+  // The one parser, here too: a file that cannot be a schedule is refused before it is sent
+  // (--force sends it anyway, to see what a controller does with it).
+  try {
+    msg.schedule_id = gains::ParseGainSchedule(msg.document, a.file).schedule_id;
+  } catch (const std::exception& e) {
+    if (!a.force) {
+      std::cerr << "riderless-gains push: not sent: " << e.what() << "\n";
+      return 2;
+    }
+  }
+  std::random_device rd;
+  msg.request_id = (static_cast<std::uint64_t>(rd()) << 32 | rd()) | 1u;
+
+  auto participant = bus::CreateParticipant(a.bus);
+  auto writer = participant->CreateWriter<bus::GainSchedule>();
+  auto acks = participant->CreateReader<bus::GainScheduleAck>();
+  using Clock = std::chrono::steady_clock;
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(a.timeout_s));
+  // Transient-local: a controller that matches a moment later still gets it; but the ack
+  // reader must be matched before the answer comes, so wait for both sides first.
+  while (Clock::now() < end &&
+         (writer->Status().matched_readers == 0 || acks->Status().matched_writers == 0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!writer->Write(msg)) {
+    std::cerr << "riderless-gains push: the middleware refused the sample\n";
+    return 3;
+  }
+  bus::GainScheduleAck ack;
+  while (Clock::now() < end) {
+    if (!acks->Wait(std::chrono::milliseconds(50))) continue;
+    while (acks->Take(ack)) {
+      if (ack.request_id != msg.request_id || ack.bicycle_id != a.bicycle_id) continue;
+      if (a.json) {
+        std::cout << nlohmann::json{{"request_id", ack.request_id},
+                                    {"schedule_id", ack.schedule_id.str()},
+                                    {"accepted", ack.accepted},
+                                    {"active_schedule_id", ack.active_schedule_id.str()},
+                                    {"reason", ack.reason.str()},
+                                    {"controller", ack.source_id}}
+                         .dump()
+                  << std::endl;
+      } else if (ack.accepted) {
+        std::cout << "accepted: schedule " << ack.schedule_id.view() << " is active on bicycle "
+                  << a.bicycle_id << "\n";
+      } else {
+        std::cout << "rejected: " << ack.reason.view() << "\n"
+                  << "still active: " << ack.active_schedule_id.view() << "\n";
+      }
+      return ack.accepted ? 0 : 1;
+    }
+  }
+  std::cerr << "riderless-gains push: no acknowledgement from a controller of bicycle "
+            << a.bicycle_id << " on domain " << a.bus.domain_id << " within " << a.timeout_s
+            << " s\n";
+  return 3;
+}
+
+}  // namespace
+
+void AddPushCommand(CLI::App& app, Action* action) {
+  auto* cmd = app.add_subcommand(
+      "push", "send a schedule to the controllers of a bicycle over the bus and wait for the ack");
+  auto args = std::make_shared<PushArgs>();
+  cmd->add_option("FILE", args->file, "gain schedule file")->required();
+  bus::AddBusOptions(*cmd, args->bus);
+  cmd->add_option("--bicycle-id", args->bicycle_id, "which bicycle's controllers")
+      ->capture_default_str();
+  cmd->add_option("--timeout", args->timeout_s, "seconds to wait for the acknowledgement")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_flag("--force", args->force, "send even if the file fails the local parse");
+  cmd->add_flag("--json", args->json, "print the acknowledgement as one JSON object");
+  cmd->callback([args, action] { *action = [args] { return Push(*args); }; });
+}
+
+}  // namespace riderless::gains_tool

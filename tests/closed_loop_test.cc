@@ -1,0 +1,110 @@
+// The paper's three experiments through real processes and the real middleware (lockstep,
+// so the physics is deterministic whatever the machine's load), for each vendor pairing:
+// plant on one vendor, controller on the other.
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "process.h"
+#include "run_helpers.h"
+#include "test_domains.h"
+
+namespace riderless::testing {
+namespace {
+
+struct Pairing {
+  const char* plant;
+  const char* controller;
+  int index;
+  friend void PrintTo(const Pairing& p, std::ostream* os) { *os << p.index; }
+};
+
+std::string Schedule() { return SourceDir() + "/gains/schedules/paper-prototype.json"; }
+
+nlohmann::json RunScenario(const std::string& scenario, const Pairing& p, int domain,
+                           const std::string& record) {
+  Process run({BinDir() + "/riderless", "run", "--scenario", scenario, "--mode", "lockstep",
+               "--plant-middleware", p.plant, "--controller-middleware", p.controller,
+               "--domain", std::to_string(domain), "--gains", Schedule(), "--record", record,
+               "--json"});
+  const int rc = run.Wait(std::chrono::seconds(60));
+  EXPECT_EQ(rc, 0) << run.Describe();
+  const auto lines = run.StdoutLines();
+  if (lines.empty()) throw std::runtime_error("no summary:\n" + run.Describe());
+  return nlohmann::json::parse(lines.back());
+}
+
+class PaperExperiments : public ::testing::TestWithParam<Pairing> {};
+
+TEST_P(PaperExperiments, ControlledBicycleSettlesWithinTheActuatorLimit) {
+  const Pairing p = GetParam();
+  const std::string record = TempFile("controlled", ".csv");
+  const auto j = RunScenario("paper-controlled", p, kDomainClosedLoop + p.index, record);
+  const auto& plant = j["plant"];
+  ASSERT_TRUE(plant.is_object()) << j.dump(2);
+  EXPECT_FALSE(plant["fallen"].get<bool>()) << plant.dump(2);
+  EXPECT_EQ(plant["missing_commands"], 0) << plant.dump(2);
+  EXPECT_EQ(plant["late_commands"], 0) << plant.dump(2);
+  // The paper's Figs. 9–10: |φ| about 0.1° after 10 s from −2.25°, |T_δ| < 1.5 N·m.
+  const auto rows = ReadRecord(record);
+  ASSERT_GE(rows.size(), 1000u);
+  EXPECT_NEAR(rows.front().phi, -2.25 * kDeg, 1e-9);
+  EXPECT_LT(std::abs(At(rows, 10.0).phi), 0.2 * kDeg);
+  EXPECT_LE(plant["u_max_abs_Nm"].get<double>(), 1.5);
+  double u_cmd_max = 0;
+  for (const auto& r : rows) {
+    if (std::isfinite(r.u_cmd)) u_cmd_max = std::max(u_cmd_max, std::abs(r.u_cmd));
+  }
+  EXPECT_LE(u_cmd_max, 1.5);
+  EXPECT_EQ(j["controller"]["schedules_accepted"], 1) << j["controller"].dump();
+  std::filesystem::remove(record);
+}
+
+TEST_P(PaperExperiments, SlappedBicycleRecovers) {
+  const Pairing p = GetParam();
+  const std::string record = TempFile("slap", ".csv");
+  const auto j = RunScenario("paper-slap", p, kDomainSlap + p.index, record);
+  const auto& plant = j["plant"];
+  ASSERT_TRUE(plant.is_object()) << j.dump(2);
+  EXPECT_FALSE(plant["fallen"].get<bool>()) << plant.dump(2);
+  // Fig. 13: the slap tips it by a few degrees, then it comes back below 0.75°.
+  const auto rows = ReadRecord(record);
+  EXPECT_GT(plant["phi_max_abs_rad"].get<double>(), 1.0 * kDeg);
+  EXPECT_LT(std::abs(rows.back().phi), 0.75 * kDeg);
+  EXPECT_LE(plant["u_max_abs_Nm"].get<double>(), 1.5);
+  std::filesystem::remove(record);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Pairings, PaperExperiments,
+    ::testing::Values(Pairing{"fastdds", "fastdds", 0}, Pairing{"cyclonedds", "cyclonedds", 1},
+                      Pairing{"fastdds", "cyclonedds", 2}, Pairing{"cyclonedds", "fastdds", 3}),
+    [](const auto& info) {
+      return std::string("plant_") + info.param.plant + "_controller_" + info.param.controller;
+    });
+
+TEST(PaperExperiments, UncontrolledBicycleFalls) {
+  const std::string record = TempFile("uncontrolled", ".csv");
+  Process run({BinDir() + "/riderless", "run", "--scenario", "paper-uncontrolled", "--mode",
+               "lockstep", "--domain", std::to_string(kDomainUncontrolled), "--record", record,
+               "--json"});
+  ASSERT_EQ(run.Wait(std::chrono::seconds(60)), 0) << run.Describe();
+  const auto j = nlohmann::json::parse(run.StdoutLines().back());
+  EXPECT_TRUE(j["plant"]["fallen"].get<bool>()) << j.dump(2);
+  EXPECT_TRUE(j["controller"].is_null());
+  // Fig. 8: about 20° after about 3.5 s, then down.
+  const auto rows = ReadRecord(record);
+  EXPECT_GT(std::abs(At(rows, 3.5).phi), 10 * kDeg);
+  EXPECT_LT(j["plant"]["t_end"].get<double>(), 6.0);
+  std::filesystem::remove(record);
+}
+
+}  // namespace
+}  // namespace riderless::testing

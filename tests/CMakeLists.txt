@@ -43,3 +43,12 @@ riderless_test(closed_loop_test
 if(TARGET closed_loop_test)
   add_dependencies(closed_loop_test riderless riderless-plant riderless-controller riderless-monitor)
 endif()
+
+# Real-time runs: timing matters, so they run alone (RUN_SERIAL) and assert behaviour only.
+riderless_test(controller_restart_test
+  SOURCES controller_restart_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS "dds;realtime" TIMEOUT 120 SERIAL)
+if(TARGET controller_restart_test)
+  add_dependencies(controller_restart_test riderless-plant riderless-controller)
+endif()

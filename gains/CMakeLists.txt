@@ -1,6 +1,6 @@
 # riderless_gains: the gain schedule file and its one parser, the real-time evaluator, the
 # closed-loop check, and the paper's LMI synthesis on CSDP, SDPA and DSDP.
-# Tools: riderless-synth (design), riderless-gains (check/show; push is added by tools/).
+# Tools: riderless-synth (design), riderless-gains (check/show, and push over the bus).
 
 # SDPA is a static library: it needs the MUMPS (sequential), OpenBLAS and gfortran libraries
 # it was built with. The package records that link line as SDPA_LIBS in its make.inc.
@@ -35,8 +35,8 @@ set_source_files_properties(src/sdpa_solver.cc src/csdp_solver.cc src/dsdp_solve
 
 riderless_executable(riderless-synth SOURCES tools/riderless_synth_main.cc
   DEPS riderless_gains CLI11::CLI11)
-riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc
-  DEPS riderless_gains CLI11::CLI11)
+riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc tools/gains_push.cc
+  DEPS riderless_gains riderless_bus CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 riderless_test(riderless_gains_test
   SOURCES

@@ -1,4 +1,5 @@
-// riderless-gains: look at and check gain schedule files.
+// riderless-gains: look at, check and push gain schedule files.
+//   riderless-gains push FILE [bus options] [--bicycle-id N]    send it to the controllers (gains_push.cc)
 //   riderless-gains check FILE [--model SPEC] [--phi0-deg D]   exit 0 only if certified everywhere
 //   riderless-gains show FILE                                   a readable table
 // Each subcommand is one Add*Command function below, so more (e.g. `push`) slot in the same
@@ -19,6 +20,7 @@
 #include "riderless/gains/gain_schedule_evaluator.h"
 #include "riderless/gains/schedule_check.h"
 #include "riderless/model/model_loader.h"
+#include "gains_push.h"
 
 namespace {
 
@@ -142,6 +144,7 @@ int main(int argc, char** argv) {
   Action action;
   AddCheckCommand(app, &action);
   AddShowCommand(app, &action);
+  riderless::gains_tool::AddPushCommand(app, &action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

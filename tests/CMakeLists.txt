@@ -52,3 +52,10 @@ riderless_test(controller_restart_test
 if(TARGET controller_restart_test)
   add_dependencies(controller_restart_test riderless-plant riderless-controller)
 endif()
+riderless_test(live_swap_test
+  SOURCES live_swap_test.cc
+  DEPS riderless_test_support riderless_gains nlohmann_json::nlohmann_json
+  LABELS "dds;realtime" TIMEOUT 120 SERIAL)
+if(TARGET live_swap_test)
+  add_dependencies(live_swap_test riderless-plant riderless-controller riderless-gains)
+endif()

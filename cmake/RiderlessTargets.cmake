@@ -36,14 +36,17 @@ function(riderless_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
-  set(serial FALSE)
+  set(props TIMEOUT ${ARG_TIMEOUT})
+  if(ARG_LABELS)
+    list(APPEND props LABELS "${ARG_LABELS}")
+  endif()
   if(ARG_SERIAL)
-    set(serial TRUE)
+    list(APPEND props RUN_SERIAL TRUE)
   endif()
   include(GoogleTest)
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}" RUN_SERIAL ${serial}
+    PROPERTIES ${props}
     DISCOVERY_TIMEOUT 30)
 endfunction()
 

@@ -59,28 +59,36 @@ TEST(RealtimeBox, SwapIsDeferredNotBlockedWhileTheLoaderHasNotReclaimed) {
 }
 
 TEST(RealtimeBox, ConcurrentPublishAndAcquireSeeOnlyWholeObjects) {
+  constexpr int kPublishes = 20000;
   RealtimeBox<Config> box;
   std::atomic<bool> done{false};
+  std::atomic<int> seen{0};
   std::thread loader([&] {
-    for (int i = 1; i <= 20000; ++i) {
+    for (int i = 1; i <= kPublishes; ++i) {
       box.Publish(std::make_unique<Config>(i));
       box.Reclaim();
+      // Keep the two threads interleaved even on a loaded machine: never run more than a
+      // few publishes ahead of what the loop has seen.
+      while (seen.load() < i - 4 && !done) std::this_thread::yield();
     }
     done = true;
   });
   int last = 0;
   long acquisitions = 0;
-  while (!done || box.Acquire()->value != 20000) {
+  do {
     Config* c = box.Acquire();
     if (c == nullptr) continue;
     ASSERT_GE(c->value, last);  // never goes back to an older configuration
     last = c->value;
+    seen.store(last);
     ++acquisitions;
-  }
+  } while (!done);
   loader.join();
   box.Reclaim();
+  ASSERT_NE(box.Acquire(), nullptr);
+  EXPECT_EQ(box.current()->value, kPublishes);  // the newest always gets through
   EXPECT_GT(acquisitions, 0);
-  EXPECT_EQ(last <= 20000, true);
+  EXPECT_LE(Config::alive, 2);  // current, plus at most one parked: nothing piles up
 }
 
 }  // namespace

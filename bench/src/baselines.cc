@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <csignal>
 #include <chrono>
 #include <cmath>
@@ -57,24 +58,62 @@ std::optional<BaselineFigures> ParseDdsperfOutput(const std::string& text) {
   // [pid] 1.000  host:pid size 12 mean 24.979us min 12.208us 50% 18.104us 90% 34.540us
   //   99% 51.824us max 494.905us cnt 997
   static const std::regex line(
-      R"(50% ([0-9.]+)(ns|us|ms|s) 90% ([0-9.]+)(ns|us|ms|s) 99% ([0-9.]+)(ns|us|ms|s) max ([0-9.]+)(ns|us|ms|s) cnt ([0-9]+))");
-  double w50 = 0, w90 = 0, w99 = 0, mx = 0;
-  std::uint64_t n = 0;
+      R"(min ([0-9.]+)(ns|us|ms|s) 50% ([0-9.]+)(ns|us|ms|s) 90% ([0-9.]+)(ns|us|ms|s) 99% ([0-9.]+)(ns|us|ms|s) max ([0-9.]+)(ns|us|ms|s) cnt ([0-9]+))");
+  // Each report is one second: at a control rate that is ~100 samples, so its "99%" is its
+  // largest sample or so, and averaging the seconds' percentiles would overstate the run's
+  // p99. Instead each second is taken as a distribution, piecewise linear through its
+  // (min, 0) (p50, .5) (p90, .9) (p99, .99) (max, 1), and the run's quantiles are those of
+  // their count-weighted mixture.
+  struct Second {
+    std::array<double, 5> x;
+    double n;
+  };
+  static constexpr std::array<double, 5> kF = {0, 0.5, 0.9, 0.99, 1.0};
+  std::vector<Second> seconds;
+  double lo = 1e300, hi = 0, n = 0;
   for (auto it = std::sregex_iterator(text.begin(), text.end(), line); it != std::sregex_iterator(); ++it) {
     const auto& m = *it;
-    const auto cnt = std::stoull(m[9]);
+    const auto cnt = std::stoull(m[11]);
     if (cnt == 0) continue;
-    const double c = static_cast<double>(cnt);
-    w50 += c * ToUs(std::stod(m[1]), m[2]);
-    w90 += c * ToUs(std::stod(m[3]), m[4]);
-    w99 += c * ToUs(std::stod(m[5]), m[6]);
-    mx = std::max(mx, ToUs(std::stod(m[7]), m[8]));
-    n += cnt;
+    Second sec{};
+    for (int k = 0; k < 5; ++k) sec.x[static_cast<std::size_t>(k)] = ToUs(std::stod(m[1 + 2 * k]), m[2 + 2 * k]);
+    for (std::size_t k = 1; k < 5; ++k) sec.x[k] = std::max(sec.x[k], sec.x[k - 1]);
+    sec.n = static_cast<double>(cnt);
+    lo = std::min(lo, sec.x[0]);
+    hi = std::max(hi, sec.x[4]);
+    n += sec.n;
+    seconds.push_back(sec);
   }
-  if (n == 0) return std::nullopt;
-  const double d = static_cast<double>(n);
+  if (seconds.empty()) return std::nullopt;
+  auto cdf = [&](double x) {
+    double f = 0;
+    for (const auto& sec : seconds) {
+      double fi = 1;
+      if (x < sec.x[0]) {
+        fi = 0;
+      } else {
+        for (std::size_t k = 1; k < 5; ++k) {
+          if (x < sec.x[k]) {
+            fi = kF[k - 1] + (kF[k] - kF[k - 1]) * (x - sec.x[k - 1]) / (sec.x[k] - sec.x[k - 1]);
+            break;
+          }
+        }
+      }
+      f += sec.n * fi;
+    }
+    return f / n;
+  };
+  auto quantile = [&](double q) {
+    double a = lo, b = hi;
+    for (int i = 0; i < 100 && b - a > 1e-6; ++i) {
+      const double mid = 0.5 * (a + b);
+      (cdf(mid) < q ? a : b) = mid;
+    }
+    return b;
+  };
   // ddsperf prints half the round trip: double everything to the real round trip.
-  return BaselineFigures{2 * w50 / d, 2 * w90 / d, 2 * w99 / d, 2 * mx, n};
+  return BaselineFigures{2 * quantile(0.5), 2 * quantile(0.9), 2 * quantile(0.99), 2 * hi,
+                         static_cast<std::uint64_t>(n)};
 }
 
 std::optional<BaselineFigures> ParseCyclictestJson(const std::string& text) {
@@ -128,7 +167,8 @@ std::string LoopbackCycloneConfig() {
 BaselineResult RunDdsperf(const BaselineOptions& o) {
   BaselineResult r;
   r.note = "real round trip: 2 x what ddsperf prints (it prints half the round trip); "
-           "count-weighted mean of its per-second percentiles; best-effort, waitset, on "
+           "percentiles of the count-weighted mixture of its per-second reports (each "
+           "piecewise linear through its min, 50%, 90%, 99%, max); best-effort, waitset, on "
            "loopback only";
   const std::string exe = FindOnPath("ddsperf");
   if (exe.empty()) {

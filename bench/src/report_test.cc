@@ -87,11 +87,31 @@ constexpr const char* kDdsperfOutput = R"([11241] participant vm:11241: new (sel
 TEST(BenchBaselines, DdsperfFiguresAreDoubledToTheRealRoundTrip) {
   const auto f = ParseDdsperfOutput(kDdsperfOutput);
   ASSERT_TRUE(f.has_value());
-  EXPECT_DOUBLE_EQ(f->p50, 2 * 19.0);
-  EXPECT_DOUBLE_EQ(f->p99, 2 * 55.0);
+  // Two seconds of 1000: the run's median lies between the two seconds' medians, its 99 %
+  // between their 99 %s; all doubled.
+  EXPECT_GT(f->p50, 2 * 18.0);
+  EXPECT_LT(f->p50, 2 * 20.0);
+  EXPECT_GT(f->p99, 2 * 50.0);
+  EXPECT_LT(f->p99, 2 * 60.0);
   EXPECT_DOUBLE_EQ(f->max, 2 * 1200.0);
   EXPECT_EQ(f->samples, 2000u);
   EXPECT_FALSE(ParseDdsperfOutput("[1] participant gone\n").has_value());
+}
+
+TEST(BenchBaselines, DdsperfAtAControlRateIsNotTheMeanOfPerSecondMaxima) {
+  // Ten seconds of 100 samples at 100 Hz; one second has a 5 ms spike, which is also its
+  // "99%". The run's p99 (about the 10th largest of 1000) is ~35 us one way, whereas the
+  // mean of the per-second 99 %s would be ~530 us.
+  std::string text;
+  for (int i = 0; i < 10; ++i) {
+    text += "[1] 1.000  h:2 size 12 mean 30us min 20.000us 50% 25.000us 90% 30.000us 99% " +
+            std::string(i == 0 ? "5000.000us" : "35.000us") + " max " +
+            std::string(i == 0 ? "5000.000us" : "35.000us") + " cnt 100\n";
+  }
+  const auto f = ParseDdsperfOutput(text);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_LT(f->p99, 2 * 100.0);    // the one spiky second does not make the run's p99
+  EXPECT_DOUBLE_EQ(f->max, 2 * 5000.0);
 }
 
 TEST(BenchBaselines, CyclictestHistogramWithOverflow) {

@@ -31,9 +31,10 @@ struct BaselineResult {
   std::string note;                        ///< how to read the figures
 };
 
-/// ddsperf's per-second "ping" report lines ("... 50% 18.104us 90% 34.5us 99% 51.8us max
-/// 494.9us cnt 997"), aggregated: count-weighted mean of each second's percentiles, the
-/// overall max; then doubled (ddsperf prints half the round trip). nullopt if none found.
+/// ddsperf's per-second "ping" report lines ("... min 12.2us 50% 18.1us 90% 34.5us 99%
+/// 51.8us max 494.9us cnt 997"), aggregated: the quantiles of the count-weighted mixture of
+/// the seconds (each piecewise linear through its min/50/90/99/max), the overall max; then
+/// doubled (ddsperf prints half the round trip). nullopt if none found.
 std::optional<BaselineFigures> ParseDdsperfOutput(const std::string& text);
 
 /// cyclictest's --json file: the thread-0 histogram (1 µs bins; overflows above the

@@ -59,3 +59,12 @@ riderless_test(live_swap_test
 if(TARGET live_swap_test)
   add_dependencies(live_swap_test riderless-plant riderless-controller riderless-gains)
 endif()
+
+# Two hosts in network namespaces (root; skipped otherwise).
+riderless_test(multi_host_test
+  SOURCES multi_host_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS "dds;netns" TIMEOUT 120)
+if(TARGET multi_host_test)
+  add_dependencies(multi_host_test riderless-plant riderless-controller)
+endif()

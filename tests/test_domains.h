@@ -21,7 +21,9 @@ enum TestDomain : int {
   kDomainLiveSwap = kDomainUncontrolled + 1,
   kDomainControllerRestart = kDomainLiveSwap + 1,
   kDomainGainsPushBadInput = kDomainControllerRestart + 1,
-  kDomainNextFree = kDomainGainsPushBadInput + 1,
+  kDomainMultiHost = kDomainGainsPushBadInput + 1,    // +pairing
+  kDomainMultiHostIsolation = kDomainMultiHost + kPairings,
+  kDomainNextFree = kDomainMultiHostIsolation + 1,
 };
 
 }  // namespace riderless::testing

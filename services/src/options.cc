@@ -1,6 +1,8 @@
 #include "riderless/bus/options.h"
 
 #include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
 
 #include <cstdlib>
 #include <string>
@@ -43,6 +45,23 @@ bool IsIpv4(const std::string& s) {
   return inet_pton(AF_INET, s.c_str(), &a) == 1;
 }
 
+// Whether `address` is assigned to an interface of this host that is up and running.
+bool IsLocalRunningAddress(const std::string& address) {
+  in_addr want{};
+  inet_pton(AF_INET, address.c_str(), &want);
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return true;  // cannot tell: let the vendor decide
+  bool found = false;
+  for (ifaddrs* i = list; i != nullptr && !found; i = i->ifa_next) {
+    if (i->ifa_addr == nullptr || i->ifa_addr->sa_family != AF_INET) continue;
+    const auto* sin = reinterpret_cast<const sockaddr_in*>(i->ifa_addr);
+    found = sin->sin_addr.s_addr == want.s_addr && (i->ifa_flags & IFF_UP) != 0 &&
+            (i->ifa_flags & IFF_RUNNING) != 0;
+  }
+  freeifaddrs(list);
+  return found;
+}
+
 }  // namespace
 
 void Validate(const BusOptions& o) {
@@ -59,6 +78,11 @@ void Validate(const BusOptions& o) {
     if (!IsIpv4(o.interface_address)) {
       throw std::invalid_argument("interface address '" + o.interface_address +
                                   "' is not an IPv4 address (e.g. 127.0.0.1)");
+    }
+    if (!IsLocalRunningAddress(o.interface_address)) {
+      throw std::invalid_argument("interface address " + o.interface_address +
+                                  " is not on an interface of this host that is up and "
+                                  "running (see `ip addr`); --interface takes one of its own");
     }
     if (o.peers.empty()) {
       throw std::invalid_argument("no discovery peers: give at least one IPv4 address");

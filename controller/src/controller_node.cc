@@ -178,6 +178,7 @@ void ControllerNode::RealtimeLoop() {
   std::int64_t last_failsafe_cmd_ns = 0;
   std::uint64_t last_sequence = 0;
   std::uint32_t last_plant_source = 0;
+  bool seen_plant = false;  // before the first valid state there is nothing to fail safe from
   ControlOutput out;
   while (!stop_.load(std::memory_order_relaxed)) {
     const bool ready = states_->Wait(period);
@@ -191,7 +192,7 @@ void ControllerNode::RealtimeLoop() {
         }
         // Newest wins; a restarted plant (new source) starts its sequence again.
         if (!have || incoming.source_id != state.source_id ||
-            incoming.sequence_number > state.sequence_number) {
+            incoming.sequence_number >= state.sequence_number) {
           state = incoming;
           have = true;
         }
@@ -208,6 +209,7 @@ void ControllerNode::RealtimeLoop() {
       }
     }
     if (have) {
+      seen_plant = true;
       last_valid_ns = t_recv;
       last_sequence = state.sequence_number;
       last_plant_source = state.source_id;
@@ -243,7 +245,7 @@ void ControllerNode::RealtimeLoop() {
       // Meaningful only with the plant on this host (one CLOCK_MONOTONIC); the plant's own
       // command_latency_ns is the cross-host figure.
       sample_to_send_ns_.Record(cmd.sent_time_ns - state.sample_time_ns);
-    } else if (t_recv - last_valid_ns > failsafe_after_ns) {
+    } else if (seen_plant && t_recv - last_valid_ns > failsafe_after_ns) {
       // No valid state for too long: say so with zero torque, once a period.
       if (!in_failsafe_.exchange(true, std::memory_order_relaxed)) {
         failsafe_entries_.fetch_add(1, std::memory_order_relaxed);

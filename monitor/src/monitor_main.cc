@@ -96,6 +96,7 @@ struct Options {
   bool print_config = false;
   bool publish_health = true;
   bool no_controller = false;
+  bool lockstep = false;
 };
 
 int Run(const Options& o) {
@@ -103,6 +104,17 @@ int Run(const Options& o) {
   if (!o.config_path.empty()) config = monitor::LoadConfig(o.config_path);
   config.period_ns = static_cast<std::int64_t>(o.period_ms * 1e6);
   if (o.no_controller) config.liveness.expect_controller = false;
+  if (o.lockstep) {
+    // Lockstep runs as fast as the round trip: there is no period to hold, and the monitor
+    // may well miss states of a best-effort stream at several kHz. Timing rules are off;
+    // saturation, roll, liveness and gains stay.
+    constexpr std::int64_t kNever = std::int64_t{1} << 62;
+    config.deadline.jitter_warn_ns = kNever;
+    config.deadline.jitter_error_ns = kNever;
+    config.deadline.state_gap_warn = 1 << 30;
+    config.deadline.state_gap_error = 1 << 30;
+    config.deadline.bus_warn_misses = 1 << 30;
+  }
   monitor::Validate(config, o.config_path.empty() ? "--period-ms" : o.config_path);
   if (o.print_config) {
     std::cout << monitor::ToJson(config) << "\n";
@@ -238,6 +250,8 @@ int main(int argc, char** argv) {
     app.add_flag("!--no-health", o.publish_health, "do not publish on riderless/health");
     app.add_flag("--no-controller", o.no_controller,
                  "uncontrolled run: no controller expected (liveness.expect_controller false)");
+    app.add_flag("--lockstep", o.lockstep,
+                 "the plant runs in lockstep: no period to hold, timing rules off");
     service::ParseOrExit(app, argc, argv);
     return Run(o);
   });

@@ -88,33 +88,31 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
 }
 
 bool BusCommandSource::Handshake(const PlantState& initial, std::int64_t timeout_ns) {
+  // State 0, the initial state, published once a period until a controller answers it. The
+  // run then starts with state 0 again (a controller answers a repeated 0 as new), so the
+  // handshake looks to everyone like the run's first period, repeated.
   const std::int64_t end = bus::MonotonicNowNs() + timeout_ns;
-  // The run's sequence numbers start at 0 and a controller takes a lower sequence from the
-  // same source as stale, so the handshake speaks as another source (and with sequence
-  // numbers the run never reaches).
-  const std::uint32_t run_source = out_.source_id;
-  out_.source_id = run_source ^ 0x80000000u;
-  for (std::uint64_t k = 1ull << 62; bus::MonotonicNowNs() < end; ++k) {
+  bool answered = false;
+  while (!answered && bus::MonotonicNowNs() < end) {
     period_start_ns_ = bus::MonotonicNowNs();
-    Publish(initial, k);
+    Publish(initial, 0);
     const std::int64_t until = std::min(end, period_start_ns_ + deadline_.period_ns);
-    while (bus::MonotonicNowNs() < until) {
-      if (commands_->Wait(std::chrono::nanoseconds(until - bus::MonotonicNowNs()))) {
-        while (commands_->Take(in_)) {
-          if (in_.bicycle_id == out_.bicycle_id && in_.state_sequence_number == k) {
-            while (commands_->Take(in_)) {
-            }
-            period_start_ns_ = 0;
-            out_.source_id = run_source;
-            return true;
-          }
-        }
+    while (!answered && bus::MonotonicNowNs() < until) {
+      if (!commands_->Wait(std::chrono::nanoseconds(until - bus::MonotonicNowNs()))) continue;
+      while (commands_->Take(in_)) {
+        answered = answered || (in_.bicycle_id == out_.bicycle_id && !in_.failsafe &&
+                                in_.state_sequence_number == 0 &&
+                                in_.state_sample_time_ns == period_start_ns_);
       }
     }
   }
   period_start_ns_ = 0;
-  out_.source_id = run_source;
-  return false;
+  return answered;
+}
+
+void BusCommandSource::PublishFinal(const PlantState& state) {
+  period_start_ns_ = bus::MonotonicNowNs();
+  Publish(state, state.period);
 }
 
 }  // namespace riderless::plant

@@ -45,6 +45,9 @@ class BusCommandSource final : public CommandSource {
   /// alone does not across vendors.
   bool Handshake(const PlantState& initial, std::int64_t timeout_ns);
 
+  /// After the run: the last state (e.g. fallen), so listeners see how it ended.
+  void PublishFinal(const PlantState& state);
+
   /// Commands whose torque the plant refused (non-finite or implausible), for the State.
   void CountRejected() { ++rejected_; }
   std::uint64_t late() const { return late_; }

@@ -139,6 +139,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   finished.store(true);
   reporter.join();
   loop.Finish();
+  source.PublishFinal(sim.read());
   if (recorder) {
     recorder->Stop();
     summary.SetDroppedRows(recorder->dropped());

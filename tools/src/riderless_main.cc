@@ -78,6 +78,7 @@ int Run(const RunOptions& o) {
     auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain);
     argv.push_back("--json");
     if (!controlled) argv.push_back("--no-controller");
+    if (o.mode == "lockstep") argv.push_back("--lockstep");
     argv.insert(argv.end(), o.monitor_args.begin(), o.monitor_args.end());
     monitor = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
                                              ChildProcess::Stderr::kCapture);

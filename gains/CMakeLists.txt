@@ -35,8 +35,16 @@ set_source_files_properties(src/sdpa_solver.cc src/csdp_solver.cc src/dsdp_solve
 
 riderless_executable(riderless-synth SOURCES tools/riderless_synth_main.cc
   DEPS riderless_gains CLI11::CLI11)
-riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc tools/gains_push.cc
-  DEPS riderless_gains riderless_bus CLI11::CLI11 nlohmann_json::nlohmann_json)
+# `push` needs the bus (services/); a component build without it (e.g.
+# RIDERLESS_COMPONENTS="model;gains") gets riderless-gains with check and show only.
+if(TARGET riderless_bus)
+  riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc tools/gains_push.cc
+    DEPS riderless_gains riderless_bus CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_definitions(riderless-gains PRIVATE RIDERLESS_GAINS_WITH_PUSH=1)
+else()
+  riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc
+    DEPS riderless_gains CLI11::CLI11)
+endif()
 
 riderless_test(riderless_gains_test
   SOURCES

@@ -120,6 +120,7 @@ class CsdpSolver final : public SdpSolver {
       case 0: s.status = SdpStatus::kOptimal; break;
       case 1: s.status = SdpStatus::kUnbounded; break;   // CSDP primal infeasible
       case 2: s.status = SdpStatus::kInfeasible; break;  // CSDP dual infeasible: our LMIs
+      case 3: s.status = SdpStatus::kFeasible; break;    // "partial success": reduced accuracy
       default: s.status = SdpStatus::kNotConverged; break;
     }
     free_prob(n, k, C, a, constraints, X, y, Z);

@@ -94,8 +94,16 @@ class DsdpSolver final : public SdpSolver {
     native << "info " << info << ", stop reason " << static_cast<int>(reason)
            << ", solution type " << static_cast<int>(type);
     s.native_status = native.str();
+    // DSDP solves with an infeasibility variable r (C − Σ yᵢAᵢ + r·I ⪰ 0 penalised in the
+    // objective); a problem with no solution ends "converged" with r > 0.
+    double r = 0.0;
+    if (info == 0) DSDPGetR(dsdp, &r);
+    native << ", r " << r;
+    s.native_status = native.str();
     if (info != 0) {
       s.status = SdpStatus::kNotConverged;
+    } else if (r > 1e-6) {
+      s.status = SdpStatus::kInfeasible;
     } else if (type == DSDP_INFEASIBLE) {
       s.status = SdpStatus::kInfeasible;
     } else if (type == DSDP_UNBOUNDED) {

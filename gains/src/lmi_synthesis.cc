@@ -112,8 +112,9 @@ SolveRecord SolveOnce(const LmiProblem& p, const SdpSolver& solver, const Synthe
 // success", SDPA's "pFEAS"), and every LMI holds to within half the margin ε: the margin
 // blocks then still hold strictly (⪯ −ε/2·I) and Y ⪰ (1 − ε/2)·I stays positive definite.
 bool Usable(const SolveRecord& r, double margin) {
-  const bool status_ok =
-      r.solution.status == SdpStatus::kOptimal || r.solution.status == SdpStatus::kNotConverged;
+  const bool status_ok = r.solution.status == SdpStatus::kOptimal ||
+                         r.solution.status == SdpStatus::kFeasible ||
+                         r.solution.status == SdpStatus::kNotConverged;
   return status_ok && r.worst_block_violation <= 0.5 * margin;
 }
 
@@ -374,7 +375,8 @@ SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions&
         "minimise the speed-average of t + trace_weight * tr(Y~), t >= K Y K^T, Y~ >= I "
         "(Y~: Y of the scaled state)";
     d.solver = solver->name();
-    d.status = ToString(rec.solution.status);
+    d.status = std::string(ToString(rec.solution.status)) + " (" + rec.solution.native_status +
+               "; every LMI verified to hold)";
     d.iterations = rec.solution.iterations;
     d.solve_time_s = total_seconds;
     d.refinements = round;

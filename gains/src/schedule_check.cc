@@ -149,6 +149,7 @@ CheckReport CheckSchedule(const GainSchedule& schedule, const model::LpvModel& m
 
     // Torque figures.
     const double u0 = std::abs(s.K * x0);
+    s.initial_torque = u0;
     if (u0 > rep.initial_torque) {
       rep.initial_torque = u0;
       rep.initial_torque_v = v;
@@ -192,6 +193,9 @@ CheckReport CheckSchedule(const GainSchedule& schedule, const model::LpvModel& m
   rep.rate_ok = rep.max_rate_eig < 0.0;
   rep.failing = Merge(rep.samples, [](const SpeedSample& s, double) { return !s.passed(); }, 0.0);
   rep.passed = rep.failing.empty();
+  rep.torque_within_limit = Merge(
+      rep.samples, [](const SpeedSample& s, double t) { return s.initial_torque <= t; },
+      rep.actuator_limit);
   rep.weak_control = Merge(
       rep.samples, [](const SpeedSample& s, double t) { return s.worst_unstable_pbh < t; },
       o.pbh_threshold);
@@ -277,7 +281,8 @@ std::string FormatCheckReport(const CheckReport& r, bool per_speed) {
      << r.simulated_peak_torque << " N·m (v = " << r.simulated_peak_v
      << "), Lyapunov bound for any |dv/dt| <= rho: " << r.lyapunov_torque_bound
      << " N·m; actuator limit " << r.actuator_limit << " N·m"
-     << (r.simulated_peak_torque > r.actuator_limit ? "  ** EXCEEDED **" : "") << "\n";
+     << "\n                        |K x0| within the limit at " << FormatRanges(r.torque_within_limit)
+     << "\n";
   os << "  controllability       smallest PBH measure of an unstable open-loop mode "
      << r.min_unstable_pbh << " at v = " << r.min_unstable_pbh_v
      << " m/s; steering loses control of an unstable mode at: " << FormatRanges(r.weak_control)

@@ -12,6 +12,7 @@ std::unique_ptr<SdpSolver> MakeDsdpSolver();
 const char* ToString(SdpStatus status) {
   switch (status) {
     case SdpStatus::kOptimal: return "optimal";
+    case SdpStatus::kFeasible: return "feasible";
     case SdpStatus::kInfeasible: return "infeasible";
     case SdpStatus::kUnbounded: return "unbounded";
     case SdpStatus::kNotConverged: return "not-converged";

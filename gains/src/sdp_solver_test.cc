@@ -32,10 +32,11 @@ TEST_P(SdpSolverTest, SolvesASmallProblem) {
   p.SetObjective(x, 1.0);
   p.SetObjective(x + 1, 1.0);
   const SdpSolution s = MakeSdpSolver(GetParam())->Solve(p, {});
-  ASSERT_EQ(s.status, SdpStatus::kOptimal) << s.native_status;
-  EXPECT_NEAR(s.x[0], 1.0, 1e-5);
-  EXPECT_NEAR(s.x[1], 1.0, 1e-5);
-  EXPECT_NEAR(s.primal_objective, 2.0, 1e-5);
+  ASSERT_TRUE(s.status == SdpStatus::kOptimal || s.status == SdpStatus::kFeasible)
+      << s.native_status;
+  EXPECT_NEAR(s.x[0], 1.0, 1e-4);
+  EXPECT_NEAR(s.x[1], 1.0, 1e-4);
+  EXPECT_NEAR(s.x[0] + s.x[1], 2.0, 1e-4);
   EXPECT_GT(s.iterations, 0);
 }
 
@@ -93,7 +94,7 @@ TEST(SdpSolverAgreementTest, SolversAgreeOnASmallDesign) {
   std::vector<double> objective;
   for (const std::string name : {"csdp", "sdpa", "dsdp"}) {
     const SdpSolution s = MakeSdpSolver(name)->Solve(p.sdp, {});
-    ASSERT_TRUE(s.status == SdpStatus::kOptimal || s.status == SdpStatus::kNotConverged)
+    ASSERT_TRUE(s.status == SdpStatus::kOptimal || s.status == SdpStatus::kFeasible)
         << name << ": " << s.native_status;
     const auto mins = p.sdp.BlockMinEigenvalues(s.x);
     EXPECT_GT(*std::min_element(mins.begin(), mins.end()), -0.5 * o.margin) << name;

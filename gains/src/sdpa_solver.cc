@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include <sdpa_call.h>
 
@@ -34,17 +35,32 @@ class SdpaSolver final : public SdpSolver {
     sdpa.setNumThreads(1);
 
     const int m = problem.num_variables();
-    const int nblocks = problem.num_blocks();
+    // SDPA 7.3 starts a thread per block and iteration (even with one thread set): with
+    // ~8 small blocks per grid point, thread start-up is a large share of the time (40,000
+    // clone() calls for N = 100 in strace). So consecutive
+    // blocks are packed into super-blocks of up to kSuperBlock rows — a block-diagonal
+    // matrix is PSD iff each diagonal block is, so the problem is the same.
+    constexpr int kSuperBlock = 24;
+    std::vector<int> super_of(problem.num_blocks()), offset_of(problem.num_blocks());
+    std::vector<int> super_size;
+    for (int b = 0; b < problem.num_blocks(); ++b) {
+      const int size = problem.block_sizes()[b];
+      if (super_size.empty() || super_size.back() + size > kSuperBlock) super_size.push_back(0);
+      super_of[b] = static_cast<int>(super_size.size()) - 1;
+      offset_of[b] = super_size.back();
+      super_size.back() += size;
+    }
     sdpa.inputConstraintNumber(m);
-    sdpa.inputBlockNumber(nblocks);
-    for (int b = 0; b < nblocks; ++b) {
-      sdpa.inputBlockSize(b + 1, problem.block_sizes()[b]);
-      sdpa.inputBlockType(b + 1, SDPA::SDP);
+    sdpa.inputBlockNumber(static_cast<int>(super_size.size()));
+    for (size_t b = 0; b < super_size.size(); ++b) {
+      sdpa.inputBlockSize(static_cast<int>(b) + 1, super_size[b]);
+      sdpa.inputBlockType(static_cast<int>(b) + 1, SDPA::SDP);
     }
     sdpa.initializeUpperTriangleSpace();
     for (int i = 0; i < m; ++i) sdpa.inputCVec(i + 1, problem.objective()[i]);
     for (const SdpEntry& e : problem.entries()) {
-      sdpa.inputElement(e.var, e.block + 1, e.row + 1, e.col + 1, e.value);
+      const int o = offset_of[e.block];
+      sdpa.inputElement(e.var, super_of[e.block] + 1, o + e.row + 1, o + e.col + 1, e.value);
     }
     sdpa.initializeUpperTriangle();
     {
@@ -63,13 +79,21 @@ class SdpaSolver final : public SdpSolver {
     char phase[64] = {0};
     sdpa.getPhaseString(phase);
     s.native_status = phase;
+    s.native_status += " #" + std::to_string(static_cast<int>(sdpa.getPhaseValue()));
+    while (!s.native_status.empty() && s.native_status.back() == ' ') s.native_status.pop_back();
+    // SDPA's phase enum is named for the equality-form problem ("p") and our LMI form ("d"),
+    // the opposite of its phase *strings* (an infeasible LMI reports the value pUNBD and the
+    // string "dUNBD"), so this maps by value, checked on small problems in sdp_solver_test.
     switch (sdpa.getPhaseValue()) {
       case SDPA::pdOPT: s.status = SdpStatus::kOptimal; break;
-      case SDPA::pINF_dFEAS:
-      case SDPA::pdINF:
-      case SDPA::dUNBD: s.status = SdpStatus::kInfeasible; break;  // our LMIs are SDPA's primal
+      case SDPA::pFEAS:
+      case SDPA::dFEAS:
+      case SDPA::pdFEAS: s.status = SdpStatus::kFeasible; break;  // the caller verifies x
+      case SDPA::pUNBD:
       case SDPA::pFEAS_dINF:
-      case SDPA::pUNBD: s.status = SdpStatus::kUnbounded; break;
+      case SDPA::pdINF: s.status = SdpStatus::kInfeasible; break;
+      case SDPA::dUNBD:
+      case SDPA::pINF_dFEAS: s.status = SdpStatus::kUnbounded; break;
       default: s.status = SdpStatus::kNotConverged; break;
     }
     sdpa.terminate();

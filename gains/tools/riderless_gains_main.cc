@@ -20,7 +20,9 @@
 #include "riderless/gains/gain_schedule_evaluator.h"
 #include "riderless/gains/schedule_check.h"
 #include "riderless/model/model_loader.h"
+#if RIDERLESS_GAINS_WITH_PUSH
 #include "gains_push.h"
+#endif
 
 namespace {
 
@@ -144,7 +146,9 @@ int main(int argc, char** argv) {
   Action action;
   AddCheckCommand(app, &action);
   AddShowCommand(app, &action);
+#if RIDERLESS_GAINS_WITH_PUSH
   riderless::gains_tool::AddPushCommand(app, &action);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

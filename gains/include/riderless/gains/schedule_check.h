@@ -46,6 +46,7 @@ struct SpeedSample {
   /// K̄(v); 1/s. < 0: (8) holds, and −½ of it is the decay rate of xᵀY⁻¹x it guarantees.
   double rate_max_eig = 0.0;
   double worst_unstable_pbh = 0.0;  ///< open-loop controllability of the unstable modes
+  double initial_torque = 0.0;      ///< |K(v)·x0|, N·m
   bool in_region = false;           ///< poles inside the disk ∩ sector
   bool rate_ok = false;             ///< the rate condition (8) holds here
   bool passed() const { return in_region && rate_ok; }
@@ -81,6 +82,8 @@ struct CheckReport {
   /// |u(t)| ≤ sqrt(max_v x0ᵀY(v)⁻¹x0 · max_v K(v)Y(v)K(v)ᵀ).
   double lyapunov_torque_bound = 0.0;
   double actuator_limit = 0.0;
+  /// Speeds where |K(v)·x0| ≤ actuator_limit (reported, not part of `passed`).
+  std::vector<SpeedRange> torque_within_limit;
 
   /// Open-loop controllability of (A(v), B): the smallest PBH measure of an unstable mode
   /// and where, and the speed ranges where it is below CheckOptions::pbh_threshold.

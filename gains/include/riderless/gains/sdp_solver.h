@@ -17,12 +17,13 @@ namespace riderless::gains {
 
 enum class SdpStatus {
   kOptimal,           ///< converged to the requested accuracy
+  kFeasible,          ///< a feasible x, optimality not certified (SDPA pFEAS, CSDP code 3)
   kInfeasible,        ///< the LMIs F(x) ⪰ 0 have no solution (certificate found)
   kUnbounded,         ///< feasible, but cᵀx is unbounded below
   kNotConverged,      ///< stopped early (iterations, numerical trouble); x may be usable
 };
 
-/// "optimal", "infeasible", "unbounded", "not-converged".
+/// "optimal", "feasible", "infeasible", "unbounded", "not-converged".
 const char* ToString(SdpStatus status);
 
 struct SdpSolverOptions {
@@ -57,6 +58,6 @@ std::unique_ptr<SdpSolver> MakeSdpSolver(std::string_view name);
 std::vector<std::string> SdpSolverNames();
 
 /// The default solver, chosen by measurement (see gains/README.md).
-inline constexpr const char* kDefaultSdpSolver = "dsdp";
+inline constexpr const char* kDefaultSdpSolver = "sdpa";
 
 }  // namespace riderless::gains

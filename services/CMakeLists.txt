@@ -13,7 +13,7 @@ riderless_library(riderless_bus
 
 # Process-level helpers every executable shares (command line, exit codes).
 riderless_library(riderless_service
-  SOURCES src/cli.cc src/latency_histogram.cc src/shutdown.cc src/child_process.cc
-  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json)
+  SOURCES src/cli.cc src/latency_histogram.cc src/shutdown.cc src/child_process.cc src/realtime.cc
+  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 
 riderless_test(bus_options_test SOURCES src/options_test.cc DEPS riderless_bus)

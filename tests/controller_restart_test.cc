@@ -21,7 +21,7 @@ namespace {
 using namespace std::chrono_literals;
 
 std::vector<std::string> Controller(const std::string& domain) {
-  return {BinDir() + "/riderless-controller", "--domain", domain, "--json",
+  return {BinDir() + "/riderless-controller", "--domain", domain, "--json", "--rt",
           "--gains", SourceDir() + "/gains/schedules/paper-prototype.json"};
 }
 
@@ -31,7 +31,7 @@ TEST(ControllerRestart, PlantCountsTheGapAndARestartedControllerRecovers) {
   auto first = std::make_unique<Process>(Controller(domain));
   Process plant({BinDir() + "/riderless-plant", "--scenario", "paper-controlled", "--mode",
                  "realtime", "--domain", domain, "--duration", "8", "--record", record,
-                 "--json"});
+                 "--json", "--rt"});
   // Let it balance a while, then take the controller away for 0.3 s (30 periods).
   std::this_thread::sleep_for(2500ms);
   ASSERT_TRUE(plant.Running()) << plant.Describe();

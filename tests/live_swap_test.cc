@@ -72,9 +72,9 @@ TEST(LiveSwap, ManySwapsWhileBalancingMissNoPeriod) {
   ReplaceAtomically(watched, text_a);
 
   Process controller({BinDir() + "/riderless-controller", "--domain", domain, "--gains", watched,
-                      "--json"});
+                      "--json", "--rt"});
   Process plant({BinDir() + "/riderless-plant", "--scenario", "paper-controlled", "--mode",
-                 "realtime", "--domain", domain, "--duration", "10", "--json"});
+                 "realtime", "--domain", domain, "--duration", "10", "--json", "--rt"});
 
   std::string expect_active = a.schedule_id;
   int rc = 0;

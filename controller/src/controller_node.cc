@@ -168,6 +168,11 @@ void ControllerNode::LoaderLoop() {
 }
 
 void ControllerNode::RealtimeLoop() {
+  {
+    nlohmann::json granted = service::EnterRealtime(options_.rt);
+    std::lock_guard lock(loader_mutex_);
+    rt_granted_ = std::move(granted);
+  }
   const nanoseconds period = bus::kControlPeriod;
   const std::int64_t failsafe_after_ns = options_.failsafe_periods * period.count();
   bus::State incoming, state;
@@ -314,6 +319,7 @@ nlohmann::json ControllerNode::Summary() const {
           {"active_schedule_id", active_id_},
           {"compute_us", compute_ns_.ToJson()},
           {"sample_to_send_us", sample_to_send_ns_.ToJson()},
+          {"rt", rt_granted_},
           {"swaps", swaps_}};
 }
 

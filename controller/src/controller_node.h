@@ -17,6 +17,7 @@
 #include "riderless/controller/gain_scheduled_controller.h"
 #include "riderless/controller/schedule_loader.h"
 #include "riderless/service/latency_histogram.h"
+#include "riderless/service/realtime.h"
 
 namespace riderless::controller {
 
@@ -30,6 +31,7 @@ struct ControllerOptions {
   double duration_s = 0;           ///< 0: until SIGINT/SIGTERM
   std::int64_t inject_delay_us = 0;  ///< test aid: delay each command by this much
   bool json = false;
+  service::RealtimeRequest rt;     ///< for the real-time loop's thread
 };
 
 class ControllerNode {
@@ -78,6 +80,7 @@ class ControllerNode {
   mutable std::mutex loader_mutex_;  // guards the fields below; never taken by the loop
   std::string active_id_;
   std::uint64_t accepted_ = 0, rejected_ = 0;
+  nlohmann::json rt_granted_;
   nlohmann::json swaps_ = nlohmann::json::array();
 };
 

@@ -1,13 +1,10 @@
 #include "plant_service.h"
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
 #include <time.h>
 
-#include <atomic>
 #include <cerrno>
-#include <cstring>
+
+#include <atomic>
 #include <memory>
 #include <thread>
 
@@ -19,6 +16,7 @@
 #include "riderless/plant/recorder.h"
 #include "riderless/plant/run_summary.h"
 #include "riderless/service/latency_histogram.h"
+#include "riderless/service/realtime.h"
 #include "riderless/service/shutdown.h"
 
 namespace riderless::plant {
@@ -26,37 +24,6 @@ namespace {
 
 timespec ToTimespec(std::int64_t ns) {
   return {static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
-}
-
-// Asks for what a real-time loop wants and says plainly what it got.
-nlohmann::json EnterRealtime(const BusRunOptions& o) {
-  nlohmann::json rt = {{"requested", o.rt}};
-  if (!o.rt) return rt;
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
-    rt["memory_locked"] = true;
-  } else {
-    rt["memory_locked"] = false;
-    spdlog::warn("--rt: memory not locked ({}); page faults may delay periods", std::strerror(errno));
-  }
-  sched_param sp{};
-  sp.sched_priority = o.rt_priority;
-  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0) {
-    rt["sched_fifo_priority"] = o.rt_priority;
-  } else {
-    rt["sched_fifo_priority"] = nullptr;
-    spdlog::warn("--rt: SCHED_FIFO not permitted ({}); running with the normal scheduler "
-                 "(needs root or CAP_SYS_NICE / an rtprio limit)",
-                 std::strerror(errno));
-  }
-  if (o.cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(o.cpu, &set);
-    const bool pinned = pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
-    rt["cpu"] = pinned ? nlohmann::json(o.cpu) : nlohmann::json(nullptr);
-    if (!pinned) spdlog::warn("--rt: could not pin to CPU {}", o.cpu);
-  }
-  return rt;
 }
 
 }  // namespace
@@ -104,7 +71,8 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
     }
   });
 
-  const nlohmann::json rt = EnterRealtime(o);
+  const nlohmann::json rt =
+      service::EnterRealtime({o.rt, o.rt_priority, o.cpu});
   service::LatencyHistogram wake_jitter(20'000);  // wake-up lateness against the timer
   std::uint64_t overruns = 0;
   const std::int64_t period_ns = deadline.period_ns;

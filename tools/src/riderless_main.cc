@@ -88,6 +88,7 @@ int Run(const RunOptions& o) {
     argv.push_back("--json");
     if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
     if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
+    if (o.rt) argv.push_back("--rt");
     argv.insert(argv.end(), o.controller_args.begin(), o.controller_args.end());
     controller = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
                                                 ChildProcess::Stderr::kInherit);
@@ -181,7 +182,7 @@ int main(int argc, char** argv) {
     run->add_flag("--json", o.json, "print one JSON object: {\"plant\":…, \"controller\":…, \"monitor\":…}");
     run->add_flag("--no-monitor", o.no_monitor, "do not start the monitor");
     run->add_flag("--no-controller", o.no_controller, "run without a controller (the bicycle falls)");
-    run->add_flag("--rt", o.rt, "the plant asks for SCHED_FIFO, locked memory");
+    run->add_flag("--rt", o.rt, "plant and controller loops ask for SCHED_FIFO and locked memory");
     run->add_option("--plant-arg", o.plant_args, "extra argument for riderless-plant (repeatable)");
     run->add_option("--controller-arg", o.controller_args, "extra argument for riderless-controller (repeatable)");
     run->add_option("--monitor-arg", o.monitor_args, "extra argument for riderless-monitor (repeatable)");

@@ -1,0 +1,45 @@
+#include "riderless/service/realtime.h"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include <spdlog/spdlog.h>
+
+namespace riderless::service {
+
+nlohmann::json EnterRealtime(const RealtimeRequest& r) {
+  nlohmann::json rt = {{"requested", r.enabled}};
+  if (!r.enabled) return rt;
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+    rt["memory_locked"] = true;
+  } else {
+    rt["memory_locked"] = false;
+    spdlog::warn("--rt: memory not locked ({}); page faults may delay periods",
+                 std::strerror(errno));
+  }
+  sched_param sp{};
+  sp.sched_priority = r.priority;
+  if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); rc == 0) {
+    rt["sched_fifo_priority"] = r.priority;
+  } else {
+    rt["sched_fifo_priority"] = nullptr;
+    spdlog::warn("--rt: SCHED_FIFO not permitted ({}); running with the normal scheduler "
+                 "(needs root, CAP_SYS_NICE or an rtprio limit)",
+                 std::strerror(rc));
+  }
+  if (r.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(r.cpu, &set);
+    const bool pinned = pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
+    rt["cpu"] = pinned ? nlohmann::json(r.cpu) : nlohmann::json(nullptr);
+    if (!pinned) spdlog::warn("--rt: could not pin to CPU {}", r.cpu);
+  }
+  return rt;
+}
+
+}  // namespace riderless::service

@@ -77,6 +77,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   std::uint64_t overruns = 0;
   const std::int64_t period_ns = deadline.period_ns;
   std::int64_t next = bus::MonotonicNowNs();
+  const std::int64_t run_start = next;
   for (;;) {
     if (service::ShutdownRequested()) break;
     const std::int64_t start = o.lockstep ? bus::MonotonicNowNs() : next;
@@ -104,6 +105,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
       }
     }
   }
+  const double wall_s = static_cast<double>(bus::MonotonicNowNs() - run_start) / 1e9;
   finished.store(true);
   reporter.join();
   loop.Finish();
@@ -117,6 +119,9 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   out["middleware"] = std::string(bus::ToString(o.bus.middleware));
   out["domain"] = o.bus.domain_id;
   out["rt"] = rt;
+  out["wall_time_s"] = wall_s;
+  // Lockstep: how fast the loop goes through the middleware (periods per wall-clock second).
+  out["periods_per_s"] = wall_s > 0 ? static_cast<double>(out["periods"].get<std::uint64_t>()) / wall_s : 0.0;
   if (!o.lockstep) {
     out["period_jitter_us"] = wake_jitter.ToJson();
     out["period_overruns"] = overruns;

@@ -1,0 +1,164 @@
+// riderless-bench-swaps: what a live gain swap costs. Starts a real-time plant and a
+// controller on this machine, pushes N schedules over riderless/gains while the bicycle
+// balances, and measures on this process's clock:
+//   push → acknowledgement, push → first Command that carries the new schedule id,
+// and, from the plant's own count, the periods whose command was late or missing.
+//
+//   riderless-bench-swaps [--swaps 100] [--interval-ms 100] [--middleware X] [--domain D] [--rt]
+
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "riderless/bus/bus.h"
+#include "riderless/gains/gain_schedule.h"
+#include "riderless/service/child_process.h"
+#include "riderless/service/cli.h"
+#include "riderless/service/latency_histogram.h"
+
+namespace {
+
+using namespace riderless;
+using namespace std::chrono_literals;
+
+struct Options {
+  bus::BusOptions bus;
+  int swaps = 100;
+  double interval_ms = 100;
+  std::string gains = RIDERLESS_DEFAULT_GAINS;
+  bool rt = false;
+};
+
+int Run(const Options& o) {
+  // Two schedules that differ only in id, so every swap is a real switch of schedule.
+  gains::GainSchedule a = gains::ParseGainScheduleFile(o.gains);
+  gains::GainSchedule b = a;
+  b.label = a.label + "-alt";
+  b.schedule_id = gains::ComputeScheduleId(b);
+  const std::string doc_a = gains::SerializeGainSchedule(a), doc_b = gains::SerializeGainSchedule(b);
+
+  const std::string dir = service::ExecutableDir();
+  const std::string mw(bus::ToString(o.bus.middleware)), domain = std::to_string(o.bus.domain_id);
+  std::vector<std::string> ctl = {dir + "/riderless-controller", "--middleware", mw, "--domain",
+                                  domain, "--gains", o.gains, "--json"};
+  const double run_s = o.swaps * o.interval_ms / 1000.0 + 4.0;
+  std::vector<std::string> plant = {dir + "/riderless-plant", "--middleware", mw, "--domain",
+                                    domain, "--scenario", "paper-controlled", "--mode",
+                                    "realtime", "--duration", std::to_string(run_s), "--json"};
+  if (o.rt) {
+    ctl.push_back("--rt");
+    plant.push_back("--rt");
+  }
+  service::ChildProcess controller(ctl);
+  service::ChildProcess plant_p(plant);
+
+  auto participant = bus::CreateParticipant(o.bus);
+  auto pushes = participant->CreateWriter<bus::GainSchedule>();
+  auto acks = participant->CreateReader<bus::GainScheduleAck>();
+  auto commands = participant->CreateReader<bus::Command>();
+  // Until commands flow: the plant has found the controller and the run is on.
+  bus::Command cmd;
+  const auto start_deadline = std::chrono::steady_clock::now() + 20s;
+  bool flowing = false;
+  while (!flowing && std::chrono::steady_clock::now() < start_deadline) {
+    if (commands->Wait(100ms)) flowing = commands->Take(cmd) && !cmd.failsafe;
+  }
+  if (!flowing) throw std::runtime_error("no commands on the bus: " + plant_p.Describe());
+  std::this_thread::sleep_for(500ms);
+
+  service::LatencyHistogram to_ack(10'000'000), to_command(10'000'000);
+  int accepted = 0, timeouts = 0;
+  for (int i = 0; i < o.swaps; ++i) {
+    const auto next = std::chrono::steady_clock::now() +
+                      std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          std::chrono::duration<double, std::milli>(o.interval_ms));
+    const gains::GainSchedule& s = i % 2 == 0 ? b : a;
+    bus::GainSchedule msg;
+    msg.bicycle_id = 1;
+    msg.request_id = 1000 + static_cast<std::uint64_t>(i);
+    msg.schedule_id = s.schedule_id;
+    msg.document = i % 2 == 0 ? doc_b : doc_a;
+    const std::int64_t t0 = bus::MonotonicNowNs();
+    pushes->Write(msg);
+    bool acked = false, applied = false;
+    bus::GainScheduleAck ack;
+    const std::int64_t give_up = t0 + 10'000'000'000;
+    while ((!acked || !applied) && bus::MonotonicNowNs() < give_up) {
+      while (!acked && acks->Take(ack)) {
+        if (ack.request_id == msg.request_id) {
+          acked = true;
+          accepted += ack.accepted ? 1 : 0;
+          to_ack.Record(bus::MonotonicNowNs() - t0);
+        }
+      }
+      while (!applied && commands->Take(cmd)) {
+        if (cmd.schedule_id == s.schedule_id) {
+          applied = true;
+          to_command.Record(bus::MonotonicNowNs() - t0);
+        }
+      }
+      commands->Wait(1ms);
+    }
+    if (!acked || !applied) ++timeouts;
+    std::cerr << "\rswap " << (i + 1) << "/" << o.swaps << std::flush;
+    std::this_thread::sleep_until(next);
+  }
+  std::cerr << "\n";
+  plant_p.Wait(std::chrono::milliseconds(static_cast<int>(run_s * 1000) + 30'000));
+  controller.Stop(SIGINT, 5s);
+  const auto plant_lines = plant_p.StdoutLines();
+  const nlohmann::json ps = plant_lines.empty() ? nlohmann::json(nullptr)
+                                                : nlohmann::json::parse(plant_lines.back());
+  auto ms = [](const service::LatencyHistogram& h) {
+    return nlohmann::json{{"p50", h.PercentileUs(0.5) / 1e3},
+                          {"p99", h.PercentileUs(0.99) / 1e3},
+                          {"max", h.MaxUs() / 1e3},
+                          {"count", h.count()}};
+  };
+  nlohmann::json out = {
+      {"middleware", mw},
+      {"swaps", o.swaps},
+      {"accepted", accepted},
+      {"timeouts", timeouts},
+      {"push_to_ack_ms", ms(to_ack)},
+      {"push_to_first_command_ms", ms(to_command)},
+      {"plant", ps.is_object() ? nlohmann::json{{"periods", ps["periods"]},
+                                                {"late_commands", ps["late_commands"]},
+                                                {"missing_commands", ps["missing_commands"]},
+                                                {"period_overruns", ps["period_overruns"]},
+                                                {"fallen", ps["fallen"]}}
+                               : nlohmann::json(nullptr)},
+  };
+  if (ps.is_object()) {
+    out["deadline_misses"] = ps["late_commands"].get<int>() + ps["missing_commands"].get<int>();
+  }
+  std::cout << out.dump() << std::endl;
+  return timeouts == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return service::RunMain("riderless-bench-swaps", [&] {
+    CLI::App app{"riderless-bench-swaps: push N gain schedules during a real-time run and "
+                 "measure push → ack, push → first command with the new schedule, and the "
+                 "periods missed",
+                 "riderless-bench-swaps"};
+    Options o;
+    bus::AddBusOptions(app, o.bus);
+    app.add_option("--swaps", o.swaps, "schedules to push")->check(CLI::Range(1, 100000))->capture_default_str();
+    app.add_option("--interval-ms", o.interval_ms, "time between pushes")->check(CLI::Range(1.0, 60000.0))->capture_default_str();
+    app.add_option("--gains", o.gains, "the schedule to swap (and a copy of it with another id)")->capture_default_str();
+    app.add_flag("--rt", o.rt, "plant and controller loops ask for SCHED_FIFO");
+    service::ParseOrExit(app, argc, argv);
+    return Run(o);
+  });
+}

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "pairings.h"
 #include "process.h"
 #include "run_helpers.h"
 #include "test_domains.h"
@@ -19,19 +20,12 @@
 namespace riderless::testing {
 namespace {
 
-struct Pairing {
-  const char* plant;
-  const char* controller;
-  int index;
-  friend void PrintTo(const Pairing& p, std::ostream* os) { *os << p.index; }
-};
-
 std::string Schedule() { return SourceDir() + "/gains/schedules/paper-prototype.json"; }
 
 nlohmann::json RunScenario(const std::string& scenario, const Pairing& p, int domain,
                            const std::string& record) {
   Process run({BinDir() + "/riderless", "run", "--scenario", scenario, "--mode", "lockstep",
-               "--plant-middleware", p.plant, "--controller-middleware", p.controller,
+               "--plant-middleware", p.first, "--controller-middleware", p.second,
                "--domain", std::to_string(domain), "--gains", Schedule(), "--record", record,
                "--json"});
   const int rc = run.Wait(std::chrono::seconds(60));
@@ -82,13 +76,9 @@ TEST_P(PaperExperiments, SlappedBicycleRecovers) {
   std::filesystem::remove(record);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Pairings, PaperExperiments,
-    ::testing::Values(Pairing{"fastdds", "fastdds", 0}, Pairing{"cyclonedds", "cyclonedds", 1},
-                      Pairing{"fastdds", "cyclonedds", 2}, Pairing{"cyclonedds", "fastdds", 3}),
-    [](const auto& info) {
-      return std::string("plant_") + info.param.plant + "_controller_" + info.param.controller;
-    });
+INSTANTIATE_TEST_SUITE_P(Pairings, PaperExperiments, AllPairings(), [](const auto& info) {
+  return PairingName(info.param, "plant_", "controller_");
+});
 
 TEST(PaperExperiments, UncontrolledBicycleFalls) {
   const std::string record = TempFile("uncontrolled", ".csv");

@@ -7,18 +7,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "pairings.h"
 #include "process.h"
 #include "test_domains.h"
 
 namespace riderless::testing {
 namespace {
-
-struct Pairing {
-  const char* sender;
-  const char* receiver;
-  int index;
-  friend void PrintTo(const Pairing& p, std::ostream* os) { *os << p.index; }
-};
 
 class CrossVendor : public ::testing::TestWithParam<Pairing> {};
 
@@ -27,9 +21,9 @@ std::string Probe() { return TestBinDir() + "/bus_probe"; }
 TEST_P(CrossVendor, EveryTopicArrivesFieldByField) {
   const Pairing p = GetParam();
   const std::string domain = std::to_string(kDomainCrossVendorTopics + p.index);
-  Process receiver({Probe(), "receive", "--middleware", p.receiver, "--domain", domain,
+  Process receiver({Probe(), "receive", "--middleware", p.second, "--domain", domain,
                     "--count", "6", "--seconds", "20"});
-  Process sender({Probe(), "send", "--middleware", p.sender, "--domain", domain, "--count",
+  Process sender({Probe(), "send", "--middleware", p.first, "--domain", domain, "--count",
                   "6", "--seconds", "25"});
   const int rc = receiver.Wait(std::chrono::seconds(30));
   ASSERT_EQ(rc, 0) << receiver.Describe() << "\nsender:\n" << sender.Describe();
@@ -45,9 +39,9 @@ TEST_P(CrossVendor, EveryTopicArrivesFieldByField) {
 TEST_P(CrossVendor, StateAndCommandRoundTrip) {
   const Pairing p = GetParam();
   const std::string domain = std::to_string(kDomainCrossVendorRoundTrip + p.index);
-  Process pong({Probe(), "pong", "--middleware", p.receiver, "--domain", domain, "--seconds",
+  Process pong({Probe(), "pong", "--middleware", p.second, "--domain", domain, "--seconds",
                 "30"});
-  Process ping({Probe(), "ping", "--middleware", p.sender, "--domain", domain, "--count",
+  Process ping({Probe(), "ping", "--middleware", p.first, "--domain", domain, "--count",
                 "500", "--period-ms", "2", "--seconds", "25"});
   ASSERT_EQ(ping.Wait(std::chrono::seconds(30)), 0) << ping.Describe() << pong.Describe();
   const auto j = nlohmann::json::parse(ping.StdoutLines().at(0));
@@ -57,16 +51,12 @@ TEST_P(CrossVendor, StateAndCommandRoundTrip) {
   EXPECT_GE(j["samples"].get<int>(), 495) << j.dump();
   RecordProperty("discovery_s", std::to_string(j["discovery_s"].get<double>()));
   RecordProperty("rtt_p50_us", std::to_string(j["rtt_us"]["p50"].get<double>()));
-  std::cout << p.sender << " -> " << p.receiver << ": " << j.dump() << "\n";
+  std::cout << p.first << " -> " << p.second << ": " << j.dump() << "\n";
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Pairings, CrossVendor,
-    ::testing::Values(Pairing{"fastdds", "fastdds", 0}, Pairing{"cyclonedds", "cyclonedds", 1},
-                      Pairing{"fastdds", "cyclonedds", 2}, Pairing{"cyclonedds", "fastdds", 3}),
-    [](const auto& info) {
-      return std::string(info.param.sender) + "_to_" + info.param.receiver;
-    });
+INSTANTIATE_TEST_SUITE_P(Pairings, CrossVendor, AllPairings(), [](const auto& info) {
+  return PairingName(info.param, "", "to_");
+});
 
 TEST(BusProbeBadInput, UnknownMiddlewareIsAOneLineUsageError) {
   Process p({Probe(), "send", "--middleware", "opendds"});

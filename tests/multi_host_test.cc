@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "netns.h"
+#include "pairings.h"
 #include "process.h"
 #include "run_helpers.h"
 #include "test_domains.h"
@@ -20,13 +21,6 @@ namespace {
 
 using namespace std::chrono_literals;
 
-struct Pairing {
-  const char* plant;
-  const char* controller;
-  int index;
-  friend void PrintTo(const Pairing& p, std::ostream* os) { *os << p.index; }
-};
-
 class MultiHost : public ::testing::TestWithParam<Pairing> {};
 
 TEST_P(MultiHost, PlantAndControllerOnTwoHostsBalanceTheBicycle) {
@@ -34,11 +28,11 @@ TEST_P(MultiHost, PlantAndControllerOnTwoHostsBalanceTheBicycle) {
   const Pairing p = GetParam();
   NetnsPair hosts("mh" + std::to_string(p.index));
   const std::string domain = std::to_string(kDomainMultiHost + p.index);
-  Process controller(hosts.InB({BinDir() + "/riderless-controller", "--middleware", p.controller,
+  Process controller(hosts.InB({BinDir() + "/riderless-controller", "--middleware", p.second,
                                 "--domain", domain, "--interface", NetnsPair::kAddressB,
                                 "--peers", NetnsPair::kAddressA, "--json", "--gains",
                                 SourceDir() + "/gains/schedules/paper-prototype.json"}));
-  Process plant(hosts.InA({BinDir() + "/riderless-plant", "--middleware", p.plant, "--domain",
+  Process plant(hosts.InA({BinDir() + "/riderless-plant", "--middleware", p.first, "--domain",
                            domain, "--interface", NetnsPair::kAddressA, "--peers",
                            NetnsPair::kAddressB, "--scenario", "paper-controlled", "--mode",
                            "lockstep", "--json"}));
@@ -68,13 +62,9 @@ TEST(MultiHost, DefaultConfigurationDoesNotReachAnotherHost) {
   controller.Stop(SIGINT, 5s);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Pairings, MultiHost,
-    ::testing::Values(Pairing{"fastdds", "fastdds", 0}, Pairing{"cyclonedds", "cyclonedds", 1},
-                      Pairing{"fastdds", "cyclonedds", 2}, Pairing{"cyclonedds", "fastdds", 3}),
-    [](const auto& info) {
-      return std::string("plant_") + info.param.plant + "_controller_" + info.param.controller;
-    });
+INSTANTIATE_TEST_SUITE_P(Pairings, MultiHost, AllPairings(), [](const auto& info) {
+  return PairingName(info.param, "plant_", "controller_");
+});
 
 }  // namespace
 }  // namespace riderless::testing

@@ -61,6 +61,13 @@ if(TARGET riderless_gains_test)
     RIDERLESS_GAINS_SCHEDULES="${CMAKE_CURRENT_SOURCE_DIR}/schedules")
 endif()
 
+if(RIDERLESS_BUILD_TESTS)
+  add_test(NAME riderless_gains_cli
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh ${CMAKE_BINARY_DIR}/bin
+      ${CMAKE_CURRENT_SOURCE_DIR}/schedules)
+  set_tests_properties(riderless_gains_cli PROPERTIES LABELS gains TIMEOUT 120)
+endif()
+
 riderless_benchmark(riderless_gains_evaluator_benchmark
   SOURCES gain_schedule_evaluator_benchmark.cc DEPS riderless_gains)
 if(TARGET riderless_gains_evaluator_benchmark)

@@ -1,6 +1,7 @@
 // Solve time of the paper's gridded LMI problem (eqs. 7-10, default riderless-synth settings
 // on [0.2, 5] m/s) against the grid size N, per SDP solver. One solve per measurement (they
-// take seconds); the counters give the solver's iterations and the problem size.
+// take seconds); the counters give the solver's iterations and the problem size. CPU time is
+// the whole process's (SDPA computes in threads it starts per block).
 //   riderless_gains_synth_benchmark --benchmark_filter='dsdp'
 // CSDP forms and factors the dense m×m Schur complement (m = 15(N+1)), so its cost grows
 // like N³: N = 1000 (m = 15015, a 1.8 GB matrix, ~1e12 flop per iteration) is left out.
@@ -42,7 +43,7 @@ void Register() {
   for (const char* solver : {"dsdp", "sdpa", "csdp"}) {
     auto* b = benchmark::RegisterBenchmark((std::string("BM_SolveLmi/") + solver).c_str(),
                                            BM_SolveLmi, std::string(solver));
-    b->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+    b->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime()->MeasureProcessCPUTime();
     for (int n : {100, 200, 400, 1000}) {
       if (std::string(solver) == "csdp" && n > 400) continue;
       b->Arg(n);

@@ -15,6 +15,12 @@
 #include "riderless/gains/sdp_solver.h"
 #include "stdout_capture.h"
 
+// OpenBLAS (linked statically for SDPA) runs its small kernels on worker threads that
+// spin; on these problems one thread is faster (N = 100: 2.5 s instead of 3.3 s wall, and
+// a third of the CPU). Weak, so another BLAS still links.
+extern "C" void openblas_set_num_threads(int) __attribute__((weak));
+extern "C" int openblas_get_num_threads(void) __attribute__((weak));
+
 namespace riderless::gains {
 namespace {
 
@@ -63,12 +69,15 @@ class SdpaSolver final : public SdpSolver {
       sdpa.inputElement(e.var, super_of[e.block] + 1, o + e.row + 1, o + e.col + 1, e.value);
     }
     sdpa.initializeUpperTriangle();
+    const int blas_threads = openblas_get_num_threads ? openblas_get_num_threads() : 0;
+    if (openblas_set_num_threads) openblas_set_num_threads(1);
     {
       // SDPA prints its warnings ("step length is too short") on stdout.
       internal::StdoutCapture capture(options.verbose);
       sdpa.initializeSolve();
       sdpa.solve();
     }
+    if (openblas_set_num_threads && blas_threads > 0) openblas_set_num_threads(blas_threads);
 
     SdpSolution s;
     const double* x = sdpa.getResultXVec();
@@ -79,7 +88,6 @@ class SdpaSolver final : public SdpSolver {
     char phase[64] = {0};
     sdpa.getPhaseString(phase);
     s.native_status = phase;
-    s.native_status += " #" + std::to_string(static_cast<int>(sdpa.getPhaseValue()));
     while (!s.native_status.empty() && s.native_status.back() == ' ') s.native_status.pop_back();
     // SDPA's phase enum is named for the equality-form problem ("p") and our LMI form ("d"),
     // the opposite of its phase *strings* (an infeasible LMI reports the value pUNBD and the

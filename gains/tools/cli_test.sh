@@ -1,0 +1,39 @@
+#!/bin/sh
+# Exit codes and "no file written" of riderless-synth and riderless-gains.
+# usage: cli_test.sh BIN_DIR SCHEDULES_DIR
+set -u
+bin=$1
+schedules=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+expect() {  # expect CODE DESCRIPTION -- COMMAND...
+  code=$1; what=$2; shift 3
+  "$@" >"$tmp/out" 2>"$tmp/err"
+  got=$?
+  if [ "$got" -ne "$code" ]; then
+    echo "FAIL: $what: exit $got, expected $code"; cat "$tmp/err"; fail=1
+  else
+    echo "ok: $what (exit $got)"
+  fi
+}
+expect 2 "bad option value" -- "$bin/riderless-synth" --grid abc --out "$tmp/a.json"
+[ "$(wc -l <"$tmp/err")" -eq 1 ] || { echo "FAIL: bad option message is not one line"; fail=1; }
+expect 2 "unknown solver" -- "$bin/riderless-synth" --solver mosek --out "$tmp/a.json"
+expect 2 "zeta out of range" -- "$bin/riderless-synth" --zeta 1.5 --out "$tmp/a.json"
+expect 2 "missing --out" -- "$bin/riderless-synth"
+expect 1 "infeasible (tiny omega_n)" -- "$bin/riderless-synth" --v-min 1.5 --v-max 2.5 --grid 4 \
+  --omega-n 0.5 --max-refinements 0 --out "$tmp/inf.json"
+grep -q "disk (9)" "$tmp/err" || { echo "FAIL: infeasible message does not name disk (9)"; fail=1; }
+[ ! -e "$tmp/inf.json" ] || { echo "FAIL: a file was written for an infeasible design"; fail=1; }
+expect 0 "small design" -- "$bin/riderless-synth" --v-min 1.5 --v-max 2.5 --grid 10 --quiet \
+  --out "$tmp/ok.json"
+expect 0 "check the small design" -- "$bin/riderless-gains" check "$tmp/ok.json"
+expect 0 "show" -- "$bin/riderless-gains" show "$tmp/ok.json"
+expect 0 "check the shipped schedule" -- "$bin/riderless-gains" check "$schedules/paper-prototype.json"
+head -c 300 "$tmp/ok.json" >"$tmp/truncated.json"
+expect 2 "check a truncated file" -- "$bin/riderless-gains" check "$tmp/truncated.json"
+grep -q "truncated" "$tmp/err" || { echo "FAIL: truncation not reported"; fail=1; }
+expect 1 "check on another bicycle" -- "$bin/riderless-gains" check "$tmp/ok.json" --model benchmark
+expect 2 "no subcommand" -- "$bin/riderless-gains"
+exit $fail

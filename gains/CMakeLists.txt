@@ -1,5 +1,5 @@
-# riderless_gains: the gain schedule file and its one parser, the real-time evaluator, the
-# closed-loop check, and the paper's LMI synthesis on CSDP, SDPA and DSDP.
+# The gain schedule file and its one parser, the real-time evaluator, the closed-loop check
+# (riderless_gains), and the paper's LMI synthesis on CSDP, SDPA and DSDP (riderless_gains_synth).
 # Tools: riderless-synth (design), riderless-gains (check/show, and push over the bus).
 
 # SDPA is a static library: it needs the MUMPS (sequential), OpenBLAS and gfortran libraries
@@ -12,11 +12,19 @@ file(STRINGS ${RIDERLESS_SDPA_MAKE_INC} _sdpa_libs_line REGEX "^SDPA_LIBS[ \t]*=
 string(REGEX REPLACE "^SDPA_LIBS[ \t]*=[ \t]*" "" _sdpa_libs "${_sdpa_libs_line}")
 separate_arguments(RIDERLESS_SDPA_LINK UNIX_COMMAND "${_sdpa_libs}")
 
+# riderless_gains: what the controller and every tool need — the file and its parser, the
+# real-time evaluator, the closed-loop check. No solver in it.
 riderless_library(riderless_gains
   SOURCES
     src/gain_schedule.cc
     src/gain_schedule_evaluator.cc
     src/schedule_check.cc
+  DEPS riderless_model Eigen3::Eigen
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+# riderless_gains_synth: the LMI synthesis and the three SDP solvers (design tools only).
+riderless_library(riderless_gains_synth
+  SOURCES
     src/sdp_problem.cc
     src/sdp_solver.cc
     src/csdp_solver.cc
@@ -24,17 +32,17 @@ riderless_library(riderless_gains
     src/dsdp_solver.cc
     src/stdout_capture.cc
     src/lmi_synthesis.cc
-  DEPS riderless_model Eigen3::Eigen
-  PRIVATE_DEPS nlohmann_json::nlohmann_json Threads::Threads
+  DEPS riderless_gains riderless_model Eigen3::Eigen
+  PRIVATE_DEPS Threads::Threads
     ${CSDP_LIBRARY} ${DSDP_LIBRARY} ${RIDERLESS_SDPA_LINK} ${LAPACK_LIBRARIES})
-target_include_directories(riderless_gains PRIVATE ${CSDP_INCLUDE_DIR} ${DSDP_INCLUDE_DIR}
+target_include_directories(riderless_gains_synth PRIVATE ${CSDP_INCLUDE_DIR} ${DSDP_INCLUDE_DIR}
   ${SDPA_INCLUDE_DIR})
-# CSDP's headers are C and assume NOSHORTS/bit64 are unset; its ijtok macro etc. are not used.
+# The vendors' headers are not -Wpedantic clean.
 set_source_files_properties(src/sdpa_solver.cc src/csdp_solver.cc src/dsdp_solver.cc
   PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter;-Wno-register")
 
 riderless_executable(riderless-synth SOURCES tools/riderless_synth_main.cc
-  DEPS riderless_gains CLI11::CLI11)
+  DEPS riderless_gains_synth CLI11::CLI11)
 # `push` needs the bus (services/); a component build without it (e.g.
 # RIDERLESS_COMPONENTS="model;gains") gets riderless-gains with check and show only.
 if(TARGET riderless_bus)
@@ -54,7 +62,7 @@ riderless_test(riderless_gains_test
     src/lmi_synthesis_test.cc
     src/schedule_check_test.cc
     src/paper_schedule_test.cc
-  DEPS riderless_gains nlohmann_json::nlohmann_json
+  DEPS riderless_gains_synth nlohmann_json::nlohmann_json
   LABELS gains)
 if(TARGET riderless_gains_test)
   target_compile_definitions(riderless_gains_test PRIVATE
@@ -75,4 +83,4 @@ if(TARGET riderless_gains_evaluator_benchmark)
     RIDERLESS_GAINS_SCHEDULES="${CMAKE_CURRENT_SOURCE_DIR}/schedules")
 endif()
 riderless_benchmark(riderless_gains_synth_benchmark
-  SOURCES synth_benchmark.cc DEPS riderless_gains)
+  SOURCES synth_benchmark.cc DEPS riderless_gains_synth)

@@ -214,7 +214,7 @@ CheckReport CheckSchedule(const GainSchedule& schedule, const model::LpvModel& m
   // search for the minimum of the PBH measure between the neighbours of the worst sample.
   if (std::isfinite(rep.min_unstable_pbh)) {
     size_t k = 0;
-    while (k < rep.samples.size() && rep.samples[k].v != rep.min_unstable_pbh_v) ++k;
+    while (k + 1 < rep.samples.size() && rep.samples[k].v != rep.min_unstable_pbh_v) ++k;
     double a = rep.samples[k > 0 ? k - 1 : k].v;
     double c = rep.samples[k + 1 < rep.samples.size() ? k + 1 : k].v;
     auto pbh = [&](double v) { return model::Controllability(model, v).worst_unstable_pbh; };

@@ -68,3 +68,12 @@ riderless_test(multi_host_test
 if(TARGET multi_host_test)
   add_dependencies(multi_host_test riderless-plant riderless-controller)
 endif()
+
+# The monitor against the real plant and controller (issue 6).
+riderless_test(monitor_system_test
+  SOURCES monitor_system_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS "dds;realtime" TIMEOUT 120 SERIAL)
+if(TARGET monitor_system_test)
+  add_dependencies(monitor_system_test riderless riderless-plant riderless-controller riderless-monitor)
+endif()

@@ -23,7 +23,8 @@ enum TestDomain : int {
   kDomainGainsPushBadInput = kDomainControllerRestart + 1,
   kDomainMultiHost = kDomainGainsPushBadInput + 1,    // +pairing
   kDomainMultiHostIsolation = kDomainMultiHost + kPairings,
-  kDomainNextFree = kDomainMultiHostIsolation + 1,
+  kDomainMonitorSystem = kDomainMultiHostIsolation + 1,  // +case (4)
+  kDomainNextFree = kDomainMonitorSystem + 4,
 };
 
 }  // namespace riderless::testing

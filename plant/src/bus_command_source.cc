@@ -49,6 +49,7 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
   CommandSample result;
   bool fresh = false, any = false;
   double torque = 0;
+  std::int64_t late_latency_ns = -1;
   std::int64_t arrival = 0;
   while (!fresh) {
     while (commands_->Take(in_)) {
@@ -62,6 +63,8 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
       } else if (!fresh) {
         any = true;
         torque = in_.torque;
+        // How late: from the state it answers (an earlier one, on this clock) to now.
+        late_latency_ns = in_.failsafe ? -1 : bus::MonotonicNowNs() - in_.state_sample_time_ns;
       }
     }
     if (fresh) break;
@@ -77,7 +80,8 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
     // Answers an older state (or is a failsafe zero): applied, but late.
     result.status = CommandSample::Status::kLate;
     ++late_;
-    last_latency_ns_ = -1;
+    last_latency_ns_ = late_latency_ns;
+    result.latency_us = late_latency_ns >= 0 ? static_cast<double>(late_latency_ns) / 1e3 : 0.0;
   } else {
     result.status = CommandSample::Status::kMissing;
     ++missing_;
@@ -100,9 +104,10 @@ bool BusCommandSource::Handshake(const PlantState& initial, std::int64_t timeout
     while (!answered && bus::MonotonicNowNs() < until) {
       if (!commands_->Wait(std::chrono::nanoseconds(until - bus::MonotonicNowNs()))) continue;
       while (commands_->Take(in_)) {
+        // Any of the handshake's states will do: a controller slower than a period still
+        // proves the loop is closed (and its lateness is then counted in the run).
         answered = answered || (in_.bicycle_id == out_.bicycle_id && !in_.failsafe &&
-                                in_.state_sequence_number == 0 &&
-                                in_.state_sample_time_ns == period_start_ns_);
+                                in_.state_sequence_number == 0);
       }
     }
   }

@@ -46,7 +46,7 @@ class SdpaSolver final : public SdpSolver {
     // clone() calls for N = 100 in strace). So consecutive
     // blocks are packed into super-blocks of up to kSuperBlock rows — a block-diagonal
     // matrix is PSD iff each diagonal block is, so the problem is the same.
-    constexpr int kSuperBlock = 24;
+    constexpr int kSuperBlock = 24;  // measured: 12 → 1.4 s, 24 → 1.2 s, 48 → 1.9 s CPU (N = 100)
     std::vector<int> super_of(problem.num_blocks()), offset_of(problem.num_blocks());
     std::vector<int> super_size;
     for (int b = 0; b < problem.num_blocks(); ++b) {

@@ -77,3 +77,10 @@ riderless_test(monitor_system_test
 if(TARGET monitor_system_test)
   add_dependencies(monitor_system_test riderless riderless-plant riderless-controller riderless-monitor)
 endif()
+riderless_test(controller_input_test
+  SOURCES controller_input_test.cc
+  DEPS riderless_test_support riderless_bus nlohmann_json::nlohmann_json
+  LABELS dds TIMEOUT 60)
+if(TARGET controller_input_test)
+  add_dependencies(controller_input_test riderless-controller)
+endif()

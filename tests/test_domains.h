@@ -24,7 +24,8 @@ enum TestDomain : int {
   kDomainMultiHost = kDomainGainsPushBadInput + 1,    // +pairing
   kDomainMultiHostIsolation = kDomainMultiHost + kPairings,
   kDomainMonitorSystem = kDomainMultiHostIsolation + 1,  // +case (4)
-  kDomainNextFree = kDomainMonitorSystem + 4,
+  kDomainControllerInput = kDomainMonitorSystem + 4,  // +case (2)
+  kDomainNextFree = kDomainControllerInput + 2,
 };
 
 }  // namespace riderless::testing

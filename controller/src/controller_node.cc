@@ -2,6 +2,7 @@
 
 #include <poll.h>
 #include <sys/inotify.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -100,6 +101,9 @@ void ControllerNode::Submit(const std::string& document, const std::string& sour
 }
 
 void ControllerNode::LoaderLoop() {
+  // A schedule's closed-loop check is ~70 ms of arithmetic: run it below the middleware's
+  // receive threads, which the 10 ms loop depends on (nice 10 for this thread only).
+  setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
   // Watch the folder, not the file: replacing a file by rename (the atomic way, and what
   // riderless-synth does) gives the path a new inode that a watch on the old one misses.
   int inotify_fd = -1;

@@ -21,7 +21,7 @@ function(riderless_executable name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
 endfunction()
 
-# riderless_test(NAME SOURCES ... DEPS ... [LABELS ...] [TIMEOUT s] [SERIAL]): a GoogleTest
+# riderless_test(NAME SOURCES ... DEPS ... [LABELS label] [TIMEOUT s] [SERIAL]): a GoogleTest
 # binary registered with CTest one test case at a time. SERIAL: its cases never run beside
 # other tests (real-time runs, whose timing a parallel build or test would disturb).
 function(riderless_test name)
@@ -38,7 +38,13 @@ function(riderless_test name)
   endif()
   set(props TIMEOUT ${ARG_TIMEOUT})
   if(ARG_LABELS)
-    list(APPEND props LABELS "${ARG_LABELS}")
+    # One label: CMake 3.25's gtest_discover_tests passes PROPERTIES through a generated
+    # set_tests_properties() that reads a second label as a property name.
+    list(LENGTH ARG_LABELS n)
+    if(n GREATER 1)
+      message(FATAL_ERROR "riderless_test(${name}): give one label, not '${ARG_LABELS}'")
+    endif()
+    list(APPEND props LABELS ${ARG_LABELS})
   endif()
   if(ARG_SERIAL)
     list(APPEND props RUN_SERIAL TRUE)

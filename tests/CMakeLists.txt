@@ -48,14 +48,14 @@ endif()
 riderless_test(controller_restart_test
   SOURCES controller_restart_test.cc
   DEPS riderless_test_support nlohmann_json::nlohmann_json
-  LABELS "dds;realtime" TIMEOUT 120 SERIAL)
+  LABELS realtime TIMEOUT 120 SERIAL)
 if(TARGET controller_restart_test)
   add_dependencies(controller_restart_test riderless-plant riderless-controller)
 endif()
 riderless_test(live_swap_test
   SOURCES live_swap_test.cc
   DEPS riderless_test_support riderless_gains nlohmann_json::nlohmann_json
-  LABELS "dds;realtime" TIMEOUT 120 SERIAL)
+  LABELS realtime TIMEOUT 120 SERIAL)
 if(TARGET live_swap_test)
   add_dependencies(live_swap_test riderless-plant riderless-controller riderless-gains)
 endif()
@@ -64,7 +64,7 @@ endif()
 riderless_test(multi_host_test
   SOURCES multi_host_test.cc
   DEPS riderless_test_support nlohmann_json::nlohmann_json
-  LABELS "dds;netns" TIMEOUT 120)
+  LABELS netns TIMEOUT 120)
 if(TARGET multi_host_test)
   add_dependencies(multi_host_test riderless-plant riderless-controller)
 endif()
@@ -73,7 +73,7 @@ endif()
 riderless_test(monitor_system_test
   SOURCES monitor_system_test.cc
   DEPS riderless_test_support nlohmann_json::nlohmann_json
-  LABELS "dds;realtime" TIMEOUT 120 SERIAL)
+  LABELS realtime TIMEOUT 120 SERIAL)
 if(TARGET monitor_system_test)
   add_dependencies(monitor_system_test riderless riderless-plant riderless-controller riderless-monitor)
 endif()

@@ -44,12 +44,7 @@ int main(int argc, char** argv) {
     app.add_option("--inject-delay-us", o.inject_delay_us,
                    "test aid: hold each command back this long (to exercise deadline alarms)")
         ->check(CLI::Range(0, 1'000'000));
-    app.add_flag("--rt", o.rt.enabled,
-                 "the control loop asks for SCHED_FIFO and locked memory (says so when not permitted)");
-    app.add_option("--rt-priority", o.rt.priority, "with --rt: SCHED_FIFO priority")
-        ->check(CLI::Range(1, 99))
-        ->capture_default_str();
-    app.add_option("--cpu", o.rt.cpu, "with --rt: pin the control loop to this CPU");
+    service::AddRealtimeOptions(app, o.rt, "the control loop");
     app.add_flag("--json", o.json, "print the end-of-run summary as one JSON object on stdout");
     service::ParseOrExit(app, argc, argv);
     spdlog::set_default_logger(spdlog::stderr_color_mt("controller"));

@@ -33,6 +33,7 @@
 #include "riderless/plant/scenario.h"
 #include "riderless/bus/options.h"
 #include "riderless/service/cli.h"
+#include "riderless/service/realtime.h"
 #include "riderless/service/shutdown.h"
 #include "plant_service.h"
 
@@ -258,12 +259,7 @@ int main(int argc, char** argv) {
                  "lockstep: a command not here after this long counts as missing")
       ->check(CLI::Range(1, 60'000))
       ->capture_default_str();
-  app.add_flag("--rt", o.bus_run.rt,
-               "realtime: SCHED_FIFO, locked memory (says so when not permitted)");
-  app.add_option("--rt-priority", o.bus_run.rt_priority, "with --rt: SCHED_FIFO priority")
-      ->check(CLI::Range(1, 99))
-      ->capture_default_str();
-  app.add_option("--cpu", o.bus_run.cpu, "with --rt: pin the loop to this CPU");
+  riderless::service::AddRealtimeOptions(app, o.bus_run.rt, "the real-time plant loop");
   eig->excludes(scen);
   scen->excludes(eig);
   riderless::service::ParseOrExit(app, argc, argv);

@@ -72,7 +72,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   });
 
   const nlohmann::json rt =
-      service::EnterRealtime({o.rt, o.rt_priority, o.cpu});
+      service::EnterRealtime(o.rt);
   service::LatencyHistogram wake_jitter(20'000);  // wake-up lateness against the timer
   std::uint64_t overruns = 0;
   const std::int64_t period_ns = deadline.period_ns;

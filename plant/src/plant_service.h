@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "riderless/bus/options.h"
+#include "riderless/service/realtime.h"
 #include "riderless/plant/bicycle_simulator.h"
 
 namespace riderless::plant {
@@ -21,9 +22,7 @@ struct BusRunOptions {
   std::string model_name;
   double wait_for_controller_s = 15;       ///< handshake timeout before the run starts
   std::int64_t lockstep_timeout_ms = 1000;  ///< lockstep: a command later than this is missing
-  bool rt = false;                          ///< SCHED_FIFO, locked memory, pinned CPU
-  int rt_priority = 80;
-  int cpu = -1;                             ///< with rt: pin to this CPU (-1: leave)
+  service::RealtimeRequest rt;              ///< SCHED_FIFO, locked memory, pinned CPU
   double duration_s = 10.5;
   std::string record_path;
 };

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 namespace riderless::service {
@@ -40,6 +41,15 @@ nlohmann::json EnterRealtime(const RealtimeRequest& r) {
     if (!pinned) spdlog::warn("--rt: could not pin to CPU {}", r.cpu);
   }
   return rt;
+}
+
+void AddRealtimeOptions(CLI::App& app, RealtimeRequest& r, const std::string& what) {
+  app.add_flag("--rt", r.enabled,
+               what + " asks for SCHED_FIFO and locked memory (says so when not permitted)");
+  app.add_option("--rt-priority", r.priority, "with --rt: SCHED_FIFO priority")
+      ->check(CLI::Range(1, 99))
+      ->capture_default_str();
+  app.add_option("--cpu", r.cpu, "with --rt: pin " + what + " to this CPU");
 }
 
 }  // namespace riderless::service

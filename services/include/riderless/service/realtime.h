@@ -4,7 +4,13 @@
 /// What a real-time loop asks of the operating system, and a plain account of what it got:
 /// locked memory (no page faults mid-period), SCHED_FIFO, a pinned CPU.
 
+#include <string>
+
 #include <nlohmann/json.hpp>
+
+namespace CLI {
+class App;
+}
 
 namespace riderless::service {
 
@@ -18,5 +24,8 @@ struct RealtimeRequest {
 /// what is not permitted is logged as a warning and reported as null in the result,
 /// {"requested": bool, "memory_locked": bool, "sched_fifo_priority": n|null, "cpu": n|null}.
 nlohmann::json EnterRealtime(const RealtimeRequest& request);
+
+/// Adds --rt, --rt-priority and --cpu to `app`, filling `request`; `what` names the loop.
+void AddRealtimeOptions(CLI::App& app, RealtimeRequest& request, const std::string& what);
 
 }  // namespace riderless::service

@@ -54,7 +54,7 @@ if(TARGET controller_restart_test)
 endif()
 riderless_test(live_swap_test
   SOURCES live_swap_test.cc
-  DEPS riderless_test_support riderless_gains nlohmann_json::nlohmann_json
+  DEPS riderless_test_support riderless_gains riderless_bus nlohmann_json::nlohmann_json
   LABELS realtime TIMEOUT 120 SERIAL)
 if(TARGET live_swap_test)
   add_dependencies(live_swap_test riderless-plant riderless-controller riderless-gains)

@@ -9,12 +9,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "process.h"
+#include "riderless/bus/bus.h"
 #include "riderless/gains/gain_schedule.h"
 #include "run_helpers.h"
 #include "test_domains.h"
@@ -49,6 +51,22 @@ nlohmann::json Push(const std::string& file, const std::string& domain, bool for
   return lines.empty() ? nlohmann::json(nullptr) : nlohmann::json::parse(lines.back());
 }
 
+// The acknowledgement of a file load (request_id 0) about `schedule_id` ("" for a file that
+// did not parse), waiting up to 20 s; earlier file acknowledgements (the start load, kept
+// by the transient-local topic) are passed over.
+std::optional<bus::GainScheduleAck> FileAck(bus::Reader<bus::GainScheduleAck>& acks,
+                                            const std::string& schedule_id) {
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  bus::GainScheduleAck ack;
+  while (std::chrono::steady_clock::now() < end) {
+    if (!acks.Wait(50ms)) continue;
+    while (acks.Take(ack)) {
+      if (ack.request_id == 0 && ack.schedule_id == schedule_id) return ack;
+    }
+  }
+  return std::nullopt;
+}
+
 TEST(LiveSwap, ManySwapsWhileBalancingMissNoPeriod) {
   const std::string domain = std::to_string(kDomainLiveSwap);
   const std::string dir = TempFile("swap", "");
@@ -71,6 +89,11 @@ TEST(LiveSwap, ManySwapsWhileBalancingMissNoPeriod) {
   const std::string watched = dir + "/active.json";
   ReplaceAtomically(watched, text_a);
 
+  // The test listens to the acknowledgements itself, from before the controller starts.
+  bus::BusOptions bus_options;
+  bus_options.domain_id = kDomainLiveSwap;
+  auto participant = bus::CreateParticipant(bus_options);
+  auto acks = participant->CreateReader<bus::GainScheduleAck>();
   Process controller({BinDir() + "/riderless-controller", "--domain", domain, "--gains", watched,
                       "--json", "--rt"});
   Process plant({BinDir() + "/riderless-plant", "--scenario", "paper-controlled", "--mode",
@@ -95,13 +118,25 @@ TEST(LiveSwap, ManySwapsWhileBalancingMissNoPeriod) {
       EXPECT_EQ(nack["active_schedule_id"], expect_active);
     }
     if (i == 6) {
-      // The watched file replaced: twice good, once bad.
+      // The watched file replaced: twice good, once bad. Each time, wait for the file's
+      // acknowledgement (request_id 0): replacements faster than the loader checks them
+      // coalesce into the newest, by design, which would hide the bad one.
       ReplaceAtomically(watched, text_b);
-      std::this_thread::sleep_for(300ms);
+      auto fa = FileAck(*acks, b.schedule_id);
+      ASSERT_TRUE(fa.has_value());
+      EXPECT_TRUE(fa->accepted) << fa->reason.str();
+      EXPECT_EQ(fa->active_schedule_id, b.schedule_id);
       ReplaceAtomically(watched, text_a.substr(0, 1000));
-      std::this_thread::sleep_for(300ms);
+      fa = FileAck(*acks, "");
+      ASSERT_TRUE(fa.has_value());
+      EXPECT_FALSE(fa->accepted);
+      EXPECT_NE(fa->reason.str().find("active.json"), std::string::npos) << fa->reason.str();
+      EXPECT_EQ(fa->active_schedule_id, b.schedule_id);  // the running one stays
       ReplaceAtomically(watched, text_a);
-      std::this_thread::sleep_for(300ms);
+      fa = FileAck(*acks, a.schedule_id);
+      ASSERT_TRUE(fa.has_value());
+      EXPECT_TRUE(fa->accepted);
+      EXPECT_EQ(fa->active_schedule_id, a.schedule_id);
     }
   }
   ASSERT_TRUE(plant.Running()) << "the run ended before the swaps did: " << plant.Describe();

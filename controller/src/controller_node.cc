@@ -176,6 +176,7 @@ void ControllerNode::RealtimeLoop() {
     nlohmann::json granted = service::EnterRealtime(options_.rt);
     std::lock_guard lock(loader_mutex_);
     rt_granted_ = std::move(granted);
+    if (options_.rt.enabled) rt_granted_["middleware_threads_raised"] = middleware_threads_raised_;
   }
   const nanoseconds period = bus::kControlPeriod;
   const std::int64_t failsafe_after_ns = options_.failsafe_periods * period.count();
@@ -290,6 +291,11 @@ int ControllerNode::Run() {
       throw std::invalid_argument(options_.gains_path +
                                   ": rejected at start, see above; fix the file or pass another --gains");
     }
+  }
+  const int raised = service::RaiseMiddlewareThreads(options_.rt);
+  {
+    std::lock_guard lock(loader_mutex_);
+    middleware_threads_raised_ = raised;
   }
   std::thread loader([this] { LoaderLoop(); });
   std::thread loop([this] { RealtimeLoop(); });

@@ -81,6 +81,7 @@ class ControllerNode {
   std::string active_id_;
   std::uint64_t accepted_ = 0, rejected_ = 0;
   nlohmann::json rt_granted_;
+  int middleware_threads_raised_ = 0;
   nlohmann::json swaps_ = nlohmann::json::array();
 };
 

@@ -30,6 +30,7 @@ timespec ToTimespec(std::int64_t ns) {
 
 nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   auto participant = bus::CreateParticipant(o.bus);
+  const int raised = service::RaiseMiddlewareThreads(o.rt);
   CommandDeadline deadline;
   deadline.lockstep = o.lockstep;
   deadline.period_ns = static_cast<std::int64_t>(sim.period() * 1e9 + 0.5);
@@ -119,6 +120,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   out["middleware"] = std::string(bus::ToString(o.bus.middleware));
   out["domain"] = o.bus.domain_id;
   out["rt"] = rt;
+  if (o.rt.enabled) out["rt"]["middleware_threads_raised"] = raised;
   out["wall_time_s"] = wall_s;
   // Lockstep: how fast the loop goes through the middleware (periods per wall-clock second).
   out["periods_per_s"] = wall_s > 0 ? static_cast<double>(out["periods"].get<std::uint64_t>()) / wall_s : 0.0;

@@ -2,7 +2,12 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <dirent.h>
 #include <sys/mman.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
 
 #include <cerrno>
 #include <cstring>
@@ -41,6 +46,31 @@ nlohmann::json EnterRealtime(const RealtimeRequest& r) {
     if (!pinned) spdlog::warn("--rt: could not pin to CPU {}", r.cpu);
   }
   return rt;
+}
+
+int RaiseMiddlewareThreads(const RealtimeRequest& r) {
+  if (!r.enabled) return 0;
+  const pid_t self = static_cast<pid_t>(gettid());
+  sched_param sp{};
+  sp.sched_priority = std::max(1, r.priority - 5);
+  int raised = 0;
+  DIR* dir = opendir("/proc/self/task");
+  if (dir == nullptr) return -1;
+  while (dirent* e = readdir(dir)) {
+    const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
+    if (tid <= 0 || tid == self) continue;
+    if (sched_setscheduler(tid, SCHED_FIFO, &sp) == 0) {
+      ++raised;
+    } else {
+      raised = -1;
+      break;
+    }
+  }
+  closedir(dir);
+  if (raised < 0) {
+    spdlog::warn("--rt: the middleware's threads keep the normal scheduler (not permitted)");
+  }
+  return raised;
 }
 
 void AddRealtimeOptions(CLI::App& app, RealtimeRequest& r, const std::string& what) {

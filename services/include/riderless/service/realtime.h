@@ -25,6 +25,13 @@ struct RealtimeRequest {
 /// {"requested": bool, "memory_locked": bool, "sched_fifo_priority": n|null, "cpu": n|null}.
 nlohmann::json EnterRealtime(const RealtimeRequest& request);
 
+/// With `request.enabled`: gives every other thread of the process that exists now — the
+/// middleware's receive and event threads, created with the participant — SCHED_FIFO at
+/// `request.priority - 5`, so that under CPU load the samples the loop waits for are not
+/// stuck behind ordinary work. Call it after creating the participant and before starting
+/// threads that must stay ordinary. Returns how many threads were raised (-1 if refused).
+int RaiseMiddlewareThreads(const RealtimeRequest& request);
+
 /// Adds --rt, --rt-priority and --cpu to `app`, filling `request`; `what` names the loop.
 void AddRealtimeOptions(CLI::App& app, RealtimeRequest& request, const std::string& what);
 

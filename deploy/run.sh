@@ -4,5 +4,6 @@
 # Extra arguments go to `riderless run` (e.g. --scenario paper-slap --mode lockstep).
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
-bash "$top/deploy/build.sh"
+# Build output to stderr: stdout is the run's summary.
+bash "$top/deploy/build.sh" >&2
 exec "$top/build/bin/riderless" run --scenario paper-controlled "$@"

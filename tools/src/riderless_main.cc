@@ -122,7 +122,10 @@ int Run(const RunOptions& o) {
       break;
     }
   }
-  // The monitor first: it would otherwise report the controller's orderly exit as a loss.
+  // Both at once, right after the plant: the monitor would otherwise report the controller's
+  // orderly exit as a loss, and the controller would fail safe for want of states.
+  if (monitor) ::kill(monitor->pid(), SIGINT);
+  if (controller) ::kill(controller->pid(), SIGINT);
   const int monitor_rc = monitor ? monitor->Stop(SIGINT, 5s) : 0;
   const int controller_rc = controller ? controller->Stop(SIGINT, 5s) : 0;
   if (monitor && !monitor->Stderr().empty() && !o.json) std::cerr << monitor->Stderr();

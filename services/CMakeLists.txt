@@ -17,3 +17,4 @@ riderless_library(riderless_service
   DEPS CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 
 riderless_test(bus_options_test SOURCES src/options_test.cc DEPS riderless_bus)
+riderless_test(latency_histogram_test SOURCES src/latency_histogram_test.cc DEPS riderless_service)

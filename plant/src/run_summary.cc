@@ -5,32 +5,6 @@
 
 namespace riderless::plant {
 
-LatencyHistogram::LatencyHistogram(std::uint32_t max_us) : bins_(max_us + 1, 0) {}
-
-void LatencyHistogram::Add(double us) noexcept {
-  if (!(us >= 0)) us = 0;  // NaN or negative (clock step): count as 0
-  ++count_;
-  max_ = std::max(max_, us);
-  const double bin = std::floor(us);
-  if (bin >= static_cast<double>(bins_.size())) {
-    ++overflow_;
-  } else {
-    ++bins_[static_cast<std::size_t>(bin)];
-  }
-}
-
-double LatencyHistogram::Quantile(double q) const {
-  if (count_ == 0) return 0.0;
-  q = std::clamp(q, 0.0, 1.0);
-  // The smallest value with at least ceil(q·n) samples at or below it.
-  const auto rank = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_))));
-  std::uint64_t seen = 0;
-  for (std::size_t i = 0; i < bins_.size(); ++i) {
-    seen += bins_[i];
-    if (seen >= rank) return static_cast<double>(i);
-  }
-  return max_;
-}
 
 void RunSummary::AddPeriod(double phi, double u_cmd, double u_applied, bool saturated) noexcept {
   ++periods_;
@@ -62,7 +36,7 @@ nlohmann::json RunSummary::ToJson() const {
       {"periods", periods_},
       {"dropped_rows", dropped_rows_},
       {"latency_us",
-       {{"p50", latency_.Quantile(0.5)}, {"p99", latency_.Quantile(0.99)}, {"max", latency_.max()}}},
+       {{"p50", latency_.PercentileUs(0.5)}, {"p99", latency_.PercentileUs(0.99)}, {"max", latency_.MaxUs()}}},
   };
 }
 

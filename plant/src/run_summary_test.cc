@@ -5,19 +5,6 @@
 namespace riderless::plant {
 namespace {
 
-TEST(LatencyHistogramTest, Quantiles) {
-  LatencyHistogram h(1000);
-  EXPECT_EQ(h.Quantile(0.5), 0.0);
-  for (int i = 1; i <= 100; ++i) h.Add(i + 0.5);  // 1.5 .. 100.5 µs
-  EXPECT_EQ(h.count(), 100u);
-  EXPECT_EQ(h.Quantile(0.5), 50.0);
-  EXPECT_EQ(h.Quantile(0.99), 99.0);
-  EXPECT_DOUBLE_EQ(h.max(), 100.5);
-  h.Add(5000.0);  // beyond the bins: counted, max exact
-  EXPECT_DOUBLE_EQ(h.max(), 5000.0);
-  EXPECT_DOUBLE_EQ(h.Quantile(1.0), 5000.0);
-}
-
 TEST(RunSummaryTest, JsonHasTheAgreedKeys) {
   RunSummary s(0.01);
   s.AddPeriod(0.01, 2.0, 1.5, true);

@@ -28,7 +28,7 @@ double LatencyHistogram::PercentileUs(double q) const {
     seen += bins_[i];
     if (seen >= std::max<std::uint64_t>(rank, 1)) {
       if (i + 1 == bins_.size()) return MaxUs();
-      return std::min(static_cast<double>(i + 1), MaxUs());
+      return static_cast<double>(i);
     }
   }
   return MaxUs();

@@ -9,25 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "riderless/service/latency_histogram.h"
+
 namespace riderless::plant {
-
-/// Command latencies in 1 µs bins up to `max_us`, plus an overflow count and the exact
-/// maximum. Allocates once, at construction; Add() is **real-time safe**.
-class LatencyHistogram {
- public:
-  explicit LatencyHistogram(std::uint32_t max_us = 100000);
-  void Add(double latency_us) noexcept;
-  std::uint64_t count() const { return count_; }
-  /// The q-quantile (0 ≤ q ≤ 1), µs, to 1 µs resolution (the lower edge of the bin holding
-  /// it; the exact max for samples beyond max_us). 0 when empty.
-  double Quantile(double q) const;
-  double max() const { return max_; }
-
- private:
-  std::vector<std::uint32_t> bins_;
-  std::uint64_t overflow_ = 0, count_ = 0;
-  double max_ = 0.0;
-};
 
 /// Accumulates a run. Add*() are **real-time safe**.
 class RunSummary {
@@ -40,7 +24,9 @@ class RunSummary {
   void AddLate() noexcept { ++late_; }
   void AddMissing() noexcept { ++missing_; }
   void AddRejected() noexcept { ++rejected_; }
-  void AddLatency(double us) noexcept { latency_.Add(us); }
+  void AddLatency(double us) noexcept {
+    latency_.Record(us >= 0 ? static_cast<std::int64_t>(us * 1e3) : 0);  // NaN/negative: 0
+  }
   /// The end of the run: final time and roll, fallen or not.
   void Finish(double t_end, double phi_final, bool fallen) noexcept;
   void SetDroppedRows(std::uint64_t n) noexcept { dropped_rows_ = n; }
@@ -60,7 +46,7 @@ class RunSummary {
   std::uint64_t late() const { return late_; }
   std::uint64_t missing() const { return missing_; }
   std::uint64_t rejected() const { return rejected_; }
-  const LatencyHistogram& latency() const { return latency_; }
+  const service::LatencyHistogram& latency() const { return latency_; }
 
  private:
   double dt_;
@@ -69,7 +55,7 @@ class RunSummary {
   double u_max_abs_ = 0.0, u_cmd_max_abs_ = 0.0;
   std::uint64_t periods_ = 0, saturated_periods_ = 0;
   std::uint64_t late_ = 0, missing_ = 0, rejected_ = 0, dropped_rows_ = 0;
-  LatencyHistogram latency_;
+  service::LatencyHistogram latency_{100'000};  // command latencies, µs bins to 100 ms
 };
 
 }  // namespace riderless::plant

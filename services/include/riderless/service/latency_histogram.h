@@ -21,7 +21,8 @@ class LatencyHistogram {
   void Record(std::int64_t ns) noexcept;
 
   std::uint64_t count() const { return count_; }
-  /// The q-quantile (0..1) in µs, to the bin's upper edge; 0 when empty.
+  /// The q-quantile (0..1) in µs, to 1 µs resolution: the lower edge of the bin holding it,
+  /// the exact maximum for samples beyond the bins. 0 when empty.
   double PercentileUs(double q) const;
   double MaxUs() const { return static_cast<double>(max_ns_) / 1e3; }
   double MeanUs() const;

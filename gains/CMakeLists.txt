@@ -41,18 +41,12 @@ target_include_directories(riderless_gains_synth PRIVATE ${CSDP_INCLUDE_DIR} ${D
 set_source_files_properties(src/sdpa_solver.cc src/csdp_solver.cc src/dsdp_solver.cc
   PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter;-Wno-register")
 
+# The tools take their command line the way every riderless executable does
+# (riderless_service, from services/), and `push` talks over the bus.
 riderless_executable(riderless-synth SOURCES tools/riderless_synth_main.cc
-  DEPS riderless_gains_synth CLI11::CLI11)
-# `push` needs the bus (services/); a component build without it (e.g.
-# RIDERLESS_COMPONENTS="model;gains") gets riderless-gains with check and show only.
-if(TARGET riderless_bus)
-  riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc tools/gains_push.cc
-    DEPS riderless_gains riderless_bus CLI11::CLI11 nlohmann_json::nlohmann_json)
-  target_compile_definitions(riderless-gains PRIVATE RIDERLESS_GAINS_WITH_PUSH=1)
-else()
-  riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc
-    DEPS riderless_gains CLI11::CLI11)
-endif()
+  DEPS riderless_gains_synth riderless_service CLI11::CLI11)
+riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc tools/gains_push.cc
+  DEPS riderless_gains riderless_bus riderless_service CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 riderless_test(riderless_gains_test
   SOURCES

@@ -20,9 +20,8 @@
 #include "riderless/gains/gain_schedule_evaluator.h"
 #include "riderless/gains/schedule_check.h"
 #include "riderless/model/model_loader.h"
-#if RIDERLESS_GAINS_WITH_PUSH
 #include "gains_push.h"
-#endif
+#include "riderless/service/cli.h"
 
 namespace {
 
@@ -146,18 +145,7 @@ int main(int argc, char** argv) {
   Action action;
   AddCheckCommand(app, &action);
   AddShowCommand(app, &action);
-#if RIDERLESS_GAINS_WITH_PUSH
   riderless::gains_tool::AddPushCommand(app, &action);
-#endif
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::string what = e.what();
-    if (const auto nl = what.find('\n'); nl != std::string::npos) what.resize(nl);
-    std::cerr << "riderless-gains: " << what << "\n";
-    return 2;
-  }
+  riderless::service::ParseOrExit(app, argc, argv);
   return action ? action() : 2;
 }

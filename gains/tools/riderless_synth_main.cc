@@ -15,6 +15,7 @@
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/gains/lmi_synthesis.h"
 #include "riderless/model/model_loader.h"
+#include "riderless/service/cli.h"
 
 namespace {
 
@@ -79,15 +80,7 @@ int main(int argc, char** argv) {
                  "also write the first round's SDP in SDPA sparse format (.dat-s) to this file");
   app.add_flag("--verbose-solver", o.verbose_solver, "show the solver's iteration log on stderr");
   app.add_flag("--quiet", quiet, "no progress lines");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::string what = e.what();
-    if (const auto nl = what.find('\n'); nl != std::string::npos) what.resize(nl);
-    return Usage(what);
-  }
+  riderless::service::ParseOrExit(app, argc, argv);
   if (app.count("--disk-radius")) o.disk_radius = disk_radius;
   o.two_sided_rate = !one_sided;
   if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << std::endl; };

@@ -23,6 +23,7 @@ void ParseOrExit(CLI::App& app, int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::string what = e.what();
     if (what.empty()) what = e.get_name();
+    if (const auto nl = what.find('\n'); nl != std::string::npos) what.resize(nl);  // one line
     std::cerr << app.get_name() << ": " << what << " (see --help)\n";
     std::exit(kExitUsage);
   }

@@ -15,26 +15,31 @@ namespace riderless::testing {
 
 struct RecordRow {
   double t, phi, delta, phi_dot, delta_dot, v, u_cmd, u_applied, t_phi, latency_us;
+  double state_out_us, to_controller_us, compute_us, to_plant_us;
+  std::int64_t period_start_ns;
 };
 
-/// The plant's --record file (header t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us).
+/// The plant's --record file (header as plant/README.md gives it).
 inline std::vector<RecordRow> ReadRecord(const std::string& path) {
   std::ifstream in(path);
   std::string line;
   if (!std::getline(in, line) ||
-      line != "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us") {
+      line != "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us,"
+              "state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns") {
     throw std::runtime_error(path + ": not a plant record (header: " + line + ")");
   }
   std::vector<RecordRow> rows;
   while (std::getline(in, line)) {
     std::stringstream ss(line);
     std::string cell;
-    double v[10];
+    double v[14];
     for (double& x : v) {
       std::getline(ss, cell, ',');
       x = cell == "nan" || cell.empty() ? NAN : std::stod(cell);
     }
-    rows.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9]});
+    std::getline(ss, cell, ',');
+    rows.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11],
+                    v[12], v[13], cell.empty() ? 0 : std::stoll(cell)});
   }
   return rows;
 }

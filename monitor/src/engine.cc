@@ -391,7 +391,12 @@ class BicycleRules {
       jitter = std::abs(interval - c_.period_ns);
       last_interval_ns_ = interval;
     }
-    if (!continuing || s.sequence_number > last_seq_) {
+    // A repeated sequence number with a newer stamp is the plant's handshake (state 0 once
+    // a period until a controller answers, then state 0 again as the run's first period):
+    // the stream starts afresh there, so the next interval is measured from the newest.
+    const bool repeated = continuing && s.sequence_number == last_seq_ &&
+                          s.sample_time_ns > last_sample_ns_;
+    if (!continuing || repeated || s.sequence_number > last_seq_) {
       last_seq_ = s.sequence_number;
       last_sample_ns_ = s.sample_time_ns;
     }

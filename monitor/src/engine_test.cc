@@ -47,6 +47,7 @@ class Sim {
     const char* schedule = "paper-prototype";
     bool failsafe = false;
     bool speed_clamped = false;
+    bool repeat_sequence = false;  // publish this sequence number again next period
   };
 
   void Step(const Period& p) {
@@ -81,7 +82,7 @@ class Sim {
       c.speed_clamped = p.speed_clamped;
       engine_.OnCommand(c, now_ + 300'000);
     }
-    ++seq_;
+    if (!p.repeat_sequence) ++seq_;
     plant_clock_ += kPeriod;
     now_ += kPeriod;
     engine_.Tick(now_);
@@ -345,6 +346,17 @@ TEST(MonitorEngine, GapsAndJitterInTheStateStream) {
     sim.Step(P{.send_state = false});
   }
   EXPECT_EQ(sim.Current(Rule::kDeadline, "state"), L::kError) << sim.Dump();
+}
+
+TEST(MonitorEngine, ThePlantsHandshakeIsNoGapInTheStateStream) {
+  // The plant repeats state 0 once a period until a controller answers (here after 9
+  // periods), then starts the run with state 0 again: no interval is 90 ms long.
+  Sim sim;
+  sim.Steps(9, P{.send_command = false, .repeat_sequence = true});
+  sim.Step(P{.repeat_sequence = true});
+  sim.Steps(300, P{});
+  EXPECT_EQ(sim.Find(Rule::kDeadline, "state").size(), 0u) << sim.Dump();
+  EXPECT_EQ(sim.Current(Rule::kDeadline, "state"), L::kOk);
 }
 
 TEST(MonitorEngine, SlowComputeIsReported) {

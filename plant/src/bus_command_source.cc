@@ -36,6 +36,17 @@ void BusCommandSource::Publish(const PlantState& s, std::uint64_t sequence) {
   out_.commands_missing = missing_;
   out_.commands_rejected = rejected_;
   states_->Write(out_);
+  state_written_ns_ = bus::MonotonicNowNs();
+}
+
+CommandSample::Legs BusCommandSource::LegsOf(const bus::Command& c, std::int64_t taken_ns) const {
+  const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
+  CommandSample::Legs legs;
+  legs.state_out_us = us(state_written_ns_ - period_start_ns_);
+  legs.to_controller_us = us(c.sent_time_ns - c.compute_time_ns - c.state_sample_time_ns);
+  legs.compute_us = us(c.compute_time_ns);
+  legs.to_plant_us = us(taken_ns - c.sent_time_ns);
+  return legs;
 }
 
 CommandSample BusCommandSource::Command(const PlantState& state) {
@@ -51,6 +62,8 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
   double torque = 0;
   std::int64_t late_latency_ns = -1;
   std::int64_t arrival = 0;
+  result.legs.state_out_us = static_cast<double>(state_written_ns_ - period_start_ns_) / 1e3;
+  result.period_start_ns = period_start_ns_;
   while (!fresh) {
     while (commands_->Take(in_)) {
       if (in_.bicycle_id != out_.bicycle_id) continue;
@@ -60,11 +73,14 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
         fresh = true;
         torque = in_.torque;
         arrival = bus::MonotonicNowNs();
+        result.legs = LegsOf(in_, arrival);
       } else if (!fresh) {
         any = true;
         torque = in_.torque;
         // How late: from the state it answers (an earlier one, on this clock) to now.
-        late_latency_ns = in_.failsafe ? -1 : bus::MonotonicNowNs() - in_.state_sample_time_ns;
+        const std::int64_t now = bus::MonotonicNowNs();
+        late_latency_ns = in_.failsafe ? -1 : now - in_.state_sample_time_ns;
+        if (!in_.failsafe) result.legs = LegsOf(in_, now);
       }
     }
     if (fresh) break;
@@ -115,8 +131,8 @@ bool BusCommandSource::Handshake(const PlantState& initial, std::int64_t timeout
   return answered;
 }
 
-void BusCommandSource::PublishFinal(const PlantState& state) {
-  period_start_ns_ = bus::MonotonicNowNs();
+void BusCommandSource::PublishFinal(const PlantState& state, std::int64_t sample_time_ns) {
+  period_start_ns_ = sample_time_ns;
   Publish(state, state.period);
 }
 

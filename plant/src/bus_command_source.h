@@ -45,8 +45,10 @@ class BusCommandSource final : public CommandSource {
   /// alone does not across vendors.
   bool Handshake(const PlantState& initial, std::int64_t timeout_ns);
 
-  /// After the run: the last state (e.g. fallen), so listeners see how it ended.
-  void PublishFinal(const PlantState& state);
+  /// After the run: the last state (e.g. fallen), so listeners see how it ended, stamped
+  /// with the time it is the state of (the start of the period that was not run), so the
+  /// stream stays on its grid to the end.
+  void PublishFinal(const PlantState& state, std::int64_t sample_time_ns);
 
   /// Commands whose torque the plant refused (non-finite or implausible), for the State.
   void CountRejected() { ++rejected_; }
@@ -57,6 +59,9 @@ class BusCommandSource final : public CommandSource {
 
  private:
   void Publish(const PlantState& state, std::uint64_t sequence);
+  /// The legs of `c`'s latency (taken at `taken_ns`), from the start of the period it answers;
+  /// state_out_us is always this period's.
+  CommandSample::Legs LegsOf(const bus::Command& c, std::int64_t taken_ns) const;
 
   std::unique_ptr<bus::Writer<bus::State>> states_;
   std::unique_ptr<bus::Reader<bus::Command>> commands_;
@@ -65,6 +70,7 @@ class BusCommandSource final : public CommandSource {
   bus::State out_;
   bus::Command in_;
   std::int64_t period_start_ns_ = 0;
+  std::int64_t state_written_ns_ = 0;
   std::int64_t last_latency_ns_ = -1;
   std::uint64_t late_ = 0, missing_ = 0, rejected_ = 0;
 };

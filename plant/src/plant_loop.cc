@@ -45,10 +45,13 @@ PlantLoop::TickResult PlantLoop::Tick() {
   const PeriodRecord& r = plant_.last_period();
   summary_.AddPeriod(r.x[0], u_cmd, r.u_applied, r.saturated);
   if (recorder_ != nullptr) {
+    const bool none = c.status == CommandSample::Status::kMissing;
     recorder_->Record({r.t, r.x[0], r.x[1], r.x[2], r.x[3], r.v, u_cmd, r.u_applied, r.t_phi,
-                       c.status == CommandSample::Status::kMissing
-                           ? std::numeric_limits<double>::quiet_NaN()
-                           : c.latency_us});
+                       none ? CommandSample::kUnknown : c.latency_us, c.legs.state_out_us,
+                       none ? CommandSample::kUnknown : c.legs.to_controller_us,
+                       none ? CommandSample::kUnknown : c.legs.compute_us,
+                       none ? CommandSample::kUnknown : c.legs.to_plant_us,
+                       c.period_start_ns});
   }
   result.ran = true;
   return result;

@@ -54,7 +54,7 @@ TEST(PlantMainTest, OfflineControlledRunWithRecord) {
   std::ifstream in(csv);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us");
+  EXPECT_EQ(line, "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us,state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns");
   int rows = 0;
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 1050);

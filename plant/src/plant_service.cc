@@ -107,10 +107,13 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
     }
   }
   const double wall_s = static_cast<double>(bus::MonotonicNowNs() - run_start) / 1e9;
+  // Real time: the state the loop stopped at is the state at `next` (the period it did not
+  // run, or the one a shutdown interrupted the sleep for). Before the reporter's join, which
+  // can take its 50 ms sleep: a late final state reads as jitter to the monitor.
+  source.PublishFinal(sim.read(), o.lockstep ? bus::MonotonicNowNs() : next);
   finished.store(true);
   reporter.join();
   loop.Finish();
-  source.PublishFinal(sim.read());
   if (recorder) {
     recorder->Stop();
     summary.SetDroppedRows(recorder->dropped());

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <iterator>
 #include <stdexcept>
 
 namespace riderless::plant {
@@ -76,12 +77,19 @@ bool Recorder::Drain() {
   RecordRow r;
   std::uint64_t n = 0;
   while (ring_.TryPop(&r)) {
-    const double fields[] = {r.t, r.phi, r.delta, r.phi_dot, r.delta_dot,
-                             r.v, r.u_cmd, r.u_applied, r.t_phi, r.latency_us};
-    for (int i = 0; i < 10; ++i) {
+    const double fields[] = {r.t,          r.phi,          r.delta,         r.phi_dot,
+                             r.delta_dot,  r.v,            r.u_cmd,         r.u_applied,
+                             r.t_phi,      r.latency_us,   r.state_out_us,  r.to_controller_us,
+                             r.compute_us, r.to_plant_us};
+    for (std::size_t i = 0; i < std::size(fields); ++i) {
       if (i) batch.push_back(',');
       AppendNumber(&batch, fields[i]);
     }
+    // An integer: a double's 9 significant digits would lose the nanoseconds.
+    char stamp[24];
+    const int n_stamp =
+        std::snprintf(stamp, sizeof stamp, ",%lld", static_cast<long long>(r.period_start_ns));
+    batch.append(stamp, static_cast<std::size_t>(n_stamp));
     batch.push_back('\n');
     ++n;
   }

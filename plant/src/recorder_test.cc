@@ -24,7 +24,7 @@ std::string TempPath(const std::string& name) {
       .string();
 }
 
-// Parses a record file: the header, then rows of 10 numbers. Fails the test on a malformed line.
+// Parses a record file: the header, then rows of 15 numbers. Fails the test on a malformed line.
 std::vector<std::vector<double>> ReadCsv(const std::string& path) {
   std::ifstream in(path);
   std::string line;
@@ -36,7 +36,7 @@ std::vector<std::vector<double>> ReadCsv(const std::string& path) {
     std::stringstream fields(line);
     std::string f;
     while (std::getline(fields, f, ',')) row.push_back(f == "nan" ? std::nan("") : std::stod(f));
-    EXPECT_EQ(row.size(), 10u) << "line: " << line;
+    EXPECT_EQ(row.size(), 15u) << "line: " << line;
     rows.push_back(row);
   }
   return rows;
@@ -44,7 +44,8 @@ std::vector<std::vector<double>> ReadCsv(const std::string& path) {
 
 RecordRow Row(int k) {
   const double t = k * 0.01;
-  return {t, 0.1 * k, -0.2, 0.3, 0.4, 1.7, k % 7 == 0 ? std::nan("") : 0.5, 0.5, -26.0, 12.5};
+  return {t, 0.1 * k, -0.2, 0.3, 0.4, 1.7, k % 7 == 0 ? std::nan("") : 0.5, 0.5, -26.0, 12.5,
+          3.0, 150.0, 0.25, k % 7 == 0 ? std::nan("") : 90.0, 1'234'567'890'123'456'789 + k};
 }
 
 TEST(RecorderTest, FileIsParseableAfterTheWriterStops) {
@@ -66,6 +67,18 @@ TEST(RecorderTest, FileIsParseableAfterTheWriterStops) {
   EXPECT_TRUE(std::isnan(rows[7][6]));
   EXPECT_DOUBLE_EQ(rows[8][8], -26.0);
   EXPECT_DOUBLE_EQ(rows[8][9], 12.5);
+  EXPECT_DOUBLE_EQ(rows[8][10], 3.0);   // the latency's legs
+  EXPECT_DOUBLE_EQ(rows[8][11], 150.0);
+  EXPECT_DOUBLE_EQ(rows[8][12], 0.25);
+  EXPECT_DOUBLE_EQ(rows[8][13], 90.0);
+  EXPECT_TRUE(std::isnan(rows[7][13]));
+  {
+    // The period's start to the nanosecond (a double would round it).
+    std::ifstream in(path);
+    std::string line;
+    for (int i = 0; i <= 9; ++i) std::getline(in, line);
+    EXPECT_TRUE(line.ends_with(",1234567890123456797")) << line;
+  }
   std::filesystem::remove(path);
 }
 

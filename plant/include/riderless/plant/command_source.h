@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "riderless/plant/plant_interface.h"
 
@@ -22,6 +23,21 @@ struct CommandSample {
   Status status = Status::kMissing;
   double torque = 0.0;      ///< N·m; meaningful unless kMissing
   double latency_us = 0.0;  ///< state sent → command received; 0 for in-process sources
+  /// Where the latency went, for the bus modes (NaN where not known). All on CLOCK_MONOTONIC
+  /// from the start of the period the command answers; the two transit legs compare the
+  /// plant's clock with the controller's, so they mean something only when both run on one
+  /// host (their sum with compute_us is latency_us wherever they run).
+  struct Legs {
+    double state_out_us;      ///< period start → State written (wake-up lateness + write)
+    double to_controller_us;  ///< period start → controller took the State
+    double compute_us;        ///< controller: State taken → Command ready
+    double to_plant_us;       ///< Command sent → plant took it
+  };
+  static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+  Legs legs{kUnknown, kUnknown, kUnknown, kUnknown};
+  /// The bus modes: this period's start, CLOCK_MONOTONIC ns (the State's sample_time_ns), to
+  /// line a record up with other logs; 0 where there is no wall clock (offline).
+  std::int64_t period_start_ns = 0;
 };
 
 class CommandSource {

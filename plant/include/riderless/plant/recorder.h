@@ -7,8 +7,12 @@
 /// and flushes each batch, so a killed run leaves a readable file up to the last batch
 /// (≤ one writer interval, 20 ms by default, behind).
 ///
-/// Header, exactly:  t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us
-/// SI units and radians; u_cmd is NaN ("nan") for a period with no command.
+/// Header, exactly:
+///   t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us,
+///   state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns
+/// SI units and radians; u_cmd is NaN ("nan") for a period with no command; then the
+/// latency's legs (CommandSample::Legs), "nan" where not known; the period's start on
+/// CLOCK_MONOTONIC as an integer (0 offline).
 
 #include <atomic>
 #include <chrono>
@@ -23,10 +27,13 @@ namespace riderless::plant {
 /// One CSV row.
 struct RecordRow {
   double t, phi, delta, phi_dot, delta_dot, v, u_cmd, u_applied, t_phi, latency_us;
+  double state_out_us, to_controller_us, compute_us, to_plant_us;
+  std::int64_t period_start_ns;
 };
 
 inline constexpr const char* kRecordHeader =
-    "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us";
+    "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us,"
+    "state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns";
 
 class Recorder {
  public:

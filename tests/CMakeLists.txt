@@ -44,16 +44,6 @@ if(TARGET closed_loop_test)
   add_dependencies(closed_loop_test riderless riderless-plant riderless-controller riderless-monitor)
 endif()
 
-# The platform-stall witness the real-time tests tell the machine's misses from theirs with.
-add_library(riderless_stall_witness STATIC stall_witness.cc stall_witness.h)
-target_include_directories(riderless_stall_witness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(riderless_stall_witness PRIVATE ${RIDERLESS_WARNINGS})
-target_link_libraries(riderless_stall_witness PUBLIC Threads::Threads)
-riderless_test(stall_witness_test
-  SOURCES stall_witness_test.cc
-  DEPS riderless_stall_witness
-  LABELS realtime TIMEOUT 30 SERIAL)
-
 # Real-time runs: timing matters, so they run alone (RUN_SERIAL) and assert behaviour only.
 riderless_test(controller_restart_test
   SOURCES controller_restart_test.cc
@@ -64,8 +54,7 @@ if(TARGET controller_restart_test)
 endif()
 riderless_test(live_swap_test
   SOURCES live_swap_test.cc
-  DEPS riderless_test_support riderless_gains riderless_bus riderless_stall_witness
-       nlohmann_json::nlohmann_json
+  DEPS riderless_test_support riderless_gains riderless_bus nlohmann_json::nlohmann_json
   LABELS realtime TIMEOUT 120 SERIAL)
 if(TARGET live_swap_test)
   add_dependencies(live_swap_test riderless-plant riderless-controller riderless-gains)

@@ -4,7 +4,7 @@
 // and every acknowledgement says which schedule is active.
 //
 // "Missed" is judged against the machine: a shared VM sometimes does not run a CPU for
-// 10–50 ms (stall_witness.h), and a period in which one CPU stood still for at least half
+// 10–50 ms (riderless/service/stall_witness.h), and a period in which one CPU stood still for at least half
 // the period is the machine's, not the controller's. Such periods are reported, bounded (at
 // most kMaxStalledPeriods), and excused; any other late or missing command fails the test.
 
@@ -25,14 +25,19 @@
 #include "process.h"
 #include "riderless/bus/bus.h"
 #include "riderless/gains/gain_schedule.h"
+#include "riderless/service/stall_witness.h"
 #include "run_helpers.h"
-#include "stall_witness.h"
 #include "test_domains.h"
 
 namespace riderless::testing {
 namespace {
 
 using namespace std::chrono_literals;
+using service::ExplainMisses;
+using service::MissedPeriod;
+using service::MissVerdict;
+using service::Stall;
+using service::StallWitness;
 
 constexpr std::int64_t kPeriodNs = 10'000'000;
 // The plant's budget for a fresh command: the period less its 0.5 ms guard.

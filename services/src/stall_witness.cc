@@ -1,4 +1,4 @@
-#include "stall_witness.h"
+#include "riderless/service/stall_witness.h"
 
 #include <pthread.h>
 #include <sched.h>
@@ -8,7 +8,7 @@
 #include <cerrno>
 #include <map>
 
-namespace riderless::testing {
+namespace riderless::service {
 namespace {
 
 std::int64_t MonotonicNs() {
@@ -114,4 +114,4 @@ MissVerdict ExplainMisses(const std::vector<MissedPeriod>& misses,
   return v;
 }
 
-}  // namespace riderless::testing
+}  // namespace riderless::service

@@ -1,14 +1,15 @@
 #pragma once
 
 /// @file
-/// A witness of platform stalls for the real-time tests. A shared virtual machine now and
-/// then does not run a vCPU for several milliseconds — every thread on it, SCHED_FIFO or not,
-/// stops (measured on this project's CI machine: 10–46 ms, seen by cyclictest and by the plant's
-/// own timer in the same second). No controller can answer a period the machine did not run,
-/// so a real-time test tells those periods apart from the ones the code under test missed: a
-/// thread pinned to each CPU, at a priority above the loops, wakes every millisecond on an
-/// absolute timer and records each wake-up that came late. It lives in the test process, not
-/// in the services, so a stall it sees is the machine's and not a lock or a fault of theirs.
+/// A witness of platform stalls, for the real-time tests and the measurement runs. A shared
+/// virtual machine now and then does not run a vCPU for several milliseconds — every thread
+/// on it, SCHED_FIFO or not, stops (measured on this project's CI machine: 10–46 ms, seen by
+/// cyclictest and by the plant's own timer in the same second). No controller can answer a
+/// period the machine did not run, so a run tells those periods apart from the ones the code
+/// missed: a thread pinned to each CPU, at a priority above the loops, wakes every millisecond
+/// on an absolute timer and records each wake-up that came late. Run it in a process of its
+/// own (the test, the bench), not inside a service, so that a stall it sees is the machine's
+/// and not a lock or a page fault of the service's.
 
 #include <atomic>
 #include <chrono>
@@ -18,7 +19,7 @@
 #include <thread>
 #include <vector>
 
-namespace riderless::testing {
+namespace riderless::service {
 
 /// A stretch of time one CPU did not run its highest-priority thread: it was due at
 /// `due_ns` and ran at `woke_ns` (CLOCK_MONOTONIC).
@@ -85,4 +86,4 @@ MissVerdict ExplainMisses(const std::vector<MissedPeriod>& misses,
                           const std::vector<Stall>& stalls, std::int64_t period_ns,
                           std::int64_t min_stall_ns);
 
-}  // namespace riderless::testing
+}  // namespace riderless::service

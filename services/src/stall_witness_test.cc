@@ -1,7 +1,7 @@
 // The platform-stall witness the real-time tests excuse misses with: its arithmetic on
 // synthetic stalls, and that it really sees a CPU taken away from it.
 
-#include "stall_witness.h"
+#include "riderless/service/stall_witness.h"
 
 #include <pthread.h>
 #include <sched.h>
@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-namespace riderless::testing {
+namespace riderless::service {
 namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
@@ -80,4 +80,4 @@ TEST(StallWitness, SeesACpuTakenAwayFromIt) {
 }
 
 }  // namespace
-}  // namespace riderless::testing
+}  // namespace riderless::service

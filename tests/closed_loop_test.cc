@@ -58,6 +58,12 @@ TEST_P(PaperExperiments, ControlledBicycleSettlesWithinTheActuatorLimit) {
   }
   EXPECT_LE(u_cmd_max, 1.5);
   EXPECT_EQ(j["controller"]["schedules_accepted"], 1) << j["controller"].dump();
+  // An orderly end: the plant's last state says the run is over, so the controller does not
+  // fail safe for want of states and the monitor has nothing to report.
+  EXPECT_EQ(j["controller"]["plant_runs_ended"], 1) << j["controller"].dump();
+  EXPECT_EQ(j["controller"]["failsafe_entries"], 0) << j["controller"].dump();
+  EXPECT_EQ(j["monitor"]["worst_level"], "OK") << j["monitor_events"].dump(2);
+  EXPECT_EQ(j["exit_codes"]["monitor"], 0) << j["monitor_events"].dump(2);
   std::filesystem::remove(record);
 }
 

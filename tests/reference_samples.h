@@ -36,6 +36,7 @@ inline State Reference<State>(int i) {
   s.commands_rejected = 7u + static_cast<std::uint64_t>(i);
   s.model_name = std::string(60, 'm') + std::to_string(i % 10) + "xyz";  // exactly 64
   s.actuator_limit = 1.5 + i;
+  s.run_ended = (i % 2) == 1;
   return s;
 }
 

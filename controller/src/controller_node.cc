@@ -120,6 +120,7 @@ void ControllerNode::LoaderLoop() {
   }
   alignas(inotify_event) char buf[4096];
   bool was_failsafe = false;
+  bool was_ended = false;
   std::uint64_t invalid_logged = 0;
   while (!stop_.load()) {
     // Pushes over the bus.
@@ -161,6 +162,10 @@ void ControllerNode::LoaderLoop() {
         spdlog::info("failsafe cleared: valid states again");
       }
       was_failsafe = fs;
+    }
+    if (const bool ended = plant_ended_.load(); ended != was_ended) {
+      if (ended) spdlog::info("the plant ended its run; waiting for the next one (no failsafe)");
+      was_ended = ended;
     }
     if (const auto inv = invalid_states_.load(); inv != invalid_logged) {
       spdlog::warn("{} state sample(s) skipped as non-finite or impossible ({} in all)",
@@ -207,6 +212,18 @@ void ControllerNode::RealtimeLoop() {
           have = true;
         }
       }
+    }
+    if (have && state.run_ended) {
+      // The plant's last state (sent more than once): its run is over. Nothing to answer and
+      // nothing to fail safe from until a plant starts a run again.
+      if (seen_plant || !plant_ended_.load(std::memory_order_relaxed)) {
+        runs_ended_.fetch_add(1, std::memory_order_relaxed);
+      }
+      plant_ended_.store(true, std::memory_order_relaxed);
+      seen_plant = false;
+      have = false;
+    } else if (have) {
+      plant_ended_.store(false, std::memory_order_relaxed);
     }
     if (have) {
       states_seen_.fetch_add(1, std::memory_order_relaxed);
@@ -323,6 +340,7 @@ nlohmann::json ControllerNode::Summary() const {
           {"foreign_states", foreign_states_.load()},
           {"failsafe_entries", failsafe_entries_.load()},
           {"failsafe_commands", failsafe_commands_.load()},
+          {"plant_runs_ended", runs_ended_.load()},
           {"schedules_accepted", accepted_},
           {"schedules_rejected", rejected_},
           {"swaps_applied", swaps_applied_.load()},

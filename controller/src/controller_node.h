@@ -65,8 +65,9 @@ class ControllerNode {
   // Written by the loop, read by the loader and the summary (relaxed: statistics only).
   std::atomic<std::uint64_t> states_seen_{0}, commands_sent_{0}, saturated_{0},
       speed_clamped_{0}, invalid_states_{0}, failsafe_entries_{0}, failsafe_commands_{0},
-      swaps_applied_{0}, foreign_states_{0};
+      swaps_applied_{0}, foreign_states_{0}, runs_ended_{0};
   std::atomic<bool> in_failsafe_{false};
+  std::atomic<bool> plant_ended_{false};  // the last state said run_ended
   std::atomic<bool> plant_known_{false};
   // Plant facts: the loop writes them once, before setting plant_known_.
   std::string plant_model_name_;

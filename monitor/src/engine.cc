@@ -130,12 +130,26 @@ class BicycleRules {
     if (arrival == Stream::Arrival::kRestart || arrival == Stream::Arrival::kFirst) {
       ResetPlant(s);
     }
-    if (arrival == Stream::Arrival::kRestart) ReportRestart(plant_, "plant", now);
+    if (arrival == Stream::Arrival::kRestart && ended_) {
+      // After an orderly end, a new plant is the next run, not a restart.
+      plant_.restart_ns = kNever;
+      const bool changed = plant_.channel.Force(Level::kOk);
+      Emit(Rule::kLiveness, plant_.channel, changed ? plant_.channel.previous() : Level::kOk,
+           "plant", s.source_id, 0, now,
+           Fmt("plant %u started a new run (the last one ended)", s.source_id));
+    } else if (arrival == Stream::Arrival::kRestart) {
+      ReportRestart(plant_, "plant", now);
+    }
     UpdateLiveness(plant_, "plant", now);
     Roll(s, now);
     StateStream(s, now, arrival == Stream::Arrival::kSame);
     CommandDeadline(s, now);
+    RunEnded(s, now);
   }
+
+  /// The plant's last state came: its run is over, so neither it nor the controller owes the
+  /// monitor anything more until a run starts again (a state without run_ended).
+  bool ended() const { return ended_; }
 
   void OnCommand(const bus::Command& c, std::int64_t now) {
     const auto arrival = controller_.Observe(c.source_id, false, 0, now, SecondWindow());
@@ -169,9 +183,11 @@ class BicycleRules {
   }
 
   void Tick(std::int64_t now) {
-    UpdateLiveness(plant_, "plant", now);
-    if (c_.liveness.expect_controller || controller_.seen) {
-      UpdateLiveness(controller_, "controller", now);
+    if (!ended_) {
+      UpdateLiveness(plant_, "plant", now);
+      if (c_.liveness.expect_controller || controller_.seen) {
+        UpdateLiveness(controller_, "controller", now);
+      }
     }
     // Windows expire and hold times run out even when no sample arrives.
     saturation_window_.Advance(now);
@@ -260,6 +276,23 @@ class BicycleRules {
   }
 
   // --- liveness ---------------------------------------------------------------------------
+
+  void RunEnded(const bus::State& s, std::int64_t now) {
+    if (!s.run_ended) {
+      ended_ = false;
+      return;
+    }
+    if (ended_) return;  // the plant says it more than once
+    ended_ = true;
+    const bool changed = plant_.channel.Force(Level::kOk);
+    controller_.channel.Force(Level::kOk);
+    Emit(Rule::kLiveness, plant_.channel, changed ? plant_.channel.previous() : Level::kOk,
+         "plant", s.source_id, static_cast<double>(s.sequence_number), now,
+         Fmt("plant %u ended its run after %llu periods (%s, roll %.2f°); silence from here on "
+             "is no fault",
+             s.source_id, static_cast<unsigned long long>(s.sequence_number),
+             fallen_ ? "fallen" : "upright", s.phi * kRadToDeg));
+  }
 
   /// A restart is news at once, whatever the level was: data flows again (so not STALE any
   /// more), but from a new process (WARN for restart_hold).
@@ -569,6 +602,7 @@ class BicycleRules {
 
  public:
   std::uint64_t engine_summary_misses_ = 0;  ///< read and reset by the engine
+  bool ended_ = false;
   std::uint64_t saturated_total_ = 0;
 
  private:
@@ -687,9 +721,14 @@ void Engine::OnReaderStatus(std::string_view topic, const ReaderCounters& s, std
     t->last = s;
   }
   const std::string subject = "bus/" + t->topic;
-  // Liveness: the last matched writer went away (a clean shutdown, or a lease expired).
+  // Liveness: the last matched writer went away (a clean shutdown, or a lease expired) —
+  // no news once every bicycle's plant has said its run ended.
   if (s.matched_writers > 0) t->had_writer = true;
-  const Level live = (t->had_writer && s.matched_writers == 0) ? Level::kWarn : Level::kOk;
+  const bool all_ended =
+      !bicycles_.empty() &&
+      std::all_of(bicycles_.begin(), bicycles_.end(), [](const auto& b) { return b.second->ended(); });
+  const Level live =
+      (t->had_writer && s.matched_writers == 0 && !all_ended) ? Level::kWarn : Level::kOk;
   if (t->liveness.Propose(live, now, config_.clear_hold_ns)) {
     Event e{now, 0, Rule::kLiveness, t->liveness.level(), t->liveness.previous(), subject, 0,
             static_cast<double>(s.matched_writers),

@@ -48,6 +48,7 @@ class Sim {
     bool failsafe = false;
     bool speed_clamped = false;
     bool repeat_sequence = false;  // publish this sequence number again next period
+    bool run_ended = false;        // the plant's last state
   };
 
   void Step(const Period& p) {
@@ -66,6 +67,7 @@ class Sim {
       s.commands_late = late_;
       s.commands_missing = missing_;
       s.actuator_limit = 1.5;
+      s.run_ended = p.run_ended;
       engine_.OnState(s, now_);
     }
     if (p.send_command) {
@@ -357,6 +359,45 @@ TEST(MonitorEngine, ThePlantsHandshakeIsNoGapInTheStateStream) {
   sim.Steps(300, P{});
   EXPECT_EQ(sim.Find(Rule::kDeadline, "state").size(), 0u) << sim.Dump();
   EXPECT_EQ(sim.Current(Rule::kDeadline, "state"), L::kOk);
+}
+
+TEST(MonitorEngine, AnEndedRunIsNoFault) {
+  Sim sim;
+  sim.Steps(200, P{});
+  // The plant's last state, said three times; then plant and controller go quiet.
+  sim.Step(P{.send_command = false, .repeat_sequence = true, .run_ended = true});
+  sim.Step(P{.send_command = false, .repeat_sequence = true, .run_ended = true});
+  sim.Step(P{.send_command = false, .run_ended = true});
+  sim.Silence(500);
+  const auto ended = sim.Find(Rule::kLiveness, "plant");
+  ASSERT_EQ(ended.size(), 1u) << sim.Dump();
+  EXPECT_EQ(ended[0].level, L::kOk);
+  EXPECT_NE(ended[0].message.find("ended its run"), std::string::npos) << sim.Dump();
+  EXPECT_TRUE(sim.Find(Rule::kLiveness, "controller").empty()) << sim.Dump();
+  EXPECT_EQ(sim.engine().summary().worst, L::kOk) << sim.Dump();
+  // The bus's own "no writer any more" is no news either once every run has ended.
+  monitor::ReaderCounters matched, gone;
+  matched.matched_writers = 1;
+  sim.engine().OnReaderStatus("riderless/state", matched, sim.now());
+  sim.engine().OnReaderStatus("riderless/state", gone, sim.now());
+  EXPECT_EQ(sim.engine().CurrentWorst(), L::kOk) << sim.Dump();
+
+  // The next run (a new plant process) is not a restart, and its silence is a fault again.
+  sim.RestartPlant();
+  sim.Steps(50, P{.plant_source = 12});
+  EXPECT_EQ(sim.Current(Rule::kLiveness, "plant"), L::kOk) << sim.Dump();
+  sim.Silence(50);
+  EXPECT_EQ(sim.Current(Rule::kLiveness, "plant"), L::kStale) << sim.Dump();
+}
+
+TEST(MonitorEngine, ABusWriterGoneBeforeTheRunEndedIsNews) {
+  Sim sim;
+  sim.Steps(20, P{});
+  monitor::ReaderCounters matched, gone;
+  matched.matched_writers = 1;
+  sim.engine().OnReaderStatus("riderless/state", matched, sim.now());
+  sim.engine().OnReaderStatus("riderless/state", gone, sim.now());
+  EXPECT_EQ(sim.engine().CurrentWorst(), L::kWarn);
 }
 
 TEST(MonitorEngine, SlowComputeIsReported) {

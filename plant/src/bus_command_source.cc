@@ -133,7 +133,14 @@ bool BusCommandSource::Handshake(const PlantState& initial, std::int64_t timeout
 
 void BusCommandSource::PublishFinal(const PlantState& state, std::int64_t sample_time_ns) {
   period_start_ns_ = sample_time_ns;
-  Publish(state, state.period);
+  out_.run_ended = true;
+  // The state topic is best effort: said three times (the same sample; readers drop the
+  // repeats by sequence number), so that one lost datagram does not turn an orderly end into
+  // a controller failing safe and a monitor calling the plant silent.
+  for (int i = 0; i < 3; ++i) {
+    if (i > 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    Publish(state, state.period);
+  }
 }
 
 }  // namespace riderless::plant

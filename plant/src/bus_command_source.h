@@ -45,9 +45,9 @@ class BusCommandSource final : public CommandSource {
   /// alone does not across vendors.
   bool Handshake(const PlantState& initial, std::int64_t timeout_ns);
 
-  /// After the run: the last state (e.g. fallen), so listeners see how it ended, stamped
-  /// with the time it is the state of (the start of the period that was not run), so the
-  /// stream stays on its grid to the end.
+  /// After the run: the last state (e.g. fallen), with run_ended set, so listeners see how it
+  /// ended and know that no command is expected any more; stamped with the time it is the
+  /// state of (the start of the period that was not run), so the stream stays on its grid.
   void PublishFinal(const PlantState& state, std::int64_t sample_time_ns);
 
   /// Commands whose torque the plant refused (non-finite or implausible), for the State.

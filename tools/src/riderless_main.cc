@@ -58,6 +58,20 @@ nlohmann::json LastJsonLine(const ChildProcess& p) {
   return nullptr;
 }
 
+// The monitor's event lines (--json: one object per line, the summary last), so a run's
+// summary says what the monitor saw and not only how bad it got.
+nlohmann::json EventLines(const ChildProcess& p) {
+  nlohmann::json events = nlohmann::json::array();
+  for (const auto& line : p.StdoutLines()) {
+    try {
+      auto e = nlohmann::json::parse(line);
+      if (e.is_object() && e.contains("rule")) events.push_back(std::move(e));
+    } catch (const nlohmann::json::exception&) {
+    }
+  }
+  return events;
+}
+
 bool Uncontrolled(const std::string& scenario) { return scenario == "paper-uncontrolled"; }
 
 std::vector<std::string> Common(const std::string& bin, const std::string& mw, int domain) {
@@ -140,6 +154,7 @@ int Run(const RunOptions& o) {
                             {"plant", LastJsonLine(*plant)},
                             {"controller", controller ? LastJsonLine(*controller) : nullptr},
                             {"monitor", monitor ? LastJsonLine(*monitor) : nullptr},
+                            {"monitor_events", monitor ? EventLines(*monitor) : nullptr},
                             {"exit_codes",
                              {{"plant", plant_rc}, {"controller", controller_rc}, {"monitor", monitor_rc}}},
                             {"interrupted", interrupted}};
@@ -182,7 +197,7 @@ int main(int argc, char** argv) {
     run->add_option("--domain", o.domain, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
         ->envname("RIDERLESS_DOMAIN")
         ->check(CLI::Range(0, riderless::bus::kMaxDomainId));
-    run->add_flag("--json", o.json, "print one JSON object: {\"plant\":…, \"controller\":…, \"monitor\":…}");
+    run->add_flag("--json", o.json, "print one JSON object: {\"plant\":…, \"controller\":…, \"monitor\":…, \"monitor_events\": […]}");
     run->add_flag("--no-monitor", o.no_monitor, "do not start the monitor");
     run->add_flag("--no-controller", o.no_controller, "run without a controller (the bicycle falls)");
     run->add_flag("--rt", o.rt, "plant and controller loops ask for SCHED_FIFO and locked memory");

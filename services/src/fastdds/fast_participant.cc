@@ -66,6 +66,7 @@ struct Fast<State> {
     v.commands_rejected(m.commands_rejected);
     CopyOut(m.model_name, v.model_name());
     v.actuator_limit(m.actuator_limit);
+    v.run_ended(m.run_ended);
   }
   static void FromVendor(const Vendor& v, State& m) {
     m.bicycle_id = v.bicycle_id();
@@ -85,6 +86,7 @@ struct Fast<State> {
     m.commands_rejected = v.commands_rejected();
     CopyIn(v.model_name(), m.model_name);
     m.actuator_limit = v.actuator_limit();
+    m.run_ended = v.run_ended();
   }
 };
 

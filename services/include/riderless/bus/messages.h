@@ -62,6 +62,7 @@ struct State {
   std::uint64_t commands_rejected = 0;
   BoundedString<64> model_name;
   double actuator_limit = 0;
+  bool run_ended = false;
   bool operator==(const State&) const = default;
 };
 

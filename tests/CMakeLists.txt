@@ -84,3 +84,12 @@ riderless_test(controller_input_test
 if(TARGET controller_input_test)
   add_dependencies(controller_input_test riderless-controller)
 endif()
+
+# Many bicycles on one domain: keyed topics, one monitor for all.
+riderless_test(many_bicycles_test
+  SOURCES many_bicycles_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS dds TIMEOUT 120)
+if(TARGET many_bicycles_test)
+  add_dependencies(many_bicycles_test riderless-plant riderless-controller riderless-monitor)
+endif()

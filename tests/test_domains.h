@@ -25,7 +25,8 @@ enum TestDomain : int {
   kDomainMultiHostIsolation = kDomainMultiHost + kPairings,
   kDomainMonitorSystem = kDomainMultiHostIsolation + 1,  // +case (4)
   kDomainControllerInput = kDomainMonitorSystem + 4,  // +case (2)
-  kDomainNextFree = kDomainControllerInput + 2,
+  kDomainManyBicycles = kDomainControllerInput + 2,
+  kDomainNextFree = kDomainManyBicycles + 1,
 };
 
 }  // namespace riderless::testing

@@ -1,0 +1,105 @@
+// Many bicycles on one DDS domain: the topics are keyed by bicycle_id, so three plants and
+// their three controllers (mixed vendors) share every topic, and one monitor watches them
+// all. Each controller must answer its own bicycle only, each plant must take its own
+// controller's commands only, and all three must balance as if alone.
+
+#include <signal.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "process.h"
+#include "run_helpers.h"
+#include "test_domains.h"
+
+namespace riderless::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct Bicycle {
+  int id;
+  std::string plant_mw, controller_mw;
+};
+
+nlohmann::json LastJson(const Process& p) {
+  const auto lines = p.StdoutLines();
+  if (lines.empty()) throw std::runtime_error("no summary:\n" + p.Describe());
+  return nlohmann::json::parse(lines.back());
+}
+
+TEST(ManyBicycles, ThreeBicyclesOnOneDomainBalanceIndependently) {
+  const std::string domain = std::to_string(kDomainManyBicycles);
+  const std::vector<Bicycle> bicycles = {
+      {1, "fastdds", "cyclonedds"}, {2, "cyclonedds", "fastdds"}, {3, "cyclonedds", "cyclonedds"}};
+  const std::string gains = SourceDir() + "/gains/schedules/paper-prototype.json";
+
+  Process monitor({BinDir() + "/riderless-monitor", "--domain", domain, "--bicycle-id", "0",
+                   "--lockstep", "--json"});
+  // Plants first: each waits for its controller (the handshake), and meanwhile the monitor
+  // discovers them, so it sees every run whole — a lockstep run lasts a fraction of a
+  // second, about as long as Fast DDS → Cyclone discovery takes.
+  std::vector<std::unique_ptr<Process>> controllers, plants;
+  for (const auto& b : bicycles) {
+    plants.push_back(std::make_unique<Process>(std::vector<std::string>{
+        BinDir() + "/riderless-plant", "--middleware", b.plant_mw, "--domain", domain,
+        "--bicycle-id", std::to_string(b.id), "--scenario", "paper-controlled", "--mode",
+        "lockstep", "--json"}));
+  }
+  std::this_thread::sleep_for(1s);
+  for (const auto& b : bicycles) {
+    controllers.push_back(std::make_unique<Process>(std::vector<std::string>{
+        BinDir() + "/riderless-controller", "--middleware", b.controller_mw, "--domain", domain,
+        "--bicycle-id", std::to_string(b.id), "--gains", gains, "--json"}));
+  }
+  std::vector<nlohmann::json> plant_summary;
+  for (auto& p : plants) {
+    ASSERT_EQ(p->Wait(90s), 0) << p->Describe();
+    plant_summary.push_back(LastJson(*p));
+  }
+  ::kill(monitor.pid(), SIGINT);
+  for (auto& c : controllers) ::kill(c->pid(), SIGINT);
+  for (auto& c : controllers) ASSERT_EQ(c->Stop(SIGINT, 5s), 0) << c->Describe();
+  monitor.Stop(SIGINT, 5s);
+
+  for (std::size_t i = 0; i < bicycles.size(); ++i) {
+    SCOPED_TRACE("bicycle " + std::to_string(bicycles[i].id));
+    const auto& p = plant_summary[i];
+    EXPECT_FALSE(p["fallen"].get<bool>()) << p.dump(2);
+    EXPECT_EQ(p["missing_commands"], 0) << p.dump(2);
+    EXPECT_EQ(p["late_commands"], 0) << p.dump(2);
+    EXPECT_LT(std::abs(p["phi_final_rad"].get<double>()), 0.2 * kDeg) << p.dump(2);
+    EXPECT_LE(p["u_max_abs_Nm"].get<double>(), 1.5) << p.dump(2);
+
+    const auto c = LastJson(*controllers[i]);
+    // It heard the other bicycles (one topic for all) and answered only its own: one
+    // command per own state, its own plant's periods (plus the handshake's and the end's).
+    EXPECT_GT(c["foreign_states"].get<int>(), 0) << c.dump(2);
+    EXPECT_EQ(c["commands"], c["states"]) << c.dump(2);
+    EXPECT_GE(c["states"].get<int>(), p["periods"].get<int>()) << c.dump(2);
+    EXPECT_LE(c["states"].get<int>(), p["periods"].get<int>() + 20) << c.dump(2);
+    EXPECT_EQ(c["failsafe_entries"], 0) << c.dump(2);
+    EXPECT_EQ(c["plant_runs_ended"], 1) << c.dump(2);
+  }
+  const auto m = LastJson(monitor);
+  EXPECT_EQ(m["bicycles"], 3) << m.dump(2);
+  // Nothing worse than WARN (a compute WARN under load is news, not a fault of the test),
+  // and no liveness alarm: the ends of the three runs are orderly.
+  EXPECT_TRUE(m["worst_level"] == "OK" || m["worst_level"] == "WARN") << monitor.Stdout();
+  for (const auto& line : monitor.StdoutLines()) {
+    const auto e = nlohmann::json::parse(line);
+    if (e.contains("rule") && e["rule"] == "liveness") {
+      EXPECT_EQ(e["level"], "OK") << line;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace riderless::testing

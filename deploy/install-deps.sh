@@ -15,7 +15,7 @@ packages=(
   # command line, files, logging
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   # tests and benchmarks
-  libgtest-dev libgmock-dev googletest libbenchmark-dev rt-tests
+  libgtest-dev libgmock-dev googletest libbenchmark-dev rt-tests procps
   # network namespaces, packet filtering (multi-host tests), plots
   iproute2 nftables gnuplot-nox
 )

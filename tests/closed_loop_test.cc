@@ -2,12 +2,14 @@
 // so the physics is deterministic whatever the machine's load), for each vendor pairing:
 // plant on one vendor, controller on the other.
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -104,6 +106,33 @@ TEST(PaperExperiments, UncontrolledBicycleFalls) {
   EXPECT_GT(std::abs(At(rows, 3.5).phi), 10 * kDeg);
   EXPECT_LT(j["plant"]["t_end"].get<double>(), 6.0);
   std::filesystem::remove(record);
+}
+
+// Ctrl-C on `riderless run`: every service stops cleanly, the summary still comes (marked
+// interrupted, the plant's run as far as it got), and nothing is left running.
+TEST(RiderlessRun, CtrlCStopsEveryServiceAndStillSummarises) {
+  const std::string domain = std::to_string(kDomainRunInterrupted);
+  Process run({BinDir() + "/riderless", "run", "--scenario", "paper-controlled", "--mode",
+               "realtime", "--duration", "60", "--domain", domain, "--json"});
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  ASSERT_TRUE(run.Running()) << run.Describe();
+  ::kill(run.pid(), SIGINT);
+  EXPECT_EQ(run.Wait(std::chrono::seconds(20)), 130) << run.Describe();
+  const auto lines = run.StdoutLines();
+  ASSERT_FALSE(lines.empty()) << run.Describe();
+  const auto j = nlohmann::json::parse(lines.back());
+  EXPECT_TRUE(j["interrupted"].get<bool>()) << j.dump(2);
+  ASSERT_TRUE(j["plant"].is_object()) << j.dump(2);
+  ASSERT_TRUE(j["controller"].is_object()) << j.dump(2);
+  ASSERT_TRUE(j["monitor"].is_object()) << j.dump(2);
+  const double t_end = j["plant"]["t_end"].get<double>();
+  EXPECT_GT(t_end, 0.5) << j.dump(2);
+  EXPECT_LT(t_end, 30.0) << j.dump(2);
+  EXPECT_FALSE(j["plant"]["fallen"].get<bool>()) << j.dump(2);
+  EXPECT_EQ(j["controller"]["failsafe_entries"], 0) << j["controller"].dump(2);
+  // No service of this run outlives it.
+  Process left({"/usr/bin/pgrep", "-f", "riderless-.*--domain " + domain + "( |$)"});
+  EXPECT_EQ(left.Wait(std::chrono::seconds(5)), 1) << "still running:\n" << left.Stdout();
 }
 
 }  // namespace

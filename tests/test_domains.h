@@ -26,7 +26,8 @@ enum TestDomain : int {
   kDomainMonitorSystem = kDomainMultiHostIsolation + 1,  // +case (4)
   kDomainControllerInput = kDomainMonitorSystem + 4,  // +case (2)
   kDomainManyBicycles = kDomainControllerInput + 2,
-  kDomainNextFree = kDomainManyBicycles + 1,
+  kDomainRunInterrupted = kDomainManyBicycles + 1,
+  kDomainNextFree = kDomainRunInterrupted + 1,
 };
 
 }  // namespace riderless::testing

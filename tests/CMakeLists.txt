@@ -93,3 +93,9 @@ riderless_test(many_bicycles_test
 if(TARGET many_bicycles_test)
   add_dependencies(many_bicycles_test riderless-plant riderless-controller riderless-monitor)
 endif()
+
+# Readers for one bicycle (bus::ReaderFilter), across both vendors, in one process.
+riderless_test(bus_filter_test
+  SOURCES bus_filter_test.cc
+  DEPS riderless_test_support riderless_bus
+  LABELS dds TIMEOUT 90)

@@ -68,7 +68,9 @@ TEST_P(PaperExperiments, ControlledBicycleSettlesWithinTheActuatorLimit) {
   // no liveness alarm and nothing worse than WARN.)
   EXPECT_EQ(j["exit_codes"]["monitor"], 0) << j["monitor_events"].dump(2);
   for (const auto& e : j["monitor_events"]) {
-    if (e["rule"] == "liveness") EXPECT_EQ(e["level"], "OK") << e.dump();
+    if (e["rule"] == "liveness") {
+      EXPECT_EQ(e["level"], "OK") << e.dump();
+    }
   }
   std::filesystem::remove(record);
 }

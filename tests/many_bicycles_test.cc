@@ -79,9 +79,10 @@ TEST(ManyBicycles, ThreeBicyclesOnOneDomainBalanceIndependently) {
     EXPECT_LE(p["u_max_abs_Nm"].get<double>(), 1.5) << p.dump(2);
 
     const auto c = LastJson(*controllers[i]);
-    // It heard the other bicycles (one topic for all) and answered only its own: one
-    // command per own state, its own plant's periods (plus the handshake's and the end's).
-    EXPECT_GT(c["foreign_states"].get<int>(), 0) << c.dump(2);
+    // The middleware kept the other bicycles' states from it (its reader filters by
+    // bicycle, whichever vendor wrote them), and it answered every one of its own: one
+    // command per state, its own plant's periods (plus the handshake's and the end's).
+    EXPECT_EQ(c["foreign_states"], 0) << c.dump(2);
     EXPECT_EQ(c["commands"], c["states"]) << c.dump(2);
     EXPECT_GE(c["states"].get<int>(), p["periods"].get<int>()) << c.dump(2);
     EXPECT_LE(c["states"].get<int>(), p["periods"].get<int>() + 20) << c.dump(2);

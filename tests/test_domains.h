@@ -27,7 +27,8 @@ enum TestDomain : int {
   kDomainControllerInput = kDomainMonitorSystem + 4,  // +case (2)
   kDomainManyBicycles = kDomainControllerInput + 2,
   kDomainRunInterrupted = kDomainManyBicycles + 1,
-  kDomainNextFree = kDomainRunInterrupted + 1,
+  kDomainBusFilter = kDomainRunInterrupted + 1,  // +pairing
+  kDomainNextFree = kDomainBusFilter + kPairings,
 };
 
 }  // namespace riderless::testing

@@ -49,9 +49,11 @@ ControllerNode::ControllerNode(ControllerOptions options, ScheduleLoader loader)
       law_(options_.blend_periods),
       source_id_(service::ProcessSourceId()) {
   participant_ = bus::CreateParticipant(options_.bus);
-  states_ = participant_->CreateReader<bus::State>();
+  // Only this bicycle's states and pushes reach the readers: on a domain of many bicycles
+  // the 10 ms loop wakes for its own states alone.
+  states_ = participant_->CreateReader<bus::State>({options_.bicycle_id});
   commands_ = participant_->CreateWriter<bus::Command>();
-  pushes_ = participant_->CreateReader<bus::GainSchedule>();
+  pushes_ = participant_->CreateReader<bus::GainSchedule>({options_.bicycle_id});
   acks_ = participant_->CreateWriter<bus::GainScheduleAck>();
 }
 

@@ -11,7 +11,8 @@ BusCommandSource::BusCommandSource(bus::Participant& participant, const Plant& p
                                    double actuator_limit, CommandDeadline deadline,
                                    std::uint32_t source_id)
     : states_(participant.CreateWriter<bus::State>()),
-      commands_(participant.CreateReader<bus::Command>()),
+      // Only this bicycle's commands: the period's wait wakes for its own controller alone.
+      commands_(participant.CreateReader<bus::Command>({bicycle_id})),
       plant_(plant),
       deadline_(deadline) {
   out_.bicycle_id = bicycle_id;

@@ -31,8 +31,8 @@ struct Cyclone;
 
 template <>
 struct Cyclone<State> {
-  using Vendor = riderless_msg_State;
-  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_State_desc; }
+  using Vendor = riderless_msg_StateV2;
+  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_StateV2_desc; }
   static void ToVendor(const State& m, Vendor& v) {
     v.bicycle_id = m.bicycle_id;
     v.source_id = m.source_id;
@@ -263,7 +263,24 @@ class CycloneWriter final : public Writer<T> {
 template <typename T>
 class CycloneReader final : public Reader<T> {
  public:
-  CycloneReader(dds_entity_t participant, dds_entity_t topic) {
+  CycloneReader(dds_entity_t participant, dds_entity_t topic, const ReaderFilter& filter) {
+    if (filter.bicycle_id) {
+      // A topic entity of this reader's own carries the filter (Cyclone filters per topic
+      // entity, in the receive path, before the reader's cache).
+      bicycle_id_ = *filter.bicycle_id;
+      const std::string name(Topic<T>::kSpec.name);
+      dds_entity_t t =
+          dds_create_topic(participant, Cyclone<T>::Descriptor(), name.c_str(), nullptr, nullptr);
+      Check(t, "creating a filtered topic entity for " + std::string(Topic<T>::kSpec.name));
+      own_topic_ = Entity(t);
+      dds_topic_filter f{};
+      f.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
+      f.f.sample_arg = &CycloneReader::IsOurBicycle;
+      f.arg = &bicycle_id_;
+      Check(dds_set_topic_filter_extended(t, &f),
+            "setting the bicycle filter on " + std::string(Topic<T>::kSpec.name));
+      topic = t;
+    }
     QosPtr qos(MakeQos(Topic<T>::kSpec.qos));
     dds_entity_t r = dds_create_reader(participant, topic, qos.get(), nullptr);
     Check(r, "creating the reader of " + std::string(Topic<T>::kSpec.name));
@@ -321,7 +338,14 @@ class CycloneReader final : public Reader<T> {
   }
 
  private:
-  Entity reader_;  // declared before the waitset so the waitset goes first
+  static bool IsOurBicycle(const void* sample, void* arg) {
+    return static_cast<const typename Cyclone<T>::Vendor*>(sample)->bicycle_id ==
+           *static_cast<const std::uint32_t*>(arg);
+  }
+
+  std::uint32_t bicycle_id_ = 0;  // the filter's argument: lives as long as the reader
+  Entity own_topic_;  // declared first: deleted after the reader that uses it
+  Entity reader_;     // declared before the waitset so the waitset goes first
   Entity waitset_;
   ReaderStatus status_;
 };
@@ -359,8 +383,8 @@ class CycloneParticipant final : public Participant {
   std::unique_ptr<Writer<T>> DoCreateWriter(const T*) override {                      \
     return std::make_unique<CycloneWriter<T>>(participant_.get(), TopicFor<T>());     \
   }                                                                                   \
-  std::unique_ptr<Reader<T>> DoCreateReader(const T*) override {                      \
-    return std::make_unique<CycloneReader<T>>(participant_.get(), TopicFor<T>());     \
+  std::unique_ptr<Reader<T>> DoCreateReader(const T*, const ReaderFilter& f) override { \
+    return std::make_unique<CycloneReader<T>>(participant_.get(), TopicFor<T>(), f);   \
   }
   RIDERLESS_CYCLONE_DEFINE(State)
   RIDERLESS_CYCLONE_DEFINE(Command)

@@ -9,11 +9,17 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/IContentFilter.hpp>
+#include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <atomic>
+#include <bit>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <unordered_map>
@@ -46,8 +52,8 @@ struct Fast;
 
 template <>
 struct Fast<State> {
-  using Vendor = riderless::msg::State;
-  using PubSub = riderless::msg::StatePubSubType;
+  using Vendor = riderless::msg::StateV2;
+  using PubSub = riderless::msg::StateV2PubSubType;
   static void ToVendor(const State& m, Vendor& v) {
     v.bicycle_id(m.bicycle_id);
     v.source_id(m.source_id);
@@ -274,17 +280,94 @@ class FastWriter final : public Writer<T> {
   typename Fast<T>::Vendor vendor_;
 };
 
+// ReaderFilter's bicycle_id. Fast DDS's own SQL filter needs the types' TypeObjects
+// (fastddsgen -typeobject), which would also put type information into discovery for Cyclone
+// DDS 0.10 to judge; every topic type has bicycle_id as its first member, so this filter
+// reads it straight from the serialized sample instead.
+constexpr const char* kBicycleFilterClass = "RIDERLESS_BICYCLE_ID";
+
+class BicycleIdFilter final : public dds::IContentFilter {
+ public:
+  explicit BicycleIdFilter(std::uint32_t id) : id_(id) {}
+  bool evaluate(const SerializedPayload& payload, const FilterSampleInfo&,
+                const GUID_t&) const override {
+    // The 4-byte encapsulation header (the low bit of its second byte: little endian), then
+    // the first member, a 4-byte unsigned at offset 4 in every encoding of a @final struct.
+    if (payload.data == nullptr || payload.length < 8) return false;
+    std::uint32_t v;
+    std::memcpy(&v, payload.data + 4, sizeof v);
+    const bool little = (payload.data[1] & 1) != 0;
+    if (little != (std::endian::native == std::endian::little)) v = __builtin_bswap32(v);
+    return v == id_;
+  }
+
+ private:
+  std::uint32_t id_;
+};
+
+class BicycleIdFilterFactory final : public dds::IContentFilterFactory {
+ public:
+  ReturnCode_t create_content_filter(const char*, const char*, const dds::TopicDataType*,
+                                     const char*, const ParameterSeq& parameters,
+                                     dds::IContentFilter*& filter) override {
+    // The expression is for people ("bicycle_id = %0"); the one parameter is the id.
+    if (parameters.length() != 1 || parameters[0] == nullptr) {
+      return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    }
+    char* end = nullptr;
+    const unsigned long id = std::strtoul(parameters[0], &end, 10);
+    if (end == parameters[0] || *end != '\0' || id > 0xFFFFFFFFul) {
+      return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    }
+    delete static_cast<BicycleIdFilter*>(filter);  // an update replaces the old instance
+    filter = new BicycleIdFilter(static_cast<std::uint32_t>(id));
+    return ReturnCode_t::RETCODE_OK;
+  }
+  ReturnCode_t delete_content_filter(const char*, dds::IContentFilter* filter) override {
+    delete static_cast<BicycleIdFilter*>(filter);
+    return ReturnCode_t::RETCODE_OK;
+  }
+};
+
+// Registered on every participant (readers filter, and writers filter for readers that ask);
+// one instance for the process, as it holds no state.
+BicycleIdFilterFactory& TheBicycleIdFilterFactory() {
+  static BicycleIdFilterFactory factory;
+  return factory;
+}
+
 template <typename T>
 class FastReader final : public Reader<T> {
  public:
-  FastReader(dds::Subscriber* subscriber, dds::Topic* topic) : subscriber_(subscriber) {
-    reader_ = subscriber->create_datareader(topic, ReaderQos(Topic<T>::kSpec.qos));
+  FastReader(dds::DomainParticipant* participant, dds::Subscriber* subscriber, dds::Topic* topic,
+             const ReaderFilter& filter)
+      : participant_(participant), subscriber_(subscriber) {
+    dds::TopicDescription* description = topic;
+    if (filter.bicycle_id) {
+      static std::atomic<unsigned> serial{0};
+      const std::string name = std::string(Topic<T>::kSpec.name) + "/bicycle-" +
+                               std::to_string(*filter.bicycle_id) + "#" +
+                               std::to_string(serial.fetch_add(1));
+      filtered_ = participant->create_contentfilteredtopic(
+          name, topic, "bicycle_id = %0", {std::to_string(*filter.bicycle_id)},
+          kBicycleFilterClass);
+      if (filtered_ == nullptr) {
+        throw BusError("Fast DDS: creating the bicycle filter on " +
+                       std::string(Topic<T>::kSpec.name) + " failed");
+      }
+      description = filtered_;
+    }
+    reader_ = subscriber->create_datareader(description, ReaderQos(Topic<T>::kSpec.qos));
     if (reader_ == nullptr) {
+      if (filtered_ != nullptr) participant_->delete_contentfilteredtopic(filtered_);
       throw BusError("Fast DDS: creating the reader of " + std::string(Topic<T>::kSpec.name) +
                      " failed");
     }
   }
-  ~FastReader() override { subscriber_->delete_datareader(reader_); }
+  ~FastReader() override {
+    subscriber_->delete_datareader(reader_);
+    if (filtered_ != nullptr) participant_->delete_contentfilteredtopic(filtered_);
+  }
   bool Take(T& out) override {
     dds::SampleInfo info;
     while (reader_->take_next_sample(&vendor_, &info) == Ok()) {
@@ -328,7 +411,9 @@ class FastReader final : public Reader<T> {
   static eprosima::fastrtps::types::ReturnCode_t Ok() {
     return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
+  dds::DomainParticipant* participant_;
   dds::Subscriber* subscriber_;
+  dds::ContentFilteredTopic* filtered_ = nullptr;
   dds::DataReader* reader_ = nullptr;
   typename Fast<T>::Vendor vendor_;
   ReaderStatus status_;
@@ -394,6 +479,11 @@ class FastParticipant final : public Participant {
                                 std::to_string(o.max_participant_index) +
                                 " busy (raise --max-participants)"));
     }
+    if (participant_->register_content_filter_factory(kBicycleFilterClass,
+                                                      &TheBicycleIdFilterFactory()) !=
+        eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      throw BusError("Fast DDS: registering the bicycle filter failed");
+    }
     publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
     if (publisher_ == nullptr || subscriber_ == nullptr) {
@@ -411,8 +501,8 @@ class FastParticipant final : public Participant {
   std::unique_ptr<Writer<T>> DoCreateWriter(const T*) override {                \
     return std::make_unique<FastWriter<T>>(publisher_, TopicFor<T>());          \
   }                                                                             \
-  std::unique_ptr<Reader<T>> DoCreateReader(const T*) override {                \
-    return std::make_unique<FastReader<T>>(subscriber_, TopicFor<T>());         \
+  std::unique_ptr<Reader<T>> DoCreateReader(const T*, const ReaderFilter& f) override { \
+    return std::make_unique<FastReader<T>>(participant_, subscriber_, TopicFor<T>(), f); \
   }
   RIDERLESS_FAST_DEFINE(State)
   RIDERLESS_FAST_DEFINE(Command)

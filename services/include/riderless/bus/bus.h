@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -57,6 +58,15 @@ class Reader {
   virtual ReaderStatus Status() = 0;
 };
 
+/// Which samples a reader takes. Every topic is keyed by bicycle_id and a domain may carry
+/// many bicycles: a reader for one of them has the middleware drop the others' samples before
+/// they reach its cache — no wake-up of the thread waiting on it, no copy. Cyclone DDS filters
+/// on a topic entity of the reader's own; Fast DDS through a content-filtered topic (whose
+/// filter Fast DDS writers also apply, so they do not even send the others' samples to it).
+struct ReaderFilter {
+  std::optional<std::uint32_t> bicycle_id;  ///< only this bicycle's samples; empty: all
+};
+
 /// A DDS domain participant of one vendor.
 class Participant {
  public:
@@ -70,8 +80,8 @@ class Participant {
     return DoCreateWriter(static_cast<const T*>(nullptr));
   }
   template <typename T>
-  std::unique_ptr<Reader<T>> CreateReader() {
-    return DoCreateReader(static_cast<const T*>(nullptr));
+  std::unique_ptr<Reader<T>> CreateReader(const ReaderFilter& filter = {}) {
+    return DoCreateReader(static_cast<const T*>(nullptr), filter);
   }
 
  protected:
@@ -79,7 +89,7 @@ class Participant {
 
 #define RIDERLESS_BUS_DECLARE(T)                                         \
   virtual std::unique_ptr<Writer<T>> DoCreateWriter(const T* tag) = 0;   \
-  virtual std::unique_ptr<Reader<T>> DoCreateReader(const T* tag) = 0;
+  virtual std::unique_ptr<Reader<T>> DoCreateReader(const T* tag, const ReaderFilter& f) = 0;
   RIDERLESS_BUS_DECLARE(State)
   RIDERLESS_BUS_DECLARE(Command)
   RIDERLESS_BUS_DECLARE(Health)

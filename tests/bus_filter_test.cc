@@ -1,0 +1,119 @@
+// A reader for one bicycle (bus::ReaderFilter) gets that bicycle's samples and no other's,
+// whichever vendor wrote them and whichever reads: Cyclone's topic filter and Fast DDS's
+// content-filtered topic (with Fast DDS writers filtering for Fast DDS readers) on the wire
+// between real participants of both vendors.
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "pairings.h"
+#include "riderless/bus/bus.h"
+#include "test_domains.h"
+
+namespace riderless::testing {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+bus::BusOptions Options(const char* middleware, int domain) {
+  bus::BusOptions o;
+  o.middleware = bus::ParseMiddleware(middleware);
+  o.domain_id = domain;
+  return o;
+}
+
+// Both ends matched: a writer can see its reader before the reader sees it (Fast DDS →
+// Cyclone DDS discovery is the slower way round), and samples sent before are lost.
+template <typename W, typename... R>
+bool WaitForMatch(W& writer, int readers, R&... reader) {
+  const auto end = Clock::now() + 15s;
+  while (Clock::now() < end) {
+    if (writer.Status().matched_readers >= readers &&
+        ((reader.Status().matched_writers >= 1) && ...)) {
+      return true;
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  return false;
+}
+
+class BusFilter : public ::testing::TestWithParam<Pairing> {};
+
+TEST_P(BusFilter, AReaderForOneBicycleGetsAllOfItsSamplesAndNoOther) {
+  const Pairing p = GetParam();
+  const int domain = kDomainBusFilter + p.index;
+  auto writing = bus::CreateParticipant(Options(p.first, domain));
+  auto reading = bus::CreateParticipant(Options(p.second, domain));
+  auto all = reading->CreateReader<bus::Health>();
+  auto seven = reading->CreateReader<bus::Health>({7});
+  auto writer = writing->CreateWriter<bus::Health>();
+  ASSERT_TRUE(WaitForMatch(*writer, 2, *all, *seven)) << "never matched";
+
+  // Reliable and keyed (keep-last 32 per bicycle): every sample arrives.
+  for (int i = 0; i < 10; ++i) {
+    for (std::uint32_t id : {6u, 7u, 8u}) {
+      bus::Health h;
+      h.bicycle_id = id;
+      h.value = i;
+      h.rule = "roll";
+      ASSERT_TRUE(writer->Write(h));
+    }
+  }
+  int got_all = 0, got_seven = 0, foreign = 0;
+  bus::Health h;
+  const auto end = Clock::now() + 15s;
+  while ((got_all < 30 || got_seven < 10) && Clock::now() < end) {
+    all->Wait(20ms);
+    while (all->Take(h)) ++got_all;
+    while (seven->Take(h)) {
+      ++got_seven;
+      if (h.bicycle_id != 7) ++foreign;
+    }
+  }
+  // A little longer: nothing more may come through the filter.
+  std::this_thread::sleep_for(200ms);
+  while (seven->Take(h)) {
+    ++got_seven;
+    if (h.bicycle_id != 7) ++foreign;
+  }
+  EXPECT_EQ(got_all, 30);
+  EXPECT_EQ(got_seven, 10);
+  EXPECT_EQ(foreign, 0);
+}
+
+TEST_P(BusFilter, TheStateStreamOfOneBicycleReachesItsReaderOnly) {
+  // The real-time path: best-effort states of two bicycles interleaved; the filtered reader
+  // sees bicycle 2's stream and never bicycle 1's.
+  const Pairing p = GetParam();
+  const int domain = kDomainBusFilter + p.index;
+  auto writing = bus::CreateParticipant(Options(p.first, domain));
+  auto reading = bus::CreateParticipant(Options(p.second, domain));
+  auto two = reading->CreateReader<bus::State>({2});
+  auto writer = writing->CreateWriter<bus::State>();
+  ASSERT_TRUE(WaitForMatch(*writer, 1, *two)) << "never matched";
+  int own = 0, foreign = 0;
+  bus::State s;
+  for (std::uint64_t k = 0; k < 200; ++k) {
+    for (std::uint32_t id : {1u, 2u}) {
+      s.bicycle_id = id;
+      s.sequence_number = k;
+      writer->Write(s);
+    }
+    std::this_thread::sleep_for(1ms);
+    while (two->Take(s)) (s.bicycle_id == 2 ? own : foreign)++;
+  }
+  std::this_thread::sleep_for(100ms);
+  while (two->Take(s)) (s.bicycle_id == 2 ? own : foreign)++;
+  EXPECT_GT(own, 100);
+  EXPECT_EQ(foreign, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Pairings, BusFilter, AllPairings(), [](const auto& info) {
+  return PairingName(info.param, "writer_", "reader_");
+});
+
+}  // namespace
+}  // namespace riderless::testing

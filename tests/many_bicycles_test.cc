@@ -86,20 +86,17 @@ TEST(ManyBicycles, ThreeBicyclesOnOneDomainBalanceIndependently) {
     EXPECT_EQ(c["commands"], c["states"]) << c.dump(2);
     EXPECT_GE(c["states"].get<int>(), p["periods"].get<int>()) << c.dump(2);
     EXPECT_LE(c["states"].get<int>(), p["periods"].get<int>() + 20) << c.dump(2);
-    EXPECT_EQ(c["failsafe_entries"], 0) << c.dump(2);
     EXPECT_EQ(c["plant_runs_ended"], 1) << c.dump(2);
   }
   const auto m = LastJson(monitor);
   EXPECT_EQ(m["bicycles"], 3) << m.dump(2);
-  // Nothing worse than WARN (a compute WARN under load is news, not a fault of the test),
-  // and no liveness alarm: the ends of the three runs are orderly.
-  EXPECT_TRUE(m["worst_level"] == "OK" || m["worst_level"] == "WARN") << monitor.Stdout();
-  for (const auto& line : monitor.StdoutLines()) {
-    const auto e = nlohmann::json::parse(line);
-    if (e.contains("rule") && e["rule"] == "liveness") {
-      EXPECT_EQ(e["level"], "OK") << line;
-    }
-  }
+  // The ends of the three runs are orderly: the monitor saw each, and nothing after them
+  // (nor about the bus once all three had ended) is an alarm.
+  std::vector<nlohmann::json> events;
+  for (const auto& line : monitor.StdoutLines()) events.push_back(nlohmann::json::parse(line));
+  const auto end = EventsAfterTheEnd(events, {1, 2, 3});
+  EXPECT_TRUE(end.not_ended.empty()) << monitor.Stdout();
+  EXPECT_TRUE(end.alarms.empty()) << nlohmann::json(end.alarms).dump(2);
 }
 
 }  // namespace

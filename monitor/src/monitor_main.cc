@@ -130,9 +130,12 @@ int Run(const Options& o) {
     std::cerr << "riderless-monitor: error: " << e.what() << "\n";
     return kExitMonitorFailed;
   }
-  auto states = p->CreateReader<bus::State>();
-  auto commands = p->CreateReader<bus::Command>();
-  auto acks = p->CreateReader<bus::GainScheduleAck>();
+  // Watching one bicycle: the middleware drops the others' samples (0: every bicycle).
+  bus::ReaderFilter only;
+  if (o.bicycle_id != 0) only.bicycle_id = o.bicycle_id;
+  auto states = p->CreateReader<bus::State>(only);
+  auto commands = p->CreateReader<bus::Command>(only);
+  auto acks = p->CreateReader<bus::GainScheduleAck>(only);
   std::unique_ptr<bus::Writer<bus::Health>> health;
   if (o.publish_health) health = p->CreateWriter<bus::Health>();
   const std::uint32_t source_id = service::ProcessSourceId();

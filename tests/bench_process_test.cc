@@ -48,6 +48,12 @@ TEST(BenchProcess, TwoThousandCyclesGiveEveryFigureWithBaselines) {
   const auto j = nlohmann::json::parse(lines[0]);
   EXPECT_EQ(j["cycles"], 2000);
   EXPECT_TRUE(j["deadline_misses"].is_number_unsigned()) << j.dump();
+  // The stall witness ran: each miss is either in a machine stall or the services'.
+  ASSERT_TRUE(j["misses_in_machine_stall"].is_number_integer()) << j.dump();
+  EXPECT_EQ(j["misses_in_machine_stall"].get<std::int64_t>() +
+                j["misses_machine_running"].get<std::int64_t>(),
+            j["deadline_misses"].get<std::int64_t>());
+  EXPECT_TRUE(j["setup"]["stall_witness"].is_string()) << j["setup"].dump();
   ExpectFigures(j["latency_us"], "latency_us");
   ExpectFigures(j["jitter_us"], "jitter_us");
   ASSERT_TRUE(j.contains("baseline"));

@@ -26,6 +26,7 @@
 #include "riderless/service/child_process.h"
 #include "riderless/service/cli.h"
 #include "riderless/service/shutdown.h"
+#include "riderless/service/stall_witness.h"
 
 namespace {
 
@@ -50,6 +51,7 @@ struct Options {
   double baseline_seconds = 0;
   int rt_priority = 0;
   bool mlock = true;
+  bool stall_witness = true;
   double discovery_timeout_s = 20;
   bool quiet = false;
   double duration_s = 0;       // pong
@@ -159,12 +161,17 @@ void PrintHuman(const ordered_json& r) {
     }
     return std::string("n/a");
   };
-  std::fprintf(stderr, "\n%-24s %8s %7s %9s %9s %9s %9s | %9s %9s | %8s %8s\n", "pairing", "cycles",
-               "misses", "lat p50", "p99", "p99.9", "max", "jit p99", "max", "p99/dds", "jit/ct");
+  std::fprintf(stderr, "\n%-24s %8s %7s %7s %9s %9s %9s %9s | %9s %9s | %8s %8s\n", "pairing",
+               "cycles", "misses", "stalled", "lat p50", "p99", "p99.9", "max", "jit p99", "max",
+               "p99/dds", "jit/ct");
   for (const auto& x : r["runs"]) {
-    std::fprintf(stderr, "%-24s %8llu %7llu %9s %9s %9s %9s | %9s %9s | %8s %8s\n",
+    const std::string stalled = x.contains("misses_in_machine_stall")
+                                    ? std::to_string(x["misses_in_machine_stall"].get<long long>())
+                                    : std::string("n/a");
+    std::fprintf(stderr, "%-24s %8llu %7llu %7s %9s %9s %9s %9s | %9s %9s | %8s %8s\n",
                  x["pairing"].get<std::string>().c_str(), x["cycles"].get<unsigned long long>(),
-                 x["deadline_misses"].get<unsigned long long>(), num(x["latency_us"]["p50"]).c_str(),
+                 x["deadline_misses"].get<unsigned long long>(), stalled.c_str(),
+                 num(x["latency_us"]["p50"]).c_str(),
                  num(x["latency_us"]["p99"]).c_str(), num(x["latency_us"]["p99_9"]).c_str(),
                  num(x["latency_us"]["max"]).c_str(), num(x["jitter_us"]["p99"]).c_str(),
                  num(x["jitter_us"]["max"]).c_str(),
@@ -184,7 +191,8 @@ void PrintHuman(const ordered_json& r) {
   } else {
     std::fprintf(stderr, "cyclictest: %s\n", b["cyclictest"]["reason"].dump().c_str());
   }
-  std::fprintf(stderr, "(latency and jitter in us; ratios to the baselines measured just now)\n");
+  std::fprintf(stderr, "(latency and jitter in us; ratios to the baselines measured just now; "
+                       "stalled: misses in a period where a CPU stood still for half of it)\n");
 }
 
 int RunPongRole(const Options& o) {
@@ -249,6 +257,13 @@ int RunPingRole(const Options& o) {
   po.bicycle_id = o.bicycle_id;
   po.discovery_timeout_s = o.discovery_timeout_s;
 
+  // The machine's own stalls, seen from outside the loop: each miss is then either in a
+  // period where a CPU stood still for half of it, or the services'.
+  std::optional<service::StallWitness> witness;
+  if (o.stall_witness) witness.emplace();
+  setup["stall_witness"] = !witness ? "off" : witness->realtime() ? "SCHED_FIFO 90, every CPU"
+                                                                 : "not real-time (not permitted)";
+
   std::vector<bench::Measurement> runs;
   ordered_json failed = ordered_json::array();
   const std::string self = o.pong == "spawn" ? SelfPath() : "";
@@ -282,6 +297,16 @@ int RunPingRole(const Options& o) {
       failed.push_back({{"pairing", pr.Name()}, {"error", e.what()}});
     }
     if (pong) pong->Stop(SIGTERM, 5s);
+  }
+
+  if (witness) {
+    const std::vector<service::Stall> stalls = witness->Stop();
+    for (auto& m : runs) {
+      std::vector<service::MissedPeriod> misses;
+      for (const std::int64_t start : bench::MissedPeriodStarts(m)) misses.push_back({start, ""});
+      m.misses_in_machine_stall = static_cast<std::int64_t>(
+          service::ExplainMisses(misses, stalls, m.period_ns, m.period_ns / 2).explained.size());
+    }
   }
 
   bench::Baselines baselines;
@@ -383,6 +408,9 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0, 99))
         ->capture_default_str();
     app.add_flag("!--no-mlock", o.mlock, "do not mlockall (the bench and cyclictest -m)");
+    app.add_flag("!--no-stall-witness", o.stall_witness,
+                 "do not watch for machine stalls (a thread per CPU at SCHED_FIFO 90 waking "
+                 "every 1 ms, which tells the machine's misses from the services')");
     app.add_option("--discovery-timeout", o.discovery_timeout_s, "seconds to wait for the pong")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();

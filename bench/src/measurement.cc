@@ -31,10 +31,22 @@ Figures Figures::Of(const Measurement& m) {
     if (latency > m.budget_ns) ++f.late;
   }
   f.deadline_misses = f.late + f.lost + f.skipped;
+  f.misses_in_machine_stall = m.misses_in_machine_stall;
   return f;
 }
 
+std::vector<std::int64_t> MissedPeriodStarts(const Measurement& m) {
+  std::vector<std::int64_t> out;
+  for (const Cycle& c : m.cycles) {
+    if (c.skipped || c.answered_ns < 0 || c.answered_ns - c.sent_ns > m.budget_ns) {
+      out.push_back(c.scheduled_ns);
+    }
+  }
+  return out;
+}
+
 void Figures::Append(const Figures& o) {
+  const bool first = period_ns == 0 && cycles == 0;
   if (period_ns == 0) {
     period_ns = o.period_ns;
     budget_ns = o.budget_ns;
@@ -47,6 +59,14 @@ void Figures::Append(const Figures& o) {
   late += o.late;
   lost += o.lost;
   skipped += o.skipped;
+  // Pooled only if every run had a witness.
+  if (first) {
+    misses_in_machine_stall = o.misses_in_machine_stall;
+  } else if (misses_in_machine_stall < 0 || o.misses_in_machine_stall < 0) {
+    misses_in_machine_stall = -1;
+  } else {
+    misses_in_machine_stall += o.misses_in_machine_stall;
+  }
 }
 
 nlohmann::ordered_json Figures::ToJson(bool histograms) const {
@@ -58,6 +78,11 @@ nlohmann::ordered_json Figures::ToJson(bool histograms) const {
   j["late"] = late;
   j["lost"] = lost;
   j["skipped"] = skipped;
+  if (misses_in_machine_stall >= 0) {
+    j["misses_in_machine_stall"] = misses_in_machine_stall;
+    j["misses_machine_running"] =
+        static_cast<std::int64_t>(deadline_misses) - misses_in_machine_stall;
+  }
   j["latency_us"] = latency_us.ToJson();
   j["jitter_us"] = jitter_us.ToJson();
   j["interval_error_us"] = interval_error_us.ToJson();

@@ -78,6 +78,27 @@ TEST(BenchFigures, LatencyJitterAndMisses) {
   EXPECT_DOUBLE_EQ(f.interval_error_us.Max(), 0);
 }
 
+TEST(BenchFigures, MissesAreThePeriodsTheyBeganAndPoolWithTheWitness) {
+  Measurement m = Synthetic();
+  const auto starts = MissedPeriodStarts(m);
+  ASSERT_EQ(starts.size(), 3u);  // late, lost, skipped
+  EXPECT_EQ(starts[0], m.cycles[10].scheduled_ns);
+  EXPECT_EQ(starts[2], m.cycles[30].scheduled_ns);
+  // No witness: no attribution in the figures.
+  EXPECT_FALSE(Figures::Of(m).ToJson(false).contains("misses_in_machine_stall"));
+  m.misses_in_machine_stall = 2;
+  const auto j = Figures::Of(m).ToJson(false);
+  EXPECT_EQ(j["misses_in_machine_stall"], 2);
+  EXPECT_EQ(j["misses_machine_running"], 1);
+  Figures pooled;
+  pooled.Append(Figures::Of(m));
+  pooled.Append(Figures::Of(m));
+  EXPECT_EQ(pooled.misses_in_machine_stall, 4);
+  Measurement unwatched = Synthetic();
+  pooled.Append(Figures::Of(unwatched));  // one run without a witness: no pooled figure
+  EXPECT_EQ(pooled.misses_in_machine_stall, -1);
+}
+
 constexpr const char* kDdsperfOutput = R"([11241] participant vm:11241: new (self)
 [11241] 1.000  vm:11231 size 12 mean 24.979us min 12.208us 50% 18.000us 90% 34.540us 99% 50.000us max 494.905us cnt 1000
 [11241] 1.000  rss:7.2MB vcsw:2041 ivcsw:433 ddsperf:1%+1% recvUC:1%+0%

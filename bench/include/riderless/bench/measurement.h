@@ -38,7 +38,13 @@ struct Measurement {
   double discovery_s = 0;       ///< until the first answer came back
   std::vector<Cycle> cycles;
   std::uint64_t duplicates = 0; ///< answers for a state already answered (ignored)
+  /// Of the deadline misses, those in a period where one CPU stood still long enough to
+  /// cause them (the stall witness, riderless/service/stall_witness.h); -1: no witness ran.
+  std::int64_t misses_in_machine_stall = -1;
 };
+
+/// The cycles that missed their deadline (late, lost or skipped), as the periods they began.
+std::vector<std::int64_t> MissedPeriodStarts(const Measurement& m);
 
 /// The figures of one run (or of several pooled).
 struct Figures {
@@ -52,13 +58,15 @@ struct Figures {
   std::uint64_t late = 0;     ///< answered later than the budget
   std::uint64_t lost = 0;     ///< sent, never answered
   std::uint64_t skipped = 0;  ///< not sent: the loop overran the whole period
+  std::int64_t misses_in_machine_stall = -1;  ///< see Measurement; -1: no witness ran
 
   static Figures Of(const Measurement& m);
   void Append(const Figures& other);
 
   /// {"cycles", "period_ms", "budget_ms", "deadline_misses", "late", "lost", "skipped",
   ///  "latency_us": {p50, p90, p99, p99_9, max, ...}, "jitter_us": {...},
-  ///  "interval_error_us": {...}} and, with histograms, "histograms": {"latency_us": ...}.
+  ///  "interval_error_us": {...}}, with a stall witness "misses_in_machine_stall" and
+  ///  "misses_machine_running", and with histograms "histograms": {"latency_us": ...}.
   nlohmann::ordered_json ToJson(bool histograms) const;
 };
 

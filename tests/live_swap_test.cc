@@ -3,10 +3,11 @@
 // missed, the bad ones are rejected with their reason while the running schedule stays,
 // and every acknowledgement says which schedule is active.
 //
-// "Missed" is judged against the machine: a shared VM sometimes does not run a CPU for
-// 10–50 ms (riderless/service/stall_witness.h), and a period in which one CPU stood still for at least half
-// the period is the machine's, not the controller's. Such periods are reported, bounded (at
-// most kMaxStalledPeriods), and excused; any other late or missing command fails the test.
+// "Missed" is a late or missing command, or a period the plant skipped after an overrun. It
+// is judged against the machine: a shared VM sometimes does not run a CPU for 10–50 ms
+// (riderless/service/stall_witness.h), and a period in which one CPU stood still for at least
+// half the period is the machine's, not the controller's. Such periods are reported, bounded
+// (at most kMaxStalledPeriods), and excused; any other missed period fails the test.
 
 #include <signal.h>
 
@@ -40,12 +41,11 @@ using service::Stall;
 using service::StallWitness;
 
 constexpr std::int64_t kPeriodNs = 10'000'000;
-// The plant's budget for a fresh command: the period less its 0.5 ms guard.
-constexpr double kBudgetUs = 9'500.0;
 // A CPU still for this long within a period leaves no controller time to answer it.
 constexpr std::int64_t kStallExcuseNs = kPeriodNs / 2;
-// More stalled periods than this in a 10 s run and the machine is too busy to judge by.
-constexpr std::size_t kMaxStalledPeriods = 5;
+// More stalled periods than this (2 % of a 10 s run) and the machine is too busy to judge
+// by. One stall usually costs two: the period it hit, and the one skipped after its overrun.
+constexpr std::size_t kMaxStalledPeriods = 20;
 
 // Replaces `path` the way an operator should: write beside it, rename over it.
 void ReplaceAtomically(const std::string& path, const std::string& contents) {
@@ -121,7 +121,7 @@ TEST(LiveSwap, ManySwapsWhileBalancingMissNoPeriod) {
                       "--json", "--rt"});
   Process plant({BinDir() + "/riderless-plant", "--scenario", "paper-controlled", "--mode",
                  "realtime", "--domain", domain, "--duration", "10", "--json", "--rt",
-                 "--record", record});
+                 "--record", record, "--record-legs"});
 
   std::string expect_active = a.schedule_id;
   int rc = 0;
@@ -173,21 +173,41 @@ TEST(LiveSwap, ManySwapsWhileBalancingMissNoPeriod) {
   EXPECT_FALSE(p["fallen"].get<bool>()) << p.dump(2);
   EXPECT_LT(std::abs(p["phi_final_rad"].get<double>()), 0.2 * kDeg) << p.dump(2);
 
-  // Every period the plant counted late or missing, with where its latency went.
+  // Every period the plant counted late or missing, with where its latency went, and every
+  // period it skipped after an overrun (no row: a gap in the period starts).
   std::vector<MissedPeriod> misses;
-  for (const RecordRow& r : ReadRecord(record)) {
-    if (!std::isnan(r.latency_us) && r.latency_us <= kBudgetUs) continue;
+  const std::vector<RecordRow> rows = ReadRecord(record);
+  std::size_t counted = 0, gaps = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const RecordRow& r = rows[i];
+    if (i > 0 && r.period_start_ns - rows[i - 1].period_start_ns > kPeriodNs * 3 / 2) {
+      // Judged by the period that overran: what made it run past its end happened in it.
+      ++gaps;
+      char what[128];
+      std::snprintf(what, sizeof what, "t = %.2f s overran: %lld period(s) skipped", rows[i - 1].t,
+                    static_cast<long long>(
+                        (r.period_start_ns - rows[i - 1].period_start_ns) / kPeriodNs - 1));
+      misses.push_back({rows[i - 1].period_start_ns, what});
+    }
+    if (r.command == "fresh") continue;
+    ++counted;
     char what[256];
     std::snprintf(what, sizeof what,
-                  "t = %.2f s: latency %.0f µs (state out %.0f, to controller %.0f, compute %.0f, "
-                  "to plant %.0f)",
-                  r.t, r.latency_us, r.state_out_us, r.to_controller_us, r.compute_us,
-                  r.to_plant_us);
+                  "t = %.2f s: %s, latency %.0f µs (state out %.0f, to controller %.0f, "
+                  "compute %.0f, to plant %.0f)",
+                  r.t, r.command.c_str(), r.latency_us, r.state_out_us, r.to_controller_us,
+                  r.compute_us, r.to_plant_us);
     misses.push_back({r.period_start_ns, what});
   }
-  EXPECT_EQ(misses.size(), p["missing_commands"].get<std::size_t>() +
-                               p["late_commands"].get<std::size_t>())
+  // The record and the plant's own counts agree.
+  EXPECT_EQ(counted, p["missing_commands"].get<std::size_t>() +
+                         p["late_commands"].get<std::size_t>())
       << p.dump(2);
+  // Every overrun is a gap, but for one of the last period: the time it skipped lies after
+  // the run (no row follows it), and is no period of the run.
+  const auto overruns = p["period_overruns"].get<std::size_t>();
+  EXPECT_TRUE(gaps == overruns || gaps + 1 == overruns)
+      << gaps << " gaps, " << overruns << " overruns\n" << p.dump(2);
   const MissVerdict verdict = ExplainMisses(misses, stalls, kPeriodNs, kStallExcuseNs);
   std::int64_t longest = 0;
   for (const Stall& s : stalls) longest = std::max(longest, s.length_ns());

@@ -49,14 +49,13 @@ struct Options {
 };
 
 constexpr std::int64_t kPeriodNs = 10'000'000;
-constexpr double kBudgetUs = 9'500.0;            // the plant's: the period less its guard
 constexpr std::int64_t kStallExcuseNs = kPeriodNs / 2;  // as the live-swap test
 
-/// One row of the plant's record, the columns this bench reads.
+/// One row of the plant's record (--record-legs), the columns this bench reads.
 struct Period {
   std::int64_t start_ns;
   double latency_us, to_controller_us, compute_us, to_plant_us;
-  bool missed() const { return std::isnan(latency_us) || latency_us > kBudgetUs; }
+  bool missed;  // the plant counted its command late or missing
 };
 
 std::vector<Period> ReadPlantRecord(const std::string& path) {
@@ -75,7 +74,7 @@ std::vector<Period> ReadPlantRecord(const std::string& path) {
   };
   const std::size_t c_lat = col("latency_us"), c_ctl = col("to_controller_us"),
                     c_cmp = col("compute_us"), c_plt = col("to_plant_us"),
-                    c_start = col("period_start_ns");
+                    c_start = col("period_start_ns"), c_command = col("command");
   std::vector<Period> rows;
   while (std::getline(in, line)) {
     std::vector<std::string> f;
@@ -83,23 +82,30 @@ std::vector<Period> ReadPlantRecord(const std::string& path) {
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
     if (f.size() != names.size()) continue;  // a row cut short by a killed run
     auto num = [&](std::size_t i) { return f[i] == "nan" ? NAN : std::stod(f[i]); };
-    rows.push_back({std::stoll(f[c_start]), num(c_lat), num(c_ctl), num(c_cmp), num(c_plt)});
+    rows.push_back({std::stoll(f[c_start]), num(c_lat), num(c_ctl), num(c_cmp), num(c_plt),
+                    f[c_command] != "fresh"});
   }
   return rows;
 }
 
-/// The periods that started in [begin, end): misses (and how many fell in a machine stall),
-/// the latency and its legs.
+/// The periods that started in [begin, end): misses — late or missing commands, and periods
+/// the plant skipped after an overrun (gaps in the starts) — and how many fell in a machine
+/// stall, the latency and its legs.
 nlohmann::json Phase(const std::vector<Period>& rows, std::int64_t begin, std::int64_t end,
                      const std::vector<service::Stall>& stalls) {
   service::LatencyHistogram lat(100'000), to_ctl(100'000), cmp(100'000), to_plant(100'000);
   std::vector<service::MissedPeriod> misses;
   std::uint64_t periods = 0;
   const auto ns = [](double us) { return static_cast<std::int64_t>(std::max(0.0, us) * 1e3); };
-  for (const Period& p : rows) {
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Period& p = rows[i];
     if (p.start_ns < begin || p.start_ns >= end) continue;
     ++periods;
-    if (p.missed()) misses.push_back({p.start_ns, ""});
+    if (i > 0 && p.start_ns - rows[i - 1].start_ns > kPeriodNs * 3 / 2) {
+      // Judged by the period that overran: what made it run past its end happened in it.
+      misses.push_back({rows[i - 1].start_ns, ""});
+    }
+    if (p.missed) misses.push_back({p.start_ns, ""});
     if (std::isnan(p.latency_us)) continue;
     lat.Record(ns(p.latency_us));
     to_ctl.Record(ns(p.to_controller_us));
@@ -145,7 +151,7 @@ int Run(const Options& o) {
   std::vector<std::string> plant = {dir + "/riderless-plant", "--middleware", mw, "--domain",
                                     domain, "--scenario", "paper-controlled", "--mode",
                                     "realtime", "--duration", std::to_string(run_s), "--json",
-                                    "--record", record};
+                                    "--record", record, "--record-legs"};
   if (o.rt) {
     ctl.push_back("--rt");
     plant.push_back("--rt");

@@ -51,7 +51,7 @@ PlantLoop::TickResult PlantLoop::Tick() {
                        none ? CommandSample::kUnknown : c.legs.to_controller_us,
                        none ? CommandSample::kUnknown : c.legs.compute_us,
                        none ? CommandSample::kUnknown : c.legs.to_plant_us,
-                       c.period_start_ns});
+                       c.period_start_ns, c.status});
   }
   result.ran = true;
   return result;

@@ -52,6 +52,7 @@ struct Options {
   bool no_controller = false;
   std::optional<double> duration;
   std::string record;
+  bool record_legs = false;
   bool sensors = false;
   std::uint64_t seed = 1;
   std::optional<double> torque_limit;
@@ -114,9 +115,13 @@ int RunEigenvalues(const Options& o) {
 // The simulation loop for any command source. The DDS modes add pacing (clock_nanosleep
 // with TIMER_ABSTIME, or waiting for the answering command) around loop.Tick().
 nlohmann::json RunSimulation(riderless::plant::BicycleSimulator& sim, CommandSource& source,
-                             double duration, const std::string& record_path) {
+                             double duration, const std::string& record_path, bool legs) {
   std::unique_ptr<riderless::plant::Recorder> recorder;
-  if (!record_path.empty()) recorder = std::make_unique<riderless::plant::Recorder>(record_path);
+  if (!record_path.empty()) {
+    recorder = std::make_unique<riderless::plant::Recorder>(
+        record_path, legs ? riderless::plant::RecordColumns::kWithLegs
+                          : riderless::plant::RecordColumns::kStandard);
+  }
   riderless::plant::RunSummary summary(sim.period());
   riderless::plant::PlantLoop loop(sim, source, summary, recorder.get(), duration);
   for (;;) {
@@ -168,6 +173,7 @@ int RunScenario(const Options& o) {
     b.model_name = model.name();
     b.duration_s = duration;
     b.record_path = o.record;
+    b.record_legs = o.record_legs;
     riderless::service::InstallShutdownHandlers();
     nlohmann::json summary = riderless::plant::RunOnBus(sim, b);
     summary["scenario"] = scenario.name;
@@ -202,7 +208,7 @@ int RunScenario(const Options& o) {
     source = std::make_unique<riderless::plant::ZeroCommandSource>();
   }
 
-  nlohmann::json summary = RunSimulation(sim, *source, duration, o.record);
+  nlohmann::json summary = RunSimulation(sim, *source, duration, o.record, o.record_legs);
   summary["scenario"] = scenario.name;
   summary["model"] = model.name();
   summary["controlled"] = controlled;
@@ -238,7 +244,11 @@ int main(int argc, char** argv) {
                  "fixed state feedback u = K·x: k_phi,k_delta,k_phi_dot,k_delta_dot");
   app.add_flag("--no-controller", o.no_controller, "run a controlled scenario with zero torque");
   app.add_option("--duration", o.duration, "override the scenario's duration, s");
-  app.add_option("--record", o.record, "write every period to this CSV file");
+  auto* record = app.add_option("--record", o.record, "write every period to this CSV file");
+  app.add_flag("--record-legs", o.record_legs,
+               "the record also says where each period's latency went (state out, to "
+               "controller, compute, to plant; nan offline) and the period's CLOCK_MONOTONIC start")
+      ->needs(record);
   app.add_flag("--sensors", o.sensors, "simulate the prototype's sensor chain (seeded)");
   app.add_option("--seed", o.seed, "sensor noise seed")->capture_default_str();
   app.add_option("--torque-limit", o.torque_limit, "actuator limit, N·m (default 1.5)");

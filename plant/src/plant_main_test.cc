@@ -54,11 +54,28 @@ TEST(PlantMainTest, OfflineControlledRunWithRecord) {
   std::ifstream in(csv);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us,state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns");
+  EXPECT_EQ(line, "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us");
   int rows = 0;
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 1050);
   std::filesystem::remove(csv);
+}
+
+TEST(PlantMainTest, RecordLegsAddsTheLatencyColumnsAndNeedsARecord) {
+  const std::string csv = (std::filesystem::temp_directory_path() /
+                           ("riderless-legs-" + std::to_string(::getpid()) + ".csv")).string();
+  const Result r = RunExe("--scenario paper-controlled --gains-vector 30.832,-2.201,7.938,-0.772 "
+                          "--duration 0.1 --json --record-legs --record " + csv);
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us,"
+                  "state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns,command");
+  std::getline(in, line);
+  EXPECT_TRUE(line.ends_with(",nan,nan,nan,nan,0,fresh")) << line;  // offline: no bus, no legs
+  std::filesystem::remove(csv);
+  EXPECT_EQ(RunExe("--scenario paper-controlled --record-legs").status, 2);
 }
 
 TEST(PlantMainTest, UncontrolledFalls) {

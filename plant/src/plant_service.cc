@@ -52,7 +52,10 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   }
 
   std::unique_ptr<Recorder> recorder;
-  if (!o.record_path.empty()) recorder = std::make_unique<Recorder>(o.record_path);
+  if (!o.record_path.empty()) {
+    recorder = std::make_unique<Recorder>(
+        o.record_path, o.record_legs ? RecordColumns::kWithLegs : RecordColumns::kStandard);
+  }
   RunSummary summary(sim.period());
   PlantLoop loop(sim, source, summary, recorder.get(), o.duration_s);
 

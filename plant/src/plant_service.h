@@ -25,6 +25,7 @@ struct BusRunOptions {
   service::RealtimeRequest rt;              ///< SCHED_FIFO, locked memory, pinned CPU
   double duration_s = 10.5;
   std::string record_path;
+  bool record_legs = false;                 ///< the record also has the latency's legs
 };
 
 /// Runs the scenario already loaded into `sim` over the bus; returns the run summary (the

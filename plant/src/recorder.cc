@@ -40,15 +40,16 @@ void AppendNumber(std::string* out, double x) {
 
 }  // namespace
 
-Recorder::Recorder(const std::string& path, std::size_t capacity,
+Recorder::Recorder(const std::string& path, RecordColumns columns, std::size_t capacity,
                    std::chrono::milliseconds writer_interval)
-    : path_(path), ring_(capacity), interval_(writer_interval) {
+    : path_(path), columns_(columns), ring_(capacity), interval_(writer_interval) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) {
     throw std::runtime_error(path + ": cannot open the record file for writing (" +
                              std::strerror(errno) + ")");
   }
-  const std::string header = std::string(kRecordHeader) + "\n";
+  const std::string header =
+      std::string(columns == RecordColumns::kWithLegs ? kRecordLegsHeader : kRecordHeader) + "\n";
   if (!WriteAll(fd_, header.data(), header.size())) {
     const std::string why = std::strerror(errno);
     ::close(fd_);
@@ -81,15 +82,22 @@ bool Recorder::Drain() {
                              r.delta_dot,  r.v,            r.u_cmd,         r.u_applied,
                              r.t_phi,      r.latency_us,   r.state_out_us,  r.to_controller_us,
                              r.compute_us, r.to_plant_us};
-    for (std::size_t i = 0; i < std::size(fields); ++i) {
+    const bool legs = columns_ == RecordColumns::kWithLegs;
+    const std::size_t n_fields = legs ? std::size(fields) : 10;
+    for (std::size_t i = 0; i < n_fields; ++i) {
       if (i) batch.push_back(',');
       AppendNumber(&batch, fields[i]);
     }
-    // An integer: a double's 9 significant digits would lose the nanoseconds.
-    char stamp[24];
-    const int n_stamp =
-        std::snprintf(stamp, sizeof stamp, ",%lld", static_cast<long long>(r.period_start_ns));
-    batch.append(stamp, static_cast<std::size_t>(n_stamp));
+    if (legs) {
+      // An integer: a double's 9 significant digits would lose the nanoseconds.
+      char stamp[24];
+      const int n_stamp =
+          std::snprintf(stamp, sizeof stamp, ",%lld", static_cast<long long>(r.period_start_ns));
+      batch.append(stamp, static_cast<std::size_t>(n_stamp));
+      batch += r.command == CommandSample::Status::kFresh  ? ",fresh"
+               : r.command == CommandSample::Status::kLate ? ",late"
+                                                           : ",missing";
+    }
     batch.push_back('\n');
     ++n;
   }

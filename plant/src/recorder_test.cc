@@ -24,19 +24,29 @@ std::string TempPath(const std::string& name) {
       .string();
 }
 
-// Parses a record file: the header, then rows of 15 numbers. Fails the test on a malformed line.
-std::vector<std::vector<double>> ReadCsv(const std::string& path) {
+// Parses a record file: the header, then rows of 10 numbers (15 with the legs). Fails the
+// test on a malformed line.
+std::vector<std::vector<double>> ReadCsv(const std::string& path,
+                                         RecordColumns columns = RecordColumns::kStandard) {
+  const bool legs = columns == RecordColumns::kWithLegs;
   std::ifstream in(path);
   std::string line;
   EXPECT_TRUE(std::getline(in, line));
-  EXPECT_EQ(line, kRecordHeader);
+  EXPECT_EQ(line, legs ? kRecordLegsHeader : kRecordHeader);
   std::vector<std::vector<double>> rows;
   while (std::getline(in, line)) {
     std::vector<double> row;
     std::stringstream fields(line);
     std::string f;
-    while (std::getline(fields, f, ',')) row.push_back(f == "nan" ? std::nan("") : std::stod(f));
-    EXPECT_EQ(row.size(), 15u) << "line: " << line;
+    // The command column (with the legs) as a number: fresh 0, late 1, missing 2.
+    while (std::getline(fields, f, ',')) {
+      row.push_back(f == "nan"       ? std::nan("")
+                    : f == "fresh"   ? 0.0
+                    : f == "late"    ? 1.0
+                    : f == "missing" ? 2.0
+                                     : std::stod(f));
+    }
+    EXPECT_EQ(row.size(), legs ? 16u : 10u) << "line: " << line;
     rows.push_back(row);
   }
   return rows;
@@ -45,7 +55,10 @@ std::vector<std::vector<double>> ReadCsv(const std::string& path) {
 RecordRow Row(int k) {
   const double t = k * 0.01;
   return {t, 0.1 * k, -0.2, 0.3, 0.4, 1.7, k % 7 == 0 ? std::nan("") : 0.5, 0.5, -26.0, 12.5,
-          3.0, 150.0, 0.25, k % 7 == 0 ? std::nan("") : 90.0, 1'234'567'890'123'456'789 + k};
+          3.0, 150.0, 0.25, k % 7 == 0 ? std::nan("") : 90.0, 1'234'567'890'123'456'789 + k,
+          k % 7 == 0 ? CommandSample::Status::kMissing
+          : k == 9   ? CommandSample::Status::kLate
+                     : CommandSample::Status::kFresh};
 }
 
 TEST(RecorderTest, FileIsParseableAfterTheWriterStops) {
@@ -67,24 +80,39 @@ TEST(RecorderTest, FileIsParseableAfterTheWriterStops) {
   EXPECT_TRUE(std::isnan(rows[7][6]));
   EXPECT_DOUBLE_EQ(rows[8][8], -26.0);
   EXPECT_DOUBLE_EQ(rows[8][9], 12.5);
-  EXPECT_DOUBLE_EQ(rows[8][10], 3.0);   // the latency's legs
+  std::filesystem::remove(path);
+}
+
+TEST(RecorderTest, WithLegsTheLatencysLegsAndThePeriodStartFollow) {
+  const std::string path = TempPath("legs.csv");
+  {
+    Recorder rec(path, RecordColumns::kWithLegs);
+    for (int k = 0; k < 20; ++k) ASSERT_TRUE(rec.Record(Row(k)));
+    rec.Stop();
+  }
+  const auto rows = ReadCsv(path, RecordColumns::kWithLegs);
+  ASSERT_EQ(rows.size(), 20u);
+  EXPECT_DOUBLE_EQ(rows[8][9], 12.5);
+  EXPECT_DOUBLE_EQ(rows[8][10], 3.0);
   EXPECT_DOUBLE_EQ(rows[8][11], 150.0);
   EXPECT_DOUBLE_EQ(rows[8][12], 0.25);
   EXPECT_DOUBLE_EQ(rows[8][13], 90.0);
   EXPECT_TRUE(std::isnan(rows[7][13]));
+  EXPECT_EQ(rows[7][15], 2.0);  // missing
+  EXPECT_EQ(rows[9][15], 1.0);  // late
   {
     // The period's start to the nanosecond (a double would round it).
     std::ifstream in(path);
     std::string line;
     for (int i = 0; i <= 9; ++i) std::getline(in, line);
-    EXPECT_TRUE(line.ends_with(",1234567890123456797")) << line;
+    EXPECT_TRUE(line.ends_with(",1234567890123456797,fresh")) << line;
   }
   std::filesystem::remove(path);
 }
 
 TEST(RecorderTest, FullRingDropsAndCounts) {
   const std::string path = TempPath("drop.csv");
-  Recorder rec(path, /*capacity=*/8, std::chrono::milliseconds(10000));
+  Recorder rec(path, RecordColumns::kStandard, /*capacity=*/8, std::chrono::milliseconds(10000));
   int accepted = 0;
   for (int k = 0; k < 20; ++k) accepted += rec.Record(Row(k)) ? 1 : 0;
   EXPECT_EQ(accepted, 8);
@@ -102,7 +130,7 @@ TEST(RecorderTest, KilledRunLeavesAReadableFile) {
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
-    Recorder rec(path, 8192, std::chrono::milliseconds(5));
+    Recorder rec(path, RecordColumns::kStandard, 8192, std::chrono::milliseconds(5));
     for (int k = 0;; ++k) {
       rec.Record(Row(k));
       std::this_thread::sleep_for(std::chrono::microseconds(500));

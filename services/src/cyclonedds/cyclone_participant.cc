@@ -31,8 +31,8 @@ struct Cyclone;
 
 template <>
 struct Cyclone<State> {
-  using Vendor = riderless_msg_StateV2;
-  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_StateV2_desc; }
+  using Vendor = riderless_msg_State;
+  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_State_desc; }
   static void ToVendor(const State& m, Vendor& v) {
     v.bicycle_id = m.bicycle_id;
     v.source_id = m.source_id;

@@ -52,8 +52,8 @@ struct Fast;
 
 template <>
 struct Fast<State> {
-  using Vendor = riderless::msg::StateV2;
-  using PubSub = riderless::msg::StateV2PubSubType;
+  using Vendor = riderless::msg::State;
+  using PubSub = riderless::msg::StatePubSubType;
   static void ToVendor(const State& m, Vendor& v) {
     v.bicycle_id(m.bicycle_id);
     v.source_id(m.source_id);

@@ -7,12 +7,13 @@
 /// and flushes each batch, so a killed run leaves a readable file up to the last batch
 /// (≤ one writer interval, 20 ms by default, behind).
 ///
-/// Header, exactly:
-///   t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us,
-///   state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns
-/// SI units and radians; u_cmd is NaN ("nan") for a period with no command; then the
-/// latency's legs (CommandSample::Legs), "nan" where not known; the period's start on
-/// CLOCK_MONOTONIC as an integer (0 offline).
+/// Header, exactly:  t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us
+/// SI units and radians; u_cmd is NaN ("nan") for a period with no command. With
+/// RecordColumns::kWithLegs (riderless-plant --record-legs) five more columns follow:
+///   state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns,command
+/// the latency's legs (CommandSample::Legs), "nan" where not known, the period's start on
+/// CLOCK_MONOTONIC as an integer (0 offline), and how the period's command came: fresh, late
+/// or missing (as the plant counts them).
 
 #include <atomic>
 #include <chrono>
@@ -20,6 +21,7 @@
 #include <string>
 #include <thread>
 
+#include "riderless/plant/command_source.h"
 #include "riderless/plant/spsc_ring.h"
 
 namespace riderless::plant {
@@ -29,18 +31,25 @@ struct RecordRow {
   double t, phi, delta, phi_dot, delta_dot, v, u_cmd, u_applied, t_phi, latency_us;
   double state_out_us, to_controller_us, compute_us, to_plant_us;
   std::int64_t period_start_ns;
+  CommandSample::Status command;
 };
 
 inline constexpr const char* kRecordHeader =
+    "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us";
+inline constexpr const char* kRecordLegsHeader =
     "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us,"
-    "state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns";
+    "state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns,command";
+
+/// Which columns a record has: the standard ten, or those and the latency's legs.
+enum class RecordColumns { kStandard, kWithLegs };
 
 class Recorder {
  public:
   /// Opens (truncates) `path`, writes and flushes the header, starts the writer thread.
   /// `capacity` rows of buffer (default 8192: 80 s of 10 ms periods even if the disk stalls).
   /// Throws std::runtime_error naming the path if it cannot be opened.
-  explicit Recorder(const std::string& path, std::size_t capacity = 8192,
+  explicit Recorder(const std::string& path, RecordColumns columns = RecordColumns::kStandard,
+                    std::size_t capacity = 8192,
                     std::chrono::milliseconds writer_interval = std::chrono::milliseconds(20));
   /// Stop()s.
   ~Recorder();
@@ -64,6 +73,7 @@ class Recorder {
   bool Drain();  // false on a write error
 
   std::string path_;
+  RecordColumns columns_;
   int fd_ = -1;
   SpscRing<RecordRow> ring_;
   std::chrono::milliseconds interval_;

@@ -46,7 +46,7 @@ class BoundedString {
   std::size_t size_ = 0;
 };
 
-/// riderless::msg::StateV2 — plant → controller every period.
+/// riderless::msg::State — plant → controller every period.
 struct State {
   std::uint32_t bicycle_id = 0;
   std::uint32_t source_id = 0;

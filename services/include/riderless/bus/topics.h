@@ -44,7 +44,7 @@ struct Topic;  // specialised below, one per message type
 // reliable resend would hold back the fresher one behind it), with the period as deadline.
 template <>
 struct Topic<State> {
-  static constexpr TopicSpec kSpec{"riderless/state", "riderless::msg::StateV2",
+  static constexpr TopicSpec kSpec{"riderless/state", "riderless::msg::State",
                                    {Reliability::kBestEffort, Durability::kVolatile, 1,
                                     kControlPeriod, std::chrono::nanoseconds(0)}};
 };

@@ -29,7 +29,7 @@ nlohmann::json RunScenario(const std::string& scenario, const Pairing& p, int do
   Process run({BinDir() + "/riderless", "run", "--scenario", scenario, "--mode", "lockstep",
                "--plant-middleware", p.first, "--controller-middleware", p.second,
                "--domain", std::to_string(domain), "--gains", Schedule(), "--record", record,
-               "--json"});
+               "--record-legs", "--json"});
   const int rc = run.Wait(std::chrono::seconds(60));
   EXPECT_EQ(rc, 0) << run.Describe();
   const auto lines = run.StdoutLines();
@@ -59,6 +59,21 @@ TEST_P(PaperExperiments, ControlledBicycleSettlesWithinTheActuatorLimit) {
     if (std::isfinite(r.u_cmd)) u_cmd_max = std::max(u_cmd_max, std::abs(r.u_cmd));
   }
   EXPECT_LE(u_cmd_max, 1.5);
+  // Where each fresh command's latency went adds up to it (plant and controller share this
+  // host's clock). (state_out is not a leg of the sum: the controller may take the State
+  // before the plant's write call has returned.)
+  int fresh = 0;
+  for (const auto& r : rows) {
+    if (r.command != "fresh") continue;
+    ++fresh;
+    EXPECT_NEAR(r.to_controller_us + r.compute_us + r.to_plant_us, r.latency_us, 0.01) << r.t;
+    EXPECT_GE(r.state_out_us, 0) << r.t;
+    EXPECT_GE(r.to_controller_us, 0) << r.t;
+    EXPECT_GE(r.compute_us, 0) << r.t;
+    EXPECT_GE(r.to_plant_us, 0) << r.t;
+    EXPECT_GT(r.period_start_ns, 0) << r.t;
+  }
+  EXPECT_EQ(fresh, static_cast<int>(rows.size()));  // lockstep: every command answers its state
   EXPECT_EQ(j["controller"]["schedules_accepted"], 1) << j["controller"].dump();
   // An orderly end: the plant's last state says the run is over, so the controller does not
   // fail safe for want of states and the monitor has nothing to report after it.

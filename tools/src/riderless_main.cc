@@ -38,6 +38,7 @@ struct RunOptions {
   std::string model;
   std::optional<double> duration;
   std::string record;
+  bool record_legs = false;
   int domain = 0;
   bool json = false;
   bool no_monitor = false;
@@ -113,6 +114,7 @@ int Run(const RunOptions& o) {
     if (!controlled) argv.push_back("--no-controller");
     if (o.duration) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration)});
     if (!o.record.empty()) argv.insert(argv.end(), {"--record", o.record});
+    if (o.record_legs) argv.push_back("--record-legs");
     if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
     if (o.rt) argv.push_back("--rt");
     argv.insert(argv.end(), o.plant_args.begin(), o.plant_args.end());
@@ -193,7 +195,10 @@ int main(int argc, char** argv) {
     run->add_option("--gains", o.gains, "gain schedule file (default: the shipped schedule for the paper's prototype)");
     run->add_option("--model", o.model, "paper | benchmark | bicycle parameter file");
     run->add_option("--duration", o.duration, "override the scenario's duration, s");
-    run->add_option("--record", o.record, "the plant writes every period to this CSV file");
+    auto* record = run->add_option("--record", o.record, "the plant writes every period to this CSV file");
+    run->add_flag("--record-legs", o.record_legs,
+                  "the record also says where each period's latency went (plant/README.md)")
+        ->needs(record);
     run->add_option("--domain", o.domain, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
         ->envname("RIDERLESS_DOMAIN")
         ->check(CLI::Range(0, riderless::bus::kMaxDomainId));

@@ -28,7 +28,7 @@ struct CommandSample {
   /// plant's clock with the controller's, so they mean something only when both run on one
   /// host (their sum with compute_us is latency_us wherever they run).
   struct Legs {
-    double state_out_us;      ///< period start → State written (wake-up lateness + write)
+    double state_out_us;      ///< period start → the State's write returned (not a leg of the sum)
     double to_controller_us;  ///< period start → controller took the State
     double compute_us;        ///< controller: State taken → Command ready
     double to_plant_us;       ///< Command sent → plant took it

@@ -16,6 +16,7 @@ riderless_test(bench_report_test SOURCES src/report_test.cc DEPS riderless_bench
 # the new schedule, periods missed during the swaps.
 riderless_executable(riderless-bench-swaps
   SOURCES src/swap_bench_main.cc
-  DEPS riderless_gains riderless_bus riderless_service CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS riderless_gains riderless_plant_sim riderless_bus riderless_service CLI11::CLI11
+       nlohmann_json::nlohmann_json)
 target_compile_definitions(riderless-bench-swaps PRIVATE
   RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")

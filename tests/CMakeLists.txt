@@ -3,7 +3,7 @@
 
 add_library(riderless_test_support INTERFACE)
 target_include_directories(riderless_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(riderless_test_support INTERFACE riderless_service)
+target_link_libraries(riderless_test_support INTERFACE riderless_service riderless_plant_sim)
 target_compile_definitions(riderless_test_support INTERFACE
   RIDERLESS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
   RIDERLESS_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/tests"

@@ -64,7 +64,7 @@ TEST_P(PaperExperiments, ControlledBicycleSettlesWithinTheActuatorLimit) {
   // before the plant's write call has returned.)
   int fresh = 0;
   for (const auto& r : rows) {
-    if (r.command != "fresh") continue;
+    if (r.command != plant::CommandSample::Status::kFresh) continue;
     ++fresh;
     EXPECT_NEAR(r.to_controller_us + r.compute_us + r.to_plant_us, r.latency_us, 0.01) << r.t;
     EXPECT_GE(r.state_out_us, 0) << r.t;

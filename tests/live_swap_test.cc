@@ -41,8 +41,6 @@ using service::Stall;
 using service::StallWitness;
 
 constexpr std::int64_t kPeriodNs = 10'000'000;
-// A CPU still for this long within a period leaves no controller time to answer it.
-constexpr std::int64_t kStallExcuseNs = kPeriodNs / 2;
 // More stalled periods than this (2 % of a 10 s run) and the machine is too busy to judge
 // by. One stall usually costs two: the period it hit, and the one skipped after its overrun.
 constexpr std::size_t kMaxStalledPeriods = 20;
@@ -173,33 +171,29 @@ TEST(LiveSwap, ManySwapsWhileBalancingMissNoPeriod) {
   EXPECT_FALSE(p["fallen"].get<bool>()) << p.dump(2);
   EXPECT_LT(std::abs(p["phi_final_rad"].get<double>()), 0.2 * kDeg) << p.dump(2);
 
-  // Every period the plant counted late or missing, with where its latency went, and every
-  // period it skipped after an overrun (no row: a gap in the period starts).
+  // Every period the plant missed (the record's own reading of it), with where its latency
+  // went; the record and the plant's counts agree.
+  const plant::Record rec = plant::ReadRecordFile(record);
   std::vector<MissedPeriod> misses;
-  const std::vector<RecordRow> rows = ReadRecord(record);
   std::size_t counted = 0, gaps = 0;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const RecordRow& r = rows[i];
-    if (i > 0 && r.period_start_ns - rows[i - 1].period_start_ns > kPeriodNs * 3 / 2) {
-      // Judged by the period that overran: what made it run past its end happened in it.
-      ++gaps;
-      char what[128];
-      std::snprintf(what, sizeof what, "t = %.2f s overran: %lld period(s) skipped", rows[i - 1].t,
-                    static_cast<long long>(
-                        (r.period_start_ns - rows[i - 1].period_start_ns) / kPeriodNs - 1));
-      misses.push_back({rows[i - 1].period_start_ns, what});
-    }
-    if (r.command == "fresh") continue;
-    ++counted;
+  for (const plant::RecordedMiss& m : plant::MissedPeriods(rec, kPeriodNs)) {
+    const RecordRow& r = rec.rows[m.row];
     char what[256];
-    std::snprintf(what, sizeof what,
-                  "t = %.2f s: %s, latency %.0f µs (state out %.0f, to controller %.0f, "
-                  "compute %.0f, to plant %.0f)",
-                  r.t, r.command.c_str(), r.latency_us, r.state_out_us, r.to_controller_us,
-                  r.compute_us, r.to_plant_us);
-    misses.push_back({r.period_start_ns, what});
+    if (m.skipped) {
+      ++gaps;
+      std::snprintf(what, sizeof what, "t = %.2f s overran: %lld period(s) skipped", r.t,
+                    static_cast<long long>(m.periods_skipped));
+    } else {
+      ++counted;
+      std::snprintf(what, sizeof what,
+                    "t = %.2f s: %s, latency %.0f µs (state out %.0f, to controller %.0f, "
+                    "compute %.0f, to plant %.0f)",
+                    r.t, r.command == plant::CommandSample::Status::kLate ? "late" : "missing",
+                    r.latency_us, r.state_out_us, r.to_controller_us, r.compute_us,
+                    r.to_plant_us);
+    }
+    misses.push_back({m.start_ns, what});
   }
-  // The record and the plant's own counts agree.
   EXPECT_EQ(counted, p["missing_commands"].get<std::size_t>() +
                          p["late_commands"].get<std::size_t>())
       << p.dump(2);
@@ -208,7 +202,7 @@ TEST(LiveSwap, ManySwapsWhileBalancingMissNoPeriod) {
   const auto overruns = p["period_overruns"].get<std::size_t>();
   EXPECT_TRUE(gaps == overruns || gaps + 1 == overruns)
       << gaps << " gaps, " << overruns << " overruns\n" << p.dump(2);
-  const MissVerdict verdict = ExplainMisses(misses, stalls, kPeriodNs, kStallExcuseNs);
+  const MissVerdict verdict = ExplainMisses(misses, stalls, kPeriodNs);
   std::int64_t longest = 0;
   for (const Stall& s : stalls) longest = std::max(longest, s.length_ns());
   std::printf("stall witness (%s, %d CPUs): %zu stalls over 0.5 ms, longest %.1f ms; "

@@ -5,56 +5,21 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "riderless/plant/recorder.h"
+
 namespace riderless::testing {
 
-struct RecordRow {
-  double t, phi, delta, phi_dot, delta_dot, v, u_cmd, u_applied, t_phi, latency_us;
-  double state_out_us, to_controller_us, compute_us, to_plant_us;
-  std::int64_t period_start_ns;
-  std::string command;  ///< fresh | late | missing ("" without --record-legs)
-};
+using plant::RecordRow;
 
-/// The plant's --record file (header as plant/README.md gives it): the standard ten columns,
-/// or with --record-legs fifteen (the legs are NaN and period_start_ns 0 without).
+/// The plant's --record file, read by the plant's own reader (either header).
 inline std::vector<RecordRow> ReadRecord(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  const std::string standard = "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us";
-  const std::string legs = standard + ",state_out_us,to_controller_us,compute_us,to_plant_us,"
-                                      "period_start_ns,command";
-  if (!std::getline(in, line) || (line != standard && line != legs)) {
-    throw std::runtime_error(path + ": not a plant record (header: " + line + ")");
-  }
-  const bool with_legs = line == legs;
-  std::vector<RecordRow> rows;
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string cell;
-    double v[14];
-    for (int i = 0; i < 14; ++i) {
-      if (i >= 10 && !with_legs) {
-        v[i] = NAN;
-        continue;
-      }
-      std::getline(ss, cell, ',');
-      v[i] = cell == "nan" || cell.empty() ? NAN : std::stod(cell);
-    }
-    std::int64_t start = 0;
-    std::string command;
-    if (with_legs && std::getline(ss, cell, ',') && !cell.empty()) start = std::stoll(cell);
-    if (with_legs) std::getline(ss, command, ',');
-    rows.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11],
-                    v[12], v[13], start, command});
-  }
-  return rows;
+  return plant::ReadRecordFile(path).rows;
 }
 
 /// The row whose time is nearest `t`.

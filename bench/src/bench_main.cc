@@ -305,7 +305,7 @@ int RunPingRole(const Options& o) {
       std::vector<service::MissedPeriod> misses;
       for (const std::int64_t start : bench::MissedPeriodStarts(m)) misses.push_back({start, ""});
       m.misses_in_machine_stall = static_cast<std::int64_t>(
-          service::ExplainMisses(misses, stalls, m.period_ns, m.period_ns / 2).explained.size());
+          service::ExplainMisses(misses, stalls, m.period_ns).explained.size());
     }
   }
 

@@ -18,10 +18,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <limits>
-#include <sstream>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -29,6 +27,7 @@
 
 #include "riderless/bus/bus.h"
 #include "riderless/gains/gain_schedule.h"
+#include "riderless/plant/recorder.h"
 #include "riderless/service/child_process.h"
 #include "riderless/service/cli.h"
 #include "riderless/service/latency_histogram.h"
@@ -49,70 +48,31 @@ struct Options {
 };
 
 constexpr std::int64_t kPeriodNs = 10'000'000;
-constexpr std::int64_t kStallExcuseNs = kPeriodNs / 2;  // as the live-swap test
 
-/// One row of the plant's record (--record-legs), the columns this bench reads.
-struct Period {
-  std::int64_t start_ns;
-  double latency_us, to_controller_us, compute_us, to_plant_us;
-  bool missed;  // the plant counted its command late or missing
-};
-
-std::vector<Period> ReadPlantRecord(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  {
-    std::stringstream ss(line);
-    for (std::string n; std::getline(ss, n, ',');) names.push_back(n);
-  }
-  auto col = [&](const char* name) {
-    const auto it = std::find(names.begin(), names.end(), name);
-    if (it == names.end()) throw std::runtime_error(path + ": no column '" + name + "'");
-    return static_cast<std::size_t>(it - names.begin());
-  };
-  const std::size_t c_lat = col("latency_us"), c_ctl = col("to_controller_us"),
-                    c_cmp = col("compute_us"), c_plt = col("to_plant_us"),
-                    c_start = col("period_start_ns"), c_command = col("command");
-  std::vector<Period> rows;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    if (f.size() != names.size()) continue;  // a row cut short by a killed run
-    auto num = [&](std::size_t i) { return f[i] == "nan" ? NAN : std::stod(f[i]); };
-    rows.push_back({std::stoll(f[c_start]), num(c_lat), num(c_ctl), num(c_cmp), num(c_plt),
-                    f[c_command] != "fresh"});
-  }
-  return rows;
-}
-
-/// The periods that started in [begin, end): misses — late or missing commands, and periods
-/// the plant skipped after an overrun (gaps in the starts) — and how many fell in a machine
-/// stall, the latency and its legs.
-nlohmann::json Phase(const std::vector<Period>& rows, std::int64_t begin, std::int64_t end,
+/// The periods that started in [begin, end): misses (plant::MissedPeriods: late or missing
+/// commands, periods skipped after an overrun) and how many fell in a machine stall, the
+/// latency and its legs.
+nlohmann::json Phase(const plant::Record& record, const std::vector<plant::RecordedMiss>& missed,
+                     std::int64_t begin, std::int64_t end,
                      const std::vector<service::Stall>& stalls) {
+  const auto in_phase = [&](std::int64_t t) { return t >= begin && t < end; };
   service::LatencyHistogram lat(100'000), to_ctl(100'000), cmp(100'000), to_plant(100'000);
-  std::vector<service::MissedPeriod> misses;
   std::uint64_t periods = 0;
   const auto ns = [](double us) { return static_cast<std::int64_t>(std::max(0.0, us) * 1e3); };
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const Period& p = rows[i];
-    if (p.start_ns < begin || p.start_ns >= end) continue;
+  for (const plant::RecordRow& r : record.rows) {
+    if (!in_phase(r.period_start_ns)) continue;
     ++periods;
-    if (i > 0 && p.start_ns - rows[i - 1].start_ns > kPeriodNs * 3 / 2) {
-      // Judged by the period that overran: what made it run past its end happened in it.
-      misses.push_back({rows[i - 1].start_ns, ""});
-    }
-    if (p.missed) misses.push_back({p.start_ns, ""});
-    if (std::isnan(p.latency_us)) continue;
-    lat.Record(ns(p.latency_us));
-    to_ctl.Record(ns(p.to_controller_us));
-    cmp.Record(ns(p.compute_us));
-    to_plant.Record(ns(p.to_plant_us));
+    if (std::isnan(r.latency_us)) continue;
+    lat.Record(ns(r.latency_us));
+    to_ctl.Record(ns(r.to_controller_us));
+    cmp.Record(ns(r.compute_us));
+    to_plant.Record(ns(r.to_plant_us));
   }
-  const auto v = service::ExplainMisses(misses, stalls, kPeriodNs, kStallExcuseNs);
+  std::vector<service::MissedPeriod> misses;
+  for (const auto& m : missed) {
+    if (in_phase(m.start_ns)) misses.push_back({m.start_ns, ""});
+  }
+  const auto v = service::ExplainMisses(misses, stalls, kPeriodNs);
   auto us = [](const service::LatencyHistogram& h) {
     return nlohmann::json{{"p50", h.PercentileUs(0.5)}, {"p99", h.PercentileUs(0.99)},
                           {"max", h.MaxUs()}};
@@ -220,16 +180,17 @@ int Run(const Options& o) {
   plant_p.Wait(std::chrono::milliseconds(static_cast<int>(run_s * 1000) + 30'000));
   controller.Stop(SIGINT, 5s);
   const std::vector<service::Stall> stalls = witness.Stop();
-  const std::vector<Period> rows = ReadPlantRecord(record);
+  const plant::Record rec = plant::ReadRecordFile(record);
   if (o.record.empty()) std::filesystem::remove(record);
-  const nlohmann::json quiet = Phase(rows, quiet_begin, swaps_begin, stalls);
-  const nlohmann::json swapping = Phase(rows, swaps_begin, swaps_end, stalls);
-  const nlohmann::json whole = Phase(rows, std::numeric_limits<std::int64_t>::min(),
+  const std::vector<plant::RecordedMiss> missed = plant::MissedPeriods(rec, kPeriodNs);
+  const nlohmann::json quiet = Phase(rec, missed, quiet_begin, swaps_begin, stalls);
+  const nlohmann::json swapping = Phase(rec, missed, swaps_begin, swaps_end, stalls);
+  const nlohmann::json whole = Phase(rec, missed, std::numeric_limits<std::int64_t>::min(),
                                      std::numeric_limits<std::int64_t>::max(), stalls);
   std::int64_t longest = 0, over_5ms = 0;
   for (const auto& st : stalls) {
     longest = std::max(longest, st.length_ns());
-    over_5ms += st.length_ns() >= kStallExcuseNs ? 1 : 0;
+    over_5ms += st.length_ns() >= 5'000'000 ? 1 : 0;
   }
   auto ratio = [&](const char* leg, const char* pct) {
     const double q = quiet[leg][pct].get<double>();

@@ -602,10 +602,10 @@ class BicycleRules {
 
  public:
   std::uint64_t engine_summary_misses_ = 0;  ///< read and reset by the engine
-  bool ended_ = false;
   std::uint64_t saturated_total_ = 0;
 
  private:
+  bool ended_ = false;  // the plant's last state said run_ended (see ended())
   Engine& engine_;
   const MonitorConfig& c_;
   std::uint32_t id_;

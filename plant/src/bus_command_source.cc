@@ -40,14 +40,12 @@ void BusCommandSource::Publish(const PlantState& s, std::uint64_t sequence) {
   state_written_ns_ = bus::MonotonicNowNs();
 }
 
-CommandSample::Legs BusCommandSource::LegsOf(const bus::Command& c, std::int64_t taken_ns) const {
+void BusCommandSource::SetCommandLegs(const bus::Command& c, std::int64_t taken_ns,
+                                      CommandSample::Legs& legs) {
   const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
-  CommandSample::Legs legs;
-  legs.state_out_us = us(state_written_ns_ - period_start_ns_);
   legs.to_controller_us = us(c.sent_time_ns - c.compute_time_ns - c.state_sample_time_ns);
   legs.compute_us = us(c.compute_time_ns);
   legs.to_plant_us = us(taken_ns - c.sent_time_ns);
-  return legs;
 }
 
 CommandSample BusCommandSource::Command(const PlantState& state) {
@@ -74,14 +72,14 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
         fresh = true;
         torque = in_.torque;
         arrival = bus::MonotonicNowNs();
-        result.legs = LegsOf(in_, arrival);
+        SetCommandLegs(in_, arrival, result.legs);
       } else if (!fresh) {
         any = true;
         torque = in_.torque;
         // How late: from the state it answers (an earlier one, on this clock) to now.
         const std::int64_t now = bus::MonotonicNowNs();
         late_latency_ns = in_.failsafe ? -1 : now - in_.state_sample_time_ns;
-        if (!in_.failsafe) result.legs = LegsOf(in_, now);
+        if (!in_.failsafe) SetCommandLegs(in_, now, result.legs);
       }
     }
     if (fresh) break;

@@ -59,9 +59,10 @@ class BusCommandSource final : public CommandSource {
 
  private:
   void Publish(const PlantState& state, std::uint64_t sequence);
-  /// The legs of `c`'s latency (taken at `taken_ns`), from the start of the period it answers;
-  /// state_out_us is always this period's.
-  CommandSample::Legs LegsOf(const bus::Command& c, std::int64_t taken_ns) const;
+  /// The command's legs of its latency (taken at `taken_ns`), from the start of the period it
+  /// answers, into `legs` (whose state_out_us stays this period's).
+  static void SetCommandLegs(const bus::Command& c, std::int64_t taken_ns,
+                             CommandSample::Legs& legs);
 
   std::unique_ptr<bus::Writer<bus::State>> states_;
   std::unique_ptr<bus::Reader<bus::Command>> commands_;

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <iterator>
+#include <sstream>
 #include <stdexcept>
 
 namespace riderless::plant {
@@ -131,6 +133,75 @@ void Recorder::Stop() {
   ::close(fd_);
   fd_ = -1;
   if (failed_.load()) throw std::runtime_error(path_ + ": writing the record failed (" + error_ + ")");
+}
+
+Record ReadRecordFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the record file");
+  Record record;
+  std::string line;
+  std::getline(in, line);
+  if (line == kRecordLegsHeader) {
+    record.columns = RecordColumns::kWithLegs;
+  } else if (line != kRecordHeader) {
+    throw std::runtime_error(path + ": not a plant record (header '" + line + "')");
+  }
+  const bool legs = record.columns == RecordColumns::kWithLegs;
+  const std::size_t n_cells = legs ? 16 : 10;
+  for (std::size_t number = 2; std::getline(in, line); ++number) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (cells.size() != n_cells) {
+      if (in.peek() == std::char_traits<char>::eof()) break;  // the last line, cut short
+      throw std::runtime_error(path + ":" + std::to_string(number) + ": " +
+                               std::to_string(cells.size()) + " fields; expected " +
+                               std::to_string(n_cells));
+    }
+    double v[14];
+    for (std::size_t i = 0; i < 14; ++i) {
+      v[i] = i < 10 || legs ? (cells[i] == "nan" ? NAN : std::stod(cells[i])) : NAN;
+    }
+    RecordRow r{v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12],
+                v[13], 0,
+                std::isnan(v[6]) ? CommandSample::Status::kMissing : CommandSample::Status::kFresh};
+    if (legs) {
+      r.period_start_ns = std::stoll(cells[14]);
+      const std::string& c = cells[15];
+      if (c == "fresh") {
+        r.command = CommandSample::Status::kFresh;
+      } else if (c == "late") {
+        r.command = CommandSample::Status::kLate;
+      } else if (c == "missing") {
+        r.command = CommandSample::Status::kMissing;
+      } else {
+        throw std::runtime_error(path + ":" + std::to_string(number) + ": command '" + c +
+                                 "'; expected fresh, late or missing");
+      }
+    }
+    record.rows.push_back(r);
+  }
+  return record;
+}
+
+std::vector<RecordedMiss> MissedPeriods(const Record& record, std::int64_t period_ns) {
+  if (record.columns != RecordColumns::kWithLegs) {
+    throw std::invalid_argument("MissedPeriods: the record has no legs (--record-legs)");
+  }
+  std::vector<RecordedMiss> out;
+  const auto& rows = record.rows;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (i > 0) {
+      const std::int64_t step = rows[i].period_start_ns - rows[i - 1].period_start_ns;
+      if (step > period_ns * 3 / 2) {
+        out.push_back({rows[i - 1].period_start_ns, i - 1, true, step / period_ns - 1});
+      }
+    }
+    if (rows[i].command != CommandSample::Status::kFresh) {
+      out.push_back({rows[i].period_start_ns, i, false, 0});
+    }
+  }
+  return out;
 }
 
 }  // namespace riderless::plant

@@ -110,6 +110,82 @@ TEST(RecorderTest, WithLegsTheLatencysLegsAndThePeriodStartFollow) {
   std::filesystem::remove(path);
 }
 
+TEST(RecordReaderTest, ReadsBackWhatTheRecorderWrote) {
+  for (const RecordColumns columns : {RecordColumns::kStandard, RecordColumns::kWithLegs}) {
+    const std::string path = TempPath("readback.csv");
+    {
+      Recorder rec(path, columns);
+      for (int k = 0; k < 20; ++k) ASSERT_TRUE(rec.Record(Row(k)));
+      rec.Stop();
+    }
+    const Record r = ReadRecordFile(path);
+    EXPECT_EQ(r.columns, columns);
+    ASSERT_EQ(r.rows.size(), 20u);
+    EXPECT_DOUBLE_EQ(r.rows[8].t_phi, -26.0);
+    EXPECT_TRUE(std::isnan(r.rows[7].u_cmd));
+    EXPECT_EQ(r.rows[7].command, CommandSample::Status::kMissing);
+    if (columns == RecordColumns::kWithLegs) {
+      EXPECT_DOUBLE_EQ(r.rows[8].to_controller_us, 150.0);
+      EXPECT_EQ(r.rows[9].period_start_ns, 1'234'567'890'123'456'798);
+      EXPECT_EQ(r.rows[9].command, CommandSample::Status::kLate);
+    } else {
+      EXPECT_TRUE(std::isnan(r.rows[8].to_controller_us));
+      EXPECT_EQ(r.rows[9].command, CommandSample::Status::kFresh);  // cannot tell late
+    }
+    std::filesystem::remove(path);
+  }
+}
+
+TEST(RecordReaderTest, ABadFileIsNamedWithItsLine) {
+  const std::string path = TempPath("bad.csv");
+  {
+    std::ofstream out(path);
+    out << kRecordLegsHeader << "\n0,0,0,0,0,1,0,0,0,1,1,1,1,1,10,fresh\n"
+        << "0.01,0,0,0,0,1,0,0,0,1,1,1,1,1,20,maybe\n0.02,0,0,0,0,1,0,0,0,1,1,1,1,1,30,fresh\n";
+  }
+  try {
+    ReadRecordFile(path);
+    ADD_FAILURE() << "accepted a bad command cell";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("maybe"), std::string::npos) << e.what();
+  }
+  {
+    std::ofstream out(path);
+    out << "a,b,c\n";
+  }
+  EXPECT_THROW(ReadRecordFile(path), std::runtime_error);
+  std::filesystem::remove(path);
+}
+
+TEST(RecordReaderTest, MissedPeriodsAreLateMissingAndSkippedOnes) {
+  constexpr std::int64_t kP = 10'000'000;
+  Record r;
+  r.columns = RecordColumns::kWithLegs;
+  auto row = [](std::int64_t start, CommandSample::Status s) {
+    RecordRow x{};
+    x.period_start_ns = start;
+    x.command = s;
+    return x;
+  };
+  using S = CommandSample::Status;
+  r.rows = {row(0, S::kFresh), row(kP, S::kLate), row(2 * kP, S::kMissing),
+            row(5 * kP, S::kFresh),  // periods 3 and 4 skipped: period 2 overran
+            row(6 * kP, S::kFresh)};
+  const auto m = MissedPeriods(r, kP);
+  ASSERT_EQ(m.size(), 3u);
+  EXPECT_EQ(m[0].start_ns, kP);
+  EXPECT_FALSE(m[0].skipped);
+  EXPECT_EQ(m[1].start_ns, 2 * kP);
+  EXPECT_FALSE(m[1].skipped);
+  EXPECT_EQ(m[2].start_ns, 2 * kP);  // judged by the period that overran
+  EXPECT_TRUE(m[2].skipped);
+  EXPECT_EQ(m[2].periods_skipped, 2);
+  EXPECT_EQ(m[2].row, 2u);
+  r.columns = RecordColumns::kStandard;
+  EXPECT_THROW(MissedPeriods(r, kP), std::invalid_argument);
+}
+
 TEST(RecorderTest, FullRingDropsAndCounts) {
   const std::string path = TempPath("drop.csv");
   Recorder rec(path, RecordColumns::kStandard, /*capacity=*/8, std::chrono::milliseconds(10000));

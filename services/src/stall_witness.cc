@@ -105,6 +105,7 @@ std::int64_t LongestStallWithin(const std::vector<Stall>& stalls, std::int64_t b
 MissVerdict ExplainMisses(const std::vector<MissedPeriod>& misses,
                           const std::vector<Stall>& stalls, std::int64_t period_ns,
                           std::int64_t min_stall_ns) {
+  if (min_stall_ns < 0) min_stall_ns = period_ns / 2;
   MissVerdict v;
   for (const MissedPeriod& m : misses) {
     const bool stalled =

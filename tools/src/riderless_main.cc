@@ -48,27 +48,28 @@ struct RunOptions {
 };
 
 // The last non-empty stdout line of a service, which by contract is its JSON summary.
-nlohmann::json LastJsonLine(const ChildProcess& p) {
-  const auto lines = p.StdoutLines();
-  for (auto it = lines.rbegin(); it != lines.rend(); ++it) {
-    try {
-      return nlohmann::json::parse(*it);
-    } catch (const nlohmann::json::exception&) {
-    }
+// A service's stdout as JSON lines (what does not parse, e.g. a stray log line, is passed
+// over): with --json every service ends with its summary line.
+std::vector<nlohmann::json> JsonLines(const ChildProcess& p) {
+  std::vector<nlohmann::json> out;
+  for (const auto& line : p.StdoutLines()) {
+    auto j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (!j.is_discarded()) out.push_back(std::move(j));
   }
-  return nullptr;
+  return out;
 }
 
-// The monitor's event lines (--json: one object per line, the summary last), so a run's
-// summary says what the monitor saw and not only how bad it got.
+nlohmann::json LastJsonLine(const ChildProcess& p) {
+  auto lines = JsonLines(p);
+  return lines.empty() ? nlohmann::json(nullptr) : std::move(lines.back());
+}
+
+// The monitor's event lines (the summary last), so a run's summary says what the monitor saw
+// and not only how bad it got.
 nlohmann::json EventLines(const ChildProcess& p) {
   nlohmann::json events = nlohmann::json::array();
-  for (const auto& line : p.StdoutLines()) {
-    try {
-      auto e = nlohmann::json::parse(line);
-      if (e.is_object() && e.contains("rule")) events.push_back(std::move(e));
-    } catch (const nlohmann::json::exception&) {
-    }
+  for (auto& e : JsonLines(p)) {
+    if (e.is_object() && e.contains("rule")) events.push_back(std::move(e));
   }
   return events;
 }
@@ -138,8 +139,9 @@ int Run(const RunOptions& o) {
       break;
     }
   }
-  // Both at once, right after the plant: the monitor would otherwise report the controller's
-  // orderly exit as a loss, and the controller would fail safe for want of states.
+  // Both at once, right after the plant: the plant's last state told them the run ended, and
+  // neither has anything left to do (the monitor would report a controller left running
+  // and then stopped as a loss).
   if (monitor) ::kill(monitor->pid(), SIGINT);
   if (controller) ::kill(controller->pid(), SIGINT);
   const int monitor_rc = monitor ? monitor->Stop(SIGINT, 5s) : 0;

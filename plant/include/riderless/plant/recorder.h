@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "riderless/plant/command_source.h"
 #include "riderless/plant/spsc_ring.h"
@@ -84,5 +85,32 @@ class Recorder {
   std::thread writer_;
   bool stopped_ = false;
 };
+
+/// A record file read back: which columns it has and its rows. Without the legs the legs are
+/// NaN, period_start_ns 0, and `command` only kMissing (no command) or kFresh (a standard
+/// record cannot tell a late command from a fresh one).
+struct Record {
+  RecordColumns columns = RecordColumns::kStandard;
+  std::vector<RecordRow> rows;
+};
+
+/// Reads a file Recorder wrote. Throws std::runtime_error naming the file and line when it
+/// is not one (an unknown header, a malformed row); a last row cut short by a killed run is
+/// dropped, as Recorder promises whole lines only.
+Record ReadRecordFile(const std::string& path);
+
+/// A period the plant missed, from a record with the legs: its command came late or not at
+/// all (`skipped` false, the row's period), or it was skipped after an overrun (`skipped`
+/// true: no row, and `start_ns` is the start of the period that overran — what made it run
+/// past its end happened in it).
+struct RecordedMiss {
+  std::int64_t start_ns;
+  std::size_t row;  ///< the missed row, or the row that overran
+  bool skipped;
+  std::int64_t periods_skipped;  ///< with `skipped`: how many
+};
+
+/// Every missed period of `record`, in order. Throws std::invalid_argument without the legs.
+std::vector<RecordedMiss> MissedPeriods(const Record& record, std::int64_t period_ns);
 
 }  // namespace riderless::plant

@@ -80,10 +80,10 @@ struct MissVerdict {
 };
 
 /// Splits `misses` by whether, within the missed period [start, start + period), one CPU
-/// stood still for at least `min_stall_ns` — time enough to eat the period's slack (a period
-/// normally closes in well under a millisecond of its 10).
+/// stood still for at least `min_stall_ns` (default: half the period) — time enough to eat
+/// the period's slack (a period normally closes in well under a millisecond of its 10).
 MissVerdict ExplainMisses(const std::vector<MissedPeriod>& misses,
                           const std::vector<Stall>& stalls, std::int64_t period_ns,
-                          std::int64_t min_stall_ns);
+                          std::int64_t min_stall_ns = -1);
 
 }  // namespace riderless::service

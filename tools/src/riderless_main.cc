@@ -1,217 +1,24 @@
-// riderless: the umbrella command.
-//
-//   riderless run [options]   start plant, controller and monitor on this machine for a
-//                             scenario, stop them cleanly, print the summary
-//
-// Each service is its own process, exactly as when deployed on separate machines; this
-// only saves typing three command lines and collecting three summaries.
+// riderless: the umbrella command. Each subcommand is its own file (subcommand.h); this
+// only builds the command line from the dispatch table and runs the one that was asked for.
 
-#include <signal.h>
-
-#include <chrono>
-#include <cstdio>
-#include <iostream>
-#include <memory>
-#include <optional>
-#include <string>
-#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
-#include "riderless/bus/options.h"
-#include "riderless/service/child_process.h"
 #include "riderless/service/cli.h"
-#include "riderless/service/shutdown.h"
-
-namespace {
-
-using riderless::service::ChildProcess;
-using namespace std::chrono_literals;
-
-struct RunOptions {
-  std::string scenario = "paper-controlled";
-  std::string plant_mw, controller_mw, monitor_mw;
-  std::string mode = "realtime";
-  std::string gains;
-  std::string model;
-  std::optional<double> duration;
-  std::string record;
-  bool record_legs = false;
-  int domain = 0;
-  bool json = false;
-  bool no_monitor = false;
-  bool no_controller = false;
-  bool rt = false;
-  std::vector<std::string> plant_args, controller_args, monitor_args;
-};
-
-// The last non-empty stdout line of a service, which by contract is its JSON summary.
-// A service's stdout as JSON lines (what does not parse, e.g. a stray log line, is passed
-// over): with --json every service ends with its summary line.
-std::vector<nlohmann::json> JsonLines(const ChildProcess& p) {
-  std::vector<nlohmann::json> out;
-  for (const auto& line : p.StdoutLines()) {
-    auto j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (!j.is_discarded()) out.push_back(std::move(j));
-  }
-  return out;
-}
-
-nlohmann::json LastJsonLine(const ChildProcess& p) {
-  auto lines = JsonLines(p);
-  return lines.empty() ? nlohmann::json(nullptr) : std::move(lines.back());
-}
-
-// The monitor's event lines (the summary last), so a run's summary says what the monitor saw
-// and not only how bad it got.
-nlohmann::json EventLines(const ChildProcess& p) {
-  nlohmann::json events = nlohmann::json::array();
-  for (auto& e : JsonLines(p)) {
-    if (e.is_object() && e.contains("rule")) events.push_back(std::move(e));
-  }
-  return events;
-}
-
-bool Uncontrolled(const std::string& scenario) { return scenario == "paper-uncontrolled"; }
-
-std::vector<std::string> Common(const std::string& bin, const std::string& mw, int domain) {
-  return {bin, "--middleware", mw, "--domain", std::to_string(domain)};
-}
-
-int Run(const RunOptions& o) {
-  const std::string dir = riderless::service::ExecutableDir();
-  const std::string default_mw(riderless::bus::ToString(riderless::bus::DefaultMiddleware()));
-  const std::string plant_mw = o.plant_mw.empty() ? default_mw : o.plant_mw;
-  const std::string controller_mw = o.controller_mw.empty() ? default_mw : o.controller_mw;
-  const std::string monitor_mw = o.monitor_mw.empty() ? plant_mw : o.monitor_mw;
-  const bool controlled = !o.no_controller && !Uncontrolled(o.scenario);
-  riderless::service::InstallShutdownHandlers();
-
-  std::unique_ptr<ChildProcess> monitor, controller, plant;
-  if (!o.no_monitor) {
-    auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain);
-    argv.push_back("--json");
-    if (!controlled) argv.push_back("--no-controller");
-    if (o.mode == "lockstep") argv.push_back("--lockstep");
-    argv.insert(argv.end(), o.monitor_args.begin(), o.monitor_args.end());
-    monitor = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
-                                             ChildProcess::Stderr::kCapture);
-  }
-  if (controlled) {
-    auto argv = Common(dir + "/riderless-controller", controller_mw, o.domain);
-    argv.push_back("--json");
-    if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
-    if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
-    if (o.rt) argv.push_back("--rt");
-    argv.insert(argv.end(), o.controller_args.begin(), o.controller_args.end());
-    controller = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
-                                                ChildProcess::Stderr::kInherit);
-  }
-  {
-    auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain);
-    argv.insert(argv.end(), {"--scenario", o.scenario, "--mode", o.mode, "--json"});
-    if (!controlled) argv.push_back("--no-controller");
-    if (o.duration) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration)});
-    if (!o.record.empty()) argv.insert(argv.end(), {"--record", o.record});
-    if (o.record_legs) argv.push_back("--record-legs");
-    if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
-    if (o.rt) argv.push_back("--rt");
-    argv.insert(argv.end(), o.plant_args.begin(), o.plant_args.end());
-    plant = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
-                                           ChildProcess::Stderr::kInherit);
-  }
-
-  // The plant ends the run (duration reached, or fallen); Ctrl-C ends it early.
-  int plant_rc = -1;
-  bool interrupted = false;
-  while ((plant_rc = plant->Wait(20ms)) == -1) {
-    if (riderless::service::ShutdownRequested()) {
-      interrupted = true;
-      plant_rc = plant->Stop(SIGINT, 5s);
-      break;
-    }
-    if (controller && !controller->Running()) {
-      std::cerr << "riderless run: the controller exited early (code " << controller->Wait(0ms)
-                << ")\n";
-      plant_rc = plant->Stop(SIGINT, 5s);
-      break;
-    }
-  }
-  // Both at once, right after the plant: the plant's last state told them the run ended, and
-  // neither has anything left to do (the monitor would report a controller left running
-  // and then stopped as a loss).
-  if (monitor) ::kill(monitor->pid(), SIGINT);
-  if (controller) ::kill(controller->pid(), SIGINT);
-  const int monitor_rc = monitor ? monitor->Stop(SIGINT, 5s) : 0;
-  const int controller_rc = controller ? controller->Stop(SIGINT, 5s) : 0;
-  if (monitor && !monitor->Stderr().empty() && !o.json) std::cerr << monitor->Stderr();
-
-  nlohmann::json summary = {{"scenario", o.scenario},
-                            {"mode", o.mode},
-                            {"domain", o.domain},
-                            {"middleware",
-                             {{"plant", plant_mw},
-                              {"controller", controlled ? nlohmann::json(controller_mw) : nullptr},
-                              {"monitor", o.no_monitor ? nlohmann::json(nullptr) : nlohmann::json(monitor_mw)}}},
-                            {"plant", LastJsonLine(*plant)},
-                            {"controller", controller ? LastJsonLine(*controller) : nullptr},
-                            {"monitor", monitor ? LastJsonLine(*monitor) : nullptr},
-                            {"monitor_events", monitor ? EventLines(*monitor) : nullptr},
-                            {"exit_codes",
-                             {{"plant", plant_rc}, {"controller", controller_rc}, {"monitor", monitor_rc}}},
-                            {"interrupted", interrupted}};
-  if (o.json) {
-    std::cout << summary.dump() << std::endl;
-  } else {
-    std::cout << summary.dump(2) << std::endl;
-  }
-  // Success is the services' own verdicts: the plant ran to its end, the others stopped
-  // cleanly when asked.
-  if (interrupted) return 130;
-  return plant_rc == 0 && controller_rc == 0 ? 0 : 1;
-}
-
-}  // namespace
+#include "subcommand.h"
 
 int main(int argc, char** argv) {
   return riderless::service::RunMain("riderless", [&] {
     CLI::App app{"riderless: a DDS-based control system that keeps a riderless bicycle upright",
                  "riderless"};
     app.require_subcommand(1);
-    RunOptions o;
-    CLI::App* run = app.add_subcommand(
-        "run",
-        "start plant, controller and monitor on this machine for a scenario and print the summary");
-    run->add_option("--scenario", o.scenario,
-                    "paper-uncontrolled | paper-controlled | paper-slap | scenario file")
-        ->capture_default_str();
-    const auto mw = CLI::IsMember({"fastdds", "cyclonedds"});
-    run->add_option("--plant-middleware", o.plant_mw, "fastdds | cyclonedds (default: $RIDERLESS_MIDDLEWARE, else cyclonedds)")->check(mw);
-    run->add_option("--controller-middleware", o.controller_mw, "fastdds | cyclonedds")->check(mw);
-    run->add_option("--monitor-middleware", o.monitor_mw, "fastdds | cyclonedds (default: the plant's)")->check(mw);
-    run->add_option("--mode", o.mode, "realtime: a 10 ms timer; lockstep: time advances with each command")
-        ->check(CLI::IsMember({"realtime", "lockstep"}))
-        ->capture_default_str();
-    run->add_option("--gains", o.gains, "gain schedule file (default: the shipped schedule for the paper's prototype)");
-    run->add_option("--model", o.model, "paper | benchmark | bicycle parameter file");
-    run->add_option("--duration", o.duration, "override the scenario's duration, s");
-    auto* record = run->add_option("--record", o.record, "the plant writes every period to this CSV file");
-    run->add_flag("--record-legs", o.record_legs,
-                  "the record also says where each period's latency went (plant/README.md)")
-        ->needs(record);
-    run->add_option("--domain", o.domain, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
-        ->envname("RIDERLESS_DOMAIN")
-        ->check(CLI::Range(0, riderless::bus::kMaxDomainId));
-    run->add_flag("--json", o.json, "print one JSON object: {\"plant\":…, \"controller\":…, \"monitor\":…, \"monitor_events\": […]}");
-    run->add_flag("--no-monitor", o.no_monitor, "do not start the monitor");
-    run->add_flag("--no-controller", o.no_controller, "run without a controller (the bicycle falls)");
-    run->add_flag("--rt", o.rt, "plant and controller loops ask for SCHED_FIFO and locked memory");
-    run->add_option("--plant-arg", o.plant_args, "extra argument for riderless-plant (repeatable)");
-    run->add_option("--controller-arg", o.controller_args, "extra argument for riderless-controller (repeatable)");
-    run->add_option("--monitor-arg", o.monitor_args, "extra argument for riderless-monitor (repeatable)");
+    std::vector<riderless::tools::Subcommand> subcommands;
+    for (const auto add : riderless::tools::Subcommands()) subcommands.push_back(add(app));
     riderless::service::ParseOrExit(app, argc, argv);
-    return Run(o);
+    for (const auto& s : subcommands) {
+      if (s.app->parsed()) return s.run();
+    }
+    return riderless::service::kExitUsage;  // unreachable: require_subcommand(1)
   });
 }

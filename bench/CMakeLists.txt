@@ -4,11 +4,11 @@
 
 riderless_library(riderless_bench
   SOURCES src/distribution.cc src/measurement.cc src/baselines.cc src/report.cc src/ping_pong.cc
-  DEPS riderless_bus riderless_service nlohmann_json::nlohmann_json Threads::Threads)
+  DEPS riderless_bus riderless_process nlohmann_json::nlohmann_json Threads::Threads)
 
 riderless_executable(riderless-bench
   SOURCES src/bench_main.cc
-  DEPS riderless_bench riderless_bus riderless_service CLI11::CLI11)
+  DEPS riderless_bench riderless_bus riderless_process CLI11::CLI11)
 
 riderless_test(bench_report_test SOURCES src/report_test.cc DEPS riderless_bench)
 
@@ -16,7 +16,7 @@ riderless_test(bench_report_test SOURCES src/report_test.cc DEPS riderless_bench
 # the new schedule, periods missed during the swaps.
 riderless_executable(riderless-bench-swaps
   SOURCES src/swap_bench_main.cc
-  DEPS riderless_gains riderless_plant_sim riderless_bus riderless_service CLI11::CLI11
+  DEPS riderless_gains riderless_plant_sim riderless_bus riderless_process CLI11::CLI11
        nlohmann_json::nlohmann_json)
 target_compile_definitions(riderless-bench-swaps PRIVATE
   RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")

@@ -7,7 +7,7 @@ riderless_library(riderless_controller
 
 riderless_executable(riderless-controller
   SOURCES src/controller_main.cc src/controller_node.cc
-  DEPS riderless_controller riderless_bus riderless_service spdlog::spdlog nlohmann_json::nlohmann_json)
+  DEPS riderless_controller riderless_bus riderless_process riderless_stats spdlog::spdlog nlohmann_json::nlohmann_json)
 target_compile_definitions(riderless-controller PRIVATE
   RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")
 

@@ -42,11 +42,11 @@ set_source_files_properties(src/sdpa_solver.cc src/csdp_solver.cc src/dsdp_solve
   PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter;-Wno-register")
 
 # The tools take their command line the way every riderless executable does
-# (riderless_service, from services/), and `push` talks over the bus.
+# (riderless_process), and `push` talks over the bus.
 riderless_executable(riderless-synth SOURCES tools/riderless_synth_main.cc
-  DEPS riderless_gains_synth riderless_service CLI11::CLI11)
+  DEPS riderless_gains_synth riderless_process CLI11::CLI11)
 riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc tools/gains_push.cc
-  DEPS riderless_gains riderless_bus riderless_service CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS riderless_gains riderless_bus riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 riderless_test(riderless_gains_test
   SOURCES

@@ -2,7 +2,7 @@
 # Generated code lives only in the build tree:
 #   <build>/idl/gen/fastdds/riderless{.h,.cxx,PubSubTypes.h,PubSubTypes.cxx}   (fastddsgen)
 #   <build>/idl/gen/cyclonedds/riderless{.h,.c}                                (idlc)
-# Each backend in services/ includes its own as "fastdds/riderless.h" or
+# Each backend in bus/ includes its own as "fastdds/riderless.h" or
 # "cyclonedds/riderless.h", so the two never meet in one translation unit.
 
 set(idl ${CMAKE_CURRENT_SOURCE_DIR}/riderless.idl)

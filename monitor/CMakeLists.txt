@@ -11,7 +11,7 @@ target_include_directories(riderless_monitor PUBLIC
 
 riderless_executable(riderless-monitor
   SOURCES src/monitor_main.cc
-  DEPS riderless_monitor riderless_bus riderless_service Threads::Threads)
+  DEPS riderless_monitor riderless_bus riderless_process Threads::Threads)
 
 riderless_test(monitor_engine_test SOURCES src/engine_test.cc DEPS riderless_monitor)
 riderless_test(monitor_config_test SOURCES src/config_test.cc DEPS riderless_monitor)

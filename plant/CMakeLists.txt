@@ -13,11 +13,11 @@ riderless_library(riderless_plant_sim
     src/scenario.cc
     src/sensors.cc
     src/speed_profile.cc
-  DEPS riderless_model riderless_service nlohmann_json::nlohmann_json Threads::Threads)
+  DEPS riderless_model riderless_stats nlohmann_json::nlohmann_json Threads::Threads)
 
 riderless_executable(riderless-plant
   SOURCES src/plant_main.cc src/plant_service.cc src/bus_command_source.cc
-  DEPS riderless_plant_sim riderless_model riderless_bus riderless_service CLI11::CLI11 spdlog::spdlog)
+  DEPS riderless_plant_sim riderless_model riderless_bus riderless_process CLI11::CLI11 spdlog::spdlog)
 
 riderless_test(riderless_plant_sim_test
   SOURCES

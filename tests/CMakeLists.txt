@@ -3,7 +3,7 @@
 
 add_library(riderless_test_support INTERFACE)
 target_include_directories(riderless_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(riderless_test_support INTERFACE riderless_service riderless_plant_sim)
+target_link_libraries(riderless_test_support INTERFACE riderless_process riderless_plant_sim)
 target_compile_definitions(riderless_test_support INTERFACE
   RIDERLESS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
   RIDERLESS_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/tests"
@@ -11,7 +11,7 @@ target_compile_definitions(riderless_test_support INTERFACE
 
 # A helper process for the bus tests (not installed).
 add_executable(bus_probe bus_probe.cc)
-target_link_libraries(bus_probe PRIVATE riderless_bus riderless_service nlohmann_json::nlohmann_json)
+target_link_libraries(bus_probe PRIVATE riderless_bus riderless_process nlohmann_json::nlohmann_json)
 target_compile_options(bus_probe PRIVATE ${RIDERLESS_WARNINGS})
 set_target_properties(bus_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 

@@ -23,7 +23,7 @@
 
 #include "reference_samples.h"
 #include "riderless/bus/bus.h"
-#include "riderless/service/cli.h"
+#include "riderless/process/cli.h"
 
 using namespace riderless::bus;
 using Clock = std::chrono::steady_clock;
@@ -223,7 +223,7 @@ int Ping(Participant& p, int count, double period_ms, double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return riderless::service::RunMain("bus_probe", [&] {
+  return riderless::process::RunMain("bus_probe", [&] {
     CLI::App app{"bus_probe: exercise the riderless bus from a separate process", "bus_probe"};
     BusOptions bus;
     AddBusOptions(app, bus);
@@ -238,7 +238,7 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1, 1'000'000));
     app.add_option("--seconds", seconds, "give up after this long");
     app.add_option("--period-ms", period_ms, "ping period");
-    riderless::service::ParseOrExit(app, argc, argv);
+    riderless::process::ParseOrExit(app, argc, argv);
     auto p = CreateParticipant(bus);
     if (role == "send") return Send(*p, count, seconds);
     if (role == "receive") return Receive(*p, count, seconds);

@@ -5,7 +5,7 @@
 //
 // "Missed" is a late or missing command, or a period the plant skipped after an overrun. It
 // is judged against the machine: a shared VM sometimes does not run a CPU for 10–50 ms
-// (riderless/service/stall_witness.h), and a period in which one CPU stood still for at least
+// (riderless/process/stall_witness.h), and a period in which one CPU stood still for at least
 // half the period is the machine's, not the controller's. Such periods are reported, bounded
 // (at most kMaxStalledPeriods), and excused; any other missed period fails the test.
 
@@ -26,7 +26,7 @@
 #include "process.h"
 #include "riderless/bus/bus.h"
 #include "riderless/gains/gain_schedule.h"
-#include "riderless/service/stall_witness.h"
+#include "riderless/process/stall_witness.h"
 #include "run_helpers.h"
 #include "test_domains.h"
 
@@ -34,11 +34,11 @@ namespace riderless::testing {
 namespace {
 
 using namespace std::chrono_literals;
-using service::ExplainMisses;
-using service::MissedPeriod;
-using service::MissVerdict;
-using service::Stall;
-using service::StallWitness;
+using process::ExplainMisses;
+using process::MissedPeriod;
+using process::MissVerdict;
+using process::Stall;
+using process::StallWitness;
 
 constexpr std::int64_t kPeriodNs = 10'000'000;
 // More stalled periods than this (2 % of a 10 s run) and the machine is too busy to judge

@@ -1,15 +1,15 @@
 #pragma once
 
-// Real processes for the integration tests (riderless::service::ChildProcess) and where the
+// Real processes for the integration tests (riderless::process::ChildProcess) and where the
 // executables under test are.
 
 #include <string>
 
-#include "riderless/service/child_process.h"
+#include "riderless/process/child_process.h"
 
 namespace riderless::testing {
 
-using Process = service::ChildProcess;
+using Process = process::ChildProcess;
 
 /// <build>/bin: the riderless executables.
 inline std::string BinDir() { return RIDERLESS_BIN_DIR; }

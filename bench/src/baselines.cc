@@ -13,12 +13,12 @@
 #include <sstream>
 #include <thread>
 
-#include "riderless/service/child_process.h"
+#include "riderless/process/child_process.h"
 
 namespace riderless::bench {
 namespace {
 
-using service::ChildProcess;
+using process::ChildProcess;
 using namespace std::chrono_literals;
 
 double ToUs(double value, const std::string& unit) {

@@ -23,10 +23,10 @@
 #include "riderless/bench/ping_pong.h"
 #include "riderless/bench/report.h"
 #include "riderless/bus/bus.h"
-#include "riderless/service/child_process.h"
-#include "riderless/service/cli.h"
-#include "riderless/service/shutdown.h"
-#include "riderless/service/stall_witness.h"
+#include "riderless/process/child_process.h"
+#include "riderless/process/cli.h"
+#include "riderless/process/shutdown.h"
+#include "riderless/process/stall_witness.h"
 
 namespace {
 
@@ -217,7 +217,7 @@ int RunPingRole(const Options& o) {
   if (o.pong == "external" && pairings.size() > 1) {
     throw std::invalid_argument("--pong external measures one pairing: give --pairing, not --all-pairings");
   }
-  service::InstallShutdownHandlers();
+  process::InstallShutdownHandlers();
 
   // Real-time setup of the measuring thread, as far as permitted (reported either way).
   ordered_json setup;
@@ -259,7 +259,7 @@ int RunPingRole(const Options& o) {
 
   // The machine's own stalls, seen from outside the loop: each miss is then either in a
   // period where a CPU stood still for half of it, or the services'.
-  std::optional<service::StallWitness> witness;
+  std::optional<process::StallWitness> witness;
   if (o.stall_witness) witness.emplace();
   setup["stall_witness"] = !witness ? "off" : witness->realtime() ? "SCHED_FIFO 90, every CPU"
                                                                  : "not real-time (not permitted)";
@@ -268,8 +268,8 @@ int RunPingRole(const Options& o) {
   ordered_json failed = ordered_json::array();
   const std::string self = o.pong == "spawn" ? SelfPath() : "";
   for (const auto& pr : pairings) {
-    if (service::ShutdownRequested()) break;
-    std::optional<service::ChildProcess> pong;
+    if (process::ShutdownRequested()) break;
+    std::optional<process::ChildProcess> pong;
     try {
       if (o.pong == "spawn") {
         std::vector<std::string> argv = {self, "--role", "pong", "--die-with-parent", "--duration",
@@ -300,17 +300,17 @@ int RunPingRole(const Options& o) {
   }
 
   if (witness) {
-    const std::vector<service::Stall> stalls = witness->Stop();
+    const std::vector<process::Stall> stalls = witness->Stop();
     for (auto& m : runs) {
-      std::vector<service::MissedPeriod> misses;
+      std::vector<process::MissedPeriod> misses;
       for (const std::int64_t start : bench::MissedPeriodStarts(m)) misses.push_back({start, ""});
       m.misses_in_machine_stall = static_cast<std::int64_t>(
-          service::ExplainMisses(misses, stalls, m.period_ns).explained.size());
+          process::ExplainMisses(misses, stalls, m.period_ns).explained.size());
     }
   }
 
   bench::Baselines baselines;
-  if (o.baselines && !service::ShutdownRequested()) {
+  if (o.baselines && !process::ShutdownRequested()) {
     baselines.ran = true;
     bench::BaselineOptions bo;
     bo.domain_id = o.bus.domain_id;
@@ -356,7 +356,7 @@ int RunPingRole(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return service::RunMain("riderless-bench", [&] {
+  return process::RunMain("riderless-bench", [&] {
     CLI::App app{
         "riderless-bench: state/command ping-pong at a fixed period on each middleware and "
         "pairing, timed on the pinging side's clock: state-to-command latency, the loop's "
@@ -419,7 +419,7 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     app.add_flag("--die-with-parent", o.die_with_parent, "pong: exit when the spawning ping exits")
         ->group("");
-    service::ParseOrExit(app, argc, argv);
+    process::ParseOrExit(app, argc, argv);
     if (o.role == "pong") return RunPongRole(o);
     return RunPingRole(o);
   });

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "riderless/service/shutdown.h"
+#include "riderless/process/shutdown.h"
 
 namespace riderless::bench {
 
@@ -136,7 +136,7 @@ Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progres
         progress->misses.fetch_add(1, std::memory_order_relaxed);
       }
     }
-    if (service::ShutdownRequested()) {
+    if (process::ShutdownRequested()) {
       m.cycles.resize(k >= warm.size() ? k - warm.size() + 1 : 0);
       break;
     }
@@ -152,15 +152,15 @@ Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progres
 int RunPong(bus::Participant& p, double duration_s) {
   auto states = p.CreateReader<bus::State>();
   auto commands = p.CreateWriter<bus::Command>();
-  service::InstallShutdownHandlers();
-  const std::uint32_t source = service::ProcessSourceId();
+  process::InstallShutdownHandlers();
+  const std::uint32_t source = process::ProcessSourceId();
   const std::int64_t end =
       duration_s > 0 ? bus::MonotonicNowNs() + static_cast<std::int64_t>(duration_s * 1e9) : INT64_MAX;
   bus::State s;
   bus::Command c;
   c.source_id = source;
   c.schedule_id = "bench-pong";
-  while (!service::ShutdownRequested() && bus::MonotonicNowNs() < end) {
+  while (!process::ShutdownRequested() && bus::MonotonicNowNs() < end) {
     if (!states->Wait(std::chrono::milliseconds(100))) continue;
     while (states->Take(s)) {
       const std::int64_t got = bus::MonotonicNowNs();

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "riderless/service/child_process.h"
+#include "riderless/process/child_process.h"
 
 namespace riderless::bench {
 namespace {
@@ -309,7 +309,7 @@ std::string WritePlot(const std::string& path, const std::vector<Measurement>& r
   }
   std::string err;
   try {
-    service::ChildProcess p({gnuplot, script_path});
+    process::ChildProcess p({gnuplot, script_path});
     const int rc = p.Wait(std::chrono::seconds(60));
     if (rc != 0) err = "gnuplot failed (exit " + std::to_string(rc) + "): " + p.Stderr().substr(0, 400);
   } catch (const std::exception& e) {

@@ -5,7 +5,7 @@
 //   push → acknowledgement, push → first Command that carries the new schedule id,
 // and, per phase from the plant's record, the periods whose command was late or missing, the
 // command latency and its legs — so the swap phase reads as a ratio to the quiet one. A stall
-// witness (riderless/service/stall_witness.h) tells the periods the machine itself stood
+// witness (riderless/process/stall_witness.h) tells the periods the machine itself stood
 // still in from the ones the services missed.
 //
 //   riderless-bench-swaps [--swaps 100] [--interval-ms 100] [--middleware X] [--domain D] [--rt]
@@ -28,10 +28,10 @@
 #include "riderless/bus/bus.h"
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/plant/recorder.h"
-#include "riderless/service/child_process.h"
-#include "riderless/service/cli.h"
-#include "riderless/service/latency_histogram.h"
-#include "riderless/service/stall_witness.h"
+#include "riderless/process/child_process.h"
+#include "riderless/process/cli.h"
+#include "riderless/stats/latency_histogram.h"
+#include "riderless/process/stall_witness.h"
 
 namespace {
 
@@ -54,9 +54,9 @@ constexpr std::int64_t kPeriodNs = 10'000'000;
 /// latency and its legs.
 nlohmann::json Phase(const plant::Record& record, const std::vector<plant::RecordedMiss>& missed,
                      std::int64_t begin, std::int64_t end,
-                     const std::vector<service::Stall>& stalls) {
+                     const std::vector<process::Stall>& stalls) {
   const auto in_phase = [&](std::int64_t t) { return t >= begin && t < end; };
-  service::LatencyHistogram lat(100'000), to_ctl(100'000), cmp(100'000), to_plant(100'000);
+  stats::LatencyHistogram lat(100'000), to_ctl(100'000), cmp(100'000), to_plant(100'000);
   std::uint64_t periods = 0;
   const auto ns = [](double us) { return static_cast<std::int64_t>(std::max(0.0, us) * 1e3); };
   for (const plant::RecordRow& r : record.rows) {
@@ -68,12 +68,12 @@ nlohmann::json Phase(const plant::Record& record, const std::vector<plant::Recor
     cmp.Record(ns(r.compute_us));
     to_plant.Record(ns(r.to_plant_us));
   }
-  std::vector<service::MissedPeriod> misses;
+  std::vector<process::MissedPeriod> misses;
   for (const auto& m : missed) {
     if (in_phase(m.start_ns)) misses.push_back({m.start_ns, ""});
   }
-  const auto v = service::ExplainMisses(misses, stalls, kPeriodNs);
-  auto us = [](const service::LatencyHistogram& h) {
+  const auto v = process::ExplainMisses(misses, stalls, kPeriodNs);
+  auto us = [](const stats::LatencyHistogram& h) {
     return nlohmann::json{{"p50", h.PercentileUs(0.5)}, {"p99", h.PercentileUs(0.99)},
                           {"max", h.MaxUs()}};
   };
@@ -96,7 +96,7 @@ int Run(const Options& o) {
   b.schedule_id = gains::ComputeScheduleId(b);
   const std::string doc_a = gains::SerializeGainSchedule(a), doc_b = gains::SerializeGainSchedule(b);
 
-  const std::string dir = service::ExecutableDir();
+  const std::string dir = process::ExecutableDir();
   const std::string mw(bus::ToString(o.bus.middleware)), domain = std::to_string(o.bus.domain_id);
   std::vector<std::string> ctl = {dir + "/riderless-controller", "--middleware", mw, "--domain",
                                   domain, "--gains", o.gains, "--json"};
@@ -116,9 +116,9 @@ int Run(const Options& o) {
     ctl.push_back("--rt");
     plant.push_back("--rt");
   }
-  service::StallWitness witness;
-  service::ChildProcess controller(ctl);
-  service::ChildProcess plant_p(plant);
+  process::StallWitness witness;
+  process::ChildProcess controller(ctl);
+  process::ChildProcess plant_p(plant);
 
   auto participant = bus::CreateParticipant(o.bus);
   auto pushes = participant->CreateWriter<bus::GainSchedule>();
@@ -138,7 +138,7 @@ int Run(const Options& o) {
   std::this_thread::sleep_for(std::chrono::duration<double>(phase_s));
   const std::int64_t swaps_begin = bus::MonotonicNowNs();
 
-  service::LatencyHistogram to_ack(10'000'000), to_command(10'000'000);
+  stats::LatencyHistogram to_ack(10'000'000), to_command(10'000'000);
   int accepted = 0, timeouts = 0;
   for (int i = 0; i < o.swaps; ++i) {
     const auto next = std::chrono::steady_clock::now() +
@@ -179,7 +179,7 @@ int Run(const Options& o) {
   const std::int64_t swaps_end = bus::MonotonicNowNs();
   plant_p.Wait(std::chrono::milliseconds(static_cast<int>(run_s * 1000) + 30'000));
   controller.Stop(SIGINT, 5s);
-  const std::vector<service::Stall> stalls = witness.Stop();
+  const std::vector<process::Stall> stalls = witness.Stop();
   const plant::Record rec = plant::ReadRecordFile(record);
   if (o.record.empty()) std::filesystem::remove(record);
   const std::vector<plant::RecordedMiss> missed = plant::MissedPeriods(rec, kPeriodNs);
@@ -199,7 +199,7 @@ int Run(const Options& o) {
   const auto plant_lines = plant_p.StdoutLines();
   const nlohmann::json ps = plant_lines.empty() ? nlohmann::json(nullptr)
                                                 : nlohmann::json::parse(plant_lines.back());
-  auto ms = [](const service::LatencyHistogram& h) {
+  auto ms = [](const stats::LatencyHistogram& h) {
     return nlohmann::json{{"p50", h.PercentileUs(0.5) / 1e3},
                           {"p99", h.PercentileUs(0.99) / 1e3},
                           {"max", h.MaxUs() / 1e3},
@@ -241,7 +241,7 @@ int Run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return service::RunMain("riderless-bench-swaps", [&] {
+  return process::RunMain("riderless-bench-swaps", [&] {
     CLI::App app{"riderless-bench-swaps: push N gain schedules during a real-time run and "
                  "measure push → ack, push → first command with the new schedule, and the "
                  "periods missed",
@@ -253,7 +253,7 @@ int main(int argc, char** argv) {
     app.add_option("--gains", o.gains, "the schedule to swap (and a copy of it with another id)")->capture_default_str();
     app.add_flag("--rt", o.rt, "plant and controller loops ask for SCHED_FIFO");
     app.add_option("--record", o.record, "keep the plant's per-period record in this CSV file");
-    service::ParseOrExit(app, argc, argv);
+    process::ParseOrExit(app, argc, argv);
     return Run(o);
   });
 }

@@ -8,10 +8,10 @@
 
 #include "controller_node.h"
 #include "riderless/model/model_loader.h"
-#include "riderless/service/cli.h"
+#include "riderless/process/cli.h"
 
 int main(int argc, char** argv) {
-  return riderless::service::RunMain("riderless-controller", [&] {
+  return riderless::process::RunMain("riderless-controller", [&] {
     using namespace riderless;
     CLI::App app{
         "riderless-controller: each State in, one Command out: u = K(v)·x from the gain "
@@ -44,9 +44,9 @@ int main(int argc, char** argv) {
     app.add_option("--inject-delay-us", o.inject_delay_us,
                    "test aid: hold each command back this long (to exercise deadline alarms)")
         ->check(CLI::Range(0, 1'000'000));
-    service::AddRealtimeOptions(app, o.rt, "the control loop");
+    process::AddRealtimeOptions(app, o.rt, "the control loop");
     app.add_flag("--json", o.json, "print the end-of-run summary as one JSON object on stdout");
-    service::ParseOrExit(app, argc, argv);
+    process::ParseOrExit(app, argc, argv);
     spdlog::set_default_logger(spdlog::stderr_color_mt("controller"));
     spdlog::set_pattern("[%H:%M:%S.%e] [controller] [%^%l%$] %v");
 

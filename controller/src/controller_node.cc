@@ -13,7 +13,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "riderless/service/shutdown.h"
+#include "riderless/process/shutdown.h"
 
 namespace riderless::controller {
 namespace {
@@ -47,7 +47,7 @@ ControllerNode::ControllerNode(ControllerOptions options, ScheduleLoader loader)
     : options_(std::move(options)),
       loader_(std::move(loader)),
       law_(options_.blend_periods),
-      source_id_(service::ProcessSourceId()) {
+      source_id_(process::ProcessSourceId()) {
   participant_ = bus::CreateParticipant(options_.bus);
   // Only this bicycle's states and pushes reach the readers: on a domain of many bicycles
   // the 10 ms loop wakes for its own states alone.
@@ -180,7 +180,7 @@ void ControllerNode::LoaderLoop() {
 
 void ControllerNode::RealtimeLoop() {
   {
-    nlohmann::json granted = service::EnterRealtime(options_.rt);
+    nlohmann::json granted = process::EnterRealtime(options_.rt);
     std::lock_guard lock(loader_mutex_);
     rt_granted_ = std::move(granted);
     if (options_.rt.enabled) rt_granted_["middleware_threads_raised"] = middleware_threads_raised_;
@@ -296,7 +296,7 @@ void ControllerNode::RealtimeLoop() {
 }
 
 int ControllerNode::Run() {
-  service::InstallShutdownHandlers();
+  process::InstallShutdownHandlers();
   if (!options_.gains_path.empty()) {
     std::string doc;
     try {
@@ -311,7 +311,7 @@ int ControllerNode::Run() {
                                   ": rejected at start, see above; fix the file or pass another --gains");
     }
   }
-  const int raised = service::RaiseMiddlewareThreads(options_.rt);
+  const int raised = process::RaiseMiddlewareThreads(options_.rt);
   {
     std::lock_guard lock(loader_mutex_);
     middleware_threads_raised_ = raised;
@@ -319,7 +319,7 @@ int ControllerNode::Run() {
   std::thread loader([this] { LoaderLoop(); });
   std::thread loop([this] { RealtimeLoop(); });
   const auto start = std::chrono::steady_clock::now();
-  while (!service::ShutdownRequested()) {
+  while (!process::ShutdownRequested()) {
     std::this_thread::sleep_for(milliseconds(20));
     if (options_.duration_s > 0 &&
         std::chrono::steady_clock::now() - start >= std::chrono::duration<double>(options_.duration_s)) {

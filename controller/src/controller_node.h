@@ -16,8 +16,8 @@
 #include "riderless/bus/bus.h"
 #include "riderless/controller/gain_scheduled_controller.h"
 #include "riderless/controller/schedule_loader.h"
-#include "riderless/service/latency_histogram.h"
-#include "riderless/service/realtime.h"
+#include "riderless/stats/latency_histogram.h"
+#include "riderless/process/realtime.h"
 
 namespace riderless::controller {
 
@@ -31,7 +31,7 @@ struct ControllerOptions {
   double duration_s = 0;           ///< 0: until SIGINT/SIGTERM
   std::int64_t inject_delay_us = 0;  ///< test aid: delay each command by this much
   bool json = false;
-  service::RealtimeRequest rt;     ///< for the real-time loop's thread
+  process::RealtimeRequest rt;     ///< for the real-time loop's thread
 };
 
 class ControllerNode {
@@ -74,8 +74,8 @@ class ControllerNode {
   std::atomic<double> plant_actuator_limit_{0};
 
   // Histograms are the loop's alone while it runs; read after it stopped.
-  service::LatencyHistogram compute_ns_{20'000};
-  service::LatencyHistogram sample_to_send_ns_{100'000};
+  stats::LatencyHistogram compute_ns_{20'000};
+  stats::LatencyHistogram sample_to_send_ns_{100'000};
 
   // The loader's view.
   mutable std::mutex loader_mutex_;  // guards the fields below; never taken by the loop

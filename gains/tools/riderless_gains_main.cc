@@ -21,7 +21,7 @@
 #include "riderless/gains/schedule_check.h"
 #include "riderless/model/model_loader.h"
 #include "gains_push.h"
-#include "riderless/service/cli.h"
+#include "riderless/process/cli.h"
 
 namespace {
 
@@ -146,6 +146,6 @@ int main(int argc, char** argv) {
   AddCheckCommand(app, &action);
   AddShowCommand(app, &action);
   riderless::gains_tool::AddPushCommand(app, &action);
-  riderless::service::ParseOrExit(app, argc, argv);
+  riderless::process::ParseOrExit(app, argc, argv);
   return action ? action() : 2;
 }

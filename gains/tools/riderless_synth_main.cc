@@ -15,7 +15,7 @@
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/gains/lmi_synthesis.h"
 #include "riderless/model/model_loader.h"
-#include "riderless/service/cli.h"
+#include "riderless/process/cli.h"
 
 namespace {
 
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
                  "also write the first round's SDP in SDPA sparse format (.dat-s) to this file");
   app.add_flag("--verbose-solver", o.verbose_solver, "show the solver's iteration log on stderr");
   app.add_flag("--quiet", quiet, "no progress lines");
-  riderless::service::ParseOrExit(app, argc, argv);
+  riderless::process::ParseOrExit(app, argc, argv);
   if (app.count("--disk-radius")) o.disk_radius = disk_radius;
   o.two_sided_rate = !one_sided;
   if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << std::endl; };

@@ -25,8 +25,8 @@
 #include "riderless/monitor/config.h"
 #include "riderless/monitor/engine.h"
 #include "riderless/monitor/output.h"
-#include "riderless/service/cli.h"
-#include "riderless/service/shutdown.h"
+#include "riderless/process/cli.h"
+#include "riderless/process/shutdown.h"
 
 namespace {
 
@@ -121,7 +121,7 @@ int Run(const Options& o) {
     return 0;
   }
 
-  service::InstallShutdownHandlers();
+  process::InstallShutdownHandlers();
   const std::int64_t start = bus::MonotonicNowNs();
   std::unique_ptr<bus::Participant> p;
   try {
@@ -138,7 +138,7 @@ int Run(const Options& o) {
   auto acks = p->CreateReader<bus::GainScheduleAck>(only);
   std::unique_ptr<bus::Writer<bus::Health>> health;
   if (o.publish_health) health = p->CreateWriter<bus::Health>();
-  const std::uint32_t source_id = service::ProcessSourceId();
+  const std::uint32_t source_id = process::ProcessSourceId();
 
   Engine engine(config, start,
                 o.bicycle_id == 0 ? std::nullopt : std::optional<std::uint32_t>(o.bicycle_id));
@@ -162,7 +162,7 @@ int Run(const Options& o) {
       o.duration_s > 0 ? start + static_cast<std::int64_t>(o.duration_s * 1e9) : INT64_MAX;
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
-  while (!service::ShutdownRequested()) {
+  while (!process::ShutdownRequested()) {
     next.tv_nsec += config.period_ns % 1'000'000'000;
     next.tv_sec += config.period_ns / 1'000'000'000;
     if (next.tv_nsec >= 1'000'000'000) {
@@ -226,7 +226,7 @@ int Run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return service::RunMain("riderless-monitor", [&] {
+  return process::RunMain("riderless-monitor", [&] {
     CLI::App app{
         "riderless-monitor: listens to state, command and gain acknowledgements, applies the "
         "health rules (saturation, deadline, roll, liveness, gains) and publishes Health on "
@@ -255,7 +255,7 @@ int main(int argc, char** argv) {
                  "uncontrolled run: no controller expected (liveness.expect_controller false)");
     app.add_flag("--lockstep", o.lockstep,
                  "the plant runs in lockstep: no period to hold, timing rules off");
-    service::ParseOrExit(app, argc, argv);
+    process::ParseOrExit(app, argc, argv);
     return Run(o);
   });
 }

@@ -32,9 +32,9 @@
 #include "riderless/plant/run_summary.h"
 #include "riderless/plant/scenario.h"
 #include "riderless/bus/options.h"
-#include "riderless/service/cli.h"
-#include "riderless/service/realtime.h"
-#include "riderless/service/shutdown.h"
+#include "riderless/process/cli.h"
+#include "riderless/process/realtime.h"
+#include "riderless/process/shutdown.h"
 #include "plant_service.h"
 
 namespace {
@@ -174,7 +174,7 @@ int RunScenario(const Options& o) {
     b.duration_s = duration;
     b.record_path = o.record;
     b.record_legs = o.record_legs;
-    riderless::service::InstallShutdownHandlers();
+    riderless::process::InstallShutdownHandlers();
     nlohmann::json summary = riderless::plant::RunOnBus(sim, b);
     summary["scenario"] = scenario.name;
     summary["model"] = model.name();
@@ -269,10 +269,10 @@ int main(int argc, char** argv) {
                  "lockstep: a command not here after this long counts as missing")
       ->check(CLI::Range(1, 60'000))
       ->capture_default_str();
-  riderless::service::AddRealtimeOptions(app, o.bus_run.rt, "the real-time plant loop");
+  riderless::process::AddRealtimeOptions(app, o.bus_run.rt, "the real-time plant loop");
   eig->excludes(scen);
   scen->excludes(eig);
-  riderless::service::ParseOrExit(app, argc, argv);
+  riderless::process::ParseOrExit(app, argc, argv);
 
   try {
     if (o.eigenvalues) return RunEigenvalues(o);

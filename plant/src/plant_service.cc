@@ -15,9 +15,9 @@
 #include "riderless/plant/plant_loop.h"
 #include "riderless/plant/recorder.h"
 #include "riderless/plant/run_summary.h"
-#include "riderless/service/latency_histogram.h"
-#include "riderless/service/realtime.h"
-#include "riderless/service/shutdown.h"
+#include "riderless/stats/latency_histogram.h"
+#include "riderless/process/realtime.h"
+#include "riderless/process/shutdown.h"
 
 namespace riderless::plant {
 namespace {
@@ -30,14 +30,14 @@ timespec ToTimespec(std::int64_t ns) {
 
 nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   auto participant = bus::CreateParticipant(o.bus);
-  const int raised = service::RaiseMiddlewareThreads(o.rt);
+  const int raised = process::RaiseMiddlewareThreads(o.rt);
   CommandDeadline deadline;
   deadline.lockstep = o.lockstep;
   deadline.period_ns = static_cast<std::int64_t>(sim.period() * 1e9 + 0.5);
   deadline.lockstep_timeout_ns = o.lockstep_timeout_ms * 1'000'000;
   deadline.uncontrolled = !o.controlled;
   BusCommandSource source(*participant, sim, o.bicycle_id, o.model_name,
-                          sim.config().torque_limit, deadline, service::ProcessSourceId());
+                          sim.config().torque_limit, deadline, process::ProcessSourceId());
 
   if (o.controlled) {
     spdlog::info("waiting up to {:.0f} s for a controller on domain {} ({})",
@@ -76,14 +76,14 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   });
 
   const nlohmann::json rt =
-      service::EnterRealtime(o.rt);
-  service::LatencyHistogram wake_jitter(20'000);  // wake-up lateness against the timer
+      process::EnterRealtime(o.rt);
+  stats::LatencyHistogram wake_jitter(20'000);  // wake-up lateness against the timer
   std::uint64_t overruns = 0;
   const std::int64_t period_ns = deadline.period_ns;
   std::int64_t next = bus::MonotonicNowNs();
   const std::int64_t run_start = next;
   for (;;) {
-    if (service::ShutdownRequested()) break;
+    if (process::ShutdownRequested()) break;
     const std::int64_t start = o.lockstep ? bus::MonotonicNowNs() : next;
     if (!o.lockstep) wake_jitter.Record(bus::MonotonicNowNs() - next);
     source.SetPeriodStart(start);
@@ -105,7 +105,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
       }
       const timespec ts = ToTimespec(next);
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-        if (service::ShutdownRequested()) break;
+        if (process::ShutdownRequested()) break;
       }
     }
   }

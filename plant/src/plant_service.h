@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "riderless/bus/options.h"
-#include "riderless/service/realtime.h"
+#include "riderless/process/realtime.h"
 #include "riderless/plant/bicycle_simulator.h"
 
 namespace riderless::plant {
@@ -22,7 +22,7 @@ struct BusRunOptions {
   std::string model_name;
   double wait_for_controller_s = 15;       ///< handshake timeout before the run starts
   std::int64_t lockstep_timeout_ms = 1000;  ///< lockstep: a command later than this is missing
-  service::RealtimeRequest rt;              ///< SCHED_FIFO, locked memory, pinned CPU
+  process::RealtimeRequest rt;              ///< SCHED_FIFO, locked memory, pinned CPU
   double duration_s = 10.5;
   std::string record_path;
   bool record_legs = false;                 ///< the record also has the latency's legs

@@ -5,20 +5,20 @@
 
 #include <CLI/CLI.hpp>
 
-#include "riderless/service/cli.h"
+#include "riderless/process/cli.h"
 #include "subcommand.h"
 
 int main(int argc, char** argv) {
-  return riderless::service::RunMain("riderless", [&] {
+  return riderless::process::RunMain("riderless", [&] {
     CLI::App app{"riderless: a DDS-based control system that keeps a riderless bicycle upright",
                  "riderless"};
     app.require_subcommand(1);
     std::vector<riderless::tools::Subcommand> subcommands;
     for (const auto add : riderless::tools::Subcommands()) subcommands.push_back(add(app));
-    riderless::service::ParseOrExit(app, argc, argv);
+    riderless::process::ParseOrExit(app, argc, argv);
     for (const auto& s : subcommands) {
       if (s.app->parsed()) return s.run();
     }
-    return riderless::service::kExitUsage;  // unreachable: require_subcommand(1)
+    return riderless::process::kExitUsage;  // unreachable: require_subcommand(1)
   });
 }

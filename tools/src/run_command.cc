@@ -19,15 +19,15 @@
 #include <nlohmann/json.hpp>
 
 #include "riderless/bus/options.h"
-#include "riderless/service/child_process.h"
-#include "riderless/service/cli.h"
-#include "riderless/service/shutdown.h"
+#include "riderless/process/child_process.h"
+#include "riderless/process/cli.h"
+#include "riderless/process/shutdown.h"
 #include "subcommand.h"
 
 namespace riderless::tools {
 namespace {
 
-using riderless::service::ChildProcess;
+using riderless::process::ChildProcess;
 using namespace std::chrono_literals;
 
 struct RunOptions {
@@ -81,13 +81,13 @@ std::vector<std::string> Common(const std::string& bin, const std::string& mw, i
 }
 
 int Run(const RunOptions& o) {
-  const std::string dir = riderless::service::ExecutableDir();
+  const std::string dir = riderless::process::ExecutableDir();
   const std::string default_mw(riderless::bus::ToString(riderless::bus::DefaultMiddleware()));
   const std::string plant_mw = o.plant_mw.empty() ? default_mw : o.plant_mw;
   const std::string controller_mw = o.controller_mw.empty() ? default_mw : o.controller_mw;
   const std::string monitor_mw = o.monitor_mw.empty() ? plant_mw : o.monitor_mw;
   const bool controlled = !o.no_controller && !Uncontrolled(o.scenario);
-  riderless::service::InstallShutdownHandlers();
+  riderless::process::InstallShutdownHandlers();
 
   std::unique_ptr<ChildProcess> monitor, controller, plant;
   if (!o.no_monitor) {
@@ -127,7 +127,7 @@ int Run(const RunOptions& o) {
   int plant_rc = -1;
   bool interrupted = false;
   while ((plant_rc = plant->Wait(20ms)) == -1) {
-    if (riderless::service::ShutdownRequested()) {
+    if (riderless::process::ShutdownRequested()) {
       interrupted = true;
       plant_rc = plant->Stop(SIGINT, 5s);
       break;

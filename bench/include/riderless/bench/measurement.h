@@ -39,7 +39,7 @@ struct Measurement {
   std::vector<Cycle> cycles;
   std::uint64_t duplicates = 0; ///< answers for a state already answered (ignored)
   /// Of the deadline misses, those in a period where one CPU stood still long enough to
-  /// cause them (the stall witness, riderless/service/stall_witness.h); -1: no witness ran.
+  /// cause them (the stall witness, riderless/process/stall_witness.h); -1: no witness ran.
   std::int64_t misses_in_machine_stall = -1;
 };
 

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "riderless/service/latency_histogram.h"
+#include "riderless/stats/latency_histogram.h"
 
 namespace riderless::plant {
 
@@ -46,7 +46,7 @@ class RunSummary {
   std::uint64_t late() const { return late_; }
   std::uint64_t missing() const { return missing_; }
   std::uint64_t rejected() const { return rejected_; }
-  const service::LatencyHistogram& latency() const { return latency_; }
+  const stats::LatencyHistogram& latency() const { return latency_; }
 
  private:
   double dt_;
@@ -55,7 +55,7 @@ class RunSummary {
   double u_max_abs_ = 0.0, u_cmd_max_abs_ = 0.0;
   std::uint64_t periods_ = 0, saturated_periods_ = 0;
   std::uint64_t late_ = 0, missing_ = 0, rejected_ = 0, dropped_rows_ = 0;
-  service::LatencyHistogram latency_{100'000};  // command latencies, µs bins to 100 ms
+  stats::LatencyHistogram latency_{100'000};  // command latencies, µs bins to 100 ms
 };
 
 }  // namespace riderless::plant

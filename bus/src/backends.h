@@ -1,6 +1,6 @@
 #pragma once
 
-// Private to services/: the two vendor backends and what they share.
+// Private to bus/: the two vendor backends and what they share.
 
 #include <cstdint>
 #include <memory>

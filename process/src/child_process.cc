@@ -1,4 +1,4 @@
-#include "riderless/service/child_process.h"
+#include "riderless/process/child_process.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -16,7 +16,7 @@
 
 extern char** environ;
 
-namespace riderless::service {
+namespace riderless::process {
 
 std::string ExecutableDir() {
   char buf[4096];
@@ -144,4 +144,4 @@ std::string ChildProcess::Describe() const {
   return "command: " + cmd + "\n--- stdout ---\n" + Stdout() + "\n--- stderr ---\n" + Stderr();
 }
 
-}  // namespace riderless::service
+}  // namespace riderless::process

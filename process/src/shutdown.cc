@@ -1,11 +1,11 @@
-#include "riderless/service/shutdown.h"
+#include "riderless/process/shutdown.h"
 
 #include <signal.h>
 #include <unistd.h>
 
 #include <random>
 
-namespace riderless::service {
+namespace riderless::process {
 namespace {
 
 std::atomic<bool> g_shutdown{false};
@@ -34,4 +34,4 @@ unsigned int ProcessSourceId() {
   return id;
 }
 
-}  // namespace riderless::service
+}  // namespace riderless::process

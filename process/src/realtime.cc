@@ -1,4 +1,4 @@
-#include "riderless/service/realtime.h"
+#include "riderless/process/realtime.h"
 
 #include <pthread.h>
 #include <sched.h>
@@ -15,7 +15,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-namespace riderless::service {
+namespace riderless::process {
 
 nlohmann::json EnterRealtime(const RealtimeRequest& r) {
   nlohmann::json rt = {{"requested", r.enabled}};
@@ -82,4 +82,4 @@ void AddRealtimeOptions(CLI::App& app, RealtimeRequest& r, const std::string& wh
   app.add_option("--cpu", r.cpu, "with --rt: pin " + what + " to this CPU");
 }
 
-}  // namespace riderless::service
+}  // namespace riderless::process

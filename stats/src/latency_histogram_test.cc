@@ -1,9 +1,9 @@
-#include "riderless/service/latency_histogram.h"
+#include "riderless/stats/latency_histogram.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-namespace riderless::service {
+namespace riderless::stats {
 namespace {
 
 TEST(LatencyHistogramTest, Quantiles) {
@@ -28,4 +28,4 @@ TEST(LatencyHistogramTest, NegativeDurationsCountAsZero) {
 }
 
 }  // namespace
-}  // namespace riderless::service
+}  // namespace riderless::stats

@@ -5,7 +5,7 @@
 /// for the topics in topics.h. A Fast DDS and a Cyclone DDS backend implement it; a process
 /// picks one at run time and talks on the wire to processes that picked the other.
 ///
-/// Everything above services/ uses only this header, topics.h, messages.h and options.h.
+/// Everything above bus/ uses only this header, topics.h, messages.h and options.h.
 
 #include <chrono>
 #include <cstdint>

@@ -19,7 +19,7 @@
 #include <thread>
 #include <vector>
 
-namespace riderless::service {
+namespace riderless::process {
 
 /// A stretch of time one CPU did not run its highest-priority thread: it was due at
 /// `due_ns` and ran at `woke_ns` (CLOCK_MONOTONIC).
@@ -86,4 +86,4 @@ MissVerdict ExplainMisses(const std::vector<MissedPeriod>& misses,
                           const std::vector<Stall>& stalls, std::int64_t period_ns,
                           std::int64_t min_stall_ns = -1);
 
-}  // namespace riderless::service
+}  // namespace riderless::process

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-namespace riderless::service {
+namespace riderless::stats {
 
 class LatencyHistogram {
  public:
@@ -37,4 +37,4 @@ class LatencyHistogram {
   long double sum_ns_ = 0;
 };
 
-}  // namespace riderless::service
+}  // namespace riderless::stats

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace riderless::service {
+namespace riderless::process {
 
 /// The folder holding this executable (from /proc/self/exe): where its sibling tools are.
 std::string ExecutableDir();
@@ -53,4 +53,4 @@ class ChildProcess {
   bool exited_ = false;
 };
 
-}  // namespace riderless::service
+}  // namespace riderless::process

@@ -1,7 +1,7 @@
 // The platform-stall witness the real-time tests excuse misses with: its arithmetic on
 // synthetic stalls, and that it really sees a CPU taken away from it.
 
-#include "riderless/service/stall_witness.h"
+#include "riderless/process/stall_witness.h"
 
 #include <pthread.h>
 #include <sched.h>
@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-namespace riderless::service {
+namespace riderless::process {
 namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
@@ -80,4 +80,4 @@ TEST(StallWitness, SeesACpuTakenAwayFromIt) {
 }
 
 }  // namespace
-}  // namespace riderless::service
+}  // namespace riderless::process

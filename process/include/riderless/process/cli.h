@@ -11,7 +11,7 @@ namespace CLI {
 class App;
 }
 
-namespace riderless::service {
+namespace riderless::process {
 
 inline constexpr int kExitUsage = 2;
 
@@ -24,4 +24,4 @@ void ParseOrExit(CLI::App& app, int argc, char** argv);
 /// and exit code 1 (std::invalid_argument: exit code 2, it is the user's input).
 int RunMain(std::string_view program, const std::function<int()>& body);
 
-}  // namespace riderless::service
+}  // namespace riderless::process

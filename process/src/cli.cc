@@ -1,4 +1,4 @@
-#include "riderless/service/cli.h"
+#include "riderless/process/cli.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -9,7 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
-namespace riderless::service {
+namespace riderless::process {
 
 void ParseOrExit(CLI::App& app, int argc, char** argv) {
   try {
@@ -41,4 +41,4 @@ int RunMain(std::string_view program, const std::function<int()>& body) {
   }
 }
 
-}  // namespace riderless::service
+}  // namespace riderless::process

@@ -1,11 +1,11 @@
-#include "riderless/service/latency_histogram.h"
+#include "riderless/stats/latency_histogram.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
 
-namespace riderless::service {
+namespace riderless::stats {
 
 LatencyHistogram::LatencyHistogram(std::int64_t max_us)
     : bins_(static_cast<std::size_t>(std::max<std::int64_t>(max_us, 1)) + 1, 0) {}
@@ -45,4 +45,4 @@ nlohmann::json LatencyHistogram::ToJson() const {
           {"count", count_}};
 }
 
-}  // namespace riderless::service
+}  // namespace riderless::stats

@@ -12,7 +12,7 @@ namespace CLI {
 class App;
 }
 
-namespace riderless::service {
+namespace riderless::process {
 
 struct RealtimeRequest {
   bool enabled = false;  ///< ask at all (--rt)
@@ -35,4 +35,4 @@ int RaiseMiddlewareThreads(const RealtimeRequest& request);
 /// Adds --rt, --rt-priority and --cpu to `app`, filling `request`; `what` names the loop.
 void AddRealtimeOptions(CLI::App& app, RealtimeRequest& request, const std::string& what);
 
-}  // namespace riderless::service
+}  // namespace riderless::process

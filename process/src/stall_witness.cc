@@ -1,4 +1,4 @@
-#include "riderless/service/stall_witness.h"
+#include "riderless/process/stall_witness.h"
 
 #include <pthread.h>
 #include <sched.h>
@@ -8,7 +8,7 @@
 #include <cerrno>
 #include <map>
 
-namespace riderless::service {
+namespace riderless::process {
 namespace {
 
 std::int64_t MonotonicNs() {
@@ -115,4 +115,4 @@ MissVerdict ExplainMisses(const std::vector<MissedPeriod>& misses,
   return v;
 }
 
-}  // namespace riderless::service
+}  // namespace riderless::process

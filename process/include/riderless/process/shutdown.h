@@ -6,7 +6,7 @@
 
 #include <atomic>
 
-namespace riderless::service {
+namespace riderless::process {
 
 /// Installs handlers for SIGINT and SIGTERM (idempotent).
 void InstallShutdownHandlers();
@@ -17,4 +17,4 @@ void RequestShutdown();
 /// A random 32-bit id for this process's source_id fields (distinguishes restarts).
 unsigned int ProcessSourceId();
 
-}  // namespace riderless::service
+}  // namespace riderless::process

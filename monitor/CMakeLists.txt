@@ -1,9 +1,15 @@
 # riderless-monitor: a rule engine that knows nothing of DDS (fed samples and time, unit
 # tested with synthetic streams), and the service that wires it to the bus.
 
+# The rules, one class each (src/rules/), behind rule.h; the engine only routes samples.
+set(RIDERLESS_MONITOR_RULES saturation roll deadline gains liveness bus_topic)
+list(TRANSFORM RIDERLESS_MONITOR_RULES PREPEND src/rules/ OUTPUT_VARIABLE _rules)
+list(TRANSFORM _rules APPEND .cc OUTPUT_VARIABLE _rule_sources)
+list(TRANSFORM _rules APPEND _test.cc OUTPUT_VARIABLE _rule_tests)
 riderless_library(riderless_monitor
-  SOURCES src/channel.cc src/config.cc src/engine.cc src/output.cc
+  SOURCES src/channel.cc src/config.cc src/engine.cc src/output.cc ${_rule_sources}
   DEPS nlohmann_json::nlohmann_json)
+target_include_directories(riderless_monitor PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The engine reads the bus's plain message structs (riderless/bus/messages.h, header-only,
 # no vendor code) but links nothing of the bus, so its tests and benchmark carry no DDS.
 target_include_directories(riderless_monitor PUBLIC
@@ -13,7 +19,10 @@ riderless_executable(riderless-monitor
   SOURCES src/monitor_main.cc
   DEPS riderless_monitor riderless_bus riderless_process Threads::Threads)
 
-riderless_test(monitor_engine_test SOURCES src/engine_test.cc DEPS riderless_monitor)
+riderless_test(monitor_engine_test SOURCES src/engine_test.cc ${_rule_tests} DEPS riderless_monitor)
+if(TARGET monitor_engine_test)
+  target_include_directories(monitor_engine_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+endif()
 riderless_test(monitor_config_test SOURCES src/config_test.cc DEPS riderless_monitor)
 riderless_benchmark(monitor_rules_benchmark
   SOURCES rules_benchmark.cc

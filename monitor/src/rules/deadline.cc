@@ -1,0 +1,169 @@
+#include "rules/deadline.h"
+
+#include <algorithm>
+#include <cstdlib>
+
+#include "rules/format.h"
+
+namespace riderless::monitor {
+
+void DeadlineRule::OnState(const bus::State& s, Arrival arrival, std::int64_t now) {
+  if (arrival == Arrival::kFirst || arrival == Arrival::kRestart) {
+    // A new plant: its counters and its stream start afresh.
+    loop_closed_ = false;
+    base_late_ = s.commands_late;
+    base_missing_ = s.commands_missing;
+    base_rejected_ = s.commands_rejected;
+    last_sample_ns_ = s.sample_time_ns;
+    last_seq_ = s.sequence_number;
+  }
+  StateStream(s, now, arrival == Arrival::kSame);
+  CommandMisses(s, now);
+}
+
+void DeadlineRule::OnCommand(const bus::Command& c, std::int64_t now) {
+  const auto& d = config().deadline;
+  const std::int64_t t = c.compute_time_ns;
+  const Level desired = t >= d.compute_error_ns ? Level::kError
+                        : t >= d.compute_warn_ns ? Level::kWarn
+                                                 : Level::kOk;
+  if (!compute_.Propose(desired, now, config().clear_hold_ns)) return;
+  Emit(compute_, compute_.previous(), "compute", c.source_id, Sec(t), now,
+       compute_.level() == Level::kOk
+           ? Fmt("controller compute time %.3f ms back under warn %.3f ms", Ms(t),
+                 Ms(d.compute_warn_ns))
+           : Fmt("controller compute time %.3f ms (warn %.3f ms, error %.3f ms)", Ms(t),
+                 Ms(d.compute_warn_ns), Ms(d.compute_error_ns)));
+}
+
+void DeadlineRule::Tick(std::int64_t now) {
+  // Windows expire and hold times run out even when no sample arrives.
+  miss_window_.Advance(now);
+  ProposeMisses(now, -1);
+  gap_window_.Advance(now);
+  ProposeState(now, 0, 0);
+  if (compute_.Propose(Level::kOk, now, config().clear_hold_ns)) {
+    Emit(compute_, compute_.previous(), "compute", facts().controller_source, 0, now,
+         Fmt("controller compute time back under %.3f ms", Ms(config().deadline.compute_warn_ns)));
+  }
+}
+
+const Channel* DeadlineRule::Find(std::string_view subject) const {
+  if (subject == "command") return &misses_;
+  if (subject == "state") return &state_;
+  if (subject == "compute") return &compute_;
+  return nullptr;
+}
+
+Level DeadlineRule::Worst() const {
+  return Max(misses_.level(), Max(state_.level(), compute_.level()));
+}
+
+void DeadlineRule::StateStream(const bus::State& s, std::int64_t now, bool continuing) {
+  std::int64_t gap = 0;
+  std::int64_t jitter = 0;
+  if (continuing && s.sequence_number > last_seq_) {
+    gap = static_cast<std::int64_t>(s.sequence_number - last_seq_ - 1);
+    const auto steps = static_cast<std::int64_t>(s.sequence_number - last_seq_);
+    // Interval per step on the plant's clock, against the period.
+    const std::int64_t interval = (s.sample_time_ns - last_sample_ns_) / steps;
+    jitter = std::abs(interval - config().period_ns);
+    last_interval_ns_ = interval;
+  }
+  // A repeated sequence number with a newer stamp is the plant's handshake (state 0 once
+  // a period until a controller answers, then state 0 again as the run's first period):
+  // the stream starts afresh there, so the next interval is measured from the newest.
+  const bool repeated = continuing && s.sequence_number == last_seq_ &&
+                        s.sample_time_ns > last_sample_ns_;
+  if (!continuing || repeated || s.sequence_number > last_seq_) {
+    last_seq_ = s.sequence_number;
+    last_sample_ns_ = s.sample_time_ns;
+  }
+  // A window cannot miss more states than it has periods (a jump of millions is one
+  // discontinuity, not millions of losses).
+  gap = std::min<std::int64_t>(gap, config().deadline.window_ns / config().period_ns);
+  gap_window_.Add(now, static_cast<std::uint32_t>(gap), 1);
+  ProposeState(now, jitter, gap);
+}
+
+void DeadlineRule::ProposeState(std::int64_t now, std::int64_t jitter, std::int64_t gap) {
+  const auto& d = config().deadline;
+  const auto gaps = static_cast<std::int64_t>(gap_window_.hits());
+  const Level by_gap = gaps >= d.state_gap_error ? Level::kError
+                       : gaps >= d.state_gap_warn ? Level::kWarn
+                                                  : Level::kOk;
+  const Level by_jitter = jitter >= d.jitter_error_ns ? Level::kError
+                          : jitter >= d.jitter_warn_ns ? Level::kWarn
+                                                       : Level::kOk;
+  const Level desired = Max(by_gap, by_jitter);
+  if (!state_.Propose(desired, now, config().clear_hold_ns)) return;
+  std::string msg;
+  double value;
+  if (state_.level() == Level::kOk) {
+    msg = Fmt("state stream regular again: no gap in the last %.1f s, interval %.3f ms",
+              Sec(d.window_ns), Ms(last_interval_ns_));
+    value = Sec(last_interval_ns_);
+  } else if (by_jitter >= by_gap && jitter > 0) {
+    msg = Fmt("state interval %.3f ms is %.3f ms off the %.3f ms period (warn %.3f, error %.3f)",
+              Ms(last_interval_ns_), Ms(jitter), Ms(config().period_ns), Ms(d.jitter_warn_ns),
+              Ms(d.jitter_error_ns));
+    value = Sec(jitter);
+  } else {
+    msg = Fmt("%lld states missing from the stream in the last %.1f s (this gap %lld; warn %d, "
+              "error %d)",
+              static_cast<long long>(gaps), Sec(d.window_ns), static_cast<long long>(gap),
+              d.state_gap_warn, d.state_gap_error);
+    value = static_cast<double>(gaps);
+  }
+  Emit(state_, state_.previous(), "state", facts().plant_source, value, now, std::move(msg));
+}
+
+void DeadlineRule::CommandMisses(const bus::State& s, std::int64_t now) {
+  // Counters may only grow for one plant; if one went down, start counting afresh.
+  if (s.commands_late < base_late_ || s.commands_missing < base_missing_ ||
+      s.commands_rejected < base_rejected_) {
+    base_late_ = s.commands_late;
+    base_missing_ = s.commands_missing;
+    base_rejected_ = s.commands_rejected;
+  }
+  const std::uint64_t counted = (s.commands_late - base_late_) +
+                                (s.commands_missing - base_missing_) +
+                                (s.commands_rejected - base_rejected_);
+  base_late_ = s.commands_late;
+  base_missing_ = s.commands_missing;
+  base_rejected_ = s.commands_rejected;
+  const std::int64_t lat = s.command_latency_ns;
+  if (lat >= 0) loop_closed_ = true;
+  // Before the first command ever reached this plant (start-up, uncontrolled run) there is
+  // no deadline to miss.
+  if (!loop_closed_) return;
+  last_latency_ns_ = lat;
+  const std::uint64_t direct = (lat < 0 || lat > config().budget_ns()) ? 1 : 0;
+  const std::uint64_t misses = std::max(counted, direct);
+  totals().deadline_misses += misses;
+  miss_window_.Add(now, static_cast<std::uint32_t>(std::min<std::uint64_t>(misses, 1'000'000)), 1);
+  ProposeMisses(now, lat);
+}
+
+void DeadlineRule::ProposeMisses(std::int64_t now, std::int64_t lat) {
+  const auto& d = config().deadline;
+  const auto misses = static_cast<std::int64_t>(miss_window_.hits());
+  const Level desired = misses >= d.error_misses ? Level::kError
+                        : misses >= d.warn_misses ? Level::kWarn
+                                                  : Level::kOk;
+  if (!misses_.Propose(desired, now, config().clear_hold_ns)) return;
+  if (lat == -1) lat = last_latency_ns_;
+  std::string msg =
+      misses_.level() == Level::kOk
+          ? Fmt("no deadline miss in the last %.1f s (latency %.3f ms, budget %.3f ms)",
+                Sec(d.window_ns), Ms(lat), Ms(config().budget_ns()))
+          : Fmt("%lld commands late, missing or rejected in the last %.1f s (warn %d, error %d); "
+                "last state-to-command latency %s (budget %.3f ms)",
+                static_cast<long long>(misses), Sec(d.window_ns), d.warn_misses, d.error_misses,
+                lat < 0 ? "none: no command" : Fmt("%.3f ms", Ms(lat)).c_str(),
+                Ms(config().budget_ns()));
+  Emit(misses_, misses_.previous(), "command", facts().controller_source,
+       static_cast<double>(misses), now, std::move(msg));
+}
+
+}  // namespace riderless::monitor

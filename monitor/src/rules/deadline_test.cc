@@ -1,0 +1,81 @@
+// The deadline rule, through the engine on synthetic streams and on its own.
+
+#include "rules/deadline.h"
+
+#include "rules/rule_sim.h"
+
+namespace riderless::monitor {
+namespace {
+
+TEST(MonitorDeadline, LateCommandsAreDeadlineMisses) {
+  Sim sim;
+  sim.Steps(100, P{});
+  sim.Step(P{.latency_ns = 12'000'000});  // 12 ms > the 10 ms budget
+  EXPECT_EQ(sim.Current(Rule::kDeadline, "command"), L::kWarn) << sim.Dump();
+  sim.Steps(10, P{.latency_ns = 15'000'000});
+  EXPECT_EQ(sim.Current(Rule::kDeadline, "command"), L::kError) << sim.Dump();
+  const auto ev = sim.Find(Rule::kDeadline, "command");
+  ASSERT_EQ(ev.size(), 2u) << sim.Dump();
+  EXPECT_NE(ev[0].message.find("12.000 ms"), std::string::npos) << ev[0].message;
+  EXPECT_EQ(ev[1].value, 10);
+  EXPECT_EQ(sim.engine().summary().deadline_misses, 11u);
+  sim.Steps(kWindowClear + kClear, P{});
+  EXPECT_EQ(sim.Current(Rule::kDeadline, "command"), L::kOk) << sim.Dump();
+}
+
+TEST(MonitorDeadline, GapsAndJitterInTheStateStream) {
+  Sim sim;
+  sim.Steps(100, P{});
+  sim.Step(P{.state_jitter_ns = 6'000'000});
+  EXPECT_EQ(sim.Current(Rule::kDeadline, "state"), L::kWarn) << sim.Dump();
+  sim.Steps(200, P{});
+  EXPECT_EQ(sim.Current(Rule::kDeadline, "state"), L::kOk) << sim.Dump();
+  // States published but not seen: gaps in the sequence.
+  for (int i = 0; i < 12; ++i) {
+    sim.Step(P{});
+    sim.Step(P{.send_state = false});
+  }
+  EXPECT_EQ(sim.Current(Rule::kDeadline, "state"), L::kError) << sim.Dump();
+}
+
+TEST(MonitorDeadline, ThePlantsHandshakeIsNoGapInTheStateStream) {
+  // The plant repeats state 0 once a period until a controller answers (here after 9
+  // periods), then starts the run with state 0 again: no interval is 90 ms long.
+  Sim sim;
+  sim.Steps(9, P{.send_command = false, .repeat_sequence = true});
+  sim.Step(P{.repeat_sequence = true});
+  sim.Steps(300, P{});
+  EXPECT_EQ(sim.Find(Rule::kDeadline, "state").size(), 0u) << sim.Dump();
+  EXPECT_EQ(sim.Current(Rule::kDeadline, "state"), L::kOk);
+}
+
+TEST(MonitorDeadline, SlowComputeIsReported) {
+  Sim sim;
+  sim.Steps(10, P{.compute_ns = 2'000'000});
+  EXPECT_EQ(sim.Current(Rule::kDeadline, "compute"), L::kWarn) << sim.Dump();
+  sim.Step(P{.compute_ns = 6'000'000});
+  EXPECT_EQ(sim.Current(Rule::kDeadline, "compute"), L::kError);
+  EXPECT_NEAR(sim.Find(Rule::kDeadline, "compute").back().value, 6e-3, 1e-12);
+}
+
+TEST(MonitorDeadline, OnItsOwnCountsLateCommandsOnceTheLoopIsClosed) {
+  MonitorConfig c;
+  BicycleFacts facts{.bicycle_id = 1};
+  Recorder out;
+  DeadlineRule rule(c, facts, out);
+  bus::State s;
+  s.command_latency_ns = -1;  // start-up: no command yet, no deadline to miss
+  rule.OnState(s, Arrival::kFirst, 0);
+  EXPECT_EQ(out.summary.deadline_misses, 0u);
+  s.sequence_number = 1;
+  s.sample_time_ns = kPeriod;
+  s.command_latency_ns = 12'000'000;  // over the 10 ms budget
+  rule.OnState(s, Arrival::kSame, kPeriod);
+  EXPECT_EQ(out.summary.deadline_misses, 1u);
+  ASSERT_NE(rule.Find("command"), nullptr);
+  EXPECT_EQ(rule.Find("command")->level(), L::kWarn);
+  EXPECT_EQ(rule.Find("roll"), nullptr);
+}
+
+}  // namespace
+}  // namespace riderless::monitor

@@ -1,0 +1,49 @@
+// The saturation rule, through the engine on synthetic streams and on its own.
+
+#include "rules/saturation.h"
+
+#include "rules/rule_sim.h"
+
+namespace riderless::monitor {
+namespace {
+
+TEST(MonitorSaturation, SaturationWarnsOnTheFirstAndAlarmsOnTheFractionOfTheLastSecond) {
+  Sim sim;
+  sim.Steps(100, P{});
+  sim.Step(P{.saturated = true});
+  EXPECT_EQ(sim.Current(Rule::kSaturation, "controller"), L::kWarn) << sim.Dump();
+  // Half of the last second at the limit: ERROR.
+  for (int i = 0; i < 60; ++i) sim.Steps(1, P{.saturated = true});
+  EXPECT_EQ(sim.Current(Rule::kSaturation, "controller"), L::kError) << sim.Dump();
+  const auto ev = sim.Find(Rule::kSaturation, "controller");
+  ASSERT_GE(ev.size(), 2u);
+  EXPECT_EQ(ev[0].level, L::kWarn);
+  EXPECT_EQ(ev[1].level, L::kError);
+  EXPECT_GE(ev[1].value, 0.5);  // the fraction that crossed
+  EXPECT_NE(ev[1].message.find("actuator limit"), std::string::npos) << ev[1].message;
+  // Unsaturated again: ERROR steps down to WARN after a hold, and WARN to OK once the window
+  // has emptied and another hold passed.
+  sim.Steps(kWindowClear + kClear, P{});
+  EXPECT_EQ(sim.Levels(Rule::kSaturation, "controller"), (std::vector<L>{L::kWarn, L::kError, L::kWarn, L::kOk}));
+  EXPECT_EQ(sim.Current(Rule::kSaturation, "controller"), L::kOk) << sim.Dump();
+  EXPECT_EQ(sim.engine().summary().saturated_commands, 61u);
+}
+
+TEST(MonitorSaturation, OnItsOwnCountsSaturatedCommands) {
+  MonitorConfig c;
+  BicycleFacts facts{.bicycle_id = 1, .controller_source = 22};
+  Recorder out;
+  SaturationRule rule(c, facts, out);
+  bus::Command cmd;
+  cmd.saturated = true;
+  cmd.torque_unsaturated = 3.0;
+  rule.OnCommand(cmd, 0);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].level, L::kWarn);  // warn_on_any
+  EXPECT_EQ(out.events[0].source_id, 22u);   // the controller liveness knows
+  EXPECT_EQ(out.summary.saturated_commands, 1u);
+  EXPECT_EQ(rule.Worst(), L::kWarn);
+}
+
+}  // namespace
+}  // namespace riderless::monitor

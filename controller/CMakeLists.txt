@@ -2,16 +2,21 @@
 # swap, the loader that checks schedules off the real-time path, and the service.
 
 riderless_library(riderless_controller
-  SOURCES src/gain_scheduled_controller.cc src/schedule_loader.cc
-  DEPS riderless_gains riderless_model)
+  SOURCES src/gain_scheduled_controller.cc src/schedule_loader.cc src/controller_loop.cc
+  DEPS riderless_gains riderless_model riderless_stats)
+# The loop reads and writes the bus's plain message structs (riderless/bus/messages.h,
+# header-only, no vendor code) but links nothing of the bus, so its tests carry no DDS.
+target_include_directories(riderless_controller PUBLIC
+  $<TARGET_PROPERTY:riderless_bus,INTERFACE_INCLUDE_DIRECTORIES>)
 
 riderless_executable(riderless-controller
   SOURCES src/controller_main.cc src/controller_node.cc
-  DEPS riderless_controller riderless_bus riderless_process riderless_stats spdlog::spdlog nlohmann_json::nlohmann_json)
+  DEPS riderless_controller riderless_bus riderless_process spdlog::spdlog nlohmann_json::nlohmann_json)
 target_compile_definitions(riderless-controller PRIVATE
   RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")
 
 riderless_test(realtime_box_test SOURCES src/realtime_box_test.cc DEPS riderless_controller)
+riderless_test(controller_loop_test SOURCES src/controller_loop_test.cc DEPS riderless_controller)
 riderless_test(gain_scheduled_controller_test
   SOURCES src/gain_scheduled_controller_test.cc
   DEPS riderless_controller)

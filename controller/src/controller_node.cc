@@ -6,32 +6,19 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
 
+#include "bus_loop_io.h"
 #include "riderless/process/shutdown.h"
 
 namespace riderless::controller {
 namespace {
 
 using std::chrono::milliseconds;
-using std::chrono::nanoseconds;
-
-// A state the law must not act on: not finite, or beyond what a bicycle can do (a roll past
-// 90° has fallen, rates beyond 100 rad/s are a sensor fault, speeds outside −1..50 m/s too).
-bool Plausible(const bus::State& s) {
-  const double v[] = {s.phi, s.delta, s.phi_dot, s.delta_dot, s.speed};
-  for (double x : v) {
-    if (!std::isfinite(x)) return false;
-  }
-  return std::abs(s.phi) <= M_PI / 2 && std::abs(s.delta) <= M_PI / 2 &&
-         std::abs(s.phi_dot) <= 100 && std::abs(s.delta_dot) <= 100 && s.speed >= -1 &&
-         s.speed <= 50;
-}
 
 std::string ReadWholeFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -55,18 +42,22 @@ ControllerNode::ControllerNode(ControllerOptions options, ScheduleLoader loader)
   commands_ = participant_->CreateWriter<bus::Command>();
   pushes_ = participant_->CreateReader<bus::GainSchedule>({options_.bicycle_id});
   acks_ = participant_->CreateWriter<bus::GainScheduleAck>();
+  loop_inputs_ = std::make_unique<BusLoopInputs>(*states_);
+  loop_outputs_ = std::make_unique<BusLoopOutputs>(*commands_);
+  loop_ = std::make_unique<ControllerLoop>(
+      ControllerLoopOptions{.bicycle_id = options_.bicycle_id,
+                            .source_id = source_id_,
+                            .period_ns = std::chrono::nanoseconds(bus::kControlPeriod).count(),
+                            .failsafe_periods = options_.failsafe_periods,
+                            .inject_delay_ns = options_.inject_delay_us * 1000},
+      law_, *loop_inputs_, *loop_outputs_);
 }
 
 ControllerNode::~ControllerNode() = default;
 
-std::optional<PlantFacts> ControllerNode::Plant() const {
-  if (!plant_known_.load(std::memory_order_acquire)) return std::nullopt;
-  return PlantFacts{plant_model_name_, plant_actuator_limit_.load()};
-}
-
 void ControllerNode::Submit(const std::string& document, const std::string& source,
                             std::uint64_t request_id, bool from_bus) {
-  LoadResult r = loader_.Load(document, source, Plant());
+  LoadResult r = loader_.Load(document, source, loop_->plant());
   bus::GainScheduleAck ack;
   ack.bicycle_id = options_.bicycle_id;
   ack.source_id = source_id_;
@@ -155,7 +146,8 @@ void ControllerNode::LoaderLoop() {
     }
     law_.Reclaim();
     // What the loop only counted, said here, once per change.
-    const bool fs = in_failsafe_.load();
+    const ControllerLoopStats& st = loop_->stats();
+    const bool fs = st.in_failsafe.load();
     if (fs != was_failsafe) {
       if (fs) {
         spdlog::warn("failsafe: no valid state for {} periods, commanding zero torque",
@@ -165,11 +157,11 @@ void ControllerNode::LoaderLoop() {
       }
       was_failsafe = fs;
     }
-    if (const bool ended = plant_ended_.load(); ended != was_ended) {
+    if (const bool ended = st.plant_ended.load(); ended != was_ended) {
       if (ended) spdlog::info("the plant ended its run; waiting for the next one (no failsafe)");
       was_ended = ended;
     }
-    if (const auto inv = invalid_states_.load(); inv != invalid_logged) {
+    if (const auto inv = st.invalid_states.load(); inv != invalid_logged) {
       spdlog::warn("{} state sample(s) skipped as non-finite or impossible ({} in all)",
                    inv - invalid_logged, inv);
       invalid_logged = inv;
@@ -185,114 +177,7 @@ void ControllerNode::RealtimeLoop() {
     rt_granted_ = std::move(granted);
     if (options_.rt.enabled) rt_granted_["middleware_threads_raised"] = middleware_threads_raised_;
   }
-  const nanoseconds period = bus::kControlPeriod;
-  const std::int64_t failsafe_after_ns = options_.failsafe_periods * period.count();
-  bus::State incoming, state;
-  bus::Command cmd;
-  cmd.bicycle_id = options_.bicycle_id;
-  cmd.source_id = source_id_;
-  std::int64_t last_valid_ns = bus::MonotonicNowNs();
-  std::int64_t last_failsafe_cmd_ns = 0;
-  std::uint64_t last_sequence = 0;
-  std::uint32_t last_plant_source = 0;
-  bool seen_plant = false;  // before the first valid state there is nothing to fail safe from
-  ControlOutput out;
-  while (!stop_.load(std::memory_order_relaxed)) {
-    const bool ready = states_->Wait(period);
-    const std::int64_t t_recv = bus::MonotonicNowNs();
-    bool have = false;
-    if (ready) {
-      while (states_->Take(incoming)) {
-        if (incoming.bicycle_id != options_.bicycle_id) {
-          foreign_states_.fetch_add(1, std::memory_order_relaxed);
-          continue;
-        }
-        // Newest wins; a restarted plant (new source) starts its sequence again.
-        if (!have || incoming.source_id != state.source_id ||
-            incoming.sequence_number >= state.sequence_number) {
-          state = incoming;
-          have = true;
-        }
-      }
-    }
-    if (have && state.run_ended) {
-      // The plant's last state (sent more than once): its run is over. Nothing to answer and
-      // nothing to fail safe from until a plant starts a run again.
-      if (seen_plant || !plant_ended_.load(std::memory_order_relaxed)) {
-        runs_ended_.fetch_add(1, std::memory_order_relaxed);
-      }
-      plant_ended_.store(true, std::memory_order_relaxed);
-      seen_plant = false;
-      have = false;
-    } else if (have) {
-      plant_ended_.store(false, std::memory_order_relaxed);
-    }
-    if (have) {
-      states_seen_.fetch_add(1, std::memory_order_relaxed);
-      if (!Plausible(state)) {
-        invalid_states_.fetch_add(1, std::memory_order_relaxed);
-        have = false;
-      } else if (state.source_id == last_plant_source && state.sequence_number <= last_sequence &&
-                 last_sequence != 0) {
-        have = false;  // a duplicate or reordered old sample: nothing new to answer
-      }
-    }
-    if (have) {
-      seen_plant = true;
-      last_valid_ns = t_recv;
-      last_sequence = state.sequence_number;
-      last_plant_source = state.source_id;
-      if (!plant_known_.load(std::memory_order_relaxed)) {
-        plant_model_name_ = state.model_name.str();  // once; allocation here is a one-off
-        plant_actuator_limit_.store(state.actuator_limit);
-        plant_known_.store(true, std::memory_order_release);
-      }
-      in_failsafe_.store(false, std::memory_order_relaxed);
-      const ControlInput in{state.phi, state.delta, state.phi_dot, state.delta_dot, state.speed};
-      const bool controlled = law_.Update(in, out);
-      if (out.swapped) swaps_applied_.fetch_add(1, std::memory_order_relaxed);
-      cmd.state_sequence_number = state.sequence_number;
-      cmd.state_sample_time_ns = state.sample_time_ns;
-      cmd.torque = controlled ? out.torque : 0.0;
-      cmd.torque_unsaturated = controlled ? out.torque_unsaturated : 0.0;
-      cmd.saturated = out.saturated;
-      cmd.speed_clamped = out.speed_clamped;
-      cmd.failsafe = !controlled;
-      cmd.schedule_id = out.schedule_id;
-      if (out.saturated) saturated_.fetch_add(1, std::memory_order_relaxed);
-      if (out.speed_clamped) speed_clamped_.fetch_add(1, std::memory_order_relaxed);
-      if (options_.inject_delay_us > 0) {
-        const std::int64_t until = bus::MonotonicNowNs() + options_.inject_delay_us * 1000;
-        while (bus::MonotonicNowNs() < until) {
-        }
-      }
-      cmd.sent_time_ns = bus::MonotonicNowNs();
-      cmd.compute_time_ns = cmd.sent_time_ns - t_recv;
-      commands_->Write(cmd);
-      commands_sent_.fetch_add(1, std::memory_order_relaxed);
-      compute_ns_.Record(cmd.compute_time_ns);
-      // Meaningful only with the plant on this host (one CLOCK_MONOTONIC); the plant's own
-      // command_latency_ns is the cross-host figure.
-      sample_to_send_ns_.Record(cmd.sent_time_ns - state.sample_time_ns);
-    } else if (seen_plant && t_recv - last_valid_ns > failsafe_after_ns) {
-      // No valid state for too long: say so with zero torque, once a period.
-      if (!in_failsafe_.exchange(true, std::memory_order_relaxed)) {
-        failsafe_entries_.fetch_add(1, std::memory_order_relaxed);
-      }
-      if (t_recv - last_failsafe_cmd_ns >= period.count()) {
-        cmd.torque = 0;
-        cmd.torque_unsaturated = 0;
-        cmd.saturated = false;
-        cmd.speed_clamped = false;
-        cmd.failsafe = true;
-        cmd.sent_time_ns = t_recv;
-        cmd.compute_time_ns = 0;
-        commands_->Write(cmd);
-        failsafe_commands_.fetch_add(1, std::memory_order_relaxed);
-        last_failsafe_cmd_ns = t_recv;
-      }
-    }
-  }
+  while (!stop_.load(std::memory_order_relaxed)) loop_->RunOnce();
 }
 
 int ControllerNode::Run() {
@@ -334,21 +219,23 @@ int ControllerNode::Run() {
 
 nlohmann::json ControllerNode::Summary() const {
   std::lock_guard lock(loader_mutex_);
-  return {{"states", states_seen_.load()},
-          {"commands", commands_sent_.load()},
-          {"saturated_commands", saturated_.load()},
-          {"speed_clamped_commands", speed_clamped_.load()},
-          {"invalid_states", invalid_states_.load()},
-          {"foreign_states", foreign_states_.load()},
-          {"failsafe_entries", failsafe_entries_.load()},
-          {"failsafe_commands", failsafe_commands_.load()},
-          {"plant_runs_ended", runs_ended_.load()},
+  const ControllerLoopStats& st = loop_->stats();
+  return {{"states", st.states.load()},
+          {"commands", st.commands.load()},
+          {"commands_dropped", st.commands_dropped.load()},
+          {"saturated_commands", st.saturated.load()},
+          {"speed_clamped_commands", st.speed_clamped.load()},
+          {"invalid_states", st.invalid_states.load()},
+          {"foreign_states", st.foreign_states.load()},
+          {"failsafe_entries", st.failsafe_entries.load()},
+          {"failsafe_commands", st.failsafe_commands.load()},
+          {"plant_runs_ended", st.runs_ended.load()},
           {"schedules_accepted", accepted_},
           {"schedules_rejected", rejected_},
-          {"swaps_applied", swaps_applied_.load()},
+          {"swaps_applied", st.swaps_applied.load()},
           {"active_schedule_id", active_id_},
-          {"compute_us", compute_ns_.ToJson()},
-          {"sample_to_send_us", sample_to_send_ns_.ToJson()},
+          {"compute_us", loop_->compute_ns().ToJson()},
+          {"sample_to_send_us", loop_->sample_to_send_ns().ToJson()},
           {"rt", rt_granted_},
           {"swaps", swaps_}};
 }

@@ -1,7 +1,7 @@
 #pragma once
 
-// The controller process: the real-time loop (state in → command out) and the loader
-// thread (gain files and pushes in → acknowledgements out). Private to controller/.
+// The controller process: the real-time loop's thread (ControllerLoop on the bus: state in →
+// command out) and the loader thread (gain files and pushes in → acknowledgements out). Private to controller/.
 
 #include <atomic>
 #include <cstdint>
@@ -14,9 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "riderless/bus/bus.h"
+#include "riderless/controller/controller_loop.h"
 #include "riderless/controller/gain_scheduled_controller.h"
 #include "riderless/controller/schedule_loader.h"
-#include "riderless/stats/latency_histogram.h"
 #include "riderless/process/realtime.h"
 
 namespace riderless::controller {
@@ -48,7 +48,6 @@ class ControllerNode {
   void LoaderLoop();
   void Submit(const std::string& document, const std::string& source, std::uint64_t request_id,
               bool from_bus);
-  std::optional<PlantFacts> Plant() const;
 
   ControllerOptions options_;
   ScheduleLoader loader_;
@@ -62,20 +61,9 @@ class ControllerNode {
 
   std::atomic<bool> stop_{false};
 
-  // Written by the loop, read by the loader and the summary (relaxed: statistics only).
-  std::atomic<std::uint64_t> states_seen_{0}, commands_sent_{0}, saturated_{0},
-      speed_clamped_{0}, invalid_states_{0}, failsafe_entries_{0}, failsafe_commands_{0},
-      swaps_applied_{0}, foreign_states_{0}, runs_ended_{0};
-  std::atomic<bool> in_failsafe_{false};
-  std::atomic<bool> plant_ended_{false};  // the last state said run_ended
-  std::atomic<bool> plant_known_{false};
-  // Plant facts: the loop writes them once, before setting plant_known_.
-  std::string plant_model_name_;
-  std::atomic<double> plant_actuator_limit_{0};
-
-  // Histograms are the loop's alone while it runs; read after it stopped.
-  stats::LatencyHistogram compute_ns_{20'000};
-  stats::LatencyHistogram sample_to_send_ns_{100'000};
+  std::unique_ptr<LoopInputs> loop_inputs_;
+  std::unique_ptr<LoopOutputs> loop_outputs_;
+  std::unique_ptr<ControllerLoop> loop_;
 
   // The loader's view.
   mutable std::mutex loader_mutex_;  // guards the fields below; never taken by the loop

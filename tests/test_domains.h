@@ -29,6 +29,8 @@ enum TestDomain : int {
   kDomainRunInterrupted = kDomainManyBicycles + 1,
   kDomainBusFilter = kDomainRunInterrupted + 1,  // +pairing
   kDomainNextFree = kDomainBusFilter + kPairings,
+  // Issue 17 (185–199).
+  kDomainRunScenarioFile = 185,
 };
 
 }  // namespace riderless::testing

@@ -29,6 +29,8 @@ enum TestDomain : int {
   kDomainRunInterrupted = kDomainManyBicycles + 1,
   kDomainBusFilter = kDomainRunInterrupted + 1,  // +pairing
   kDomainNextFree = kDomainBusFilter + kPairings,
+  // Issue 16's (explicit, inside its range 170-184 while engineers work at once).
+  kDomainBenchLoop = 170,
 };
 
 }  // namespace riderless::testing

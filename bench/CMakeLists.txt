@@ -4,11 +4,16 @@
 
 riderless_library(riderless_bench
   SOURCES src/distribution.cc src/measurement.cc src/baselines.cc src/report.cc src/ping_pong.cc
-  DEPS riderless_bus riderless_process nlohmann_json::nlohmann_json Threads::Threads)
+    src/loop_bench.cc
+  DEPS riderless_bus riderless_process riderless_plant_sim nlohmann_json::nlohmann_json
+    Threads::Threads)
 
 riderless_executable(riderless-bench
   SOURCES src/bench_main.cc
   DEPS riderless_bench riderless_bus riderless_process CLI11::CLI11)
+# --loop runs the real services; the raw-API floor runs beside ddsperf.
+add_dependencies(riderless-bench riderless-plant riderless-controller riderless-raw-cyclonedds
+  riderless-raw-fastdds)
 
 riderless_test(bench_report_test SOURCES src/report_test.cc DEPS riderless_bench)
 
@@ -20,3 +25,14 @@ riderless_executable(riderless-bench-swaps
        nlohmann_json::nlohmann_json)
 target_compile_definitions(riderless-bench-swaps PRIVATE
   RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")
+
+# The raw-API floor (bench/raw/): the bench's round trip on each vendor's own API, with the
+# bus's types, topics and QoS — the one place outside bus/ that includes a vendor
+# header, because measuring the vendor without the bus is its point. riderless-bench runs
+# them beside ddsperf (baselines.h); they are measurement tools, not part of the system.
+add_executable(riderless-raw-cyclonedds raw/cyclonedds_ping_pong.c)
+target_link_libraries(riderless-raw-cyclonedds PRIVATE riderless_idl_cyclonedds)
+target_compile_options(riderless-raw-cyclonedds PRIVATE -Wall -Wextra)
+add_executable(riderless-raw-fastdds raw/fastdds_ping_pong.cc)
+target_link_libraries(riderless-raw-fastdds PRIVATE riderless_idl_fastdds)
+target_compile_options(riderless-raw-fastdds PRIVATE -Wall -Wextra)

@@ -31,6 +31,8 @@ enum TestDomain : int {
   kDomainNextFree = kDomainBusFilter + kPairings,
   // Issue 17 (185–199).
   kDomainRunScenarioFile = 185,
+  // Issue 16's (explicit, inside its range 170-184 while engineers work at once).
+  kDomainBenchLoop = 170,
 };
 
 }  // namespace riderless::testing

@@ -9,9 +9,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "riderless/process/child_process.h"
 
@@ -164,6 +166,17 @@ std::string LoopbackCycloneConfig() {
 )";
 }
 
+namespace {
+// The loopback-only Cyclone configuration in a file of its own for one baseline run; "" if it
+// cannot be written. The caller removes it.
+std::string WriteLoopbackConfig(const std::string& dir, const std::string& what) {
+  const std::string path = dir + "/riderless-bench-" + what + "-" + std::to_string(::getpid()) + ".xml";
+  std::ofstream out(path);
+  out << LoopbackCycloneConfig();
+  return out ? path : "";
+}
+}  // namespace
+
 BaselineResult RunDdsperf(const BaselineOptions& o) {
   BaselineResult r;
   r.note = "real round trip: 2 x what ddsperf prints (it prints half the round trip); "
@@ -175,14 +188,10 @@ BaselineResult RunDdsperf(const BaselineOptions& o) {
     r.error = "ddsperf not found on PATH (Debian package cyclonedds-tools)";
     return r;
   }
-  const std::string config = o.work_dir + "/riderless-bench-ddsperf-" + std::to_string(::getpid()) + ".xml";
-  {
-    std::ofstream out(config);
-    out << LoopbackCycloneConfig();
-    if (!out) {
-      r.error = "cannot write " + config;
-      return r;
-    }
+  const std::string config = WriteLoopbackConfig(o.work_dir, "ddsperf");
+  if (config.empty()) {
+    r.error = "cannot write the Cyclone configuration in " + o.work_dir;
+    return r;
   }
   const std::map<std::string, std::string> env = {{"CYCLONEDDS_URI", "file://" + config}};
   const double rate_hz = 1e9 / static_cast<double>(o.period_ns);
@@ -269,6 +278,75 @@ BaselineResult RunCyclictest(const BaselineOptions& o) {
   }
   if (!r.figures) r.error = why;
   ::unlink(json.c_str());
+  return r;
+}
+
+BaselineResult RunRawPingPong(const BaselineOptions& o, const std::string& bin_dir,
+                              const std::string& ping_vendor, const std::string& pong_vendor) {
+  BaselineResult r;
+  r.note = "the bench's round trip on the vendors' own APIs (bench/raw/): same types, topics, "
+           "QoS and period, loopback only; nearest-rank percentiles of the answered cycles";
+  const std::string ping_exe = bin_dir + "/riderless-raw-" + ping_vendor;
+  const std::string pong_exe = bin_dir + "/riderless-raw-" + pong_vendor;
+  for (const auto& exe : {ping_exe, pong_exe}) {
+    if (::access(exe.c_str(), X_OK) != 0) {
+      r.error = exe + " not found (built with riderless-bench, in the same folder)";
+      return r;
+    }
+  }
+  const std::string config = WriteLoopbackConfig(o.work_dir, "raw");
+  if (config.empty()) {
+    r.error = "cannot write the Cyclone configuration in " + o.work_dir;
+    return r;
+  }
+  const std::map<std::string, std::string> env = {{"CYCLONEDDS_URI", "file://" + config}};
+  const std::string domain = std::to_string(o.domain_id);
+  const std::int64_t period_us = std::max<std::int64_t>(50, o.period_ns / 1000);
+  const auto cycles = std::max<std::int64_t>(
+      10, static_cast<std::int64_t>(o.seconds * 1e6 / static_cast<double>(period_us)));
+  const std::vector<std::string> ping_argv = {ping_exe, "ping", "--domain", domain, "--period-us",
+                                              std::to_string(period_us), "--cycles",
+                                              std::to_string(cycles), "--warmup", "100"};
+  for (const auto& a : ping_argv) r.command += (r.command.empty() ? "" : " ") + a;
+  r.command += "  (and: " + pong_exe + " pong --domain " + domain + ")";
+  try {
+    ChildProcess pong({pong_exe, "pong", "--domain", domain, "--duration",
+                       std::to_string(static_cast<int>(std::ceil(o.seconds)) + 40)},
+                      env);
+    ChildProcess ping(ping_argv, env);
+    const int rc = ping.Wait(std::chrono::milliseconds(static_cast<int>(o.seconds * 1000) + 30000));
+    pong.Stop(SIGTERM, 3s);
+    if (rc != 0) {
+      if (rc == -1) ping.Kill();
+      r.error = "raw ping exited " + std::to_string(rc) + ": " + Tail(ping.Stderr());
+    } else {
+      std::vector<double> rtt_us;
+      std::uint64_t lost = 0;
+      for (const std::string& line : ping.StdoutLines()) {
+        const long long ns = std::stoll(line);
+        if (ns < 0) {
+          ++lost;
+        } else {
+          rtt_us.push_back(static_cast<double>(ns) / 1e3);
+        }
+      }
+      if (rtt_us.empty()) {
+        r.error = "the raw ping got no answer in its run";
+      } else {
+        std::sort(rtt_us.begin(), rtt_us.end());
+        auto q = [&](double f) {
+          const auto rank = static_cast<std::size_t>(std::ceil(f * static_cast<double>(rtt_us.size())));
+          return rtt_us[std::min(rtt_us.size() - 1, rank > 0 ? rank - 1 : 0)];
+        };
+        r.figures = BaselineFigures{q(0.5), q(0.9), q(0.99), rtt_us.back(), rtt_us.size()};
+        r.note += "; " + std::to_string(lost) + " of " + std::to_string(lost + rtt_us.size()) +
+                  " cycles unanswered within their period";
+      }
+    }
+  } catch (const std::exception& e) {
+    r.error = std::string("could not run the raw ping-pong: ") + e.what();
+  }
+  ::unlink(config.c_str());
   return r;
 }
 

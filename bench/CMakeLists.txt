@@ -4,7 +4,8 @@
 
 riderless_library(riderless_bench
   SOURCES src/distribution.cc src/measurement.cc src/baselines.cc src/report.cc src/ping_pong.cc
-  DEPS riderless_bus riderless_process nlohmann_json::nlohmann_json Threads::Threads)
+  DEPS riderless_bus riderless_process nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE_DEPS riderless_input)
 
 riderless_executable(riderless-bench
   SOURCES src/bench_main.cc

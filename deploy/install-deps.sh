@@ -18,6 +18,8 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev rt-tests procps
   # network namespaces, packet filtering (multi-host tests), plots
   iproute2 nftables gnuplot-nox
+  # fuzzing (libFuzzer needs clang; deploy/fuzz.sh)
+  clang-14 libfuzzer-14-dev
 )
 
 if [ "$(id -u)" -ne 0 ]; then

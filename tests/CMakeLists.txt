@@ -99,3 +99,13 @@ riderless_test(bus_filter_test
   SOURCES bus_filter_test.cc
   DEPS riderless_test_support riderless_bus
   LABELS dds TIMEOUT 90)
+
+# Hostile gain documents from a participant of the test's own, at a controller in a real-time
+# run (issue 10): each refused with its limit, no period missed, the bicycle upright.
+riderless_test(hostile_gains_test
+  SOURCES hostile_gains_test.cc
+  DEPS riderless_test_support riderless_gains riderless_bus nlohmann_json::nlohmann_json
+  LABELS realtime TIMEOUT 150 SERIAL)
+if(TARGET hostile_gains_test)
+  add_dependencies(hostile_gains_test riderless-plant riderless-controller)
+endif()

@@ -29,6 +29,10 @@ enum TestDomain : int {
   kDomainRunInterrupted = kDomainManyBicycles + 1,
   kDomainBusFilter = kDomainRunInterrupted + 1,  // +pairing
   kDomainNextFree = kDomainBusFilter + kPairings,
+  // From here on each engineer's tests take explicit ids in their own range (issue 10: 70–84).
+  kDomainGainsCliForcePush = 70,  // gains/tools/cli_test.sh: push --force, nobody listening
+  kDomainHostileGains = 71,       // +vendor (2)
+
 };
 
 }  // namespace riderless::testing

@@ -29,6 +29,13 @@ enum TestDomain : int {
   kDomainRunInterrupted = kDomainManyBicycles + 1,
   kDomainBusFilter = kDomainRunInterrupted + 1,  // +pairing
   kDomainNextFree = kDomainBusFilter + kPairings,
+
+  // Issue 11's range, 85–104 (explicit values while engineers work in parallel).
+  kDomainOwnershipForeign = 85,  // +pairing
+  kDomainOwnershipKill = 89,     // +pairing
+  kDomainOwnershipFreeze = 93,   // +pairing
+  kDomainFailoverTime = 97,      // +pairing
+  kDomainRunStandby = 101,
 };
 
 }  // namespace riderless::testing

@@ -63,6 +63,11 @@ struct State {
   BoundedString<64> model_name;
   double actuator_limit = 0;
   bool run_ended = false;
+  BoundedString<40> commander;
+  std::uint32_t commander_source_id = 0;
+  std::uint64_t commander_changes = 0;
+  std::uint64_t foreign_commands = 0;
+  BoundedString<40> foreign_writer;
   bool operator==(const State&) const = default;
 };
 
@@ -80,6 +85,7 @@ struct Command {
   bool speed_clamped = false;
   bool failsafe = false;
   BoundedString<64> schedule_id;
+  std::int32_t ownership_strength = 0;
   bool operator==(const Command&) const = default;
 };
 

@@ -5,6 +5,7 @@
 #include "rules/bus_topic.h"
 #include "rules/deadline.h"
 #include "rules/gains.h"
+#include "rules/intrusion.h"
 #include "rules/liveness.h"
 #include "rules/roll.h"
 #include "rules/saturation.h"
@@ -18,6 +19,7 @@ std::string_view RuleName(Rule rule) {
     case Rule::kRoll: return "roll";
     case Rule::kLiveness: return "liveness";
     case Rule::kGains: return "gains";
+    case Rule::kIntrusion: return "intrusion";
   }
   return "?";
 }
@@ -36,6 +38,7 @@ class BicycleRules {
     rules_.push_back(std::make_unique<RollRule>(config, facts_, out));
     rules_.push_back(std::make_unique<DeadlineRule>(config, facts_, out));
     rules_.push_back(std::make_unique<GainsRule>(config, facts_, out));
+    rules_.push_back(std::make_unique<IntrusionRule>(config, facts_, out));
     for (const auto& r : rules_) all_.push_back(r.get());
     all_.push_back(&liveness_);
   }
@@ -43,9 +46,14 @@ class BicycleRules {
   void OnState(const bus::State& s, std::int64_t now) {
     const Arrival arrival = liveness_.ObserveState(s, now);
     if (arrival == Arrival::kSecond) return;
+    commander_source_ = s.commander_source_id;
     for (BicycleRule* r : all_) r->OnState(s, arrival, now);
   }
   void OnCommand(const bus::Command& c, std::int64_t now) {
+    // Where the plant says whose commands it applies, only those count: the command topic's
+    // ownership hands a reader a standby's command now and then (when the one in charge
+    // is a moment late), and a foreign one's is the intrusion rule's business.
+    if (commander_source_ != 0 && c.source_id != commander_source_) return;
     if (liveness_.ObserveCommand(c, now) == Arrival::kSecond) return;
     for (BicycleRule* r : all_) r->OnCommand(c, now);
   }
@@ -72,6 +80,7 @@ class BicycleRules {
 
  private:
   BicycleFacts facts_;
+  std::uint32_t commander_source_ = 0;  // the plant's controller in charge, 0 while unknown
   LivenessRule liveness_;
   std::vector<std::unique_ptr<BicycleRule>> rules_;
   std::vector<BicycleRule*> all_;  // rules_ then liveness_

@@ -43,6 +43,7 @@ struct RunOptions {
   bool json = false;
   bool no_monitor = false;
   bool no_controller = false;
+  bool standby = false;  ///< a hot standby controller beside the primary
   bool rt = false;
   std::vector<std::string> plant_args, controller_args, monitor_args;
 };
@@ -89,7 +90,7 @@ int Run(const RunOptions& o) {
   const bool controlled = !o.no_controller && !Uncontrolled(o.scenario);
   riderless::process::InstallShutdownHandlers();
 
-  std::unique_ptr<ChildProcess> monitor, controller, plant;
+  std::unique_ptr<ChildProcess> monitor, controller, standby, plant;
   if (!o.no_monitor) {
     auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain);
     argv.push_back("--json");
@@ -108,6 +109,13 @@ int Run(const RunOptions& o) {
     argv.insert(argv.end(), o.controller_args.begin(), o.controller_args.end());
     controller = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
                                                 ChildProcess::Stderr::kInherit);
+    if (o.standby) {
+      // The same controller with a lower OWNERSHIP_STRENGTH: it computes every period and
+      // the plant takes its commands when the primary stops (README, "Failover").
+      argv.push_back("--standby");
+      standby = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
+                                               ChildProcess::Stderr::kInherit);
+    }
   }
   {
     auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain);
@@ -132,7 +140,8 @@ int Run(const RunOptions& o) {
       plant_rc = plant->Stop(SIGINT, 5s);
       break;
     }
-    if (controller && !controller->Running()) {
+    // With a standby, one controller may stop: the other steers (that is the point).
+    if (controller && !controller->Running() && !(standby && standby->Running())) {
       std::cerr << "riderless run: the controller exited early (code " << controller->Wait(0ms)
                 << ")\n";
       plant_rc = plant->Stop(SIGINT, 5s);
@@ -144,8 +153,10 @@ int Run(const RunOptions& o) {
   // and then stopped as a loss).
   if (monitor) ::kill(monitor->pid(), SIGINT);
   if (controller) ::kill(controller->pid(), SIGINT);
+  if (standby) ::kill(standby->pid(), SIGINT);
   const int monitor_rc = monitor ? monitor->Stop(SIGINT, 5s) : 0;
   const int controller_rc = controller ? controller->Stop(SIGINT, 5s) : 0;
+  const int standby_rc = standby ? standby->Stop(SIGINT, 5s) : 0;
   if (monitor && !monitor->Stderr().empty() && !o.json) std::cerr << monitor->Stderr();
 
   nlohmann::json summary = {{"scenario", o.scenario},
@@ -157,10 +168,12 @@ int Run(const RunOptions& o) {
                               {"monitor", o.no_monitor ? nlohmann::json(nullptr) : nlohmann::json(monitor_mw)}}},
                             {"plant", LastJsonLine(*plant)},
                             {"controller", controller ? LastJsonLine(*controller) : nullptr},
+                            {"standby", standby ? LastJsonLine(*standby) : nullptr},
                             {"monitor", monitor ? LastJsonLine(*monitor) : nullptr},
                             {"monitor_events", monitor ? EventLines(*monitor) : nullptr},
                             {"exit_codes",
-                             {{"plant", plant_rc}, {"controller", controller_rc}, {"monitor", monitor_rc}}},
+                             {{"plant", plant_rc}, {"controller", controller_rc},
+                              {"standby", standby_rc}, {"monitor", monitor_rc}}},
                             {"interrupted", interrupted}};
   if (o.json) {
     std::cout << summary.dump() << std::endl;
@@ -170,7 +183,9 @@ int Run(const RunOptions& o) {
   // Success is the services' own verdicts: the plant ran to its end, the others stopped
   // cleanly when asked.
   if (interrupted) return 130;
-  return plant_rc == 0 && controller_rc == 0 ? 0 : 1;
+  // With a standby, the run needs one of the two to have steered to the end.
+  const bool steered = standby ? controller_rc == 0 || standby_rc == 0 : controller_rc == 0;
+  return plant_rc == 0 && steered ? 0 : 1;
 }
 
 }  // namespace
@@ -203,6 +218,9 @@ Subcommand AddRun(CLI::App& riderless) {
   run->add_flag("--json", o->json, "print one JSON object: {\"plant\":…, \"controller\":…, \"monitor\":…, \"monitor_events\": […]}");
   run->add_flag("--no-monitor", o->no_monitor, "do not start the monitor");
   run->add_flag("--no-controller", o->no_controller, "run without a controller (the bicycle falls)");
+  run->add_flag("--standby", o->standby,
+                "also start a hot standby controller (riderless-controller --standby): it takes "
+                "over when the primary stops");
   run->add_flag("--rt", o->rt, "plant and controller loops ask for SCHED_FIFO and locked memory");
   run->add_option("--plant-arg", o->plant_args, "extra argument for riderless-plant (repeatable)");
   run->add_option("--controller-arg", o->controller_args, "extra argument for riderless-controller (repeatable)");

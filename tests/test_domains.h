@@ -37,6 +37,13 @@ enum TestDomain : int {
   kDomainGainsCliForcePush = 70,  // gains/tools/cli_test.sh: push --force, nobody listening
   kDomainHostileGains = 71,       // +vendor (2)
 
+
+  // Issue 11's range, 85–104 (explicit values while engineers work in parallel).
+  kDomainOwnershipForeign = 85,  // +pairing
+  kDomainOwnershipKill = 89,     // +pairing
+  kDomainOwnershipFreeze = 93,   // +pairing
+  kDomainFailoverTime = 97,      // +pairing
+  kDomainRunStandby = 101,
 };
 
 }  // namespace riderless::testing

@@ -82,10 +82,12 @@ void HardwareGateway::TakeFrame(const board::SensorFrame& f, std::int64_t now) {
     // A repeat or an old frame is nothing new, unless the link was lost: then it may be a
     // board that restarted its sequence.
     if ((gap == 0 || gap > 0x8000) && !was_lost) return;
-    if (gap > 1 && gap <= 0x8000) n_.lost_frames += gap - 1u;
+    // Frames we flushed ourselves (Drain) were delivered, not lost.
+    if (gap > 1 && gap <= 0x8000 && !drained_) n_.lost_frames += gap - 1u;
     if (gap == 1 && !was_lost && now - last_arrival_ns_ > period_ns * 3 / 2) ++n_.late_frames;
   }
   if (new_frame_) ++n_.stale_frames;  // the one before it was never acted on
+  drained_ = false;
   const std::uint64_t previous_period = state_.period;
   PlantState s = estimator_.Update(f);
   if (start_pending_) {
@@ -259,6 +261,7 @@ void HardwareGateway::SendHeartbeat(bool ready) {
 void HardwareGateway::Drain() {
   if (port_.is_open()) ::tcflush(port_.fd(), TCIFLUSH);
   splitter_.Reset();
+  drained_ = true;
 }
 
 void HardwareGateway::StartRun() { start_pending_ = true; }

@@ -21,6 +21,7 @@
 
 #include "riderless/bus/options.h"
 #include "riderless/plant/scenario.h"
+#include "riderless/security/deployment.h"
 #include "riderless/process/child_process.h"
 #include "riderless/process/cli.h"
 #include "riderless/process/shutdown.h"
@@ -49,6 +50,7 @@ struct RunOptions {
   bool rt = false;
   bool hardware_emulator = false;  // the plant as the gateway to an emulated board on a pty
   int baud = 460800;
+  std::string security;
   std::vector<std::string> plant_args, controller_args, monitor_args, board_args;
 };
 
@@ -79,8 +81,23 @@ nlohmann::json EventLines(const ChildProcess& p) {
   return events;
 }
 
-std::vector<std::string> Common(const std::string& bin, const std::string& mw, int domain) {
-  return {bin, "--middleware", mw, "--domain", std::to_string(domain)};
+std::vector<std::string> Common(const std::string& bin, const std::string& mw, int domain,
+                                const std::string& security) {
+  std::vector<std::string> argv = {bin, "--middleware", mw, "--domain", std::to_string(domain)};
+  if (!security.empty()) argv.insert(argv.end(), {"--security", security});
+  return argv;
+}
+
+// Every service's files checked before any starts: a bad one is this command's error (one
+// line, exit 2), not three services' failures to read.
+void CheckSecurityUpFront(const RunOptions& o,
+                          const std::vector<std::pair<std::string, std::string>>& roles) {
+  if (o.security.empty()) return;
+  riderless::security::CheckOptions check;
+  check.domain_id = o.domain;
+  for (const auto& [identity, vendor] : roles) {
+    riderless::security::CheckIdentity(o.security, identity, vendor, check);
+  }
 }
 
 int Run(const RunOptions& o) {
@@ -92,6 +109,10 @@ int Run(const RunOptions& o) {
   // The scenario says whether it has a controller (a file's "controlled": false too); read
   // here as the plant will, so a bad file stops the run before any service starts.
   const bool controlled = !o.no_controller && riderless::plant::LoadScenario(o.scenario).controlled;
+  std::vector<std::pair<std::string, std::string>> roles = {{"plant", plant_mw}};
+  if (controlled) roles.emplace_back("controller", controller_mw);
+  if (!o.no_monitor) roles.emplace_back("monitor", monitor_mw);
+  CheckSecurityUpFront(o, roles);
   riderless::process::InstallShutdownHandlers();
 
   std::unique_ptr<ChildProcess> monitor, controller, standby, plant, board;
@@ -111,7 +132,7 @@ int Run(const RunOptions& o) {
     }
   }
   if (!o.no_monitor) {
-    auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain);
+    auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain, o.security);
     argv.push_back("--json");
     if (!controlled) argv.push_back("--no-controller");
     if (o.mode == "lockstep") argv.push_back("--lockstep");
@@ -120,7 +141,7 @@ int Run(const RunOptions& o) {
                                              ChildProcess::Stderr::kCapture);
   }
   if (controlled) {
-    auto argv = Common(dir + "/riderless-controller", controller_mw, o.domain);
+    auto argv = Common(dir + "/riderless-controller", controller_mw, o.domain, o.security);
     argv.push_back("--json");
     if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
     if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
@@ -137,7 +158,7 @@ int Run(const RunOptions& o) {
     }
   }
   {
-    auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain);
+    auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain, o.security);
     if (board) {
       // The board's clock paces the run and its scenario says when it is over.
       argv.insert(argv.end(), {"--hardware", link, "--baud", std::to_string(o.baud), "--json"});
@@ -254,6 +275,10 @@ Subcommand AddRun(CLI::App& riderless) {
   run->add_flag("--standby", o->standby,
                 "also start a hot standby controller (riderless-controller --standby): it takes "
                 "over when the primary stops");
+  run->add_option("--security", o->security,
+                  "DDS Security: a directory made by `riderless security init`; each service "
+                  "uses its own identity (default: $RIDERLESS_SECURITY, else plain DDS)")
+      ->envname("RIDERLESS_SECURITY");
   run->add_flag("--rt", o->rt, "plant and controller loops ask for SCHED_FIFO and locked memory");
   run->add_option("--plant-arg", o->plant_args, "extra argument for riderless-plant (repeatable)");
   run->add_option("--controller-arg", o->controller_args, "extra argument for riderless-controller (repeatable)");

@@ -33,6 +33,7 @@ endif()
 #   process    what every executable does as a process: command line, signals, real time,
 #              child processes, the stall witness
 #   model      the LPV bicycle: A(v), B, from the paper or from geometry
+#   board      the board link: frame codec, raw-reading calibration, serial port
 #   gains      gain schedule file, closed-loop check, LMI synthesis
 #   plant      riderless-plant
 #   controller riderless-controller
@@ -41,7 +42,7 @@ endif()
 #   tools      riderless (umbrella: runs plant, controller and monitor together)
 #   tests      multi-process integration tests
 # RIDERLESS_COMPONENTS builds a subset (e.g. "model;gains") for work on one layer.
-set(RIDERLESS_ALL_COMPONENTS idl bus stats process model gains plant controller monitor bench tools tests)
+set(RIDERLESS_ALL_COMPONENTS idl bus stats process model board gains plant controller monitor bench tools tests)
 set(RIDERLESS_COMPONENTS "${RIDERLESS_ALL_COMPONENTS}" CACHE STRING "Folders to build")
 foreach(component IN LISTS RIDERLESS_ALL_COMPONENTS)
   if(component IN_LIST RIDERLESS_COMPONENTS AND EXISTS ${CMAKE_SOURCE_DIR}/${component}/CMakeLists.txt)

@@ -29,6 +29,16 @@ enum TestDomain : int {
   kDomainRunInterrupted = kDomainManyBicycles + 1,
   kDomainBusFilter = kDomainRunInterrupted + 1,  // +pairing
   kDomainNextFree = kDomainBusFilter + kPairings,
+
+  // Issue 13 (the hardware gateway through the board emulator): explicit ids in 125–139.
+  kDomainHardwareControlled = 125,
+  kDomainHardwareSlap = 126,
+  kDomainHardwareUncontrolled = 127,
+  kDomainHardwareCorrupt = 128,
+  kDomainHardwareKilled = 129,
+  kDomainHardwareUnplug = 130,
+  kDomainHardwareWrongBaud = 131,
+  kDomainHardwareRun = 132,
 };
 
 }  // namespace riderless::testing

@@ -169,9 +169,7 @@ TEST(HardwareGateway, RiderlessRunClosesTheLoopThroughTheEmulatedBoard) {
   EXPECT_EQ(j["plant"]["mode"], "hardware");
   EXPECT_GT(j["plant"]["link"]["frames"].get<int>(), 1000) << j["plant"].dump(2);
   EXPECT_EQ(j["controller"]["plant_runs_ended"], 1) << j["controller"].dump(2);
-  for (const auto& e : j["monitor_events"]) {
-    if (e["rule"] == "roll") EXPECT_NE(e["level"], "ERROR") << e.dump();  // never without a measurement
-  }
+  for (const auto& e : j["monitor_events"]) EXPECT_NE(e["rule"], "link") << e.dump();
 }
 
 TEST(HardwareGateway, SlappedBicycleRecoversThroughTheSerialLink) {
@@ -258,7 +256,7 @@ TEST(HardwareGateway, KilledGatewayLeavesTheMotorZeroedWithinTwoPeriods) {
               after_kill_ms, after_valid_ms);
 }
 
-TEST(HardwareGateway, UnpluggedBoardIsAnErrorUntilTheGatewayReconnects) {
+TEST(HardwareGateway, UnpluggedBoardIsALinkErrorUntilTheGatewayReconnects) {
   StallWitness witness;
   BoardRun run("paper-controlled", kDomainHardwareUnplug, {"--unplug-at", "4", "--unplug-ms", "300"},
                {}, true, true);
@@ -277,17 +275,20 @@ TEST(HardwareGateway, UnpluggedBoardIsAnErrorUntilTheGatewayReconnects) {
   ASSERT_TRUE(controller.is_object()) << run.controller->Describe();
   EXPECT_GE(controller["failsafe_entries"].get<int>(), 1) << controller.dump(2);
   EXPECT_GT(controller["commands"].get<int>(), 900) << controller.dump(2);
-  // The monitor said ERROR while the link was down (no measurement: phi not finite), and OK
-  // once it was back.
+  // The monitor said ERROR about the link while it was down, and OK once it was back.
   const auto events = MonitorEvents(*run.monitor);
   int error_at = -1, ok_after = -1;
   for (int i = 0; i < static_cast<int>(events.size()); ++i) {
-    if (events[i]["rule"] != "roll") continue;
+    if (events[i]["rule"] != "link") continue;
     if (events[i]["level"] == "ERROR" && error_at < 0) error_at = i;
     if (events[i]["level"] == "OK" && error_at >= 0 && ok_after < 0) ok_after = i;
   }
   EXPECT_GE(error_at, 0) << nlohmann::json(events).dump(2);
   EXPECT_GT(ok_after, error_at) << nlohmann::json(events).dump(2);
+  // A state without measurement is the link rule's, not a broken roll.
+  for (const auto& e : events) {
+    if (e["rule"] == "roll") EXPECT_NE(e["level"], "ERROR") << e.dump();
+  }
 }
 
 TEST(HardwareGateway, WrongBaudRateIsGarbageCountedNotACrash) {

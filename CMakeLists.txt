@@ -29,6 +29,7 @@ endif()
 # Layers, bottom up. Each folder only uses the ones above it in this list.
 #   idl        topic types, generated for both vendors
 #   services   middleware-neutral bus; the only place with vendor headers
+#   live       metrics registry, Prometheus format, HTTP server (no DDS, no bicycle)
 #   model      the LPV bicycle: A(v), B, from the paper or from geometry
 #   gains      gain schedule file, closed-loop check, LMI synthesis
 #   plant      riderless-plant
@@ -38,7 +39,7 @@ endif()
 #   tools      riderless (umbrella: runs plant, controller and monitor together)
 #   tests      multi-process integration tests
 # RIDERLESS_COMPONENTS builds a subset (e.g. "model;gains") for work on one layer.
-set(RIDERLESS_ALL_COMPONENTS idl services model gains plant controller monitor bench tools tests)
+set(RIDERLESS_ALL_COMPONENTS idl services live model gains plant controller monitor bench tools tests)
 set(RIDERLESS_COMPONENTS "${RIDERLESS_ALL_COMPONENTS}" CACHE STRING "Folders to build")
 foreach(component IN LISTS RIDERLESS_ALL_COMPONENTS)
   if(component IN_LIST RIDERLESS_COMPONENTS AND EXISTS ${CMAKE_SOURCE_DIR}/${component}/CMakeLists.txt)

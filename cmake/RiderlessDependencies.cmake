@@ -33,6 +33,12 @@ riderless_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
 find_package(spdlog QUIET)
 riderless_require(spdlog_FOUND "spdlog" libspdlog-dev)
 
+# HTTP for /metrics and the live page (live/).
+find_package(PkgConfig QUIET)
+riderless_require(PKG_CONFIG_FOUND "pkg-config" pkg-config)
+pkg_check_modules(CPP_HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
+riderless_require(CPP_HTTPLIB_FOUND "cpp-httplib" libcpp-httplib-dev)
+
 # SDP solvers (see ../shared/reference/sdp-solvers.md for how each links).
 find_path(CSDP_INCLUDE_DIR csdp/declarations.h)
 find_library(CSDP_LIBRARY sdp)

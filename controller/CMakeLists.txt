@@ -6,8 +6,9 @@ riderless_library(riderless_controller
   DEPS riderless_gains riderless_model)
 
 riderless_executable(riderless-controller
-  SOURCES src/controller_main.cc src/controller_node.cc
-  DEPS riderless_controller riderless_bus riderless_service spdlog::spdlog nlohmann_json::nlohmann_json)
+  SOURCES src/controller_main.cc src/controller_node.cc src/controller_metrics.cc
+  DEPS riderless_controller riderless_bus riderless_service riderless_live spdlog::spdlog
+       nlohmann_json::nlohmann_json)
 target_compile_definitions(riderless-controller PRIVATE
   RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")
 

@@ -18,6 +18,8 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev rt-tests procps
   # network namespaces, packet filtering (multi-host tests), plots
   iproute2 nftables gnuplot-nox
+  # live view: HTTP for /metrics and the dashboard; promtool and a headless browser for tests
+  libcpp-httplib-dev prometheus chromium
 )
 
 if [ "$(id -u)" -ne 0 ]; then
@@ -39,3 +41,8 @@ echo "install-deps.sh: installing ${#missing[@]} packages: ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The prometheus package is here for promtool only: its server (which would listen on every
+# interface) stays off.
+if [[ " ${missing[*]} " == *" prometheus "* ]] && [ -d /run/systemd/system ]; then
+  systemctl disable --now prometheus >/dev/null 2>&1 || true
+fi

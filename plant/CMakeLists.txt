@@ -16,8 +16,9 @@ riderless_library(riderless_plant_sim
   DEPS riderless_model riderless_service nlohmann_json::nlohmann_json Threads::Threads)
 
 riderless_executable(riderless-plant
-  SOURCES src/plant_main.cc src/plant_service.cc src/bus_command_source.cc
-  DEPS riderless_plant_sim riderless_model riderless_bus riderless_service CLI11::CLI11 spdlog::spdlog)
+  SOURCES src/plant_main.cc src/plant_service.cc src/bus_command_source.cc src/plant_metrics.cc
+  DEPS riderless_plant_sim riderless_model riderless_bus riderless_service riderless_live CLI11::CLI11
+       spdlog::spdlog)
 
 riderless_test(riderless_plant_sim_test
   SOURCES

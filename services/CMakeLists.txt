@@ -7,7 +7,9 @@ riderless_library(riderless_bus
     src/bus.cc
     src/options.cc
     src/fastdds/fast_participant.cc
+    src/fastdds/fast_discovery.cc
     src/cyclonedds/cyclone_participant.cc
+    src/cyclonedds/cyclone_discovery.cc
   DEPS CLI11::CLI11 Threads::Threads
   PRIVATE_DEPS riderless_idl_fastdds riderless_idl_cyclonedds)
 

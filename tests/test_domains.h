@@ -29,6 +29,14 @@ enum TestDomain : int {
   kDomainRunInterrupted = kDomainManyBicycles + 1,
   kDomainBusFilter = kDomainRunInterrupted + 1,  // +pairing
   kDomainNextFree = kDomainBusFilter + kPairings,
+
+  // Issue 15 (live view), explicit ids in its range 155..169.
+  kDomainLiveMetrics = 155,
+  kDomainLiveDashboard = 156,
+  kDomainEcho = 157,          // +vendor (2)
+  kDomainTopics = 159,
+  kDomainStockCyclone = 160,
+  kDomainServiceMetrics = 161,
 };
 
 }  // namespace riderless::testing

@@ -5,4 +5,5 @@
 file(GLOB riderless_subcommand_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_command.cc)
 riderless_executable(riderless
   SOURCES src/riderless_main.cc src/subcommands.cc ${riderless_subcommand_sources}
+    src/message_json.cc
   DEPS riderless_bus riderless_service nlohmann_json::nlohmann_json CLI11::CLI11)

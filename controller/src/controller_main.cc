@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0, 1'000'000));
     service::AddRealtimeOptions(app, o.rt, "the control loop");
     app.add_flag("--json", o.json, "print the end-of-run summary as one JSON object on stdout");
+    live::AddHttpOption(app, o.http, "/metrics (Prometheus)");
     service::ParseOrExit(app, argc, argv);
     spdlog::set_default_logger(spdlog::stderr_color_mt("controller"));
     spdlog::set_pattern("[%H:%M:%S.%e] [controller] [%^%l%$] %v");

@@ -271,6 +271,9 @@ void ControllerNode::RealtimeLoop() {
       commands_->Write(cmd);
       commands_sent_.fetch_add(1, std::memory_order_relaxed);
       compute_ns_.Record(cmd.compute_time_ns);
+      if (compute_seconds_ != nullptr) {
+        compute_seconds_->Observe(static_cast<double>(cmd.compute_time_ns) / 1e9);
+      }
       // Meaningful only with the plant on this host (one CLOCK_MONOTONIC); the plant's own
       // command_latency_ns is the cross-host figure.
       sample_to_send_ns_.Record(cmd.sent_time_ns - state.sample_time_ns);
@@ -316,6 +319,7 @@ int ControllerNode::Run() {
     std::lock_guard lock(loader_mutex_);
     middleware_threads_raised_ = raised;
   }
+  if (!options_.http.empty()) StartHttp();
   std::thread loader([this] { LoaderLoop(); });
   std::thread loop([this] { RealtimeLoop(); });
   const auto start = std::chrono::steady_clock::now();
@@ -329,6 +333,7 @@ int ControllerNode::Run() {
   stop_.store(true);
   loop.join();
   loader.join();
+  if (http_) http_->Stop();
   return 0;
 }
 

@@ -16,6 +16,8 @@
 #include "riderless/bus/bus.h"
 #include "riderless/controller/gain_scheduled_controller.h"
 #include "riderless/controller/schedule_loader.h"
+#include "riderless/live/http_server.h"
+#include "riderless/live/metrics.h"
 #include "riderless/service/latency_histogram.h"
 #include "riderless/service/realtime.h"
 
@@ -32,6 +34,7 @@ struct ControllerOptions {
   std::int64_t inject_delay_us = 0;  ///< test aid: delay each command by this much
   bool json = false;
   service::RealtimeRequest rt;     ///< for the real-time loop's thread
+  std::string http;                ///< --http ADDR:PORT for /metrics; empty: off
 };
 
 class ControllerNode {
@@ -49,6 +52,8 @@ class ControllerNode {
   void Submit(const std::string& document, const std::string& source, std::uint64_t request_id,
               bool from_bus);
   std::optional<PlantFacts> Plant() const;
+  /// --http: /metrics from the counters below, read at each scrape (controller_metrics.cc).
+  void StartHttp();
 
   ControllerOptions options_;
   ScheduleLoader loader_;
@@ -76,6 +81,11 @@ class ControllerNode {
   // Histograms are the loop's alone while it runs; read after it stopped.
   service::LatencyHistogram compute_ns_{20'000};
   service::LatencyHistogram sample_to_send_ns_{100'000};
+
+  // --http: the loop observes into the histogram (lock-free) when there is one.
+  std::unique_ptr<live::Registry> registry_;
+  live::Histogram* compute_seconds_ = nullptr;
+  std::unique_ptr<live::HttpServer> http_;
 
   // The loader's view.
   mutable std::mutex loader_mutex_;  // guards the fields below; never taken by the loop

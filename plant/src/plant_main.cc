@@ -32,6 +32,7 @@
 #include "riderless/plant/run_summary.h"
 #include "riderless/plant/scenario.h"
 #include "riderless/bus/options.h"
+#include "riderless/live/http_server.h"
 #include "riderless/service/cli.h"
 #include "riderless/service/realtime.h"
 #include "riderless/service/shutdown.h"
@@ -270,6 +271,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 60'000))
       ->capture_default_str();
   riderless::service::AddRealtimeOptions(app, o.bus_run.rt, "the real-time plant loop");
+  riderless::live::AddHttpOption(app, o.bus_run.http, "/metrics (Prometheus) during bus runs");
   eig->excludes(scen);
   scen->excludes(eig);
   riderless::service::ParseOrExit(app, argc, argv);

@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "bus_command_source.h"
+#include "plant_metrics.h"
 #include "riderless/bus/bus.h"
 #include "riderless/plant/plant_loop.h"
 #include "riderless/plant/recorder.h"
@@ -56,6 +57,12 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
     recorder = std::make_unique<Recorder>(
         o.record_path, o.record_legs ? RecordColumns::kWithLegs : RecordColumns::kStandard);
   }
+  std::unique_ptr<PlantMetrics> metrics;
+  if (!o.http.empty()) {
+    metrics = std::make_unique<PlantMetrics>(live::ParseListenAddress(o.http), o.bicycle_id,
+                                             sim.period());
+    spdlog::info("/metrics on http://{}", o.http);
+  }
   RunSummary summary(sim.period());
   PlantLoop loop(sim, source, summary, recorder.get(), o.duration_s);
 
@@ -85,7 +92,8 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   for (;;) {
     if (service::ShutdownRequested()) break;
     const std::int64_t start = o.lockstep ? bus::MonotonicNowNs() : next;
-    if (!o.lockstep) wake_jitter.Record(bus::MonotonicNowNs() - next);
+    const std::int64_t wake_late = o.lockstep ? -1 : bus::MonotonicNowNs() - next;
+    if (!o.lockstep) wake_jitter.Record(wake_late);
     source.SetPeriodStart(start);
     const PlantLoop::TickResult r = loop.Tick();
     if (!r.ran) break;
@@ -94,6 +102,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
       source.CountRejected();
     }
     if (r.rejected_burst_started) bursts.fetch_add(1);
+    if (metrics) metrics->OnPeriod(r.command, sim.last_period(), wake_late);
     if (!o.lockstep) {
       next += period_ns;
       const std::int64_t now = bus::MonotonicNowNs();
@@ -101,6 +110,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
         // This period ran past the start of the next: skip ahead rather than run a burst
         // of catch-up periods, and count it.
         ++overruns;
+        if (metrics) metrics->OnOverrun();
         next += ((now - next) / period_ns + 1) * period_ns;
       }
       const timespec ts = ToTimespec(next);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "riderless/bus/bus.h"
+#include "riderless/bus/discovery.h"
 
 namespace riderless::bus::internal {
 
@@ -29,5 +30,16 @@ std::int32_t FindFreeParticipantIndex(const std::string& address, std::int32_t d
 
 // Cyclone's XML for Network::kConfigured.
 std::string CycloneConfigXml(const BusOptions& options);
+
+// Cyclone reads a domain's configuration once per process: creates it on first use.
+std::int32_t EnsureCycloneDomain(const BusOptions& options);
+// A Cyclone participant entity (dds_entity_t) named for this process; the caller deletes it.
+std::int32_t CreateCycloneParticipantEntity(const BusOptions& options);
+
+// The name our participants carry in discovery: "<program>[<pid>]".
+std::string ParticipantName();
+
+DomainSnapshot DiscoverCyclone(const BusOptions& options, std::chrono::milliseconds listen);
+DomainSnapshot DiscoverFastDds(const BusOptions& options, std::chrono::milliseconds listen);
 
 }  // namespace riderless::bus::internal

@@ -6,6 +6,8 @@ namespace riderless::tools {
 // `Subcommand Add<Name>(CLI::App&)`) and one line here.
 #define RIDERLESS_SUBCOMMANDS(X) \
   X(Run)                         \
+  X(Echo)                        \
+  X(Topics)                      \
   /* end of the table */
 
 #define RIDERLESS_DECLARE(Name) Subcommand Add##Name(CLI::App& riderless);

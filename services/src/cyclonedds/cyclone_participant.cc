@@ -350,32 +350,11 @@ class CycloneReader final : public Reader<T> {
   ReaderStatus status_;
 };
 
-// Cyclone reads a domain's configuration once per process, when the domain is created; a
-// process may hold several participants on one domain (tests do), so create it once.
-dds_entity_t EnsureDomain(const BusOptions& o) {
-  static std::mutex mutex;
-  static std::unordered_map<std::int32_t, dds_entity_t> domains;
-  std::lock_guard lock(mutex);
-  if (auto it = domains.find(o.domain_id); it != domains.end()) return it->second;
-  dds_entity_t d = 0;
-  if (o.network == Network::kConfigured) {
-    const std::string xml = CycloneConfigXml(o);
-    d = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
-    Check(d, "creating domain " + std::to_string(o.domain_id) + " on " + o.interface_address);
-  }
-  domains.emplace(o.domain_id, d);
-  return d;
-}
-
 class CycloneParticipant final : public Participant {
  public:
   explicit CycloneParticipant(const BusOptions& o) : Participant(o) {
-    EnsureDomain(o);
-    dds_entity_t p = dds_create_participant(static_cast<dds_domainid_t>(o.domain_id), nullptr,
-                                            nullptr);
-    Check(p, "creating a participant on domain " + std::to_string(o.domain_id) +
-                 (o.network == Network::kVendor ? " (CYCLONEDDS_URI)" : ""));
-    participant_ = Entity(p);
+    EnsureCycloneDomain(o);
+    participant_ = Entity(CreateCycloneParticipantEntity(o));
   }
 
  protected:
@@ -411,6 +390,33 @@ class CycloneParticipant final : public Participant {
 };
 
 }  // namespace
+
+// Cyclone reads a domain's configuration once per process, when the domain is created; a
+// process may hold several participants on one domain (tests do), so create it once.
+std::int32_t EnsureCycloneDomain(const BusOptions& o) {
+  static std::mutex mutex;
+  static std::unordered_map<std::int32_t, dds_entity_t> domains;
+  std::lock_guard lock(mutex);
+  if (auto it = domains.find(o.domain_id); it != domains.end()) return it->second;
+  dds_entity_t d = 0;
+  if (o.network == Network::kConfigured) {
+    const std::string xml = CycloneConfigXml(o);
+    d = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
+    Check(d, "creating domain " + std::to_string(o.domain_id) + " on " + o.interface_address);
+  }
+  domains.emplace(o.domain_id, d);
+  return d;
+}
+
+std::int32_t CreateCycloneParticipantEntity(const BusOptions& o) {
+  QosPtr qos(dds_create_qos());
+  dds_qset_entity_name(qos.get(), ParticipantName().c_str());
+  const dds_entity_t p =
+      dds_create_participant(static_cast<dds_domainid_t>(o.domain_id), qos.get(), nullptr);
+  Check(p, "creating a participant on domain " + std::to_string(o.domain_id) +
+               (o.network == Network::kVendor ? " (CYCLONEDDS_URI)" : ""));
+  return p;
+}
 
 std::unique_ptr<Participant> CreateCycloneDdsParticipant(const BusOptions& options) {
   return std::make_unique<CycloneParticipant>(options);

@@ -25,6 +25,7 @@
 #include <unordered_map>
 
 #include "../backends.h"
+#include "fast_participant.h"
 #include "fastdds/riderless.h"
 #include "fastdds/riderlessPubSubTypes.h"
 
@@ -419,66 +420,10 @@ class FastReader final : public Reader<T> {
   ReaderStatus status_;
 };
 
-dds::DomainParticipantQos ConfiguredQos(const BusOptions& o, std::int32_t index) {
-  dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
-  qos.name("riderless");
-  // UDPv4 on the chosen interface only: no shared memory (it would not cross to Cyclone or
-  // into another network namespace), nothing on interfaces we were not given.
-  qos.transport().use_builtin_transports = false;
-  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList.push_back(o.interface_address);
-  qos.transport().user_transports.push_back(udp);
-
-  auto& wire = qos.wire_protocol();
-  wire.participant_id = index;
-  // An explicit metatraffic unicast locator replaces the default multicast one: no
-  // multicast at all (Fast DDS docs, "Disabling multicast").
-  rtps::Locator_t meta;
-  rtps::IPLocator::setIPv4(meta, o.interface_address);
-  meta.port = MetatrafficUnicastPort(o.domain_id, index);
-  wire.builtin.metatrafficUnicastLocatorList.push_back(meta);
-  rtps::Locator_t user;
-  rtps::IPLocator::setIPv4(user, o.interface_address);
-  user.port = UserUnicastPort(o.domain_id, index);
-  wire.default_unicast_locator_list.push_back(user);
-  // Unicast discovery: every participant index on every peer, like Cyclone does.
-  for (const auto& peer : o.peers) {
-    for (std::int32_t i = 0; i <= o.max_participant_index; ++i) {
-      rtps::Locator_t l;
-      rtps::IPLocator::setIPv4(l, peer);
-      l.port = MetatrafficUnicastPort(o.domain_id, i);
-      wire.builtin.initialPeersList.push_back(l);
-    }
-  }
-  return qos;
-}
-
 class FastParticipant final : public Participant {
  public:
   explicit FastParticipant(const BusOptions& o) : Participant(o) {
-    auto* factory = dds::DomainParticipantFactory::get_instance();
-    if (o.network == Network::kVendor) {
-      // The factory has already loaded FASTRTPS_DEFAULT_PROFILES_FILE (or the default XML
-      // file) when present; its default participant profile is PARTICIPANT_QOS_DEFAULT.
-      participant_ = factory->create_participant(o.domain_id, dds::PARTICIPANT_QOS_DEFAULT);
-    } else {
-      // Take the lowest free participant index; retry on a race with another process.
-      for (std::int32_t from = 0; participant_ == nullptr;) {
-        const std::int32_t index = FindFreeParticipantIndex(o.interface_address, o.domain_id,
-                                                            from, o.max_participant_index);
-        if (index < 0) break;
-        participant_ = factory->create_participant(o.domain_id, ConfiguredQos(o, index));
-        from = index + 1;
-      }
-    }
-    if (participant_ == nullptr) {
-      throw BusError("Fast DDS: no participant on domain " + std::to_string(o.domain_id) +
-                     (o.network == Network::kVendor
-                          ? " with the XML profile"
-                          : " on " + o.interface_address + ": all participant indices 0.." +
-                                std::to_string(o.max_participant_index) +
-                                " busy (raise --max-participants)"));
-    }
+    participant_ = CreateFastParticipant(o, nullptr);
     if (participant_->register_content_filter_factory(kBicycleFilterClass,
                                                       &TheBicycleIdFilterFactory()) !=
         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
@@ -537,6 +482,72 @@ class FastParticipant final : public Participant {
 };
 
 }  // namespace
+
+dds::DomainParticipantQos ConfiguredQos(const BusOptions& o, std::int32_t index) {
+  dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
+  qos.name(ParticipantName());
+  // UDPv4 on the chosen interface only: no shared memory (it would not cross to Cyclone or
+  // into another network namespace), nothing on interfaces we were not given.
+  qos.transport().use_builtin_transports = false;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.push_back(o.interface_address);
+  qos.transport().user_transports.push_back(udp);
+
+  auto& wire = qos.wire_protocol();
+  wire.participant_id = index;
+  // An explicit metatraffic unicast locator replaces the default multicast one: no
+  // multicast at all (Fast DDS docs, "Disabling multicast").
+  rtps::Locator_t meta;
+  rtps::IPLocator::setIPv4(meta, o.interface_address);
+  meta.port = MetatrafficUnicastPort(o.domain_id, index);
+  wire.builtin.metatrafficUnicastLocatorList.push_back(meta);
+  rtps::Locator_t user;
+  rtps::IPLocator::setIPv4(user, o.interface_address);
+  user.port = UserUnicastPort(o.domain_id, index);
+  wire.default_unicast_locator_list.push_back(user);
+  // Unicast discovery: every participant index on every peer, like Cyclone does.
+  for (const auto& peer : o.peers) {
+    for (std::int32_t i = 0; i <= o.max_participant_index; ++i) {
+      rtps::Locator_t l;
+      rtps::IPLocator::setIPv4(l, peer);
+      l.port = MetatrafficUnicastPort(o.domain_id, i);
+      wire.builtin.initialPeersList.push_back(l);
+    }
+  }
+  return qos;
+}
+
+dds::DomainParticipant* CreateFastParticipant(const BusOptions& o,
+                                              dds::DomainParticipantListener* listener) {
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipant* participant = nullptr;
+  const auto mask = listener != nullptr ? dds::StatusMask::all() : dds::StatusMask::none();
+  if (o.network == Network::kVendor) {
+    // The factory has already loaded FASTRTPS_DEFAULT_PROFILES_FILE (or the default XML
+    // file) when present; its default participant profile is PARTICIPANT_QOS_DEFAULT.
+    dds::DomainParticipantQos qos = factory->get_default_participant_qos();
+    qos.name(ParticipantName());
+    participant = factory->create_participant(o.domain_id, qos, listener, mask);
+  } else {
+    // Take the lowest free participant index; retry on a race with another process.
+    for (std::int32_t from = 0; participant == nullptr;) {
+      const std::int32_t index = FindFreeParticipantIndex(o.interface_address, o.domain_id,
+                                                          from, o.max_participant_index);
+      if (index < 0) break;
+      participant = factory->create_participant(o.domain_id, ConfiguredQos(o, index), listener, mask);
+      from = index + 1;
+    }
+  }
+  if (participant == nullptr) {
+    throw BusError("Fast DDS: no participant on domain " + std::to_string(o.domain_id) +
+                   (o.network == Network::kVendor
+                        ? " with the XML profile"
+                        : " on " + o.interface_address + ": all participant indices 0.." +
+                              std::to_string(o.max_participant_index) +
+                              " busy (raise --max-participants)"));
+  }
+  return participant;
+}
 
 std::unique_ptr<Participant> CreateFastDdsParticipant(const BusOptions& options) {
   return std::make_unique<FastParticipant>(options);

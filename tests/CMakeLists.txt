@@ -15,9 +15,13 @@ target_link_libraries(bus_probe PRIVATE riderless_bus riderless_process nlohmann
 target_compile_options(bus_probe PRIVATE ${RIDERLESS_WARNINGS})
 set_target_properties(bus_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
+# The reference samples cover every field of every message type (no DDS).
+riderless_test(reference_samples_test SOURCES reference_samples_test.cc DEPS riderless_messages)
+target_include_directories(reference_samples_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
 riderless_test(cross_vendor_test
   SOURCES cross_vendor_test.cc
-  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  DEPS riderless_test_support riderless_messages nlohmann_json::nlohmann_json
   LABELS dds TIMEOUT 90)
 add_dependencies(cross_vendor_test bus_probe)
 

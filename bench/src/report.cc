@@ -92,6 +92,7 @@ ordered_json MakeReport(const std::vector<Measurement>& runs, const Baselines& b
     r["pong_middleware"] = m.pong_middleware;
     r["discovery_s"] = std::round(m.discovery_s * 1000) / 1000;
     r["duplicates"] = m.duplicates;
+    r["writes_dropped"] = m.writes_dropped;
     r.update(FiguresWithRatios(f, b, true));
     run_list.push_back(r);
   }

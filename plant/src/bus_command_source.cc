@@ -36,7 +36,7 @@ void BusCommandSource::Publish(const PlantState& s, std::uint64_t sequence) {
   out_.commands_late = late_;
   out_.commands_missing = missing_;
   out_.commands_rejected = rejected_;
-  states_->Write(out_);
+  if (!states_->Write(out_)) ++states_dropped_;
   state_written_ns_ = bus::MonotonicNowNs();
 }
 
@@ -85,7 +85,7 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
     if (fresh) break;
     const std::int64_t now = bus::MonotonicNowNs();
     if (now >= until) break;
-    commands_->Wait(std::chrono::nanoseconds(until - now));
+    (void)commands_->Wait(std::chrono::nanoseconds(until - now));  // Take says what came
   }
   if (fresh) {
     result.status = CommandSample::Status::kFresh;

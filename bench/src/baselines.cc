@@ -13,7 +13,9 @@
 #include <sstream>
 #include <thread>
 
+#include "riderless/bus/options.h"
 #include "riderless/process/child_process.h"
+#include "riderless/process/files.h"
 
 namespace riderless::bench {
 namespace {
@@ -34,25 +36,7 @@ std::string Tail(const std::string& s, std::size_t n = 300) {
   return t;
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
-
-std::string FindOnPath(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path != nullptr ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(ss, dir, ':')) {
-    const std::string candidate = (dir.empty() ? "." : dir) + "/" + program;
-    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
-  return "";
-}
 
 std::optional<BaselineFigures> ParseDdsperfOutput(const std::string& text) {
   // [pid] 1.000  host:pid size 12 mean 24.979us min 12.208us 50% 18.104us 90% 34.540us
@@ -147,30 +131,15 @@ std::optional<BaselineFigures> ParseCyclictestJson(const std::string& text) {
 }
 
 std::string LoopbackCycloneConfig() {
-  return R"(<?xml version="1.0" encoding="UTF-8"?>
-<CycloneDDS xmlns="https://cdds.io/config">
-  <Domain id="any">
-    <General>
-      <Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>
-      <AllowMulticast>false</AllowMulticast>
-    </General>
-    <Discovery>
-      <ParticipantIndex>auto</ParticipantIndex>
-      <MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>
-      <Peers><Peer address="127.0.0.1"/></Peers>
-    </Discovery>
-  </Domain>
-</CycloneDDS>
-)";
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + bus::CycloneConfigXml(bus::BusOptions{}) + "\n";
 }
-
 BaselineResult RunDdsperf(const BaselineOptions& o) {
   BaselineResult r;
   r.note = "real round trip: 2 x what ddsperf prints (it prints half the round trip); "
            "percentiles of the count-weighted mixture of its per-second reports (each "
            "piecewise linear through its min, 50%, 90%, 99%, max); best-effort, waitset, on "
            "loopback only";
-  const std::string exe = FindOnPath("ddsperf");
+  const std::string exe = process::FindOnPath("ddsperf");
   if (exe.empty()) {
     r.error = "ddsperf not found on PATH (Debian package cyclonedds-tools)";
     return r;
@@ -220,7 +189,7 @@ BaselineResult RunCyclictest(const BaselineOptions& o) {
            "same period (what the bench calls jitter); " +
            std::string(o.rt_priority > 0 ? "SCHED_FIFO priority " + std::to_string(o.rt_priority)
                                          : "SCHED_OTHER, like the ping loop");
-  const std::string exe = FindOnPath("cyclictest");
+  const std::string exe = process::FindOnPath("cyclictest");
   if (exe.empty()) {
     r.error = "cyclictest not found on PATH (Debian package rt-tests)";
     return r;
@@ -252,7 +221,7 @@ BaselineResult RunCyclictest(const BaselineOptions& o) {
         why = "cyclictest exited " + std::to_string(rc) + ": " + Tail(p.Stderr());
         return std::nullopt;
       }
-      auto f = ParseCyclictestJson(ReadFile(json));
+      auto f = ParseCyclictestJson(process::ReadFile(json).value_or(""));
       if (!f) why = "cyclictest wrote no readable --json result";
       return f;
     } catch (const std::exception& e) {

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "riderless/process/child_process.h"
+#include "riderless/process/files.h"
 
 namespace riderless::bench {
 namespace {
@@ -156,7 +157,7 @@ std::string WritePlot(const std::string& path, const std::vector<Measurement>& r
   if (ext != "png" && ext != "svg" && ext != "html") {
     return "--plot " + path + ": the extension must be .png, .svg or .html";
   }
-  const std::string gnuplot = FindOnPath("gnuplot");
+  const std::string gnuplot = process::FindOnPath("gnuplot");
   if (gnuplot.empty()) return "gnuplot not found on PATH (Debian package gnuplot-nox)";
 
   const std::string image = ext == "html" ? path + ".svg.tmp" : path;

@@ -27,7 +27,5 @@ inline std::uint16_t UserUnicastPort(std::int32_t domain, std::int32_t index) {
 std::int32_t FindFreeParticipantIndex(const std::string& address, std::int32_t domain,
                                       std::int32_t from, std::int32_t max_index);
 
-// Cyclone's XML for Network::kConfigured.
-std::string CycloneConfigXml(const BusOptions& options);
 
 }  // namespace riderless::bus::internal

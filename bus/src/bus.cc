@@ -12,6 +12,21 @@
 
 namespace riderless::bus {
 
+std::string CycloneConfigXml(const BusOptions& o) {
+  std::ostringstream x;
+  // Multicast off and unicast peers: discovery goes only where we say. Without peers on a
+  // loopback-only setup, Cyclone and Fast DDS take ~8 s to find each other (dds-notes.md).
+  x << "<CycloneDDS><Domain id=\"any\"><General><Interfaces>"
+    << "<NetworkInterface address=\"" << o.interface_address << "\"/>"
+    << "</Interfaces><AllowMulticast>false</AllowMulticast></General>"
+    << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    << "<MaxAutoParticipantIndex>" << o.max_participant_index << "</MaxAutoParticipantIndex>"
+    << "<Peers>";
+  for (const auto& p : o.peers) x << "<Peer address=\"" << p << "\"/>";
+  x << "</Peers></Discovery></Domain></CycloneDDS>";
+  return x.str();
+}
+
 std::int64_t MonotonicNowNs() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -57,21 +72,6 @@ std::int32_t FindFreeParticipantIndex(const std::string& address, std::int32_t d
     }
   }
   return -1;
-}
-
-std::string CycloneConfigXml(const BusOptions& o) {
-  std::ostringstream x;
-  // Multicast off and unicast peers: discovery goes only where we say. Without peers on a
-  // loopback-only setup, Cyclone and Fast DDS take ~8 s to find each other (dds-notes.md).
-  x << "<CycloneDDS><Domain id=\"any\"><General><Interfaces>"
-    << "<NetworkInterface address=\"" << o.interface_address << "\"/>"
-    << "</Interfaces><AllowMulticast>false</AllowMulticast></General>"
-    << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
-    << "<MaxAutoParticipantIndex>" << o.max_participant_index << "</MaxAutoParticipantIndex>"
-    << "<Peers>";
-  for (const auto& p : o.peers) x << "<Peer address=\"" << p << "\"/>";
-  x << "</Peers></Discovery></Domain></CycloneDDS>";
-  return x.str();
 }
 
 }  // namespace internal

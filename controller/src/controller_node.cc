@@ -13,20 +13,13 @@
 #include <spdlog/spdlog.h>
 
 #include "bus_loop_io.h"
+#include "riderless/process/files.h"
 #include "riderless/process/shutdown.h"
 
 namespace riderless::controller {
 namespace {
 
 using std::chrono::milliseconds;
-
-std::string ReadWholeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 }  // namespace
 
@@ -142,7 +135,7 @@ void ControllerNode::LoaderLoop() {
       }
       if (changed) {
         try {
-          Submit(ReadWholeFile(options_.gains_path), options_.gains_path, 0, false);
+          Submit(process::ReadFileOrThrow(options_.gains_path), options_.gains_path, 0, false);
         } catch (const std::exception& e) {
           spdlog::error("{}", e.what());
         }
@@ -189,7 +182,7 @@ int ControllerNode::Run() {
   if (!options_.gains_path.empty()) {
     std::string doc;
     try {
-      doc = ReadWholeFile(options_.gains_path);
+      doc = process::ReadFileOrThrow(options_.gains_path);
     } catch (const std::exception& e) {
       throw std::invalid_argument(std::string(e.what()) + " (--gains)");
     }

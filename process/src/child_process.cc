@@ -1,5 +1,7 @@
 #include "riderless/process/child_process.h"
 
+#include "riderless/process/files.h"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -39,13 +41,6 @@ std::string TempPath(const std::string& tag) {
   if (fd < 0) throw std::runtime_error("mkstemp failed");
   ::close(fd);
   return buf.data();
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 }  // namespace
@@ -124,9 +119,9 @@ void ChildProcess::Kill() {
   Wait(std::chrono::milliseconds(5000));
 }
 
-std::string ChildProcess::Stdout() const { return ReadFile(out_path_); }
+std::string ChildProcess::Stdout() const { return ReadFile(out_path_).value_or(""); }
 std::string ChildProcess::Stderr() const {
-  return err_path_.empty() ? std::string() : ReadFile(err_path_);
+  return err_path_.empty() ? std::string() : ReadFile(err_path_).value_or("");
 }
 
 std::vector<std::string> ChildProcess::StdoutLines() const {

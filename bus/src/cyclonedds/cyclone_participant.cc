@@ -241,7 +241,7 @@ dds_entity_t EnsureDomain(const BusOptions& o) {
   if (auto it = domains.find(o.domain_id); it != domains.end()) return it->second;
   dds_entity_t d = 0;
   if (o.network == Network::kConfigured) {
-    const std::string xml = CycloneConfigXml(o);
+    const std::string xml = bus::CycloneConfigXml(o);
     d = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
     Check(d, "creating domain " + std::to_string(o.domain_id) + " on " + o.interface_address);
   }

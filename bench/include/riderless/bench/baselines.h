@@ -63,7 +63,4 @@ BaselineResult RunCyclictest(const BaselineOptions& o);
 /// {"p50", "p90", "p99", "max", "samples"} or null.
 nlohmann::ordered_json ToJson(const std::optional<BaselineFigures>& f);
 
-/// The absolute path of `program` found on $PATH, or "".
-std::string FindOnPath(const std::string& program);
-
 }  // namespace riderless::bench

@@ -55,6 +55,11 @@ inline constexpr std::int32_t kMaxDomainId = 232;
 /// The default middleware: $RIDERLESS_MIDDLEWARE if set (validated), else Cyclone DDS.
 Middleware DefaultMiddleware();
 
+/// Cyclone DDS's XML for Network::kConfigured (bind to the interface, multicast off, unicast
+/// peers): what the bus gives Cyclone, and what a tool gives Cyclone's own programs (ddsperf)
+/// so that they discover the same way.
+std::string CycloneConfigXml(const BusOptions& options);
+
 /// Adds --middleware, --domain, --network, --interface and --peers to `app`, with their
 /// environment defaults (RIDERLESS_MIDDLEWARE, RIDERLESS_DOMAIN), and validates them.
 void AddBusOptions(CLI::App& app, BusOptions& options);

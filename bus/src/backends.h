@@ -5,10 +5,24 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <type_traits>
 
 #include "riderless/bus/bus.h"
 
 namespace riderless::bus::internal {
+
+// The conversions both backends share, for the members the vendors' types hold as ours do
+// (numbers, booleans, std::string) and for enums (the same enumerators in the same order);
+// each backend adds its own for strings.
+template <typename A>
+void Convert(const A& from, A& to) {
+  to = from;
+}
+template <typename A, typename B>
+  requires(std::is_enum_v<A> && std::is_enum_v<B>)
+void Convert(const A& from, B& to) {
+  to = static_cast<B>(from);
+}
 
 std::unique_ptr<Participant> CreateFastDdsParticipant(const BusOptions& options);
 std::unique_ptr<Participant> CreateCycloneDdsParticipant(const BusOptions& options);

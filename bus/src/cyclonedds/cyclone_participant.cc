@@ -15,14 +15,12 @@ namespace riderless::bus::internal {
 namespace {
 
 // ---- conversions between our messages and idlc's C structs --------------------------
-// One generic conversion per pair of field types; the fields themselves come from the one
+// One conversion per pair of field types (the generic ones in backends.h); the fields themselves come from the one
 // field list of each message (RIDERLESS_BUS_FIELDS_<T>, generated from the IDL), which idlc
 // keeps as the C struct's member names.
 
-template <typename A>
-void Convert(const A& from, A& to) {
-  to = from;
-}
+using internal::Convert;  // the shared ones, beside this backend's own below
+
 template <std::size_t N, std::size_t M>
 void Convert(const BoundedString<N>& from, char (&to)[M]) {
   static_assert(M == N + 1, "IDL bound and BoundedString capacity disagree");
@@ -36,11 +34,6 @@ void Convert(const char (&from)[M], BoundedString<N>& to) {
 // An unbounded string: the vendor struct borrows the buffer, for the dds_write call only.
 inline void Convert(const std::string& from, char*& to) { to = const_cast<char*>(from.c_str()); }
 inline void Convert(char* const& from, std::string& to) { to = from != nullptr ? from : ""; }
-template <typename A, typename B>
-  requires(std::is_enum_v<A> && std::is_enum_v<B>)
-void Convert(const A& from, B& to) {
-  to = static_cast<B>(from);
-}
 
 template <typename T>
 struct Cyclone;

@@ -38,14 +38,12 @@ using eprosima::fastrtps::Duration_t;
 using eprosima::fastrtps::fixed_string;
 
 // ---- conversions between our messages and fastddsgen's classes ---------------------
-// One generic conversion per pair of field types; the fields themselves come from the one
+// One conversion per pair of field types (the generic ones in backends.h); the fields themselves come from the one
 // field list of each message (RIDERLESS_BUS_FIELDS_<T>, generated from the IDL). fastddsgen
 // names each member's accessor after the IDL member, so v.f() is the vendor side of m.f.
 
-template <typename A>
-void Convert(const A& from, A& to) {
-  to = from;
-}
+using internal::Convert;  // the shared ones, beside this backend's own below
+
 template <std::size_t N>
 void Convert(const BoundedString<N>& from, fixed_string<N>& to) {
   to = from.c_str();
@@ -53,11 +51,6 @@ void Convert(const BoundedString<N>& from, fixed_string<N>& to) {
 template <std::size_t N>
 void Convert(const fixed_string<N>& from, BoundedString<N>& to) {
   to.assign(std::string_view(from.c_str(), strnlen(from.c_str(), N)));
-}
-template <typename A, typename B>
-  requires(std::is_enum_v<A> && std::is_enum_v<B>)
-void Convert(const A& from, B& to) {
-  to = static_cast<B>(from);
 }
 
 template <typename T>

@@ -28,6 +28,7 @@ endif()
 
 # Layers, bottom up. Each folder only uses the ones above it in this list.
 #   idl        topic types, generated for both vendors
+#   security   DDS Security deployment files (OpenSSL): made, checked; no vendor code
 #   bus        middleware-neutral bus; the only place with vendor headers
 #   stats      latency statistics for the real-time paths (no I/O)
 #   process    what every executable does as a process: command line, signals, real time,
@@ -41,7 +42,7 @@ endif()
 #   tools      riderless (umbrella: runs plant, controller and monitor together)
 #   tests      multi-process integration tests
 # RIDERLESS_COMPONENTS builds a subset (e.g. "model;gains") for work on one layer.
-set(RIDERLESS_ALL_COMPONENTS idl bus stats process model gains plant controller monitor bench tools tests)
+set(RIDERLESS_ALL_COMPONENTS idl security bus stats process model gains plant controller monitor bench tools tests)
 set(RIDERLESS_COMPONENTS "${RIDERLESS_ALL_COMPONENTS}" CACHE STRING "Folders to build")
 foreach(component IN LISTS RIDERLESS_ALL_COMPONENTS)
   if(component IN_LIST RIDERLESS_COMPONENTS AND EXISTS ${CMAKE_SOURCE_DIR}/${component}/CMakeLists.txt)

@@ -8,7 +8,8 @@ riderless_library(riderless_bus
     src/options.cc
     src/fastdds/fast_participant.cc
     src/cyclonedds/cyclone_participant.cc
-  DEPS CLI11::CLI11 Threads::Threads
+    src/security_properties.cc
+  DEPS CLI11::CLI11 Threads::Threads riderless_security
   PRIVATE_DEPS riderless_idl_fastdds riderless_idl_cyclonedds)
 
 riderless_test(bus_options_test SOURCES src/options_test.cc DEPS riderless_bus)

@@ -26,6 +26,11 @@ riderless_require(CycloneDDS_FOUND "Cyclone DDS 0.10" cyclonedds-dev)
 find_program(IDLC idlc)
 riderless_require(IDLC "idlc (IDL compiler for Cyclone DDS)" cyclonedds-dev)
 
+# DDS Security files: keys, certificates, S/MIME (security/). Both vendors' security plugins
+# link the same OpenSSL 3.
+find_package(OpenSSL 3 QUIET)
+riderless_require(OPENSSL_FOUND "OpenSSL 3" libssl-dev)
+
 find_package(CLI11 QUIET)
 riderless_require(CLI11_FOUND "CLI11" libcli11-dev)
 find_package(nlohmann_json 3.10 QUIET)

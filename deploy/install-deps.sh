@@ -9,6 +9,8 @@ packages=(
   # middleware: both vendors, their code generators and tools
   libfastrtps-dev libfastcdr-dev fastddsgen openjdk-17-jre-headless
   cyclonedds-dev cyclonedds-tools
+  # DDS Security: keys, certificates, signed permissions (riderless security init / checks)
+  libssl-dev openssl
   # maths and the SDP solvers
   libeigen3-dev libsdp-dev libsdpa-dev libdsdp-dev liblapack-dev libblas-dev libopenblas-dev
   libmumps-seq-dev

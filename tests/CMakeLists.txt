@@ -99,3 +99,14 @@ riderless_test(bus_filter_test
   SOURCES bus_filter_test.cc
   DEPS riderless_test_support riderless_bus
   LABELS dds TIMEOUT 90)
+
+# DDS Security (issue 12): secure closed loop on two hosts, attackers, refusals at start, the
+# mixed-vendor handshake order.
+riderless_test(security_test
+  SOURCES security_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS netns TIMEOUT 180)
+if(TARGET security_test)
+  add_dependencies(security_test riderless riderless-plant riderless-controller riderless-monitor
+    riderless-gains bus_probe)
+endif()

@@ -5,6 +5,8 @@
 //   bus_probe receive --middleware Y --domain D               check them field by field
 //   bus_probe pong    --middleware Y --domain D               answer each State with a Command
 //   bus_probe ping    --middleware X --domain D --count N     measure State→Command round trip
+//   bus_probe intrude --middleware X --domain D --seconds S   an attacker: read states, write
+//                     full-torque commands and a gain schedule for bicycle 1, read acks
 //
 // receive prints one JSON line {"topic":..., "received":n, "mismatched":m} per topic and
 // exits 0 only when every topic arrived intact; ping prints discovery time and round-trip
@@ -14,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -220,6 +223,65 @@ int Ping(Participant& p, int count, double period_ms, double seconds) {
   return rtt_us.empty() ? 1 : 0;
 }
 
+// What an attacker on the bus achieves: every writer it may create floods bicycle 1, every
+// reader counts what reaches it. A writer the access control refuses is reported, not fatal.
+int Intrude(Participant& p, double seconds) {
+  nlohmann::json out;
+  std::unique_ptr<Writer<Command>> command;
+  std::unique_ptr<Writer<GainSchedule>> gains;
+  try {
+    command = p.CreateWriter<Command>();
+    out["command_writer"] = "created";
+  } catch (const BusError& e) {
+    out["command_writer"] = std::string("refused: ") + e.what();
+  }
+  try {
+    gains = p.CreateWriter<GainSchedule>();
+    out["gains_writer"] = "created";
+  } catch (const BusError& e) {
+    out["gains_writer"] = std::string("refused: ") + e.what();
+  }
+  auto states = p.CreateReader<State>();
+  std::unique_ptr<Reader<GainScheduleAck>> acks;
+  try {
+    acks = p.CreateReader<GainScheduleAck>();
+  } catch (const BusError&) {
+  }
+  GainSchedule schedule = testing_samples::Reference<GainSchedule>(0);
+  schedule.bicycle_id = 1;
+  Command c = testing_samples::Reference<Command>(0);
+  c.bicycle_id = 1;
+  c.torque = 1.5;  // full torque, one way: the bicycle falls if a plant applies it
+  c.failsafe = false;
+  std::int64_t states_received = 0, acks_received = 0, commands_written = 0;
+  std::int32_t command_readers = 0, gains_readers = 0;
+  bool gains_sent = false;
+  State s;
+  GainScheduleAck a;
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  while (Clock::now() < end) {
+    if (command) {
+      c.sent_time_ns = MonotonicNowNs();
+      commands_written += command->Write(c) ? 1 : 0;
+      command_readers = std::max(command_readers, command->Status().matched_readers);
+    }
+    if (gains) {
+      gains_readers = std::max(gains_readers, gains->Status().matched_readers);
+      if (!gains_sent) gains_sent = gains->Write(schedule);
+    }
+    while (states->Take(s)) ++states_received;
+    while (acks && acks->Take(a)) ++acks_received;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  out["states_received"] = states_received;
+  out["acks_received"] = acks_received;
+  out["commands_written"] = commands_written;
+  out["command_readers_matched"] = command_readers;
+  out["gains_readers_matched"] = gains_readers;
+  std::cout << out.dump() << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -231,9 +293,12 @@ int main(int argc, char** argv) {
     int count = 8;
     double seconds = 10;
     double period_ms = 1;
-    app.add_option("role", role, "send | receive | ping | pong")
+    app.add_option("role", role, "send | receive | ping | pong | intrude")
         ->required()
-        ->check(CLI::IsMember({"send", "receive", "ping", "pong"}));
+        ->check(CLI::IsMember({"send", "receive", "ping", "pong", "intrude"}));
+    app.add_flag("--any-handshake-tier", bus.security.allow_any_handshake_tier,
+                 "accept a certificate in the other vendor's handshake tier (measuring the "
+                 "upstream limit)");
     app.add_option("--count", count, "samples per topic (send/receive) or pings")
         ->check(CLI::Range(1, 1'000'000));
     app.add_option("--seconds", seconds, "give up after this long");
@@ -243,6 +308,7 @@ int main(int argc, char** argv) {
     if (role == "send") return Send(*p, count, seconds);
     if (role == "receive") return Receive(*p, count, seconds);
     if (role == "pong") return Pong(*p, seconds);
+    if (role == "intrude") return Intrude(*p, seconds);
     return Ping(*p, count, period_ms, seconds);
   });
 }

@@ -29,6 +29,13 @@ enum TestDomain : int {
   kDomainRunInterrupted = kDomainManyBicycles + 1,
   kDomainBusFilter = kDomainRunInterrupted + 1,  // +pairing
   kDomainNextFree = kDomainBusFilter + kPairings,
+  // Issue 12 (DDS Security), in its block 105..124.
+  kDomainSecureClosedLoop = 105,      // +pairing (4)
+  kDomainSecureAttacks = 109,
+  kDomainSecureRefusals = 110,
+  kDomainSecureHandshakeOrder = 111,  // +case (2)
+  kDomainSecureBench = 113,
+  kDomainSecureRun = 114,
 };
 
 }  // namespace riderless::testing

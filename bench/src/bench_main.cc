@@ -94,6 +94,9 @@ std::vector<std::string> BusArgs(const bus::BusOptions& b, bus::Middleware m) {
   std::string peers;
   for (const auto& p : b.peers) peers += (peers.empty() ? "" : ",") + p;
   if (!peers.empty()) a.insert(a.end(), {"--peers", peers});
+  if (!b.security.directory.empty()) {
+    a.insert(a.end(), {"--security", b.security.directory, "--identity", b.security.identity});
+  }
   return a;
 }
 
@@ -364,7 +367,7 @@ int main(int argc, char** argv) {
         "on the same machine as the floor. See bench/README.md.",
         "riderless-bench"};
     Options o;
-    bus::AddBusOptions(app, o.bus);
+    bus::AddBusOptions(app, o.bus, "bench");
     app.add_option("--role", o.role, "ping (measure; the default) | pong (answer; spawned by ping)")
         ->check(CLI::IsMember({"ping", "pong"}))
         ->capture_default_str();

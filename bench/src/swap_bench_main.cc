@@ -116,6 +116,10 @@ int Run(const Options& o) {
     ctl.push_back("--rt");
     plant.push_back("--rt");
   }
+  if (!o.bus.security.directory.empty()) {
+    ctl.insert(ctl.end(), {"--security", o.bus.security.directory});
+    plant.insert(plant.end(), {"--security", o.bus.security.directory});
+  }
   process::StallWitness witness;
   process::ChildProcess controller(ctl);
   process::ChildProcess plant_p(plant);
@@ -247,7 +251,8 @@ int main(int argc, char** argv) {
                  "periods missed",
                  "riderless-bench-swaps"};
     Options o;
-    bus::AddBusOptions(app, o.bus);
+    // It pushes gains and watches the commands: the operator's rights.
+    bus::AddBusOptions(app, o.bus, "operator");
     app.add_option("--swaps", o.swaps, "schedules to push")->check(CLI::Range(1, 100000))->capture_default_str();
     app.add_option("--interval-ms", o.interval_ms, "time between pushes")->check(CLI::Range(1.0, 60000.0))->capture_default_str();
     app.add_option("--gains", o.gains, "the schedule to swap (and a copy of it with another id)")->capture_default_str();

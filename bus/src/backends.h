@@ -4,14 +4,19 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "riderless/bus/bus.h"
+#include "riderless/security/deployment.h"
 
 namespace riderless::bus::internal {
 
-std::unique_ptr<Participant> CreateFastDdsParticipant(const BusOptions& options);
-std::unique_ptr<Participant> CreateCycloneDdsParticipant(const BusOptions& options);
+// `security`: the checked files of options.security, or null for plain DDS.
+std::unique_ptr<Participant> CreateFastDdsParticipant(const BusOptions& options,
+                                                      const security::IdentityFiles* security);
+std::unique_ptr<Participant> CreateCycloneDdsParticipant(const BusOptions& options,
+                                                         const security::IdentityFiles* security);
 
 // RTPS well-known ports (DDSI-RTPS 2.x §9.6.1.1, defaults PB=7400, DG=250, PG=2, d1=10,
 // d3=11). Both vendors use them, which is what lets unicast discovery find the other one.
@@ -26,6 +31,10 @@ inline std::uint16_t UserUnicastPort(std::int32_t domain, std::int32_t index) {
 // or -1 if none up to `max_index`. Probed by binding, as the vendors themselves do.
 std::int32_t FindFreeParticipantIndex(const std::string& address, std::int32_t domain,
                                       std::int32_t from, std::int32_t max_index);
+
+// options.security checked for options.middleware (security::CheckIdentity); nullopt when
+// plain. Throws security::SecurityError.
+std::optional<security::IdentityFiles> CheckedSecurityFiles(const BusOptions& options);
 
 // Cyclone's XML for Network::kConfigured.
 std::string CycloneConfigXml(const BusOptions& options);

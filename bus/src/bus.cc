@@ -34,11 +34,15 @@ std::int64_t MonotonicNowNs() {
 
 std::unique_ptr<Participant> CreateParticipant(const BusOptions& options) {
   Validate(options);
+  // Checked here again (the command line checked it too): a library user gets the same
+  // refusal, and the files are checked for the vendor this participant really uses.
+  const auto files = internal::CheckedSecurityFiles(options);
+  const security::IdentityFiles* secure = files ? &*files : nullptr;
   switch (options.middleware) {
     case Middleware::kFastDds:
-      return internal::CreateFastDdsParticipant(options);
+      return internal::CreateFastDdsParticipant(options, secure);
     case Middleware::kCycloneDds:
-      return internal::CreateCycloneDdsParticipant(options);
+      return internal::CreateCycloneDdsParticipant(options, secure);
   }
   throw BusError("unknown middleware");
 }

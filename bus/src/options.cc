@@ -9,6 +9,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "backends.h"
+#include "riderless/security/deployment.h"
+
 namespace riderless::bus {
 
 std::string_view ToString(Middleware m) {
@@ -95,8 +98,22 @@ void Validate(const BusOptions& o) {
   }
 }
 
-void AddBusOptions(CLI::App& app, BusOptions& options) {
+namespace internal {
+std::optional<security::IdentityFiles> CheckedSecurityFiles(const BusOptions& o) {
+  if (o.security.directory.empty()) return std::nullopt;
+  security::CheckOptions check;
+  check.domain_id = o.domain_id;
+  check.allow_any_handshake_tier = o.security.allow_any_handshake_tier;
+  return security::CheckIdentity(o.security.directory, o.security.identity,
+                                 ToString(o.middleware), check);
+}
+}  // namespace internal
+
+void CheckSecurity(const BusOptions& o) { internal::CheckedSecurityFiles(o); }
+
+void AddBusOptions(CLI::App& app, BusOptions& options, std::string_view identity) {
   options.middleware = DefaultMiddleware();
+  options.security.identity = std::string(identity);
   auto* mw = app.add_option_function<std::string>(
       "--middleware",
       [&options](const std::string& v) { options.middleware = ParseMiddleware(v); },
@@ -127,6 +144,24 @@ void AddBusOptions(CLI::App& app, BusOptions& options) {
                  "highest participant index probed per peer (default 15)")
       ->check(CLI::Range(0, 119))
       ->group("Bus");
+  app.add_option("--security", options.security.directory,
+                 "DDS Security: a directory made by `riderless security init` (default: "
+                 "$RIDERLESS_SECURITY, else plain DDS)")
+      ->envname("RIDERLESS_SECURITY")
+      ->group("Bus");
+  app.add_option("--identity", options.security.identity,
+                 "with --security: which identity of the directory this process is")
+      ->capture_default_str()
+      ->group("Bus");
+  // Up front, with the option errors: a bad file is the user's to fix, and the vendors' own
+  // failures later would be vague (or, for some faults, none at all).
+  app.parse_complete_callback([&options] {
+    try {
+      CheckSecurity(options);
+    } catch (const security::SecurityError& e) {
+      throw CLI::ValidationError(std::string("--security: ") + e.what());
+    }
+  });
 }
 
 }  // namespace riderless::bus

@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
     controller::ControllerOptions o;
     o.gains_path = RIDERLESS_DEFAULT_GAINS;
     std::string model_spec = "paper";
-    bus::AddBusOptions(app, o.bus);
+    bus::AddBusOptions(app, o.bus, "controller");
     app.add_option("--gains", o.gains_path, "gain schedule file (riderless.gain-schedule/1)")
         ->capture_default_str();
     app.add_option("--model", model_spec,

@@ -103,7 +103,7 @@ void AddPushCommand(CLI::App& app, Action* action) {
       "push", "send a schedule to the controllers of a bicycle over the bus and wait for the ack");
   auto args = std::make_shared<PushArgs>();
   cmd->add_option("FILE", args->file, "gain schedule file")->required();
-  bus::AddBusOptions(*cmd, args->bus);
+  bus::AddBusOptions(*cmd, args->bus, "operator");
   cmd->add_option("--bicycle-id", args->bicycle_id, "which bicycle's controllers")
       ->capture_default_str();
   cmd->add_option("--timeout", args->timeout_s, "seconds to wait for the acknowledgement")

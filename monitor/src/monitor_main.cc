@@ -236,7 +236,7 @@ int main(int argc, char** argv) {
         "monitor failed.",
         "riderless-monitor"};
     Options o;
-    bus::AddBusOptions(app, o.bus);
+    bus::AddBusOptions(app, o.bus, "monitor");
     app.add_option("--bicycle-id", o.bicycle_id, "bicycle to watch (0: every bicycle seen)")
         ->capture_default_str();
     app.add_option("--config", o.config_path,

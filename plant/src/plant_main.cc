@@ -258,7 +258,7 @@ int main(int argc, char** argv) {
                  "(on the bus, time advances with each command) | offline (no DDS; the default "
                  "with --gains-vector)")
       ->check(CLI::IsMember({"realtime", "lockstep", "offline"}));
-  riderless::bus::AddBusOptions(app, o.bus_run.bus);
+  riderless::bus::AddBusOptions(app, o.bus_run.bus, "plant");
   app.add_option("--bicycle-id", o.bus_run.bicycle_id, "this bicycle's id on the domain")
       ->capture_default_str();
   app.add_option("--wait-for-controller", o.bus_run.wait_for_controller_s,

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "riderless/bus/options.h"
+#include "riderless/security/deployment.h"
 #include "riderless/process/child_process.h"
 #include "riderless/process/cli.h"
 #include "riderless/process/shutdown.h"
@@ -44,6 +45,7 @@ struct RunOptions {
   bool no_monitor = false;
   bool no_controller = false;
   bool rt = false;
+  std::string security;
   std::vector<std::string> plant_args, controller_args, monitor_args;
 };
 
@@ -76,8 +78,23 @@ nlohmann::json EventLines(const ChildProcess& p) {
 
 bool Uncontrolled(const std::string& scenario) { return scenario == "paper-uncontrolled"; }
 
-std::vector<std::string> Common(const std::string& bin, const std::string& mw, int domain) {
-  return {bin, "--middleware", mw, "--domain", std::to_string(domain)};
+std::vector<std::string> Common(const std::string& bin, const std::string& mw, int domain,
+                                const std::string& security) {
+  std::vector<std::string> argv = {bin, "--middleware", mw, "--domain", std::to_string(domain)};
+  if (!security.empty()) argv.insert(argv.end(), {"--security", security});
+  return argv;
+}
+
+// Every service's files checked before any starts: a bad one is this command's error (one
+// line, exit 2), not three services' failures to read.
+void CheckSecurityUpFront(const RunOptions& o,
+                          const std::vector<std::pair<std::string, std::string>>& roles) {
+  if (o.security.empty()) return;
+  riderless::security::CheckOptions check;
+  check.domain_id = o.domain;
+  for (const auto& [identity, vendor] : roles) {
+    riderless::security::CheckIdentity(o.security, identity, vendor, check);
+  }
 }
 
 int Run(const RunOptions& o) {
@@ -87,11 +104,15 @@ int Run(const RunOptions& o) {
   const std::string controller_mw = o.controller_mw.empty() ? default_mw : o.controller_mw;
   const std::string monitor_mw = o.monitor_mw.empty() ? plant_mw : o.monitor_mw;
   const bool controlled = !o.no_controller && !Uncontrolled(o.scenario);
+  std::vector<std::pair<std::string, std::string>> roles = {{"plant", plant_mw}};
+  if (controlled) roles.emplace_back("controller", controller_mw);
+  if (!o.no_monitor) roles.emplace_back("monitor", monitor_mw);
+  CheckSecurityUpFront(o, roles);
   riderless::process::InstallShutdownHandlers();
 
   std::unique_ptr<ChildProcess> monitor, controller, plant;
   if (!o.no_monitor) {
-    auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain);
+    auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain, o.security);
     argv.push_back("--json");
     if (!controlled) argv.push_back("--no-controller");
     if (o.mode == "lockstep") argv.push_back("--lockstep");
@@ -100,7 +121,7 @@ int Run(const RunOptions& o) {
                                              ChildProcess::Stderr::kCapture);
   }
   if (controlled) {
-    auto argv = Common(dir + "/riderless-controller", controller_mw, o.domain);
+    auto argv = Common(dir + "/riderless-controller", controller_mw, o.domain, o.security);
     argv.push_back("--json");
     if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
     if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
@@ -110,7 +131,7 @@ int Run(const RunOptions& o) {
                                                 ChildProcess::Stderr::kInherit);
   }
   {
-    auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain);
+    auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain, o.security);
     argv.insert(argv.end(), {"--scenario", o.scenario, "--mode", o.mode, "--json"});
     if (!controlled) argv.push_back("--no-controller");
     if (o.duration) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration)});
@@ -203,6 +224,10 @@ Subcommand AddRun(CLI::App& riderless) {
   run->add_flag("--json", o->json, "print one JSON object: {\"plant\":…, \"controller\":…, \"monitor\":…, \"monitor_events\": […]}");
   run->add_flag("--no-monitor", o->no_monitor, "do not start the monitor");
   run->add_flag("--no-controller", o->no_controller, "run without a controller (the bicycle falls)");
+  run->add_option("--security", o->security,
+                  "DDS Security: a directory made by `riderless security init`; each service "
+                  "uses its own identity (default: $RIDERLESS_SECURITY, else plain DDS)")
+      ->envname("RIDERLESS_SECURITY");
   run->add_flag("--rt", o->rt, "plant and controller loops ask for SCHED_FIFO and locked memory");
   run->add_option("--plant-arg", o->plant_args, "extra argument for riderless-plant (repeatable)");
   run->add_option("--controller-arg", o->controller_args, "extra argument for riderless-controller (repeatable)");

@@ -6,6 +6,7 @@ namespace riderless::tools {
 // `Subcommand Add<Name>(CLI::App&)`) and one line here.
 #define RIDERLESS_SUBCOMMANDS(X) \
   X(Run)                         \
+  X(Security)                    \
   /* end of the table */
 
 #define RIDERLESS_DECLARE(Name) Subcommand Add##Name(CLI::App& riderless);

@@ -1,6 +1,8 @@
 // The Cyclone DDS 0.10 backend of the bus.
 
 #include <dds/dds.h>
+#include <dlfcn.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <mutex>
@@ -8,6 +10,7 @@
 #include <unordered_map>
 
 #include "../backends.h"
+#include "../security_properties.h"
 #include "cyclonedds/riderless.h"
 
 namespace riderless::bus::internal {
@@ -367,12 +370,40 @@ dds_entity_t EnsureDomain(const BusOptions& o) {
   return d;
 }
 
+// Where the security plugins are: Debian installs them in a folder beside libddsc
+// (libddsc0debian/), which is not on the loader's path; elsewhere, the loader's path.
+std::string CyclonePluginDir() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&dds_create_participant), &info) == 0 ||
+      info.dli_fname == nullptr) {
+    return "";
+  }
+  std::string lib = info.dli_fname;
+  const auto slash = lib.rfind('/');
+  if (slash == std::string::npos) return "";
+  const std::string debian = lib.substr(0, slash) + "/libddsc0debian";
+  return ::access((debian + "/libdds_security_auth.so").c_str(), R_OK) == 0 ? debian : "";
+}
+
 class CycloneParticipant final : public Participant {
  public:
-  explicit CycloneParticipant(const BusOptions& o) : Participant(o) {
+  CycloneParticipant(const BusOptions& o, const security::IdentityFiles* security)
+      : Participant(o) {
     EnsureDomain(o);
-    dds_entity_t p = dds_create_participant(static_cast<dds_domainid_t>(o.domain_id), nullptr,
-                                            nullptr);
+    dds_qos_t* qos = dds_create_qos();
+    if (security != nullptr) {
+      for (const auto& [name, value] : CycloneDdsSecurityProperties(*security, CyclonePluginDir())) {
+        dds_qset_prop(qos, name.c_str(), value.c_str());
+      }
+    }
+    dds_entity_t p = dds_create_participant(static_cast<dds_domainid_t>(o.domain_id), qos, nullptr);
+    dds_delete_qos(qos);
+    if (p < 0 && security != nullptr) {
+      // The files passed our checks, so the plugins refused something we do not check.
+      throw BusError("Cyclone DDS: the security plugins refused the files of identity '" +
+                     o.security.identity + "' in " + o.security.directory + ": " +
+                     dds_strretcode(p) + " (run with CYCLONEDDS_URI tracing for the reason)");
+    }
     Check(p, "creating a participant on domain " + std::to_string(o.domain_id) +
                  (o.network == Network::kVendor ? " (CYCLONEDDS_URI)" : ""));
     participant_ = Entity(p);
@@ -412,8 +443,9 @@ class CycloneParticipant final : public Participant {
 
 }  // namespace
 
-std::unique_ptr<Participant> CreateCycloneDdsParticipant(const BusOptions& options) {
-  return std::make_unique<CycloneParticipant>(options);
+std::unique_ptr<Participant> CreateCycloneDdsParticipant(const BusOptions& options,
+                                                         const security::IdentityFiles* security) {
+  return std::make_unique<CycloneParticipant>(options, security);
 }
 
 }  // namespace riderless::bus::internal

@@ -25,6 +25,7 @@
 #include <unordered_map>
 
 #include "../backends.h"
+#include "../security_properties.h"
 #include "fastdds/riderless.h"
 #include "fastdds/riderlessPubSubTypes.h"
 
@@ -453,23 +454,42 @@ dds::DomainParticipantQos ConfiguredQos(const BusOptions& o, std::int32_t index)
   return qos;
 }
 
+// DDS Security on top of whatever network setup the QoS has.
+dds::DomainParticipantQos Secured(dds::DomainParticipantQos qos,
+                                  const security::IdentityFiles* security) {
+  if (security == nullptr) return qos;
+  for (auto& [name, value] : FastDdsSecurityProperties(*security)) {
+    qos.properties().properties().emplace_back(name, value);
+  }
+
+  return qos;
+}
+
 class FastParticipant final : public Participant {
  public:
-  explicit FastParticipant(const BusOptions& o) : Participant(o) {
+  FastParticipant(const BusOptions& o, const security::IdentityFiles* security) : Participant(o) {
     auto* factory = dds::DomainParticipantFactory::get_instance();
     if (o.network == Network::kVendor) {
       // The factory has already loaded FASTRTPS_DEFAULT_PROFILES_FILE (or the default XML
       // file) when present; its default participant profile is PARTICIPANT_QOS_DEFAULT.
-      participant_ = factory->create_participant(o.domain_id, dds::PARTICIPANT_QOS_DEFAULT);
+      participant_ = factory->create_participant(
+          o.domain_id, Secured(factory->get_default_participant_qos(), security));
     } else {
       // Take the lowest free participant index; retry on a race with another process.
       for (std::int32_t from = 0; participant_ == nullptr;) {
         const std::int32_t index = FindFreeParticipantIndex(o.interface_address, o.domain_id,
                                                             from, o.max_participant_index);
         if (index < 0) break;
-        participant_ = factory->create_participant(o.domain_id, ConfiguredQos(o, index));
+        participant_ =
+            factory->create_participant(o.domain_id, Secured(ConfiguredQos(o, index), security));
         from = index + 1;
       }
+    }
+    if (participant_ == nullptr && security != nullptr) {
+      // The files passed our checks, so the plugins refused something we do not check. Fast
+      // DDS 2.9 says nothing about why (its security errors go only to its logging plugin).
+      throw BusError("Fast DDS: the security plugins refused the files of identity '" +
+                     o.security.identity + "' in " + o.security.directory);
     }
     if (participant_ == nullptr) {
       throw BusError("Fast DDS: no participant on domain " + std::to_string(o.domain_id) +
@@ -538,8 +558,9 @@ class FastParticipant final : public Participant {
 
 }  // namespace
 
-std::unique_ptr<Participant> CreateFastDdsParticipant(const BusOptions& options) {
-  return std::make_unique<FastParticipant>(options);
+std::unique_ptr<Participant> CreateFastDdsParticipant(const BusOptions& options,
+                                                      const security::IdentityFiles* security) {
+  return std::make_unique<FastParticipant>(options, security);
 }
 
 }  // namespace riderless::bus::internal

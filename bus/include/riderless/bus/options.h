@@ -36,6 +36,18 @@ enum class Network : std::uint8_t {
   kVendor,
 };
 
+/// DDS Security (authentication, access control, encryption): a deployment directory made by
+/// `riderless security init` and which of its identities this process is. The directory's
+/// files are checked at start (security/deployment.h); a bad one stops the process, never a
+/// quiet fall back to plain DDS.
+struct SecurityOptions {
+  std::string directory;  ///< empty: plain DDS
+  std::string identity;   ///< plant, controller, ...: the executable's role, or --identity
+  /// Measuring the upstream limit only: accept a certificate whose subject sorts in the other
+  /// vendor's handshake tier (mixed-vendor pairs with it fail to authenticate).
+  bool allow_any_handshake_tier = false;
+};
+
 struct BusOptions {
   Middleware middleware = Middleware::kCycloneDds;
   /// DDS domain id. The RTPS port mapping allows 0..232 with the default port parameters.
@@ -48,6 +60,7 @@ struct BusOptions {
   /// Highest participant index probed on each peer; bounds the number of participants per
   /// host and domain (plant, controller, monitor, tools, ...).
   std::int32_t max_participant_index = 15;
+  SecurityOptions security;
 };
 
 inline constexpr std::int32_t kMaxDomainId = 232;
@@ -55,9 +68,16 @@ inline constexpr std::int32_t kMaxDomainId = 232;
 /// The default middleware: $RIDERLESS_MIDDLEWARE if set (validated), else Cyclone DDS.
 Middleware DefaultMiddleware();
 
-/// Adds --middleware, --domain, --network, --interface and --peers to `app`, with their
-/// environment defaults (RIDERLESS_MIDDLEWARE, RIDERLESS_DOMAIN), and validates them.
-void AddBusOptions(CLI::App& app, BusOptions& options);
+/// Adds --middleware, --domain, --network, --interface, --peers, --security and --identity
+/// to `app`, with their environment defaults (RIDERLESS_MIDDLEWARE, RIDERLESS_DOMAIN,
+/// RIDERLESS_SECURITY), and validates them. `identity` is the process's role in a secure
+/// deployment (its default --identity); with --security the directory's files for it are
+/// checked once parsing is done, a bad one answered like a bad option (one line, exit 2).
+void AddBusOptions(CLI::App& app, BusOptions& options, std::string_view identity = "operator");
+
+/// Checks `options.security` for `options.middleware` and `options.domain_id` (no-op when
+/// plain); throws security::SecurityError ("<file>: <fault>", a std::invalid_argument).
+void CheckSecurity(const BusOptions& options);
 
 /// Checks ranges and addresses; throws std::invalid_argument with what and what is accepted.
 void Validate(const BusOptions& options);

@@ -1,0 +1,148 @@
+#include "riderless/security/deployment.h"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+namespace riderless::security {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+void Write(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
+}
+
+class Deployment : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = (fs::temp_directory_path() / ("rl-sec-" + std::to_string(::getpid()) + "-" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name()))
+               .string();
+    fs::remove_all(dir_);
+    InitOptions o;
+    o.directory = dir_;
+    o.bicycle_id = 7;
+    o.roles = {{"plant", {{"riderless/state"}, {"riderless/command"}}},
+               {"monitor", {{"riderless/health"}, {"riderless/state", "riderless/command"}}}};
+    InitDirectory(o);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // The message CheckIdentity throws, or "" when it passes.
+  std::string Fault(std::string_view identity, std::string_view vendor, CheckOptions o = {}) {
+    try {
+      CheckIdentity(dir_, identity, vendor, o);
+      return "";
+    } catch (const SecurityError& e) {
+      return e.what();
+    }
+  }
+
+  std::string dir_;
+};
+
+TEST_F(Deployment, EveryIdentityPassesForBothVendors) {
+  for (auto vendor : {kCycloneDds, kFastDds}) {
+    EXPECT_EQ(Fault("plant", vendor), "");
+    EXPECT_EQ(Fault("monitor", vendor), "");
+  }
+  const auto f = CheckIdentity(dir_, "plant", kFastDds);
+  EXPECT_EQ(f.certificate, fs::canonical(dir_).string() + "/plant/fastdds/cert.pem");
+  EXPECT_EQ(fs::status(f.private_key).permissions() & fs::perms::group_all, fs::perms::none);
+  EXPECT_EQ(fs::status(dir_ + "/ca-keys").permissions() & fs::perms::others_all, fs::perms::none);
+}
+
+TEST_F(Deployment, SubjectsNameRoleBicycleAndVendorAndSortCycloneFirst) {
+  const auto reports = DescribeDirectory(dir_);
+  ASSERT_EQ(reports.size(), 4u);
+  for (const auto& r : reports) {
+    EXPECT_EQ(r.fault, "") << r.identity << "/" << r.vendor;
+    EXPECT_EQ(r.subject.rfind("CN=" + r.identity + ".bicycle7." + r.vendor, 0), 0u) << r.subject;
+    EXPECT_NE(r.subject.find(",O=riderless"), std::string::npos) << r.subject;
+  }
+  EXPECT_EQ(reports[0].identity, "monitor");
+  EXPECT_EQ(reports[0].grant.publish, std::vector<std::string>{"riderless/health"});
+  EXPECT_EQ(reports[2].identity, "plant");
+  EXPECT_EQ(reports[2].grant.subscribe, std::vector<std::string>{"riderless/command"});
+}
+
+TEST_F(Deployment, TamperedPermissionsAreRefusedNamingTheFile) {
+  const std::string p = dir_ + "/plant/cyclonedds/permissions.p7s";
+  std::string doc = Read(p);
+  const auto at = doc.find("<topic>riderless/state</topic>");
+  ASSERT_NE(at, std::string::npos);
+  doc.replace(at, 30, "<topic>riderless/gains</topic>");  // grant itself the gains
+  Write(p, doc);
+  const auto fault = Fault("plant", kCycloneDds);
+  EXPECT_NE(fault.find(fs::canonical(p).string() + ": signature does not verify"), std::string::npos) << fault;
+  EXPECT_EQ(Fault("plant", kFastDds), "");  // the other vendor's files are untouched
+}
+
+TEST_F(Deployment, TamperedGovernanceIsRefused) {
+  const std::string g = dir_ + "/governance.p7s";
+  std::string doc = Read(g);
+  const auto at = doc.find("<allow_unauthenticated_participants>false");
+  ASSERT_NE(at, std::string::npos);
+  doc.replace(at, 41, "<allow_unauthenticated_participants>true ");
+  Write(g, doc);
+  EXPECT_NE(Fault("monitor", kFastDds).find("governance.p7s: signature does not verify"), std::string::npos);
+}
+
+TEST_F(Deployment, ExpiredAndNotYetValidCertificatesAreRefused) {
+  CheckOptions later;
+  later.now = std::time(nullptr) + 400L * 86400;
+  EXPECT_NE(Fault("plant", kFastDds, later).find("certificate expired on"), std::string::npos);
+  CheckOptions earlier;
+  earlier.now = std::time(nullptr) - 2L * 86400;
+  EXPECT_NE(Fault("plant", kFastDds, earlier).find("not valid before"), std::string::npos);
+}
+
+TEST_F(Deployment, FilesOfTwoIdentitiesMixedAreRefused) {
+  fs::copy_file(dir_ + "/monitor/fastdds/permissions.p7s", dir_ + "/plant/fastdds/permissions.p7s",
+                fs::copy_options::overwrite_existing);
+  EXPECT_NE(Fault("plant", kFastDds).find("files of two identities mixed"), std::string::npos);
+  fs::copy_file(dir_ + "/monitor/cyclonedds/key.pem", dir_ + "/plant/cyclonedds/key.pem",
+                fs::copy_options::overwrite_existing);
+  EXPECT_NE(Fault("plant", kCycloneDds).find("key.pem: not the key of"), std::string::npos);
+}
+
+TEST_F(Deployment, ACertificateOfTheOtherVendorsTierIsRefused) {
+  // Fast DDS would use the Cyclone DDS certificate: its subject sorts first, so Fast DDS
+  // would start handshakes with Cyclone DDS peers, which fail.
+  fs::rename(dir_ + "/plant/fastdds", dir_ + "/plant/saved");
+  fs::rename(dir_ + "/plant/cyclonedds", dir_ + "/plant/fastdds");
+  const auto fault = Fault("plant", kFastDds);
+  EXPECT_NE(fault.find("handshake order"), std::string::npos) << fault;
+  CheckOptions measuring;
+  measuring.allow_any_handshake_tier = true;
+  EXPECT_EQ(Fault("plant", kFastDds, measuring), "");
+}
+
+TEST_F(Deployment, MissingFilesUnknownIdentitiesAndOtherDomainsAreRefused) {
+  fs::remove(dir_ + "/plant/fastdds/cert.pem");
+  EXPECT_NE(Fault("plant", kFastDds).find("cert.pem: missing or unreadable"), std::string::npos);
+  EXPECT_NE(Fault("operator", kFastDds).find("no identity 'operator' in this directory (it has: monitor, plant)"),
+            std::string::npos);
+  CheckOptions far;
+  far.domain_id = 240;
+  EXPECT_NE(Fault("monitor", kFastDds, far).find("no domain rule for domain 240"), std::string::npos);
+  EXPECT_THROW(DescribeDirectory(dir_ + "/nowhere"), SecurityError);
+  InitOptions again;
+  again.directory = dir_;
+  EXPECT_THROW(InitDirectory(again), SecurityError);  // never overwrites a deployment
+}
+
+}  // namespace
+}  // namespace riderless::security

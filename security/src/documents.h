@@ -1,0 +1,44 @@
+#pragma once
+
+// Private to security/: the two DDS Security XML documents (OMG DDS Security 1.1, §9.4.1):
+// the domain governance and one identity's permissions. Written here, and read back (after
+// their signature is verified) only as far as the start-up checks and `security check` need.
+
+#include <cstdint>
+#include <ctime>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "riderless/security/deployment.h"
+
+namespace riderless::security::documents {
+
+struct DomainRange {
+  std::int32_t min = 0;
+  std::int32_t max = 0;
+};
+
+/// Discovery, liveliness, RTPS messages and topic data encrypted; unauthenticated
+/// participants refused; read and write access control on every topic.
+std::string GovernanceXml(const DomainRange& domains);
+
+std::string PermissionsXml(std::string_view grant_name, std::string_view subject,
+                           std::time_t not_before, std::time_t not_after,
+                           const DomainRange& domains, const Grant& grant);
+
+/// What the checks read back from a verified document; nullopt where it is missing.
+struct PermissionsView {
+  std::optional<std::string> subject;
+  std::optional<std::time_t> not_before, not_after;
+  std::vector<DomainRange> domains;
+  Grant grant;
+};
+PermissionsView ReadPermissions(std::string_view xml);
+/// The domain ranges of every domain rule.
+std::vector<DomainRange> ReadGovernanceDomains(std::string_view xml);
+
+bool Covers(const std::vector<DomainRange>& ranges, std::int32_t domain);
+
+}  // namespace riderless::security::documents

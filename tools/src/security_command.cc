@@ -1,0 +1,156 @@
+// `riderless security init|check`: a DDS Security deployment made and inspected. The roles
+// and what each may publish and subscribe are decided here, from the one topic table.
+
+#include "subcommand.h"
+
+#include <ctime>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "riderless/bus/topics.h"
+#include "riderless/security/deployment.h"
+
+namespace riderless::tools {
+namespace {
+
+namespace sec = riderless::security;
+
+template <typename T>
+std::string Name() {
+  return std::string(bus::Topic<T>::kSpec.name);
+}
+
+// Least privilege per role: a process can only publish what its job is. The standby
+// controller is a controller that also watches the active one's commands; the operator
+// pushes gains and may read every topic (riderless topics/echo), but commands nothing; the
+// bench's ping-pong plays plant and controller, so its key belongs on test machines only.
+std::vector<sec::RoleSpec> Roles() {
+  const std::string state = Name<bus::State>(), command = Name<bus::Command>(),
+                    health = Name<bus::Health>(), gains = Name<bus::GainSchedule>(),
+                    ack = Name<bus::GainScheduleAck>();
+  return {
+      {"plant", {{state}, {command}}},
+      {"controller", {{command, ack}, {state, gains}}},
+      {"standby", {{command, ack}, {state, gains, command}}},
+      {"monitor", {{health}, {state, command, health, gains, ack}}},
+      {"operator", {{gains}, {ack, state, command, health}}},
+      {"bench", {{state, command}, {state, command}}},
+  };
+}
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : " ") + s;
+  return out.empty() ? "-" : out;
+}
+
+std::string Date(std::time_t t) { return sec::UtcTime(t, "%Y-%m-%d %H:%M UTC"); }
+
+struct InitArgs {
+  std::string directory;
+  std::uint32_t bicycle_id = 1;
+  int days = 365;
+  std::string not_before;
+};
+
+int Init(const InitArgs& a) {
+  sec::InitOptions o;
+  o.directory = a.directory;
+  o.bicycle_id = a.bicycle_id;
+  o.days = a.days;
+  o.roles = Roles();
+  if (!a.not_before.empty()) {
+    tm parts{};
+    if (strptime(a.not_before.c_str(), "%Y-%m-%d", &parts) == nullptr) {
+      throw std::invalid_argument("--not-before '" + a.not_before + "': expected YYYY-MM-DD");
+    }
+    o.not_before = timegm(&parts);
+  }
+  sec::InitDirectory(o);
+  std::cout << "riderless security init: " << a.directory << " for bicycle " << a.bicycle_id
+            << ", valid " << a.days << " days\n"
+            << "  identity_ca.pem permissions_ca.pem governance.p7s   every host\n";
+  for (const auto& r : o.roles) {
+    std::cout << "  " << r.identity << "/   the host that runs the " << r.identity << "\n";
+  }
+  std::cout << "  ca-keys/   the two CAs' keys: keep them off the hosts\n"
+            << "Start every process with --security " << a.directory
+            << " (or RIDERLESS_SECURITY); `riderless security check " << a.directory
+            << "` shows who may do what.\n";
+  return 0;
+}
+
+int Check(const std::string& directory, bool json) {
+  const auto reports = sec::DescribeDirectory(directory);
+  const std::time_t now = std::time(nullptr);
+  bool all_ok = !reports.empty();
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& r : reports) {
+    all_ok = all_ok && r.fault.empty();
+    out.push_back({{"identity", r.identity},
+                   {"vendor", r.vendor},
+                   {"subject", r.subject},
+                   {"expires", Date(r.not_after)},
+                   {"days_left", (r.not_after - now) / 86400},
+                   {"publish", r.grant.publish},
+                   {"subscribe", r.grant.subscribe},
+                   {"ok", r.fault.empty()},
+                   {"fault", r.fault}});
+  }
+  if (json) {
+    std::cout << nlohmann::json{{"directory", directory}, {"identities", out}, {"ok", all_ok}}.dump()
+              << "\n";
+    return all_ok ? 0 : 1;
+  }
+  for (const auto& r : reports) {
+    std::cout << r.identity << " (" << r.vendor << ")  " << (r.fault.empty() ? "OK" : "FAULT")
+              << "\n  subject    " << r.subject << "\n  expires    " << Date(r.not_after)
+              << " (" << (r.not_after - now) / 86400 << " days)\n  publishes  "
+              << Join(r.grant.publish) << "\n  subscribes " << Join(r.grant.subscribe) << "\n";
+    if (!r.fault.empty()) std::cout << "  fault      " << r.fault << "\n";
+  }
+  if (reports.empty()) std::cout << directory << ": no identities\n";
+  return all_ok ? 0 : 1;
+}
+
+}  // namespace
+
+Subcommand AddSecurity(CLI::App& riderless) {
+  auto action = std::make_shared<std::function<int()>>();
+  CLI::App* security = riderless.add_subcommand(
+      "security", "DDS Security: make a deployment's keys, certificates and permissions; check them");
+  security->require_subcommand(1);
+
+  auto init = std::make_shared<InitArgs>();
+  CLI::App* i = security->add_subcommand(
+      "init", "make two CAs, the governance and an identity per role (plant, controller, "
+              "standby, monitor, operator, bench) with its permissions, signed, in DIR");
+  i->add_option("DIR", init->directory, "new directory (no secrets in the repository: keep it out)")
+      ->required();
+  i->add_option("--bicycle-id", init->bicycle_id, "the bicycle these identities serve (in their names)")
+      ->capture_default_str();
+  i->add_option("--days", init->days, "how long certificates and permissions are valid")
+      ->check(CLI::Range(1, 36500))
+      ->capture_default_str();
+  i->add_option("--not-before", init->not_before,
+                "YYYY-MM-DD (UTC) they become valid (default: now; a past date with few --days "
+                "makes an expired set, for drills)");
+  i->callback([init, action] { *action = [init] { return Init(*init); }; });
+
+  auto dir = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* c = security->add_subcommand(
+      "check", "say what each identity in DIR may publish and subscribe, when it expires, and "
+               "whether its files pass the start-up checks (exit 1 if one does not)");
+  c->add_option("DIR", *dir, "a directory made by `riderless security init`")->required();
+  c->add_flag("--json", *json, "one JSON object");
+  c->callback([dir, json, action] { *action = [dir, json] { return Check(*dir, *json); }; });
+  return {security, [action] { return (*action)(); }};
+}
+
+}  // namespace riderless::tools

@@ -99,3 +99,11 @@ riderless_test(bus_filter_test
   SOURCES bus_filter_test.cc
   DEPS riderless_test_support riderless_bus
   LABELS dds TIMEOUT 90)
+
+# The loop's bus calls allocate nothing in steady state, on either vendor (a counting malloc),
+# against a peer in another process. Fails today on Cyclone's State write (issue 16 notes).
+riderless_test(bus_allocation_test
+  SOURCES bus_allocation_test.cc
+  DEPS riderless_test_support riderless_bus
+  LABELS dds TIMEOUT 90)
+add_dependencies(bus_allocation_test riderless-bench)

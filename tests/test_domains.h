@@ -31,6 +31,7 @@ enum TestDomain : int {
   kDomainNextFree = kDomainBusFilter + kPairings,
   // Issue 16's (explicit, inside its range 170-184 while engineers work at once).
   kDomainBenchLoop = 170,
+  kDomainBusAllocation = 173,  // +2 x side (plant, controller) + vendor: 173..176
 };
 
 }  // namespace riderless::testing

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 
@@ -117,6 +118,28 @@ TEST(PaperExperiments, UncontrolledBicycleFalls) {
   EXPECT_GT(std::abs(At(rows, 3.5).phi), 10 * kDeg);
   EXPECT_LT(j["plant"]["t_end"].get<double>(), 6.0);
   std::filesystem::remove(record);
+}
+
+// `riderless run` asks the scenario, not its name, whether there is a controller: a file of
+// one's own with "controlled": false runs without one (and its monitor expects none).
+TEST(RiderlessRun, AScenarioFileSaysWhetherThereIsAController) {
+  const std::string file = TempFile("own-fall", ".json");
+  {
+    std::ofstream f(file);
+    f << R"({"name": "own-fall", "model": "paper", "controlled": false, "duration_s": 1.5,
+            "initial_state": {"phi_deg": 1.0}, "speed": {"type": "constant", "v": 1.7}})";
+  }
+  Process run({BinDir() + "/riderless", "run", "--scenario", file, "--mode", "lockstep",
+               "--domain", std::to_string(kDomainRunScenarioFile), "--json"});
+  ASSERT_EQ(run.Wait(std::chrono::seconds(60)), 0) << run.Describe();
+  const auto j = nlohmann::json::parse(run.StdoutLines().back());
+  EXPECT_TRUE(j["controller"].is_null()) << j.dump(2);
+  ASSERT_TRUE(j["monitor"].is_object()) << j.dump(2);
+  // No controller was expected, so its absence raised no liveness alarm.
+  for (const auto& e : j["monitor_events"]) {
+    EXPECT_FALSE(e["rule"] == "liveness" && e["source"] == "controller") << e.dump();
+  }
+  std::filesystem::remove(file);
 }
 
 // Ctrl-C on `riderless run`: every service stops cleanly, the summary still comes (marked

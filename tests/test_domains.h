@@ -36,6 +36,8 @@ enum TestDomain : int {
   kDomainSecureHandshakeOrder = 111,  // +case (2)
   kDomainSecureBench = 113,
   kDomainSecureRun = 114,
+  // Issue 17 (185–199).
+  kDomainRunScenarioFile = 185,
 };
 
 }  // namespace riderless::testing

@@ -5,4 +5,4 @@
 file(GLOB riderless_subcommand_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_command.cc)
 riderless_executable(riderless
   SOURCES src/riderless_main.cc src/subcommands.cc ${riderless_subcommand_sources}
-  DEPS riderless_bus riderless_process riderless_security nlohmann_json::nlohmann_json CLI11::CLI11)
+  DEPS riderless_bus riderless_process riderless_plant_sim riderless_security nlohmann_json::nlohmann_json CLI11::CLI11)

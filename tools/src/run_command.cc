@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "riderless/bus/options.h"
+#include "riderless/plant/scenario.h"
 #include "riderless/security/deployment.h"
 #include "riderless/process/child_process.h"
 #include "riderless/process/cli.h"
@@ -76,8 +77,6 @@ nlohmann::json EventLines(const ChildProcess& p) {
   return events;
 }
 
-bool Uncontrolled(const std::string& scenario) { return scenario == "paper-uncontrolled"; }
-
 std::vector<std::string> Common(const std::string& bin, const std::string& mw, int domain,
                                 const std::string& security) {
   std::vector<std::string> argv = {bin, "--middleware", mw, "--domain", std::to_string(domain)};
@@ -103,7 +102,9 @@ int Run(const RunOptions& o) {
   const std::string plant_mw = o.plant_mw.empty() ? default_mw : o.plant_mw;
   const std::string controller_mw = o.controller_mw.empty() ? default_mw : o.controller_mw;
   const std::string monitor_mw = o.monitor_mw.empty() ? plant_mw : o.monitor_mw;
-  const bool controlled = !o.no_controller && !Uncontrolled(o.scenario);
+  // The scenario says whether it has a controller (a file's "controlled": false too); read
+  // here as the plant will, so a bad file stops the run before any service starts.
+  const bool controlled = !o.no_controller && riderless::plant::LoadScenario(o.scenario).controlled;
   std::vector<std::pair<std::string, std::string>> roles = {{"plant", plant_mw}};
   if (controlled) roles.emplace_back("controller", controller_mw);
   if (!o.no_monitor) roles.emplace_back("monitor", monitor_mw);
@@ -201,8 +202,9 @@ Subcommand AddRun(CLI::App& riderless) {
   CLI::App* run = riderless.add_subcommand(
       "run",
       "start plant, controller and monitor on this machine for a scenario and print the summary");
-  run->add_option("--scenario", o->scenario,
-                  "paper-uncontrolled | paper-controlled | paper-slap | scenario file")
+  std::string named;
+  for (const auto& n : riderless::plant::NamedScenarioNames()) named += n + " | ";
+  run->add_option("--scenario", o->scenario, named + "scenario file")
       ->capture_default_str();
   const auto mw = CLI::IsMember({"fastdds", "cyclonedds"});
   run->add_option("--plant-middleware", o->plant_mw, "fastdds | cyclonedds (default: $RIDERLESS_MIDDLEWARE, else cyclonedds)")->check(mw);

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -35,6 +36,22 @@ int Lines(const std::string& path) {
   return n;
 }
 
+// The cycles the CSV marks as missed (its "miss" column).
+std::int64_t CsvMisses(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // pairing,cycle,scheduled_ms,jitter_us,latency_us,miss,skipped
+  std::int64_t n = 0;
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::string field;
+    for (int i = 0; i < 6 && std::getline(row, field, ','); ++i) {
+    }
+    if (field == "1") ++n;
+  }
+  return n;
+}
+
 TEST(BenchProcess, TwoThousandCyclesGiveEveryFigureWithBaselines) {
   const std::string dir = ::testing::TempDir();
   const std::string csv = dir + "/bench-run.csv", plot = dir + "/bench-run.png",
@@ -47,27 +64,30 @@ TEST(BenchProcess, TwoThousandCyclesGiveEveryFigureWithBaselines) {
   ASSERT_EQ(lines.size(), 1u) << p.Describe();
   const auto j = nlohmann::json::parse(lines[0]);
   EXPECT_EQ(j["cycles"], 2000);
-  EXPECT_TRUE(j["deadline_misses"].is_number_unsigned()) << j.dump();
-  // The stall witness ran: each miss is either in a machine stall or the services'.
+  ASSERT_TRUE(j["deadline_misses"].is_number_unsigned()) << j.dump();
+  // The report's misses are the cycles the CSV of the same run marks as missed (two outputs
+  // of one measurement, written by different code), and the stall witness ran: the misses
+  // it puts in a machine stall are some of those.
+  const auto misses = j["deadline_misses"].get<std::int64_t>();
+  EXPECT_EQ(CsvMisses(csv), misses) << j.dump();
   ASSERT_TRUE(j["misses_in_machine_stall"].is_number_integer()) << j.dump();
-  EXPECT_EQ(j["misses_in_machine_stall"].get<std::int64_t>() +
-                j["misses_machine_running"].get<std::int64_t>(),
-            j["deadline_misses"].get<std::int64_t>());
+  const auto in_stall = j["misses_in_machine_stall"].get<std::int64_t>();
+  EXPECT_GE(in_stall, 0);
+  EXPECT_LE(in_stall, misses);
   EXPECT_TRUE(j["setup"]["stall_witness"].is_string()) << j["setup"].dump();
   ExpectFigures(j["latency_us"], "latency_us");
   ExpectFigures(j["jitter_us"], "jitter_us");
   ASSERT_TRUE(j.contains("baseline"));
   const auto& b = j["baseline"];
-  // Each baseline: figures, or null with the reason why not.
+  // Each baseline ran and gave its figures: ddsperf (cyclonedds-tools) and cyclictest
+  // (rt-tests) are installed by deploy/install-deps.sh, so a missing one is a broken machine,
+  // not a pass.
   for (const auto& [key, detail, fields] :
        {std::tuple{"ddsperf_rtt_us", "ddsperf", std::vector<std::string>{"p50", "p99"}},
         std::tuple{"cyclictest_us", "cyclictest", std::vector<std::string>{"p99", "max"}}}) {
     ASSERT_TRUE(b.contains(key)) << b.dump();
-    if (b[key].is_null()) {
-      EXPECT_TRUE(b[detail]["reason"].is_string()) << b.dump();
-    } else {
-      for (const auto& f : fields) EXPECT_TRUE(b[key][f].is_number()) << key << "." << f;
-    }
+    ASSERT_FALSE(b[key].is_null()) << detail << " gave no figures: " << b[detail].dump();
+    for (const auto& f : fields) EXPECT_GT(b[key][f].get<double>(), 0) << key << "." << f;
   }
   for (const char* r : {"latency_p99_to_ddsperf_rtt_p99", "jitter_p99_to_cyclictest_p99"}) {
     EXPECT_TRUE(j["ratios"].contains(r)) << j["ratios"].dump();

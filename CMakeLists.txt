@@ -52,3 +52,6 @@ foreach(component IN LISTS RIDERLESS_ALL_COMPONENTS)
     add_subdirectory(${component})
   endif()
 endforeach()
+
+# Installation and the .deb (cmake/RiderlessInstall.cmake).
+include(RiderlessInstall)

@@ -38,6 +38,12 @@ riderless_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
 find_package(spdlog QUIET)
 riderless_require(spdlog_FOUND "spdlog" libspdlog-dev)
 
+# systemd's service notification and watchdog (service/watchdog.h).
+find_package(PkgConfig QUIET)
+riderless_require(PKG_CONFIG_FOUND "pkg-config" pkg-config)
+pkg_check_modules(libsystemd QUIET IMPORTED_TARGET libsystemd)
+riderless_require(libsystemd_FOUND "libsystemd" libsystemd-dev)
+
 # SDP solvers (see ../shared/reference/sdp-solvers.md for how each links).
 find_path(CSDP_INCLUDE_DIR csdp/declarations.h)
 find_library(CSDP_LIBRARY sdp)

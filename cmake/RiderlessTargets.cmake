@@ -13,12 +13,14 @@ function(riderless_library name)
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
-# riderless_executable(NAME SOURCES ... DEPS ...): lands in <build>/bin.
+# riderless_executable(NAME SOURCES ... DEPS ...): lands in <build>/bin, and is installed
+# to bin/ (cmake/RiderlessInstall.cmake).
 function(riderless_executable name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${RIDERLESS_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  install(TARGETS ${name} RUNTIME DESTINATION bin)
 endfunction()
 
 # riderless_test(NAME SOURCES ... DEPS ... [LABELS label] [TIMEOUT s] [SERIAL]): a GoogleTest

@@ -12,8 +12,6 @@ target_include_directories(riderless_controller PUBLIC
 riderless_executable(riderless-controller
   SOURCES src/controller_main.cc src/controller_node.cc
   DEPS riderless_controller riderless_bus riderless_process spdlog::spdlog nlohmann_json::nlohmann_json)
-target_compile_definitions(riderless-controller PRIVATE
-  RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")
 
 riderless_test(realtime_box_test SOURCES src/realtime_box_test.cc DEPS riderless_controller)
 riderless_test(controller_loop_test SOURCES src/controller_loop_test.cc DEPS riderless_controller)

@@ -14,12 +14,13 @@ packages=(
   # maths and the SDP solvers
   libeigen3-dev libsdp-dev libsdpa-dev libdsdp-dev liblapack-dev libblas-dev libopenblas-dev
   libmumps-seq-dev
-  # command line, files, logging
-  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  # command line, files, logging, systemd notification and watchdog
+  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libsystemd-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev googletest libbenchmark-dev rt-tests procps
-  # network namespaces, packet filtering (multi-host tests), plots
-  iproute2 nftables gnuplot-nox
+  # network namespaces, packet filtering (multi-host tests), plots, the report's browser
+  # test, the .deb (dpkg-shlibdeps) and the unit files' check
+  iproute2 nftables gnuplot-nox chromium fonts-dejavu-core dpkg-dev systemd
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -41,12 +41,18 @@ target_include_directories(riderless_gains_synth PRIVATE ${CSDP_INCLUDE_DIR} ${D
 set_source_files_properties(src/sdpa_solver.cc src/csdp_solver.cc src/dsdp_solver.cc
   PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter;-Wno-register")
 
+# riderless_gains_plot: a schedule drawn as the paper's Figs. 5, 12 and 16 (gnuplot), for
+# riderless-gains show --plot and riderless report.
+riderless_library(riderless_gains_plot
+  SOURCES src/schedule_plot.cc
+  DEPS riderless_gains riderless_process Eigen3::Eigen)
+
 # The tools take their command line the way every riderless executable does
 # (riderless_process), and `push` talks over the bus.
 riderless_executable(riderless-synth SOURCES tools/riderless_synth_main.cc
   DEPS riderless_gains_synth riderless_process CLI11::CLI11)
 riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc tools/gains_push.cc
-  DEPS riderless_gains riderless_bus riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS riderless_gains riderless_gains_plot riderless_bus riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 riderless_test(riderless_gains_test
   SOURCES

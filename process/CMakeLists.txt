@@ -1,12 +1,22 @@
 # riderless_process: what every executable does as a process, apart from the bus: the
 # command line and exit codes (cli), signals (shutdown), real-time scheduling (realtime),
-# child processes (child_process) and the stall witness that tells the machine's stalls
-# from a service's missed periods (stall_witness).
+# child processes (child_process), the stall witness that tells the machine's stalls
+# from a service's missed periods (stall_witness), where the shipped data is (data_dir),
+# drawing with gnuplot (gnuplot) and systemd's notification and watchdog (watchdog).
 
 riderless_library(riderless_process
   SOURCES src/cli.cc src/shutdown.cc src/child_process.cc src/realtime.cc src/stall_witness.cc
-  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
+    src/data_dir.cc src/gnuplot.cc src/watchdog.cc
+  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
+  PRIVATE_DEPS PkgConfig::libsystemd)
+# The version every --version prints; the source tree, where a build tree finds the shipped
+# data (process/data_dir.h; an installed tree finds it beside its executables).
+target_compile_definitions(riderless_process PRIVATE RIDERLESS_VERSION="${PROJECT_VERSION}"
+  RIDERLESS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # Real time: it starves a CPU on purpose, so it runs alone.
 riderless_test(stall_witness_test SOURCES src/stall_witness_test.cc DEPS riderless_process
+  LABELS realtime TIMEOUT 30 SERIAL)
+# The watchdog against a notification socket of the test's own (timing: alone).
+riderless_test(watchdog_test SOURCES src/watchdog_test.cc DEPS riderless_process
   LABELS realtime TIMEOUT 30 SERIAL)

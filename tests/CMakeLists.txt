@@ -110,3 +110,42 @@ if(TARGET security_test)
   add_dependencies(security_test riderless riderless-plant riderless-controller riderless-monitor
     riderless-gains bus_probe)
 endif()
+
+# What an operator reads and sees: the verdict and exit status of riderless run, logs on
+# stderr only, --version and exit codes in every tool, the pictures (issue 14).
+riderless_test(operator_view_test
+  SOURCES operator_view_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS dds TIMEOUT 180)
+if(TARGET operator_view_test)
+  add_dependencies(operator_view_test riderless riderless-plant riderless-controller riderless-monitor
+    riderless-gains riderless-synth riderless-bench riderless-bench-swaps)
+endif()
+
+# Every command README.md shows, run as it shows it (tests/readme_test.sh; issue 14). The
+# run.sh and bench groups are real-time runs, so they run alone.
+if(RIDERLESS_BUILD_TESTS)
+  # group:domain (test_domains.h, kDomainReadme: 148–154; install takes two)
+  set(_readme_groups coverage:0 pictures:148 report:149 swap:150 install:151 quickstart:153 bench:154)
+  foreach(entry IN LISTS _readme_groups)
+    string(REPLACE ":" ";" entry "${entry}")
+    list(GET entry 0 group)
+    list(GET entry 1 domain)
+    add_test(NAME readme_${group}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+        ${domain} ${group})
+    if(group STREQUAL "quickstart" OR group STREQUAL "bench")
+      set_tests_properties(readme_${group} PROPERTIES LABELS realtime RUN_SERIAL TRUE TIMEOUT 300)
+    else()
+      set_tests_properties(readme_${group} PROPERTIES LABELS readme TIMEOUT 300)
+    endif()
+  endforeach()
+endif()
+
+# riderless report opened in headless Chromium: self-contained, and the screenshot shows the
+# figures (issue 14; test_domains.h: kDomainReport).
+if(RIDERLESS_BUILD_TESTS)
+  add_test(NAME report_in_chromium
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.sh ${CMAKE_BINARY_DIR}/bin 145)
+  set_tests_properties(report_in_chromium PROPERTIES LABELS readme TIMEOUT 300)
+endif()

@@ -38,6 +38,12 @@ enum TestDomain : int {
   kDomainSecureRun = 114,
   // Issue 17 (185–199).
   kDomainRunScenarioFile = 185,
+  // Issue 14 (the operator's view), explicit ids in its range 140–154.
+  kDomainVerdict = 140,         // +case (4)
+  kDomainRunPlot = 144,
+  kDomainReport = 145,
+  kDomainInstalled = 146,       // +case (2)
+  kDomainReadme = 148,          // ..154: tests/readme_test.sh's groups (tests/CMakeLists.txt)
 };
 
 }  // namespace riderless::testing

@@ -1,8 +1,17 @@
-# riderless: the umbrella command. It only starts the services as separate processes and
-# collects their summaries (and makes and checks DDS Security deployments). One file per subcommand, src/<name>_command.cc (picked up here
-# by name), and one line for it in the dispatch table, src/subcommands.cc.
+# riderless: the umbrella command. It only starts the services as separate processes,
+# judges and draws their runs, reports on the paper, and makes and checks DDS Security
+# deployments. One file per subcommand, src/<name>_command.cc (picked up here by name),
+# and one line for it in the dispatch table, src/subcommands.cc. What the subcommands
+# share, and what is unit-tested, is riderless_tools.
+
+riderless_library(riderless_tools
+  SOURCES src/verdict.cc src/run_plot.cc src/record_figures.cc src/paper_claims.cc src/report_html.cc
+  DEPS riderless_plant_sim riderless_gains riderless_process nlohmann_json::nlohmann_json)
 
 file(GLOB riderless_subcommand_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_command.cc)
 riderless_executable(riderless
   SOURCES src/riderless_main.cc src/subcommands.cc ${riderless_subcommand_sources}
-  DEPS riderless_bus riderless_process riderless_plant_sim riderless_security nlohmann_json::nlohmann_json CLI11::CLI11)
+  DEPS riderless_tools riderless_gains_plot riderless_model riderless_bus riderless_process riderless_security
+    nlohmann_json::nlohmann_json CLI11::CLI11)
+
+riderless_test(riderless_tools_test SOURCES src/verdict_test.cc DEPS riderless_tools LABELS tools)

@@ -366,6 +366,8 @@ int main(int argc, char** argv) {
         "period error (jitter) and deadline misses, with Cyclone's ddsperf and cyclictest run "
         "on the same machine as the floor. See bench/README.md.",
         "riderless-bench"};
+    app.footer("Exit status: 0 every pairing ran; 1 a pairing failed to run (said on stderr); 2 usage. "
+               "Deadline misses are reported, not failures.");
     Options o;
     bus::AddBusOptions(app, o.bus, "bench");
     app.add_option("--role", o.role, "ping (measure; the default) | pong (answer; spawned by ping)")

@@ -28,6 +28,7 @@
 #include "riderless/bus/bus.h"
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/plant/recorder.h"
+#include "riderless/process/data_dir.h"
 #include "riderless/process/child_process.h"
 #include "riderless/process/cli.h"
 #include "riderless/stats/latency_histogram.h"
@@ -42,7 +43,7 @@ struct Options {
   bus::BusOptions bus;
   int swaps = 100;
   double interval_ms = 100;
-  std::string gains = RIDERLESS_DEFAULT_GAINS;
+  std::string gains;  // default: the shipped schedule (process::DataFile)
   bool rt = false;
   std::string record;  // keep the plant's record here (default: a temporary file, removed)
 };
@@ -250,15 +251,18 @@ int main(int argc, char** argv) {
                  "measure push → ack, push → first command with the new schedule, and the "
                  "periods missed",
                  "riderless-bench-swaps"};
+    app.footer("Exit status: 0 every push was acknowledged; 1 a push had no acknowledgement or a "
+               "step failed (said on stderr); 2 usage.");
     Options o;
     // It pushes gains and watches the commands: the operator's rights.
     bus::AddBusOptions(app, o.bus, "operator");
     app.add_option("--swaps", o.swaps, "schedules to push")->check(CLI::Range(1, 100000))->capture_default_str();
     app.add_option("--interval-ms", o.interval_ms, "time between pushes")->check(CLI::Range(1.0, 60000.0))->capture_default_str();
-    app.add_option("--gains", o.gains, "the schedule to swap (and a copy of it with another id)")->capture_default_str();
+    app.add_option("--gains", o.gains, "the schedule to swap (and a copy of it with another id; default: the shipped one)");
     app.add_flag("--rt", o.rt, "plant and controller loops ask for SCHED_FIFO");
     app.add_option("--record", o.record, "keep the plant's per-period record in this CSV file");
     process::ParseOrExit(app, argc, argv);
+    if (o.gains.empty()) o.gains = process::DataFile("gains/schedules/paper-prototype.json");
     return Run(o);
   });
 }

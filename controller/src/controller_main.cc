@@ -3,12 +3,11 @@
 #include <iostream>
 
 #include <CLI/CLI.hpp>
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 
 #include "controller_node.h"
 #include "riderless/model/model_loader.h"
 #include "riderless/process/cli.h"
+#include "riderless/process/data_dir.h"
 
 int main(int argc, char** argv) {
   return riderless::process::RunMain("riderless-controller", [&] {
@@ -18,12 +17,14 @@ int main(int argc, char** argv) {
         "schedule, saturated at the actuator limit. New schedules are taken live from the "
         "watched --gains file and from pushes on riderless/gains (riderless-gains push).",
         "riderless-controller"};
+    app.footer("Exit status: 0 stopped (SIGINT/SIGTERM or --duration); 1 an error (said on stderr); "
+               "2 usage or a --gains file that is refused at start.");
     controller::ControllerOptions o;
-    o.gains_path = RIDERLESS_DEFAULT_GAINS;
     std::string model_spec = "paper";
     bus::AddBusOptions(app, o.bus, "controller");
-    app.add_option("--gains", o.gains_path, "gain schedule file (riderless.gain-schedule/1)")
-        ->capture_default_str();
+    app.add_option("--gains", o.gains_path,
+                   "gain schedule file (riderless.gain-schedule/1; default: the shipped "
+                   "gains/schedules/paper-prototype.json of the data folder)");
     app.add_option("--model", model_spec,
                    "the bicycle the controller is for: paper | benchmark | FILE; schedules "
                    "for another one are refused")
@@ -47,8 +48,7 @@ int main(int argc, char** argv) {
     process::AddRealtimeOptions(app, o.rt, "the control loop");
     app.add_flag("--json", o.json, "print the end-of-run summary as one JSON object on stdout");
     process::ParseOrExit(app, argc, argv);
-    spdlog::set_default_logger(spdlog::stderr_color_mt("controller"));
-    spdlog::set_pattern("[%H:%M:%S.%e] [controller] [%^%l%$] %v");
+    if (o.gains_path.empty()) o.gains_path = process::DataFile("gains/schedules/paper-prototype.json");
 
     controller::ScheduleLoader loader(model::LoadModel(model_spec));
     controller::ControllerNode node(o, std::move(loader));

@@ -177,7 +177,10 @@ void ControllerNode::RealtimeLoop() {
     rt_granted_ = std::move(granted);
     if (options_.rt.enabled) rt_granted_["middleware_threads_raised"] = middleware_threads_raised_;
   }
-  while (!stop_.load(std::memory_order_relaxed)) loop_->RunOnce();
+  while (!stop_.load(std::memory_order_relaxed)) {
+    loop_->RunOnce();
+    watchdog_.Beat();  // one relaxed increment: systemd's watchdog is fed off this thread
+  }
 }
 
 int ControllerNode::Run() {
@@ -203,6 +206,7 @@ int ControllerNode::Run() {
   }
   std::thread loader([this] { LoaderLoop(); });
   std::thread loop([this] { RealtimeLoop(); });
+  watchdog_.Ready("controlling bicycle " + std::to_string(options_.bicycle_id));
   const auto start = std::chrono::steady_clock::now();
   while (!process::ShutdownRequested()) {
     std::this_thread::sleep_for(milliseconds(20));

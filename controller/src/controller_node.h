@@ -18,6 +18,7 @@
 #include "riderless/controller/gain_scheduled_controller.h"
 #include "riderless/controller/schedule_loader.h"
 #include "riderless/process/realtime.h"
+#include "riderless/process/watchdog.h"
 
 namespace riderless::controller {
 
@@ -60,6 +61,7 @@ class ControllerNode {
   std::uint32_t source_id_;
 
   std::atomic<bool> stop_{false};
+  process::Watchdog watchdog_;  // systemd (Type=notify, WatchdogSec=): a no-op outside it
 
   std::unique_ptr<LoopInputs> loop_inputs_;
   std::unique_ptr<LoopOutputs> loop_outputs_;

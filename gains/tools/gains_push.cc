@@ -102,6 +102,8 @@ void AddPushCommand(CLI::App& app, Action* action) {
   auto* cmd = app.add_subcommand(
       "push", "send a schedule to the controllers of a bicycle over the bus and wait for the ack");
   auto args = std::make_shared<PushArgs>();
+  cmd->footer("Exit status: 0 accepted; 1 rejected (the running schedule stays active); 2 usage, or "
+              "the file fails the local parse (not sent; --force sends it anyway); 3 no acknowledgement.");
   cmd->add_option("FILE", args->file, "gain schedule file")->required();
   bus::AddBusOptions(*cmd, args->bus, "operator");
   cmd->add_option("--bicycle-id", args->bicycle_id, "which bicycle's controllers")

@@ -1,7 +1,7 @@
 // riderless-gains: look at, check and push gain schedule files.
 //   riderless-gains push FILE [bus options] [--bicycle-id N]    send it to the controllers (gains_push.cc)
-//   riderless-gains check FILE [--model SPEC] [--phi0-deg D]   exit 0 only if certified everywhere
-//   riderless-gains show FILE                                   a readable table
+//   riderless-gains check FILE [--model SPEC] [--phi0-deg D] [--json]   exit 0 only if certified everywhere
+//   riderless-gains show FILE [--plot FILE.png|svg] [--json]            a readable table, a picture
 // Each subcommand is one Add*Command function below, so more (e.g. `push`) slot in the same
 // way. Exit codes: 0 ok; 1 the check fails; 2 bad options or a rejected file.
 
@@ -14,11 +14,13 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 #include <Eigen/Eigenvalues>
 
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/gains/gain_schedule_evaluator.h"
 #include "riderless/gains/schedule_check.h"
+#include "riderless/gains/schedule_plot.h"
 #include "riderless/model/model_loader.h"
 #include "gains_push.h"
 #include "riderless/process/cli.h"
@@ -29,6 +31,44 @@ using namespace riderless;
 
 // What main runs after parsing: the chosen subcommand's action.
 using Action = std::function<int()>;
+using nlohmann::ordered_json;
+
+ordered_json Ranges(const std::vector<gains::SpeedRange>& ranges) {
+  ordered_json out = ordered_json::array();
+  for (const auto& [lo, hi] : ranges) out.push_back({lo, hi});
+  return out;
+}
+
+ordered_json Gains(const gains::RowVector4& k) { return {k(0), k(1), k(2), k(3)}; }
+
+// check --json: the report's figures (the per-speed samples only where they fail).
+ordered_json CheckJson(const std::string& file, const gains::GainSchedule& s, const gains::CheckReport& r) {
+  ordered_json failing = ordered_json::array();
+  for (const auto& x : r.samples) {
+    if (x.passed()) continue;
+    failing.push_back({{"v", x.v}, {"min_damping", x.min_damping}, {"max_abs_lambda", x.max_abs_lambda},
+                       {"rate_max_eig", x.rate_max_eig}, {"in_region", x.in_region}, {"rate_ok", x.rate_ok}});
+  }
+  return {{"file", file},
+          {"schedule_id", s.schedule_id},
+          {"model", s.model.name()},
+          {"passed", r.passed},
+          {"region", {{"zeta", r.zeta}, {"disk_radius", r.disk_radius}, {"rho", r.rho}}},
+          {"certified", {r.certified.first, r.certified.second}},
+          {"file_certified_range", {s.certified_range[0], s.certified_range[1]}},
+          {"failing", Ranges(r.failing)},
+          {"worst_damping", {{"value", r.worst_damping}, {"v", r.worst_damping_v}}},
+          {"max_abs_lambda", {{"value", r.max_abs_lambda}, {"v", r.max_abs_lambda_v}}},
+          {"max_real_part", {{"value", r.max_real_part}, {"v", r.max_real_part_v}}},
+          {"rate", {{"ok", r.rate_ok}, {"max_eig", r.max_rate_eig}, {"v", r.max_rate_eig_v}}},
+          {"torque",
+           {{"phi0_deg", r.phi0_deg}, {"initial", r.initial_torque}, {"initial_v", r.initial_torque_v},
+            {"simulated_peak", r.simulated_peak_torque}, {"simulated_peak_v", r.simulated_peak_v},
+            {"lyapunov_bound", r.lyapunov_torque_bound}, {"actuator_limit", r.actuator_limit},
+            {"within_limit", Ranges(r.torque_within_limit)}}},
+          {"weak_control", Ranges(r.weak_control)},
+          {"failing_samples", failing}};
+}
 
 void AddCheckCommand(CLI::App& app, Action* action) {
   auto* cmd = app.add_subcommand("check", "check a schedule's closed loop on a 10x finer grid");
@@ -36,6 +76,7 @@ void AddCheckCommand(CLI::App& app, Action* action) {
     std::string file, model;
     gains::CheckOptions options;
     bool per_speed = false;
+    bool json = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("FILE", args->file, "gain schedule file")->required();
@@ -48,6 +89,8 @@ void AddCheckCommand(CLI::App& app, Action* action) {
       ->check(CLI::Range(10, 10000))
       ->capture_default_str();
   cmd->add_flag("--per-speed", args->per_speed, "list every failing fine speed");
+  cmd->add_flag("--json", args->json, "print the check as one JSON object instead of text");
+  cmd->footer("Exit status: 0 certified on the whole range; 1 the check fails somewhere; 2 usage or a rejected file.");
   cmd->callback([args, action] {
     *action = [args]() -> int {
       gains::GainSchedule s;
@@ -65,12 +108,18 @@ void AddCheckCommand(CLI::App& app, Action* action) {
           std::cerr << "riderless-gains check: --model: " << e.what() << "\n";
           return 2;
         }
-        if (!bicycle.SameAs(s.model, 1e-9)) {
+        if (!bicycle.SameAs(s.model, 1e-9) && !args->json) {
           std::cout << "NOTE: the schedule was designed for model '" << s.model.name()
                     << "'; checking it on '" << bicycle.name() << "', which differs\n";
         }
       }
       const gains::CheckReport r = gains::CheckSchedule(s, bicycle, args->options);
+      if (args->json) {
+        auto j = CheckJson(args->file, s, r);
+        j["checked_on_model"] = bicycle.name();
+        std::cout << j.dump() << std::endl;
+        return r.passed ? 0 : 1;
+      }
       std::cout << args->file << ": schedule " << s.schedule_id << " for model '" << s.model.name()
                 << "', " << s.speeds.size() << " grid speeds, interpolation "
                 << gains::ToString(s.interpolation) << ", file's certified range ["
@@ -86,20 +135,85 @@ void AddCheckCommand(CLI::App& app, Action* action) {
   });
 }
 
+// One row of `show`: K at a grid speed and the closed loop's worst damping and largest |λ|.
+struct ShowRow {
+  double v, zeta, mag;
+  gains::RowVector4 K;
+};
+
+ShowRow RowAt(const gains::GainSchedule& s, std::size_t j) {
+  const Eigen::Matrix4d acl = s.model.A(s.speeds[j]) + s.model.B() * s.K[j];
+  Eigen::EigenSolver<Eigen::Matrix4d> es(acl, false);
+  double zeta = 1.0, mag = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const auto l = es.eigenvalues()(i);
+    zeta = std::min(zeta, -l.real() / std::abs(l));
+    mag = std::max(mag, std::abs(l));
+  }
+  return {s.speeds[j], zeta, mag, s.K[j]};
+}
+
+ordered_json ShowJson(const gains::GainSchedule& s, int every) {
+  const auto& d = s.design;
+  ordered_json rows = ordered_json::array();
+  for (std::size_t j = 0; j < s.speeds.size(); j += static_cast<std::size_t>(every)) {
+    const ShowRow r = RowAt(s, j);
+    rows.push_back({{"v", r.v}, {"K", Gains(r.K)}, {"min_damping", r.zeta}, {"max_abs_lambda", r.mag}});
+  }
+  return {{"schedule_id", s.schedule_id},
+          {"label", s.label},
+          {"model", {{"name", s.model.name()}, {"source", s.model.source()}}},
+          {"design",
+           {{"v_min", d.v_min}, {"v_max", d.v_max}, {"grid_intervals", d.grid_intervals}, {"rho", d.rho},
+            {"zeta", d.zeta}, {"omega_n", d.omega_n}, {"disk_radius", d.disk_radius},
+            {"actuator_limit", d.actuator_limit}, {"solver", d.solver}, {"status", d.status},
+            {"iterations", d.iterations}, {"solve_time_s", d.solve_time_s}, {"refinements", d.refinements},
+            {"objective", d.objective}}},
+          {"interpolation", gains::ToString(s.interpolation)},
+          {"certified_range", {s.certified_range[0], s.certified_range[1]}},
+          {"grid", rows}};
+}
+
 void AddShowCommand(CLI::App& app, Action* action) {
-  auto* cmd = app.add_subcommand("show", "print a schedule as a readable table");
-  auto file = std::make_shared<std::string>();
-  auto every = std::make_shared<int>(1);
-  cmd->add_option("FILE", *file, "gain schedule file")->required();
-  cmd->add_option("--every", *every, "print every n-th grid speed")->check(CLI::Range(1, 1000000));
-  cmd->callback([file, every, action] {
-    *action = [file, every]() -> int {
+  auto* cmd = app.add_subcommand("show", "print a schedule as a readable table, or draw it");
+  struct Args {
+    std::string file, plot;
+    int every = 1;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("FILE", args->file, "gain schedule file")->required();
+  cmd->add_option("--every", args->every, "print every n-th grid speed")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--plot", args->plot,
+                  "also draw it to FILE.png or FILE.svg: K(v) (cf. Figs. 12, 16), the closed-loop poles "
+                  "over v in the design region (cf. Fig. 5), worst damping and largest |λ| against ζ and r");
+  cmd->add_flag("--json", args->json, "print the schedule's design and grid as one JSON object instead of text");
+  cmd->footer("Exit status: 0 shown (and drawn); 1 the picture failed (gnuplot); 2 usage or a rejected file.");
+  cmd->callback([args, action] {
+    *action = [args]() -> int {
       gains::GainSchedule s;
       try {
-        s = gains::ParseGainScheduleFile(*file);
+        s = gains::ParseGainScheduleFile(args->file);
       } catch (const std::exception& e) {
         std::cerr << "riderless-gains show: rejected: " << e.what() << "\n";
         return 2;
+      }
+      if (!args->plot.empty()) {
+        try {
+          gains::PlotSchedule(s, gains::CheckSchedule(s, s.model), args->plot);
+        } catch (const std::invalid_argument& e) {
+          std::cerr << "riderless-gains show: " << e.what() << "\n";
+          return 2;
+        } catch (const std::exception& e) {
+          std::cerr << "riderless-gains show: " << e.what() << "\n";
+          return 1;
+        }
+      }
+      if (args->json) {
+        auto j = ShowJson(s, args->every);
+        if (!args->plot.empty()) j["plot"] = args->plot;
+        std::cout << j.dump() << std::endl;
+        return 0;
       }
       const auto& d = s.design;
       std::cout << "schedule    " << s.schedule_id << " (label '" << s.label << "')\n"
@@ -118,20 +232,14 @@ void AddShowCommand(CLI::App& app, Action* action) {
       std::cout << "  v [m/s]  k_phi [N·m/rad]  k_delta  k_phidot [N·m·s/rad]  k_deltadot   "
                    "min damping  max |lambda|\n";
       std::cout << std::fixed;
-      for (size_t j = 0; j < s.speeds.size(); j += static_cast<size_t>(*every)) {
-        const Eigen::Matrix4d acl = s.model.A(s.speeds[j]) + s.model.B() * s.K[j];
-        Eigen::EigenSolver<Eigen::Matrix4d> es(acl, false);
-        double zeta = 1.0, mag = 0.0;
-        for (int i = 0; i < 4; ++i) {
-          const auto l = es.eigenvalues()(i);
-          zeta = std::min(zeta, -l.real() / std::abs(l));
-          mag = std::max(mag, std::abs(l));
-        }
-        std::cout << std::setprecision(3) << std::setw(9) << s.speeds[j] << std::setprecision(3)
-                  << std::setw(15) << s.K[j](0) << std::setw(11) << s.K[j](1) << std::setw(17)
-                  << s.K[j](2) << std::setw(16) << s.K[j](3) << std::setw(13) << zeta
-                  << std::setw(14) << mag << "\n";
+      for (size_t j = 0; j < s.speeds.size(); j += static_cast<size_t>(args->every)) {
+        const ShowRow r = RowAt(s, j);
+        std::cout << std::setprecision(3) << std::setw(9) << r.v << std::setprecision(3)
+                  << std::setw(15) << r.K(0) << std::setw(11) << r.K(1) << std::setw(17)
+                  << r.K(2) << std::setw(16) << r.K(3) << std::setw(13) << r.zeta
+                  << std::setw(14) << r.mag << "\n";
       }
+      if (!args->plot.empty()) std::cout << "\ndrew " << args->plot << "\n";
       return 0;
     };
   });
@@ -140,7 +248,9 @@ void AddShowCommand(CLI::App& app, Action* action) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"riderless-gains: show and check gain schedule files"};
+  CLI::App app{"riderless-gains: show and check gain schedule files", "riderless-gains"};
+  app.footer("Exit status: see each subcommand's --help (0 ok; 1 the check fails or a push is "
+             "rejected; 2 usage or a rejected file; 3 no acknowledgement of a push).");
   app.require_subcommand(1);
   Action action;
   AddCheckCommand(app, &action);

@@ -29,7 +29,10 @@ int Usage(const std::string& message) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"riderless-synth: LPV gain-schedule design (Cerone et al. 2010, eqs. 7-10)"};
+  CLI::App app{"riderless-synth: LPV gain-schedule design (Cerone et al. 2010, eqs. 7-10)", "riderless-synth"};
+  app.footer("Exit status: 0 written and certified on the whole range; 3 written, but certified "
+             "only on part of it (the check names the rest); 1 infeasible or the solver failed "
+             "(nothing written); 2 usage.");
   gains::SynthesisOptions o;
   std::string model_spec = "paper";
   std::string out;

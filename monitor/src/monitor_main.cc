@@ -25,6 +25,7 @@
 #include "riderless/monitor/config.h"
 #include "riderless/monitor/engine.h"
 #include "riderless/monitor/output.h"
+#include "riderless/process/watchdog.h"
 #include "riderless/process/cli.h"
 #include "riderless/process/shutdown.h"
 
@@ -156,6 +157,8 @@ int Run(const Options& o) {
                o.bus.domain_id, std::string(bus::ToString(o.bus.middleware)).c_str(), o.period_ms,
                source_id);
 
+  process::Watchdog watchdog;  // systemd (Type=notify, WatchdogSec=): fed from this loop
+  watchdog.Ready("watching");
   std::vector<monitor::Event> events;
   events.reserve(64);
   const std::int64_t end =
@@ -163,6 +166,7 @@ int Run(const Options& o) {
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   while (!process::ShutdownRequested()) {
+    watchdog.Beat();
     next.tv_nsec += config.period_ns % 1'000'000'000;
     next.tv_sec += config.period_ns / 1'000'000'000;
     if (next.tv_nsec >= 1'000'000'000) {

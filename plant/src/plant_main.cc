@@ -179,6 +179,7 @@ int RunScenario(const Options& o) {
     summary["scenario"] = scenario.name;
     summary["model"] = model.name();
     summary["controlled"] = controlled;
+    summary["torque_limit_Nm"] = sim.config().torque_limit;
     if (o.json) {
       std::cout << summary.dump() << std::endl;
     } else {
@@ -212,6 +213,7 @@ int RunScenario(const Options& o) {
   summary["scenario"] = scenario.name;
   summary["model"] = model.name();
   summary["controlled"] = controlled;
+  summary["torque_limit_Nm"] = sim.config().torque_limit;
   if (o.json) {
     std::cout << summary.dump() << "\n";
   } else {
@@ -229,7 +231,10 @@ int RunScenario(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"riderless-plant: the simulated riderless bicycle (Cerone et al. 2010)"};
+  CLI::App app{"riderless-plant: the simulated riderless bicycle (Cerone et al. 2010)", "riderless-plant"};
+  app.footer("Exit status: 0 the run ended (upright or fallen: the plant reports, `riderless run` "
+             "judges); 1 an error (said on stderr); 2 usage. Logs go to stderr; stdout carries the "
+             "summary (one JSON object with --json).");
   Options o;
   app.add_option("--model", o.model, "paper | benchmark | bicycle parameter file (JSON)");
   auto* eig = app.add_flag("--eigenvalues", o.eigenvalues,

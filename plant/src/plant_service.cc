@@ -15,6 +15,7 @@
 #include "riderless/plant/plant_loop.h"
 #include "riderless/plant/recorder.h"
 #include "riderless/plant/run_summary.h"
+#include "riderless/process/watchdog.h"
 #include "riderless/stats/latency_histogram.h"
 #include "riderless/process/realtime.h"
 #include "riderless/process/shutdown.h"
@@ -38,6 +39,9 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   deadline.uncontrolled = !o.controlled;
   BusCommandSource source(*participant, sim, o.bicycle_id, o.model_name,
                           sim.config().torque_limit, deadline, process::ProcessSourceId());
+  // Under systemd (Type=notify): ready once on the bus; fed from the loop below.
+  process::Watchdog watchdog;
+  watchdog.Ready(o.controlled ? "on the bus, waiting for a controller" : "on the bus");
 
   if (o.controlled) {
     spdlog::info("waiting up to {:.0f} s for a controller on domain {} ({})",
@@ -88,6 +92,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
     if (!o.lockstep) wake_jitter.Record(bus::MonotonicNowNs() - next);
     source.SetPeriodStart(start);
     const PlantLoop::TickResult r = loop.Tick();
+    watchdog.Beat();
     if (!r.ran) break;
     if (r.command.status != CommandSample::Status::kMissing &&
         sim.last_period().status == CommandStatus::kRejected) {

@@ -5,9 +5,12 @@
 // only saves typing three command lines and collecting three summaries.
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -21,10 +24,13 @@
 #include "riderless/bus/options.h"
 #include "riderless/plant/scenario.h"
 #include "riderless/security/deployment.h"
+#include "riderless/plant/recorder.h"
 #include "riderless/process/child_process.h"
 #include "riderless/process/cli.h"
 #include "riderless/process/shutdown.h"
+#include "run_plot.h"
 #include "subcommand.h"
+#include "verdict.h"
 
 namespace riderless::tools {
 namespace {
@@ -41,6 +47,7 @@ struct RunOptions {
   std::optional<double> duration;
   std::string record;
   bool record_legs = false;
+  std::string plot;
   int domain = 0;
   bool json = false;
   bool no_monitor = false;
@@ -96,6 +103,29 @@ void CheckSecurityUpFront(const RunOptions& o,
   }
 }
 
+std::string TemporaryRecordPath() {
+  const char* tmp = std::getenv("TMPDIR");
+  return std::string(tmp != nullptr ? tmp : "/tmp") + "/riderless-run-" + std::to_string(::getpid()) + ".csv";
+}
+
+// --plot: the run's record drawn (run_plot.h). A run whose picture fails still has its
+// verdict; the failure is said on stderr and the summary's "plot" is null.
+bool DrawRun(const nlohmann::json& summary, const std::string& record, const std::string& path) {
+  try {
+    const auto& mw = summary["middleware"];
+    RunPlotOptions plot;
+    plot.title = summary["scenario"].get<std::string>() + " (" + summary["mode"].get<std::string>() +
+                 "): plant " + mw["plant"].get<std::string>() +
+                 (mw["controller"].is_string() ? ", controller " + mw["controller"].get<std::string>() : "");
+    if (summary["plant"].is_object()) plot.torque_limit = summary["plant"].value("torque_limit_Nm", 1.5);
+    PlotRun(plant::ReadRecordFile(record), path, plot);
+    return true;
+  } catch (const std::exception& e) {
+    std::cerr << "riderless run: no picture: " << e.what() << "\n";
+    return false;
+  }
+}
+
 int Run(const RunOptions& o) {
   const std::string dir = riderless::process::ExecutableDir();
   const std::string default_mw(riderless::bus::ToString(riderless::bus::DefaultMiddleware()));
@@ -109,6 +139,8 @@ int Run(const RunOptions& o) {
   if (controlled) roles.emplace_back("controller", controller_mw);
   if (!o.no_monitor) roles.emplace_back("monitor", monitor_mw);
   CheckSecurityUpFront(o, roles);
+  // A picture needs the record: the user's, or one of our own for the time of the run.
+  const std::string record = !o.record.empty() || o.plot.empty() ? o.record : TemporaryRecordPath();
   riderless::process::InstallShutdownHandlers();
 
   std::unique_ptr<ChildProcess> monitor, controller, plant;
@@ -136,7 +168,7 @@ int Run(const RunOptions& o) {
     argv.insert(argv.end(), {"--scenario", o.scenario, "--mode", o.mode, "--json"});
     if (!controlled) argv.push_back("--no-controller");
     if (o.duration) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration)});
-    if (!o.record.empty()) argv.insert(argv.end(), {"--record", o.record});
+    if (!record.empty()) argv.insert(argv.end(), {"--record", record});
     if (o.record_legs) argv.push_back("--record-legs");
     if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
     if (o.rt) argv.push_back("--rt");
@@ -184,15 +216,18 @@ int Run(const RunOptions& o) {
                             {"exit_codes",
                              {{"plant", plant_rc}, {"controller", controller_rc}, {"monitor", monitor_rc}}},
                             {"interrupted", interrupted}};
+  const RunVerdict verdict = JudgeRun(summary);
+  summary["verdict"] = verdict.ToJson();
+  if (!o.plot.empty()) {
+    summary["plot"] = DrawRun(summary, record, o.plot) ? nlohmann::json(o.plot) : nlohmann::json(nullptr);
+    if (record != o.record) std::filesystem::remove(record);
+  }
   if (o.json) {
     std::cout << summary.dump() << std::endl;
   } else {
-    std::cout << summary.dump(2) << std::endl;
+    std::cout << FormatVerdict(summary, verdict) << std::flush;
   }
-  // Success is the services' own verdicts: the plant ran to its end, the others stopped
-  // cleanly when asked.
-  if (interrupted) return 130;
-  return plant_rc == 0 && controller_rc == 0 ? 0 : 1;
+  return verdict.exit_code;
 }
 
 }  // namespace
@@ -201,7 +236,17 @@ Subcommand AddRun(CLI::App& riderless) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* run = riderless.add_subcommand(
       "run",
-      "start plant, controller and monitor on this machine for a scenario and print the summary");
+      "start plant, controller and monitor on this machine for a scenario and say whether the "
+      "bicycle stayed up");
+  run->footer(
+      "Prints a verdict of about ten lines (upright or fell and when, roll, torque against the "
+      "limit, latency, missed periods, the monitor's levels and alarms, the schedule); --json "
+      "prints the whole summary as one JSON object instead, with the verdict under \"verdict\".\n"
+      "Exit status: 0 the run did what its scenario expects (a controlled bicycle stayed up "
+      "and the monitor ended at OK or WARN; an uncontrolled one may fall); 1 a controlled "
+      "bicycle fell, the monitor ended at ERROR or STALE, or a service failed; 2 usage; 130 "
+      "interrupted (Ctrl-C). In lockstep, time follows the commands, so the monitor's timing "
+      "alarms (deadline, liveness) measure the machine's load: listed, not failures.");
   std::string named;
   for (const auto& n : riderless::plant::NamedScenarioNames()) named += n + " | ";
   run->add_option("--scenario", o->scenario, named + "scenario file")
@@ -220,10 +265,14 @@ Subcommand AddRun(CLI::App& riderless) {
   run->add_flag("--record-legs", o->record_legs,
                 "the record also says where each period's latency went (plant/README.md)")
       ->needs(record);
+  run->add_option("--plot", o->plot,
+                  "draw the run to FILE.png or FILE.svg: roll, steer, torque against the limit, "
+                  "speed, roll disturbance, command latency (as `riderless plot`)")
+      ->check(PictureFile);
   run->add_option("--domain", o->domain, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
       ->envname("RIDERLESS_DOMAIN")
       ->check(CLI::Range(0, riderless::bus::kMaxDomainId));
-  run->add_flag("--json", o->json, "print one JSON object: {\"plant\":…, \"controller\":…, \"monitor\":…, \"monitor_events\": […]}");
+  run->add_flag("--json", o->json, "print one JSON object instead of the verdict: {\"plant\":…, \"controller\":…, \"monitor\":…, \"monitor_events\": […], \"verdict\":…}");
   run->add_flag("--no-monitor", o->no_monitor, "do not start the monitor");
   run->add_flag("--no-controller", o->no_controller, "run without a controller (the bicycle falls)");
   run->add_option("--security", o->security,

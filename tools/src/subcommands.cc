@@ -7,6 +7,8 @@ namespace riderless::tools {
 #define RIDERLESS_SUBCOMMANDS(X) \
   X(Run)                         \
   X(Security)                    \
+  X(Plot)                        \
+  X(Report)                      \
   /* end of the table */
 
 #define RIDERLESS_DECLARE(Name) Subcommand Add##Name(CLI::App& riderless);

@@ -1,0 +1,185 @@
+#!/usr/bin/env bash
+# Every command README.md shows is run by this test, as the README shows it (issue 14).
+#
+#   readme_test.sh SOURCE_DIR BUILD_DIR DOMAIN GROUP
+#
+# GROUP "coverage" reads README.md: every indented line that starts with one of the project's
+# programs (./deploy/..., riderless..., cmake, cpack, apt-get) must be a command of a GROUP
+# below, so a command added to the README without a test fails here. The other groups run
+# their commands from a scratch folder, with BUILD_DIR/bin on PATH and RIDERLESS_DOMAIN set
+# (DDS stays on loopback, on this test's own domain).
+set -u
+src=$1
+build=$2
+domain=$3
+group=$4
+export PATH="$build/bin:$PATH" RIDERLESS_DOMAIN=$domain
+tmp=$(mktemp -d)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; wait "$p" 2>/dev/null; done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+cd "$tmp" || exit 1
+fail=0
+
+# run CODE COMMAND: runs the README's command line through bash (as a reader would paste
+# it), stdout and stderr to out/err; fails unless it exits CODE.
+run() {
+  local code=$1 cmd=$2
+  bash -c "$cmd" >"$tmp/out" 2>"$tmp/err"
+  local got=$?
+  if [ "$got" -ne "$code" ]; then
+    echo "FAIL: '$cmd': exit $got, expected $code"
+    tail -n 30 "$tmp/out" "$tmp/err"
+    fail=1
+  else
+    echo "ok: '$cmd' (exit $got)"
+  fi
+}
+expect_in() {  # expect_in FILE TEXT
+  grep -qF -- "$2" "$1" || { echo "FAIL: '$2' not in $1:"; head -n 30 "$1"; fail=1; }
+}
+expect_file() {  # expect_file PATH: exists and is not empty
+  [ -s "$1" ] || { echo "FAIL: $1 was not written"; fail=1; }
+}
+
+# ./deploy/run.sh builds ./build of the source tree: run it only when that is this build
+# (as in .ci/run); a build elsewhere says so and skips it.
+deploy_run() {
+  if [ "$(cd "$build" && pwd)" != "$(cd "$src" && pwd)/build" ]; then
+    echo "skipped: '$1' builds $src/build, and this test runs from $build"
+    return
+  fi
+  (cd "$src" && run "$2" "$1")
+  cp "$tmp/out" "$tmp/run.out"
+}
+
+# The commands, by group. Each line exactly as README.md shows it.
+commands() {
+  case $1 in
+    quickstart) cat <<'EOF'
+./deploy/run.sh
+./deploy/run.sh --scenario paper-slap --mode lockstep --plant-middleware fastdds --controller-middleware cyclonedds --json
+./deploy/test.sh
+EOF
+    ;;
+    pictures) cat <<'EOF'
+riderless run --scenario paper-slap --mode lockstep --record slap.csv --plot slap.png
+riderless plot slap.csv --out slap.svg
+riderless-gains show gains/schedules/paper-prototype.json --plot schedule.png
+EOF
+    ;;
+    report) cat <<'EOF'
+riderless report --out report
+EOF
+    ;;
+    swap) cat <<'EOF'
+riderless-controller --gains active.json &
+riderless-synth --v-min 0.2 --out new.json
+cp new.json active.json.tmp && mv active.json.tmp active.json
+riderless-gains push new.json
+EOF
+    ;;
+    bench) cat <<'EOF'
+riderless-bench --all-pairings --cycles 500 --period-ms 10 --json --plot out.png
+riderless-bench-swaps --swaps 20 --rt
+EOF
+    ;;
+    install) cat <<'EOF'
+cmake --install build --prefix /opt/riderless
+cpack --config build/CPackConfig.cmake -B build/package
+apt-get install ./build/package/riderless_0.1.0_amd64.deb
+EOF
+    ;;
+  esac
+}
+groups="quickstart pictures report swap bench install"
+
+case $group in
+  coverage)
+    known=$(for g in $groups; do commands "$g"; done)
+    # Indented lines of README.md that start with a program of ours, their comment cut.
+    while IFS= read -r line; do
+      if ! grep -qxF -- "$line" <<<"$known"; then
+        echo "FAIL: README.md shows '$line', which no test runs (add it to tests/readme_test.sh)"
+        fail=1
+      fi
+    done < <(grep -E '^    (\./deploy/|riderless|cmake |cpack |apt-get )' "$src/README.md" |
+             sed -E 's/^    //; s/[[:space:]]+#.*$//')
+    n=$(grep -cE '^    (\./deploy/|riderless|cmake |cpack |apt-get )' "$src/README.md")
+    echo "README.md shows $n commands; every one is run by a group of this test"
+    ;;
+  quickstart)
+    deploy_run "./deploy/run.sh" 0
+    [ -e "$tmp/run.out" ] && expect_in "$tmp/run.out" "paper-controlled: UPRIGHT for 10.50 s (controlled run) — as expected"
+    rm -f "$tmp/run.out"
+    deploy_run "./deploy/run.sh --scenario paper-slap --mode lockstep --plant-middleware fastdds --controller-middleware cyclonedds --json" 0
+    [ -e "$tmp/run.out" ] && expect_in "$tmp/run.out" '"scenario":"paper-slap"'
+    # ./deploy/test.sh is .ci/run itself: the run this test is part of.
+    echo "ok: './deploy/test.sh' is .ci/run, the run this test belongs to"
+    ;;
+  pictures)
+    ln -s "$src/gains" gains
+    while IFS= read -r cmd; do run 0 "$cmd"; done < <(commands pictures)
+    expect_file slap.png
+    expect_file slap.svg
+    expect_file schedule.png
+    ;;
+  report)
+    run 0 "$(commands report)"
+    expect_file report/index.html
+    expect_in report/index.html "Every number the paper prints"
+    ;;
+  swap)
+    cp "$src/gains/schedules/paper-prototype.json" active.json
+    # The first line starts the controller and leaves it running, as a reader's terminal would.
+    riderless-controller --gains active.json >controller.out 2>controller.err &
+    pids+=($!)
+    echo "ok: 'riderless-controller --gains active.json &' (running, pid $!)"
+    sleep 2
+    commands swap | tail -n +2 | while IFS= read -r cmd; do
+      bash -c "$cmd" >"$tmp/out" 2>"$tmp/err" || { echo "FAIL: '$cmd': exit $?"; cat "$tmp/err"; exit 1; }
+      echo "ok: '$cmd'"
+      sleep 1.5  # the controller sees the replaced file (inotify) before the push
+    done || fail=1
+    sleep 1
+    accepted=$(grep -c "accepted" controller.err)
+    [ "$accepted" -ge 3 ] || { echo "FAIL: the controller accepted $accepted schedules, expected 3 (start, file, push):"; cat controller.err; fail=1; }
+    ;;
+  bench)
+    while IFS= read -r cmd; do run 0 "$cmd"; done < <(commands bench)
+    expect_file out.png
+    ;;
+  install)
+    # `cmake --install`, as the README shows it, into a scratch root (DESTDIR): the
+    # installed riderless must run from outside the source and build trees, from a place
+    # other than its prefix (it is relocatable), and find its shipped schedule there.
+    (cd "$src" && DESTDIR="$tmp/root" run 0 "cmake --install ${build#$src/} --prefix /opt/riderless")
+    installed="$tmp/root/opt/riderless"
+    (cd / && env PATH=/usr/bin:/bin "$installed/bin/riderless" run --scenario paper-controlled --mode lockstep \
+        --domain "$domain" >"$tmp/inst.out" 2>"$tmp/inst.err")
+    rc=$?
+    [ "$rc" -eq 0 ] || { echo "FAIL: installed riderless run: exit $rc"; cat "$tmp/inst.out" "$tmp/inst.err"; fail=1; }
+    expect_in "$tmp/inst.err" "from $installed/share/riderless/gains/schedules/paper-prototype.json accepted"
+    # The package, and apt's own view of installing it on this Debian 12 (every dependency
+    # resolvable); then its files unpacked into a scratch root and run from there.
+    (cd "$src" && run 0 "cpack --config ${build#$src/}/CPackConfig.cmake -B ${build#$src/}/package")
+    deb="$build/package/riderless_0.1.0_amd64.deb"
+    expect_file "$deb"
+    (cd "$src" && run 0 "apt-get install --simulate ./${build#$src/}/package/riderless_0.1.0_amd64.deb")
+    expect_in "$tmp/out" "Inst riderless"
+    dpkg-deb -x "$deb" "$tmp/deb" || fail=1
+    (cd / && env PATH=/usr/bin:/bin "$tmp/deb/usr/bin/riderless" run --scenario paper-uncontrolled --mode lockstep \
+        --domain "$((domain + 1))" >"$tmp/deb.out" 2>&1)
+    rc=$?
+    [ "$rc" -eq 0 ] || { echo "FAIL: riderless from the .deb: exit $rc"; cat "$tmp/deb.out"; fail=1; }
+    expect_in "$tmp/deb.out" "paper-uncontrolled: FELL at"
+    for unit in riderless-plant@.service riderless-controller@.service riderless-monitor@.service; do
+      expect_file "$tmp/deb/lib/systemd/system/$unit"
+    done
+    ;;
+  *) echo "usage: readme_test.sh SOURCE_DIR BUILD_DIR DOMAIN coverage|$groups" >&2; exit 2 ;;
+esac
+exit $fail

@@ -1,0 +1,244 @@
+// riderless report --out DIR: the paper's three experiments (lockstep, through the real
+// services and middleware), the open-loop eigen-analysis and the check of the schedule,
+// written as DIR/index.html: each of the paper's figures beside ours, and every number the
+// paper prints beside ours with the difference explained (paper_claims.h).
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "paper_claims.h"
+#include "report_html.h"
+#include "riderless/bus/options.h"
+#include "riderless/gains/gain_schedule.h"
+#include "riderless/gains/schedule_check.h"
+#include "riderless/gains/schedule_plot.h"
+#include "riderless/model/model_loader.h"
+#include "riderless/plant/model_inspection.h"
+#include "riderless/plant/recorder.h"
+#include "riderless/process/child_process.h"
+#include "riderless/process/cli.h"
+#include "riderless/process/data_dir.h"
+#include "run_plot.h"
+#include "subcommand.h"
+#include "verdict.h"
+
+namespace riderless::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct ReportOptions {
+  std::string out;
+  std::string gains;
+  std::string plant_mw, controller_mw;
+  int domain = 0;
+  bool json = false;
+};
+
+// One of the paper's experiments: the scenario, the figures it stands for, and the points
+// the paper states on them (drawn on our picture as rings).
+struct Experiment {
+  std::string scenario, id, title, caption, ours;
+  std::vector<PaperPoint> points;
+};
+
+std::vector<Experiment> Experiments() {
+  constexpr double kDeg = 1.0;  // the plot's φ panel is in degrees already
+  return {
+      {"paper-uncontrolled", "fig8", "Fig. 8: the uncontrolled bicycle",
+       "“Uncontrolled bicycle. Evolution of the roll angle φ(t). The riderless prototype is pushed to a "
+       "speed v(t) = 3 m/s and then released. For this speed the open-loop system is unstable. The roll "
+       "angle reaches about 20° after 3.5 s before falling down.”",
+       "",
+       {{PaperPoint::kRoll, 3.5, 20 * kDeg, "paper: about 20° after 3.5 s"}}},
+      {"paper-controlled", "fig9", "Figs. 9–11: the controlled bicycle",
+       "“After about 10 s, the amplitude of the bicycle roll angle is driven to 0.1° starting from the "
+       "initial condition −2.25°.” (Fig. 9) “The absolute value of the amplitude of the steering torque "
+       "remains less than 1.5 N·m.” (Fig. 10) “The bicycle speed thus decreases after the operator "
+       "releases it, starting from 1.7 m/s. After 10.5 s the vehicle reaches the end of the room.” (Fig. 11)",
+       "",
+       {{PaperPoint::kRoll, 0.0, -2.25, "paper: φ(0) = −2.25°"},
+        {PaperPoint::kRoll, 10.0, 0.1, "paper: about 0.1° after 10 s"},
+        {PaperPoint::kSpeed, 0.0, 1.7, "paper: 1.7 m/s"},
+        {PaperPoint::kSpeed, 10.5, 1.0, "paper: 1 m/s at 10.5 s"}}},
+      {"paper-slap", "fig13", "Figs. 13–15: the slapped bicycle",
+       "“As a consequence of the disturbance, the roll angle reaches about −2.75° at t ≈ 0.6 s, after "
+       "which it is attenuated by the linear parameter-varying control system, decreasing to less than "
+       "0.75° around t ≈ 5.6 s.” (Fig. 13, a slap of about 26 N·m) “The absolute value of T_δ(t) remains "
+       "less than 1.5 N·m.” (Fig. 14) Speed from 2.1 m/s to about 1.6 m/s (Fig. 15).",
+       "",
+       {{PaperPoint::kRoll, 0.6, -2.75, "paper: −2.75° at 0.6 s"},
+        {PaperPoint::kRoll, 5.6, 0.75, "paper: below 0.75° at 5.6 s"},
+        {PaperPoint::kSpeed, 0.0, 2.1, "paper: 2.1 m/s"}}},
+  };
+}
+
+json LastJson(const process::ChildProcess& p) {
+  const auto lines = p.StdoutLines();
+  for (auto it = lines.rbegin(); it != lines.rend(); ++it) {
+    auto j = json::parse(*it, nullptr, false);
+    if (j.is_object()) return j;
+  }
+  return nullptr;
+}
+
+// One experiment through `riderless run` (the real services, lockstep so the physics is the
+// same on any machine): its summary, and its record read back.
+json RunExperiment(const ReportOptions& o, const std::string& scenario, const std::string& record) {
+  std::vector<std::string> argv = {process::ExecutableDir() + "/riderless", "run", "--scenario", scenario,
+                                   "--mode", "lockstep", "--record", record, "--json",
+                                   "--domain", std::to_string(o.domain)};
+  if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
+  if (!o.plant_mw.empty()) argv.insert(argv.end(), {"--plant-middleware", o.plant_mw});
+  if (!o.controller_mw.empty()) argv.insert(argv.end(), {"--controller-middleware", o.controller_mw});
+  std::cerr << "riderless report: running " << scenario << " (lockstep)\n";
+  process::ChildProcess run(argv);
+  const int rc = run.Wait(std::chrono::minutes(3));
+  if (rc == -1) run.Kill();
+  json summary = LastJson(run);
+  if (!summary.is_object()) {
+    throw std::runtime_error("riderless run --scenario " + scenario + " left no summary (exit " +
+                             std::to_string(rc) + "):\n" + run.Describe());
+  }
+  return summary;
+}
+
+std::string Headline(const json& summary) {
+  const std::string text = FormatVerdict(summary, JudgeRun(summary));
+  return text.substr(0, text.find('\n'));
+}
+
+int Report(const ReportOptions& o) {
+  fs::create_directories(o.out);
+  const fs::path dir = o.out;
+  PaperEvidence e;
+  ReportPage page;
+  page.heading = "riderless " + std::string(process::Version()) + ": Cerone et al. (2010), redrawn and checked";
+  const auto when = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char stamp[64];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M UTC", std::gmtime(&when));
+  page.facts.push_back(std::string("Made ") + stamp + " by riderless report: the paper's three experiments "
+                       "through the real plant, controller and monitor processes on DDS (lockstep: time "
+                       "advances with each command, so the physics does not depend on the machine's load).");
+  bool all_as_expected = true;
+  for (const auto& x : Experiments()) {
+    const std::string record = (dir / (x.scenario + ".csv")).string();
+    json summary = RunExperiment(o, x.scenario, record);
+    const RunVerdict verdict = JudgeRun(summary);
+    all_as_expected = all_as_expected && verdict.exit_code == kRunAsExpected;
+    page.verdicts.push_back(Headline(summary));
+    plant::Record rec = plant::ReadRecordFile(record);
+    RunPlotOptions plot;
+    plot.title = x.title + " — this build (" + x.scenario + ", plant " + summary["middleware"]["plant"].get<std::string>() +
+                 (summary["middleware"]["controller"].is_string()
+                      ? ", controller " + summary["middleware"]["controller"].get<std::string>() : std::string()) + ")";
+    plot.paper = x.points;
+    const std::string png = (dir / (x.id + ".png")).string();
+    PlotRun(rec, png, plot);
+    const std::string head = Headline(summary);
+    page.figures.push_back(FigurePair{x.id, x.title, x.caption, png, head.substr(head.find(':') + 2)});
+    if (x.scenario == "paper-uncontrolled") {
+      e.uncontrolled = std::move(rec);
+      e.uncontrolled_summary = summary;
+    } else if (x.scenario == "paper-controlled") {
+      e.controlled = std::move(rec);
+      e.controlled_summary = summary;
+      if (summary["controller"].is_object()) {
+        page.facts.push_back("Gain schedule: " + summary["controller"].value("active_schedule_id", std::string("?")) +
+                             (o.gains.empty() ? " (the shipped one)" : " from " + o.gains) + ".");
+      }
+    } else {
+      e.slap = std::move(rec);
+      e.slap_summary = summary;
+    }
+  }
+  // The open loop (Figs. 3–4) and the design (Figs. 5, 12, 16).
+  const auto bicycle = model::LoadModel("paper");
+  e.eigenvalues = plant::EigenvalueReport(bicycle, plant::ParseSpeedRange("0:10:0.05"));
+  const std::string eig_png = (dir / "fig3-4.png").string();
+  plant::PlotEigenvalues(e.eigenvalues, eig_png);
+  page.figures.insert(page.figures.begin(),
+                      FigurePair{"fig3", "Figs. 3–4: the open-loop eigenvalues",
+                       "“When the speed v(t) is zero, the system has four real eigenvalues, λ1 = 3.23, λ2 = −3.23, "
+                       "λ3 = 3.74, and λ4 = −3.74 … the eigenvalues λ1 and λ3 meet and become complex conjugate "
+                       "at v(t) ≈ 0.5 m/s … this mode is called the weave mode, which becomes stable at the speed "
+                       "v_w ≈ 3.4 m/s. The eigenvalue λ2 … becomes unstable at the critical speed v_c ≈ 4.1 m/s.”",
+                       eig_png, "the paper's printed A(v), v from 0 to 10 m/s"});
+  const std::string gains_path = o.gains.empty() ? process::DataFile("gains/schedules/paper-prototype.json") : o.gains;
+  e.schedule = gains::ParseGainScheduleFile(gains_path);
+  e.check = gains::CheckSchedule(e.schedule, e.schedule.model);
+  const std::string k_png = (dir / "fig5-12.png").string();
+  gains::PlotSchedule(e.schedule, e.check, k_png);
+  page.figures.insert(page.figures.begin() + 1,
+                      FigurePair{"fig5", "Figs. 5, 12, 16: the gain-scheduled design",
+                       "“The root locus for the closed-loop system lies in the region defined by the damping ratio "
+                       "constraints corresponding to ζ ≥ 0.6.” (Fig. 5, v from 0 to 5 m/s) “The controller gain "
+                       "k_φ takes values between −25 [N·m/rad] and −35 [N·m/rad] when the bicycle speed ranges "
+                       "between 2.1 m/s and 1.6 m/s.” (Fig. 16)",
+                       k_png, "schedule " + e.schedule.schedule_id + ", on the check's fine grid"});
+  page.claims = PaperClaims(e);
+  {
+    std::ofstream html(dir / "index.html");
+    html << ReportHtml(page);
+    if (!html) throw std::runtime_error("cannot write " + (dir / "index.html").string());
+  }
+  json claims = json::array();
+  int agree = 0;
+  for (const auto& c : page.claims) {
+    claims.push_back(c.ToJson());
+    agree += c.agrees ? 1 : 0;
+  }
+  json out = {{"index", (dir / "index.html").string()},
+              {"as_expected", all_as_expected},
+              {"verdicts", page.verdicts},
+              {"claims", claims},
+              {"runs", {{"paper-uncontrolled", e.uncontrolled_summary}, {"paper-controlled", e.controlled_summary},
+                        {"paper-slap", e.slap_summary}}}};
+  {
+    std::ofstream j(dir / "report.json");
+    j << out.dump(2) << "\n";
+  }
+  if (o.json) {
+    std::cout << out.dump() << std::endl;
+  } else {
+    std::cout << "wrote " << (dir / "index.html").string() << "\n";
+    for (const auto& v : page.verdicts) std::cout << "  " << v << "\n";
+    std::cout << "  the paper's numbers: " << agree << " of " << page.claims.size()
+              << " agree; the others differ for the reasons the table gives\n";
+  }
+  return all_as_expected ? 0 : 1;
+}
+
+}  // namespace
+
+Subcommand AddReport(CLI::App& riderless) {
+  auto o = std::make_shared<ReportOptions>();
+  CLI::App* cmd = riderless.add_subcommand(
+      "report", "run the paper's three experiments, its eigen-analysis and the schedule check, and "
+                "write DIR/index.html: each paper figure beside ours, every number it prints beside ours");
+  cmd->add_option("--out", o->out, "the folder to write index.html (and the records, pictures, report.json) to")
+      ->required();
+  cmd->add_option("--gains", o->gains, "gain schedule file (default: the shipped schedule)");
+  const auto mw = CLI::IsMember({"fastdds", "cyclonedds"});
+  cmd->add_option("--plant-middleware", o->plant_mw, "fastdds | cyclonedds")->check(mw);
+  cmd->add_option("--controller-middleware", o->controller_mw, "fastdds | cyclonedds")->check(mw);
+  cmd->add_option("--domain", o->domain, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
+      ->envname("RIDERLESS_DOMAIN")
+      ->check(CLI::Range(0, bus::kMaxDomainId));
+  cmd->add_flag("--json", o->json, "print {\"index\", \"as_expected\", \"verdicts\", \"claims\", \"runs\"} as one JSON object");
+  cmd->footer("Exit status: 0 written, and each experiment did what its scenario expects; 1 an "
+              "experiment did not, or a step failed (said on stderr); 2 usage.");
+  return {cmd, [o] { return Report(*o); }};
+}
+
+}  // namespace riderless::tools

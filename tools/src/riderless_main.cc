@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
     CLI::App app{"riderless: a DDS-based control system that keeps a riderless bicycle upright",
                  "riderless"};
     app.require_subcommand(1);
+    app.footer("Exit status: each subcommand's --help says (run: 0 as the scenario expects, 1 a "
+               "controlled bicycle fell or the monitor ended at ERROR/STALE; 2 usage everywhere).");
     std::vector<riderless::tools::Subcommand> subcommands;
     for (const auto add : riderless::tools::Subcommands()) subcommands.push_back(add(app));
     riderless::process::ParseOrExit(app, argc, argv);

@@ -146,7 +146,10 @@ std::string FormatVerdict(const nlohmann::json& s, const RunVerdict& v) {
   const auto& mw = s.value("middleware", nlohmann::json::object());
   std::string out;
   // The headline: what a person wants to know first.
-  const std::string scenario = s.value("scenario", std::string("?"));
+  // The scenario's own name (a file's "name"), else what was asked for.
+  const std::string scenario = plant.is_object() && plant.value("scenario", std::string()).size() > 0
+                                   ? plant["scenario"].get<std::string>()
+                                   : s.value("scenario", std::string("?"));
   const double t_end = Num(plant, "t_end");
   std::string what = !plant.is_object() ? "NO RESULT"
                      : v.fallen         ? Fmt("FELL at %.2f s", t_end)

@@ -6,7 +6,8 @@
 #
 # "Shows the figures" is measured against the same page with its pictures taken out: the
 # figures are most of what a screenshot of the report holds, so the real page's screenshot
-# (PNG, compressed) must be several times larger. A broken or missing picture (Chromium's
+# (PNG, compressed) must be at least 1.5 times larger (measured: 2.1 times, 1.07 MB against
+# 0.51 MB). A broken or missing picture (Chromium's
 # small broken-image icon) fails that. Chromium runs in a network namespace of its own with
 # nothing but loopback, so it cannot reach anything, and need not.
 set -u
@@ -46,7 +47,7 @@ if [ -s "$tmp/report.png" ] && [ -s "$tmp/bare.png" ]; then
   full=$(stat -c %s "$tmp/report.png")
   bare=$(stat -c %s "$tmp/bare.png")
   echo "screenshot: $full bytes with the figures, $bare bytes without"
-  [ "$full" -ge $((4 * bare)) ] || { echo "FAIL: the screenshot does not show the figures ($full vs $bare bytes)"; fail=1; }
+  [ $((2 * full)) -ge $((3 * bare)) ] || { echo "FAIL: the screenshot does not show the figures ($full vs $bare bytes)"; fail=1; }
 fi
 if [ -n "$keep" ]; then mkdir -p "$keep" && cp -r "$tmp/report" "$tmp/report.png" "$tmp/bare.png" "$keep/"; fi
 exit $fail

@@ -43,9 +43,10 @@ set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
   "DDS-based control system that keeps a riderless bicycle upright (plant, controller, monitor)")
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
-# Install with DESTDIR, CMAKE_INSTALL_PREFIX /usr: the units go to /lib/systemd/system and
-# name /usr/bin.
+# The install step runs with DESTDIR and CMAKE_INSTALL_PREFIX /usr: the units go to
+# /lib/systemd/system and name /usr/bin.
 set(CPACK_SET_DESTDIR ON)
+set(CPACK_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION misc)
 set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE amd64)

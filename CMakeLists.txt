@@ -41,11 +41,17 @@ endif()
 #   bench      riderless-bench: latency and jitter measurement runs
 #   tools      riderless (umbrella: runs plant, controller and monitor together)
 #   tests      multi-process integration tests
-# RIDERLESS_COMPONENTS builds a subset (e.g. "model;gains") for work on one layer.
+# RIDERLESS_COMPONENTS builds a subset (e.g. "model;gains") for work on one layer; empty, the
+# default, is every folder. The default is not the list itself, so that a build folder made
+# before a folder was added does not keep leaving it out.
 set(RIDERLESS_ALL_COMPONENTS idl security bus stats process model gains plant controller monitor bench tools tests)
-set(RIDERLESS_COMPONENTS "${RIDERLESS_ALL_COMPONENTS}" CACHE STRING "Folders to build")
+set(RIDERLESS_COMPONENTS "" CACHE STRING "Folders to build (empty: all)")
+set(_riderless_components "${RIDERLESS_COMPONENTS}")
+if(_riderless_components STREQUAL "")
+  set(_riderless_components "${RIDERLESS_ALL_COMPONENTS}")
+endif()
 foreach(component IN LISTS RIDERLESS_ALL_COMPONENTS)
-  if(component IN_LIST RIDERLESS_COMPONENTS AND EXISTS ${CMAKE_SOURCE_DIR}/${component}/CMakeLists.txt)
+  if(component IN_LIST _riderless_components AND EXISTS ${CMAKE_SOURCE_DIR}/${component}/CMakeLists.txt)
     if(component STREQUAL "tests" AND NOT RIDERLESS_BUILD_TESTS)
       continue()
     endif()

@@ -87,6 +87,12 @@ riderless-bench --all-pairings --cycles 500 --period-ms 10 --json --plot out.png
 riderless-bench-swaps --swaps 20 --rt
 EOF
     ;;
+    security) cat <<'EOF'
+riderless security init /tmp/riderless-sec
+riderless security check /tmp/riderless-sec
+riderless run --security /tmp/riderless-sec
+EOF
+    ;;
     install) cat <<'EOF'
 cmake --install build --prefix /opt/riderless
 cpack --config build/CPackConfig.cmake -B build/package
@@ -95,20 +101,21 @@ EOF
     ;;
   esac
 }
-groups="quickstart pictures report swap bench install"
+groups="quickstart pictures report swap bench security install"
 
 case $group in
   coverage)
     known=$(for g in $groups; do commands "$g"; done)
-    # Indented lines of README.md that start with a program of ours, their comment cut.
+    # Indented lines of README.md that start with a program of ours, their comment cut; a
+    # line "program: message" is what a program prints, not a command.
     while IFS= read -r line; do
       if ! grep -qxF -- "$line" <<<"$known"; then
         echo "FAIL: README.md shows '$line', which no test runs (add it to tests/readme_test.sh)"
         fail=1
       fi
     done < <(grep -E '^    (\./deploy/|riderless|cmake |cpack |apt-get )' "$src/README.md" |
-             sed -E 's/^    //; s/[[:space:]]+#.*$//')
-    n=$(grep -cE '^    (\./deploy/|riderless|cmake |cpack |apt-get )' "$src/README.md")
+             grep -vE '^    [a-z-]+: ' | sed -E 's/^    //; s/[[:space:]]+#.*$//')
+    n=$(grep -E '^    (\./deploy/|riderless|cmake |cpack |apt-get )' "$src/README.md" | grep -cvE '^    [a-z-]+: ')
     echo "README.md shows $n commands; every one is run by a group of this test"
     ;;
   quickstart)
@@ -151,6 +158,19 @@ case $group in
   bench)
     while IFS= read -r cmd; do run 0 "$cmd"; done < <(commands bench)
     expect_file out.png
+    ;;
+  security)
+    # The README's path, as it shows it; this test owns it for its run.
+    rm -rf /tmp/riderless-sec
+    while IFS= read -r cmd; do run 0 "$cmd"; done < <(commands security)
+    expect_in "$tmp/out" "UPRIGHT"
+    # The fault the README shows: permissions changed after signing stop the plant at start,
+    # with the file and the fault on one line, exit 2.
+    perm=/tmp/riderless-sec/plant/fastdds/permissions.p7s
+    sed -i '0,/<allow_rule>/s//<allow_rule> /' "$perm"
+    run 2 "riderless-plant --middleware fastdds --security /tmp/riderless-sec --scenario paper-controlled"
+    expect_in "$tmp/err" "riderless-plant: --security: $perm: signature does not verify against the permissions CA"
+    rm -rf /tmp/riderless-sec
     ;;
   install)
     # `cmake --install`, as the README shows it, into a scratch root (DESTDIR): the

@@ -36,6 +36,7 @@ enum TestDomain : int {
   kDomainSecureHandshakeOrder = 111,  // +case (2)
   kDomainSecureBench = 113,
   kDomainSecureRun = 114,
+  kDomainReadmeSecurity = 115,  // tests/readme_test.sh security group (tests/CMakeLists.txt)
   // Issue 17 (185–199).
   kDomainRunScenarioFile = 185,
   // Issue 14 (the operator's view), explicit ids in its range 140–154.

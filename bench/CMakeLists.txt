@@ -20,3 +20,14 @@ riderless_executable(riderless-bench-swaps
        nlohmann_json::nlohmann_json)
 target_compile_definitions(riderless-bench-swaps PRIVATE
   RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")
+
+# The raw-API floor (bench/raw/): the bench's round trip on each vendor's own API, with the
+# bus's types, topics and QoS — the one place outside services/ that includes a vendor
+# header, because measuring the vendor without the bus is its point. riderless-bench runs
+# them beside ddsperf (baselines.h); they are measurement tools, not part of the system.
+add_executable(riderless-raw-cyclonedds raw/cyclonedds_ping_pong.c)
+target_link_libraries(riderless-raw-cyclonedds PRIVATE riderless_idl_cyclonedds)
+target_compile_options(riderless-raw-cyclonedds PRIVATE -Wall -Wextra)
+add_executable(riderless-raw-fastdds raw/fastdds_ping_pong.cc)
+target_link_libraries(riderless-raw-fastdds PRIVATE riderless_idl_fastdds)
+target_compile_options(riderless-raw-fastdds PRIVATE -Wall -Wextra)

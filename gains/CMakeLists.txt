@@ -29,6 +29,7 @@ riderless_library(riderless_gains_synth
     src/sdp_solver.cc
     src/csdp_solver.cc
     src/sdpa_solver.cc
+    src/sdpa_threads.cc
     src/dsdp_solver.cc
     src/stdout_capture.cc
     src/lmi_synthesis.cc
@@ -37,8 +38,12 @@ riderless_library(riderless_gains_synth
     ${CSDP_LIBRARY} ${DSDP_LIBRARY} ${RIDERLESS_SDPA_LINK} ${LAPACK_LIBRARIES})
 target_include_directories(riderless_gains_synth PRIVATE ${CSDP_INCLUDE_DIR} ${DSDP_INCLUDE_DIR}
   ${SDPA_INCLUDE_DIR})
+# SDPA starts a thread per block and iteration; src/sdpa_threads.h runs them in the caller,
+# through these wraps of the statically linked calls (they pass everything else through).
+target_link_options(riderless_gains_synth INTERFACE
+  "LINKER:--wrap=pthread_create" "LINKER:--wrap=pthread_join")
 # The vendors' headers are not -Wpedantic clean.
-set_source_files_properties(src/sdpa_solver.cc src/csdp_solver.cc src/dsdp_solver.cc
+set_source_files_properties(src/sdpa_solver.cc src/sdpa_threads.cc src/csdp_solver.cc src/dsdp_solver.cc
   PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter;-Wno-register")
 
 # riderless_gains_plot: a schedule drawn as the paper's Figs. 5, 12 and 16 (gnuplot), for
@@ -50,7 +55,7 @@ riderless_library(riderless_gains_plot
 # The tools take their command line the way every riderless executable does
 # (riderless_process), and `push` talks over the bus.
 riderless_executable(riderless-synth SOURCES tools/riderless_synth_main.cc
-  DEPS riderless_gains_synth riderless_process CLI11::CLI11)
+  DEPS riderless_gains_synth riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
 riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc tools/gains_push.cc
   DEPS riderless_gains riderless_gains_plot riderless_bus riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
 

@@ -35,6 +35,7 @@ class CsdpSolver final : public SdpSolver {
 
   SdpSolution Solve(const SdpProblem& problem, const SdpSolverOptions& options) const override {
     const auto start = std::chrono::steady_clock::now();
+    const Stopwatch setup_time;
     const int k = problem.num_variables();
     const int nblocks = problem.num_blocks();
     const auto& sizes = problem.block_sizes();
@@ -100,6 +101,8 @@ class CsdpSolver final : public SdpSolver {
     double pobj = 0.0, dobj = 0.0;
     int ret;
     std::string log;
+    const StepTime setup = setup_time.Elapsed();
+    const Stopwatch iterate;
     {
       internal::StdoutCapture capture(options.verbose);
       // easy_sdp starts from the point it is given; initsoln makes CSDP's default one.
@@ -107,8 +110,11 @@ class CsdpSolver final : public SdpSolver {
       ret = easy_sdp(n, k, C, a, constraints, 0.0, &X, &y, &Z, &pobj, &dobj);
       log = capture.Finish();
     }
+    const StepTime iterated = iterate.Elapsed();
 
     SdpSolution s;
+    s.setup = setup;
+    s.iterate = iterated;
     s.x.assign(y + 1, y + 1 + k);
     s.primal_objective = dobj;  // aᵀy: our objective
     s.dual_objective = pobj;

@@ -25,6 +25,7 @@ class DsdpSolver final : public SdpSolver {
 
   SdpSolution Solve(const SdpProblem& problem, const SdpSolverOptions& options) const override {
     const auto start = std::chrono::steady_clock::now();
+    const Stopwatch setup_time;
     const int m = problem.num_variables();
     const int nblocks = problem.num_blocks();
     const auto& entries = problem.entries();
@@ -72,8 +73,11 @@ class DsdpSolver final : public SdpSolver {
     DSDPSetStandardMonitor(dsdp, options.verbose ? 1 : 0);
     {
       internal::StdoutCapture capture(options.verbose);
+      s.setup = setup_time.Elapsed();
+      const Stopwatch iterate;
       if (info == 0) info = DSDPSetup(dsdp);
       if (info == 0) info = DSDPSolve(dsdp);
+      s.iterate = iterate.Elapsed();
       log = capture.Finish();
     }
     DSDPTerminationReason reason = CONTINUE_ITERATING;

@@ -91,20 +91,24 @@ std::string Advice(LmiFamily f) {
 }
 
 SolveRecord SolveOnce(const LmiProblem& p, const SdpSolver& solver, const SynthesisOptions& o,
-                      double build_seconds, std::vector<double>* x) {
+                      const StepTime& build, std::vector<double>* x) {
   SdpSolverOptions so;
   so.verbose = o.verbose_solver;
   SolveRecord r;
   r.grid_points = static_cast<int>(p.speeds.size());
+  r.unknowns = p.sdp.num_variables();
+  r.blocks = p.sdp.num_blocks();
   r.solver = solver.name();
-  r.build_seconds = build_seconds;
+  r.build = build;
   r.solution = solver.Solve(p.sdp, so);
   *x = std::move(r.solution.x);
   r.solution.x.clear();
+  const Stopwatch verify;
   if (static_cast<int>(x->size()) == p.sdp.num_variables()) {
     const auto mins = p.sdp.BlockMinEigenvalues(*x);
     r.worst_block_violation = -*std::min_element(mins.begin(), mins.end());
   }
+  r.verify = verify.Elapsed();
   return r;
 }
 
@@ -142,7 +146,7 @@ std::pair<double, double> WeakestControl(const model::LpvModel& model, double lo
   for (LmiFamily f : families) {
     const LmiProblem p = BuildLmiProblem(model, speeds, o, {f});
     std::vector<double> x;
-    const SolveRecord r = SolveOnce(p, solver, o, 0.0, &x);
+    const SolveRecord r = SolveOnce(p, solver, o, {}, &x);
     const bool ok = Usable(r, o.margin);
     Progress(o, std::string("  without ") + ToString(f) + ": " + (ok ? "solvable" : "still fails") +
                     " (" + r.solution.native_status + ")");
@@ -252,27 +256,20 @@ LmiProblem BuildLmiProblem(const model::LpvModel& model, const std::vector<doubl
   const MatrixXd t_inv = tdiag.cwiseInverse().asDiagonal();
   const MatrixXd t_mat = tdiag.asDiagonal();
   const MatrixXd b = t_inv * model.B();
+  // Per grid point, the LMIs in Y_j and K̄_j alone; then per segment the rate LMIs, which
+  // also hold Y of the next point. Blocks that share their unknowns come one after the other,
+  // so that a solver may pack them together (SDPA does, sdpa_solver.cc).
+  std::vector<AffineMatrix> m_of, l_of;
   for (int j = 0; j < n; ++j) {
     const MatrixXd a = t_inv * model.A(speeds[j]) * t_mat;
-    const AffineMatrix m = a * y[j] + b * kbar[j];
+    m_of.push_back(a * y[j] + b * kbar[j]);
+    const AffineMatrix& m = m_of.back();
     const AffineMatrix mt = m.transpose();
-    const AffineMatrix l = m + mt;
-    const AffineMatrix margin4 = AffineMatrix::Constant(eps * i4);
+    l_of.push_back(m + mt);
+    const AffineMatrix& l = l_of.back();
 
     add(y[j] - AffineMatrix::Constant(i4), +1, LmiFamily::kPositivity);
     if (o.y_max > 0) add(AffineMatrix::Constant(o.y_max * i4) - y[j], +1, LmiFamily::kYBound);
-    for (int seg : {j - 1, j}) {
-      if (seg < 0 || seg + 1 >= n) continue;
-      // The paper's forward difference at v_j; the backward one only where asked for (and at
-      // the last point, which has no forward difference).
-      if (seg == j - 1 && !o.two_sided_rate && j + 1 < n) continue;
-      const AffineMatrix slope = (y[seg + 1] - y[seg]) * (1.0 / (speeds[seg + 1] - speeds[seg]));
-      // + 2αY: V = xᵀY⁻¹x decays at least as e^(−2αt), and the strict inequality gets a
-      // margin that scales with Y, so that it survives interpolation between grid points.
-      const AffineMatrix decay = y[j] * (2.0 * o.decay_rate) + margin4;
-      add(l + slope * o.rho + decay, -1, LmiFamily::kRate);
-      if (o.rho > 0) add(l - slope * o.rho + decay, -1, LmiFamily::kRate);
-    }
     add(AffineMatrix::Blocks(y[j] * -r, m, mt, y[j] * -r) + AffineMatrix::Constant(eps * i8), -1,
         LmiFamily::kDisk);
     add(AffineMatrix::Blocks(l * s, (m - mt) * c, (mt - m) * c, l * s) +
@@ -281,6 +278,20 @@ LmiProblem BuildLmiProblem(const model::LpvModel& model, const std::vector<doubl
     AffineMatrix t(1, 1);
     t = t + AffineMatrix::Variable(p.t_var[j], MatrixXd::Ones(1, 1));
     add(AffineMatrix::Blocks(t, kbar[j], kbar[j].transpose(), y[j]), +1, LmiFamily::kObjective);
+  }
+  const AffineMatrix margin4 = AffineMatrix::Constant(eps * i4);
+  for (int seg = 0; seg + 1 < n; ++seg) {
+    const AffineMatrix slope = (y[seg + 1] - y[seg]) * (1.0 / (speeds[seg + 1] - speeds[seg]));
+    // At both ends of the segment: the paper's forward difference at v_seg, and the backward
+    // one at v_seg+1 where asked for (and always at the last point, which has no forward one).
+    for (int j : {seg, seg + 1}) {
+      if (j == seg + 1 && !o.two_sided_rate && j + 1 < n) continue;
+      // + 2αY: V = xᵀY⁻¹x decays at least as e^(−2αt), and the strict inequality gets a
+      // margin that scales with Y, so that it survives interpolation between grid points.
+      const AffineMatrix decay = y[j] * (2.0 * o.decay_rate) + margin4;
+      add(l_of[j] + slope * o.rho + decay, -1, LmiFamily::kRate);
+      if (o.rho > 0) add(l_of[j] - slope * o.rho + decay, -1, LmiFamily::kRate);
+    }
   }
   return p;
 }
@@ -321,10 +332,9 @@ SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions&
     std::ostringstream head;
     head << "round " << round << ": building the LMIs on " << speeds.size() << " grid speeds";
     Progress(o, head.str());
-    const auto t0 = std::chrono::steady_clock::now();
+    const Stopwatch build_time;
     const LmiProblem p = BuildLmiProblem(model, speeds, o);
-    const double build =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const StepTime build = build_time.Elapsed();
     std::ostringstream what;
     what << "  " << p.sdp.num_variables() << " unknowns, " << p.sdp.num_blocks()
          << " LMI blocks; solving with " << solver->name();
@@ -337,13 +347,13 @@ SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions&
          << rec.solution.native_status << "), " << rec.solution.iterations << " iterations, "
          << rec.solution.seconds << " s, worst LMI violation " << rec.worst_block_violation;
     Progress(o, done.str());
-    result.solves.push_back(rec);
     if (!Usable(rec, o.margin)) {
       // Proven infeasible, or stopped at a point that violates an LMI (DSDP even reports
       // "optimal" with its infeasibility variable r > 0): find the family to blame.
       DiagnoseInfeasible(model, speeds, o, *solver, rec);
     }
 
+    const Stopwatch extract;
     GainSchedule& s = result.schedule;
     s = GainSchedule{};
     s.label = o.label;
@@ -355,6 +365,7 @@ SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions&
       s.Y[j] = 0.5 * (s.Y[j] + s.Y[j].transpose());
       s.K.push_back(s.Y[j].llt().solve(s.Kbar[j].transpose()).transpose());
     }
+    rec.extract = extract.Elapsed();
     s.certified_range = {speeds.front(), speeds.back()};
     DesignParameters& d = s.design;
     d.v_min = o.v_min;
@@ -383,7 +394,10 @@ SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions&
 
     Progress(o, "  checking the closed loop on a grid " +
                     std::to_string(o.check.points_per_interval) + "x finer");
+    const Stopwatch check;
     result.check = CheckSchedule(s, model, o.check);
+    rec.check = check.Elapsed();
+    result.solves.push_back(rec);
     if (result.check.passed) {
       Progress(o, "  check passed on the whole range");
       break;

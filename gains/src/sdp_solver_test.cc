@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "riderless/gains/lmi_synthesis.h"
+#include "sdpa_threads.h"
 
 namespace riderless::gains {
 namespace {
@@ -117,6 +118,22 @@ TEST(SdpSolverAgreementTest, SolversAgreeOnASmallDesign) {
           << "solver " << s << " speed " << speeds[j] << ": " << k[s][j] << " vs " << k[0][j];
     }
   }
+}
+
+// SDPA's per-block Schur-complement threads run in the caller (sdpa_threads.h): the link
+// carries the wrap, and the answer is the one SDPA gives with its own threads (the shipped
+// schedule's regeneration test compares it to the schedule made with them, to 1e-4).
+TEST(SdpaSolverTest, RunsItsSchurComplementThreadsInTheCaller) {
+  SynthesisOptions o;
+  std::vector<double> speeds;
+  for (int j = 0; j <= 5; ++j) speeds.push_back(1.5 + 0.2 * j);
+  const LmiProblem p = BuildLmiProblem(model::PaperPrototype(), speeds, o);
+  const long before = internal::InlineSdpaThreads::inlined();
+  const SdpSolution s = MakeSdpSolver("sdpa")->Solve(p.sdp, {});
+  ASSERT_TRUE(s.status == SdpStatus::kOptimal || s.status == SdpStatus::kFeasible);
+  EXPECT_GE(internal::InlineSdpaThreads::inlined() - before, s.iterations);
+  EXPECT_GT(s.iterate.wall_s, 0.0);
+  EXPECT_GT(s.setup.wall_s, 0.0);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 // certified only on part of the range (the check names the rest); 1 infeasible or the
 // solver failed (nothing written); 2 bad options.
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -11,6 +13,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/gains/lmi_synthesis.h"
@@ -26,9 +29,64 @@ int Usage(const std::string& message) {
   return 2;
 }
 
+nlohmann::ordered_json Ms(const gains::StepTime& t) {
+  auto ms = [](double s) { return std::round(s * 1e6) / 1e3; };
+  return {{"wall", ms(t.wall_s)}, {"cpu", ms(t.cpu_s)}};
+}
+
+// The --json report: the result and where the time went (ms of wall and of process CPU),
+// per round and in all.
+nlohmann::ordered_json JsonReport(const gains::SynthesisResult& r, const std::string& out,
+                                  const gains::StepTime& load, const gains::StepTime& write,
+                                  const gains::StepTime& total) {
+  nlohmann::ordered_json rounds = nlohmann::ordered_json::array();
+  gains::StepTime build, setup, solve, verify, extract, check;
+  for (const auto& s : r.solves) {
+    rounds.push_back({{"grid_points", s.grid_points},
+                      {"unknowns", s.unknowns},
+                      {"blocks", s.blocks},
+                      {"solver", s.solver},
+                      {"status", gains::ToString(s.solution.status)},
+                      {"native_status", s.solution.native_status},
+                      {"iterations", s.solution.iterations},
+                      {"primal_objective", s.solution.primal_objective},
+                      {"worst_block_violation", s.worst_block_violation},
+                      {"steps_ms",
+                       {{"build", Ms(s.build)},
+                        {"solver_setup", Ms(s.solution.setup)},
+                        {"solve", Ms(s.solution.iterate)},
+                        {"verify", Ms(s.verify)},
+                        {"extract", Ms(s.extract)},
+                        {"check", Ms(s.check)}}}});
+    build += s.build;
+    setup += s.solution.setup;
+    solve += s.solution.iterate;
+    verify += s.verify;
+    extract += s.extract;
+    check += s.check;
+  }
+  return {{"out", out},
+          {"schedule_id", r.schedule.schedule_id},
+          {"certified_range", r.schedule.certified_range},
+          {"passed", r.check.passed},
+          {"solver", r.solves.back().solver},
+          {"rounds", rounds},
+          {"steps_ms",
+           {{"load_model", Ms(load)},
+            {"build", Ms(build)},
+            {"solver_setup", Ms(setup)},
+            {"solve", Ms(solve)},
+            {"verify", Ms(verify)},
+            {"extract", Ms(extract)},
+            {"check", Ms(check)},
+            {"write", Ms(write)},
+            {"total", Ms(total)}}}};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  const gains::Stopwatch since_start;  // the process's own start-up is not in it
   CLI::App app{"riderless-synth: LPV gain-schedule design (Cerone et al. 2010, eqs. 7-10)", "riderless-synth"};
   app.footer("Exit status: 0 written and certified on the whole range; 3 written, but certified "
              "only on part of it (the check names the rest); 1 infeasible or the solver failed "
@@ -83,17 +141,23 @@ int main(int argc, char** argv) {
                  "also write the first round's SDP in SDPA sparse format (.dat-s) to this file");
   app.add_flag("--verbose-solver", o.verbose_solver, "show the solver's iteration log on stderr");
   app.add_flag("--quiet", quiet, "no progress lines");
+  bool json = false;
+  app.add_flag("--json", json,
+               "print one JSON object on stdout instead of the two result lines: the schedule "
+               "written, and the time of each step (ms) per round and in all");
   riderless::process::ParseOrExit(app, argc, argv);
   if (app.count("--disk-radius")) o.disk_radius = disk_radius;
   o.two_sided_rate = !one_sided;
   if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
 
   std::optional<model::LpvModel> bicycle;
+  const gains::Stopwatch load_time;
   try {
     bicycle = model::LoadModel(model_spec);
   } catch (const std::exception& e) {
     return Usage(std::string("--model: ") + e.what());
   }
+  const gains::StepTime load = load_time.Elapsed();
   try {
     if (!write_sdpa.empty()) {
       std::vector<double> speeds;
@@ -106,9 +170,15 @@ int main(int argc, char** argv) {
       if (!f) return Usage("--write-sdpa: cannot write " + write_sdpa);
     }
     const gains::SynthesisResult r = gains::Synthesize(*bicycle, o);
+    const gains::Stopwatch write_time;
     gains::WriteGainScheduleFile(r.schedule, out);
+    const gains::StepTime write = write_time.Elapsed();
     const auto& last = r.solves.back();
     std::cerr << gains::FormatCheckReport(r.check);
+    if (json) {
+      std::cout << JsonReport(r, out, load, write, since_start.Elapsed()).dump() << std::endl;
+      return r.check.passed ? 0 : 3;
+    }
     double total = 0.0;
     for (const auto& s : r.solves) total += s.solution.seconds;
     std::cout << "solver " << last.solver << ": " << gains::ToString(last.solution.status) << " ("

@@ -125,11 +125,17 @@ class SolverFailure : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// One round of the design: what was solved and how long each step took.
 struct SolveRecord {
   int grid_points = 0;
+  int unknowns = 0;
+  int blocks = 0;
   std::string solver;
-  SdpSolution solution;  ///< x left empty
-  double build_seconds = 0.0;
+  SdpSolution solution;  ///< x left empty; solution.setup and .iterate are the solve's steps
+  StepTime build;    ///< the LMIs as an SdpProblem
+  StepTime verify;   ///< every block's λ_min at the returned x
+  StepTime extract;  ///< Y, K̄ and K = K̄·Y⁻¹ per grid point
+  StepTime check;    ///< the closed-loop check on the fine grid
   double worst_block_violation = 0.0;  ///< max over blocks of −λ_min(F(x)) (≤ 0: all hold)
 };
 

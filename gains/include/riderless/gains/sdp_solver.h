@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "riderless/gains/sdp_problem.h"
+#include "riderless/gains/step_time.h"
 
 namespace riderless::gains {
 
@@ -37,6 +38,8 @@ struct SdpSolution {
   std::string native_status;  ///< the solver's own words, e.g. "pdOPT", "return code 0"
   int iterations = 0;
   double seconds = 0.0;       ///< wall time of the solve, set-up of the solver's data included
+  StepTime setup;             ///< of which: handing the problem to the solver's data structures
+  StepTime iterate;           ///< and the solver's iterations
   double primal_objective = 0.0;  ///< cᵀx at the returned x
   double dual_objective = 0.0;
   std::vector<double> x;          ///< x[i-1] is variable i

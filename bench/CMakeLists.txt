@@ -4,11 +4,16 @@
 
 riderless_library(riderless_bench
   SOURCES src/distribution.cc src/measurement.cc src/baselines.cc src/report.cc src/ping_pong.cc
-  DEPS riderless_bus riderless_process nlohmann_json::nlohmann_json Threads::Threads)
+    src/loop_bench.cc
+  DEPS riderless_bus riderless_process riderless_plant_sim nlohmann_json::nlohmann_json
+    Threads::Threads)
 
 riderless_executable(riderless-bench
   SOURCES src/bench_main.cc
   DEPS riderless_bench riderless_bus riderless_process CLI11::CLI11)
+# --loop runs the real services; the raw-API floor runs beside ddsperf.
+add_dependencies(riderless-bench riderless-plant riderless-controller riderless-raw-cyclonedds
+  riderless-raw-fastdds)
 
 riderless_test(bench_report_test SOURCES src/report_test.cc DEPS riderless_bench)
 

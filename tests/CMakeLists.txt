@@ -32,8 +32,8 @@ add_dependencies(monitor_process_test riderless-monitor)
 riderless_test(bench_process_test
   SOURCES bench_process_test.cc
   DEPS riderless_test_support nlohmann_json::nlohmann_json
-  LABELS dds TIMEOUT 60)
-add_dependencies(bench_process_test riderless-bench)
+  LABELS dds TIMEOUT 120)
+add_dependencies(bench_process_test riderless-bench riderless-raw-cyclonedds riderless-raw-fastdds)
 
 # The paper's experiments through real processes, each vendor pairing (issue 5).
 riderless_test(closed_loop_test

@@ -59,7 +59,7 @@ TEST(BenchProcess, TwoThousandCyclesGiveEveryFigureWithBaselines) {
   Process p({Bench(), "--domain", std::to_string(kDomainBenchRun), "--cycles", "2000",
              "--period-ms", "1", "--baseline-seconds", "3", "--json", "--csv", csv, "--plot",
              plot, "--out", out});
-  ASSERT_EQ(p.Wait(40s), 0) << p.Describe();
+  ASSERT_EQ(p.Wait(90s), 0) << p.Describe();
   const auto lines = p.StdoutLines();
   ASSERT_EQ(lines.size(), 1u) << p.Describe();
   const auto j = nlohmann::json::parse(lines[0]);
@@ -92,6 +92,13 @@ TEST(BenchProcess, TwoThousandCyclesGiveEveryFigureWithBaselines) {
   for (const char* r : {"latency_p99_to_ddsperf_rtt_p99", "jitter_p99_to_cyclictest_p99"}) {
     EXPECT_TRUE(j["ratios"].contains(r)) << j["ratios"].dump();
   }
+  // The raw-API floor of the pairing (bench/raw/, built beside riderless-bench) ran in the
+  // same run, and the run's latency is a ratio to it.
+  ASSERT_TRUE(b["raw_rtt_us"].contains("cyclonedds:cyclonedds")) << b.dump();
+  ASSERT_TRUE(b["raw_rtt_us"]["cyclonedds:cyclonedds"].is_object()) << b["raw"].dump();
+  EXPECT_GT(b["raw_rtt_us"]["cyclonedds:cyclonedds"]["p50"].get<double>(), 0.0);
+  EXPECT_TRUE(j["runs"][0]["ratios"]["latency_p50_to_raw_rtt_p50"].is_number()) << j["runs"][0]["ratios"].dump();
+  EXPECT_TRUE(j["runs"][0]["meets_targets"]["latency_p50_within_1_1x_raw"].is_boolean());
   ASSERT_EQ(j["runs"].size(), 1u);
   EXPECT_EQ(j["runs"][0]["pairing"], "cyclonedds:cyclonedds");
   EXPECT_TRUE(j["runs"][0]["histograms"]["latency_us"]["counts"].is_array());
@@ -117,6 +124,36 @@ TEST(BenchProcess, CrossVendorPairing) {
   ExpectFigures(j["latency_us"], "latency_us");
   EXPECT_TRUE(j["baseline"]["ddsperf_rtt_us"].is_null());
   EXPECT_EQ(j["baseline"]["ddsperf"]["reason"], "not run (--no-baselines)");
+}
+
+// --loop: the real plant and controller, lockstep and real time, in the same report as the
+// ping-pong, each period's latency split into its legs — which add up to it.
+TEST(BenchProcess, LoopRunsTheRealServicesWithTheirLegs) {
+  Process p({Bench(), "--domain", std::to_string(kDomainBenchLoop), "--loop", "--pairing",
+             "cyclonedds:fastdds", "--cycles", "300", "--warmup", "20", "--period-ms", "10",
+             "--no-baselines", "--json", "--quiet"});
+  ASSERT_EQ(p.Wait(90s), 0) << p.Describe();
+  const auto j = nlohmann::json::parse(p.StdoutLines().at(0));
+  ASSERT_EQ(j["runs"].size(), 3u) << j.dump();
+  EXPECT_EQ(j["runs"][0]["kind"], "ping-pong");
+  EXPECT_EQ(j["runs"][1]["kind"], "loop-lockstep");
+  EXPECT_EQ(j["runs"][2]["kind"], "loop-realtime");
+  for (int i : {1, 2}) {
+    const auto& r = j["runs"][i];
+    EXPECT_EQ(r["pairing"], "cyclonedds:fastdds");
+    EXPECT_GE(r["cycles"].get<int>(), 300) << r.dump();
+    ExpectFigures(r["latency_us"], "latency_us");
+    ASSERT_TRUE(r.contains("legs_us")) << r.dump();
+    double legs = 0;
+    for (const char* leg : {"to_controller", "compute", "to_plant"}) {
+      ExpectFigures(r["legs_us"][leg], leg);
+      EXPECT_EQ(r["legs_us"][leg]["count"], r["latency_us"]["count"]) << leg;
+      legs += r["legs_us"][leg]["mean"].get<double>();
+    }
+    EXPECT_NEAR(legs, r["latency_us"]["mean"].get<double>(), 1.0) << r["legs_us"].dump();
+    EXPECT_TRUE(r["plant_period_jitter_us"].is_object() || i == 1) << r.dump();
+    EXPECT_FALSE(r["plant_fallen"].get<bool>());
+  }
 }
 
 TEST(BenchProcess, BadPairingIsAOneLineUsageError) {

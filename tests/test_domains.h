@@ -45,6 +45,8 @@ enum TestDomain : int {
   kDomainReport = 145,
   kDomainInstalled = 146,       // +case (2)
   kDomainReadme = 148,          // ..154: tests/readme_test.sh's groups (tests/CMakeLists.txt)
+  // Issue 16's (explicit, inside its range 170-184 while engineers work at once).
+  kDomainBenchLoop = 170,
 };
 
 }  // namespace riderless::testing

@@ -9,9 +9,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "riderless/process/child_process.h"
 
@@ -269,6 +271,79 @@ BaselineResult RunCyclictest(const BaselineOptions& o) {
   }
   if (!r.figures) r.error = why;
   ::unlink(json.c_str());
+  return r;
+}
+
+BaselineResult RunRawPingPong(const BaselineOptions& o, const std::string& bin_dir,
+                              const std::string& ping_vendor, const std::string& pong_vendor) {
+  BaselineResult r;
+  r.note = "the bench's round trip on the vendors' own APIs (bench/raw/): same types, topics, "
+           "QoS and period, loopback only; nearest-rank percentiles of the answered cycles";
+  const std::string ping_exe = bin_dir + "/riderless-raw-" + ping_vendor;
+  const std::string pong_exe = bin_dir + "/riderless-raw-" + pong_vendor;
+  for (const auto& exe : {ping_exe, pong_exe}) {
+    if (::access(exe.c_str(), X_OK) != 0) {
+      r.error = exe + " not found (built with riderless-bench, in the same folder)";
+      return r;
+    }
+  }
+  const std::string config = o.work_dir + "/riderless-bench-raw-" + std::to_string(::getpid()) + ".xml";
+  {
+    std::ofstream out(config);
+    out << LoopbackCycloneConfig();
+    if (!out) {
+      r.error = "cannot write " + config;
+      return r;
+    }
+  }
+  const std::map<std::string, std::string> env = {{"CYCLONEDDS_URI", "file://" + config}};
+  const std::string domain = std::to_string(o.domain_id);
+  const std::int64_t period_us = std::max<std::int64_t>(50, o.period_ns / 1000);
+  const auto cycles = std::max<std::int64_t>(
+      10, static_cast<std::int64_t>(o.seconds * 1e6 / static_cast<double>(period_us)));
+  const std::vector<std::string> ping_argv = {ping_exe, "ping", "--domain", domain, "--period-us",
+                                              std::to_string(period_us), "--cycles",
+                                              std::to_string(cycles), "--warmup", "100"};
+  for (const auto& a : ping_argv) r.command += (r.command.empty() ? "" : " ") + a;
+  r.command += "  (and: " + pong_exe + " pong --domain " + domain + ")";
+  try {
+    ChildProcess pong({pong_exe, "pong", "--domain", domain, "--duration",
+                       std::to_string(static_cast<int>(std::ceil(o.seconds)) + 40)},
+                      env);
+    ChildProcess ping(ping_argv, env);
+    const int rc = ping.Wait(std::chrono::milliseconds(static_cast<int>(o.seconds * 1000) + 30000));
+    pong.Stop(SIGTERM, 3s);
+    if (rc != 0) {
+      if (rc == -1) ping.Kill();
+      r.error = "raw ping exited " + std::to_string(rc) + ": " + Tail(ping.Stderr());
+    } else {
+      std::vector<double> rtt_us;
+      std::uint64_t lost = 0;
+      for (const std::string& line : ping.StdoutLines()) {
+        const long long ns = std::stoll(line);
+        if (ns < 0) {
+          ++lost;
+        } else {
+          rtt_us.push_back(static_cast<double>(ns) / 1e3);
+        }
+      }
+      if (rtt_us.empty()) {
+        r.error = "the raw ping got no answer in its run";
+      } else {
+        std::sort(rtt_us.begin(), rtt_us.end());
+        auto q = [&](double f) {
+          const auto rank = static_cast<std::size_t>(std::ceil(f * static_cast<double>(rtt_us.size())));
+          return rtt_us[std::min(rtt_us.size() - 1, rank > 0 ? rank - 1 : 0)];
+        };
+        r.figures = BaselineFigures{q(0.5), q(0.9), q(0.99), rtt_us.back(), rtt_us.size()};
+        r.note += "; " + std::to_string(lost) + " of " + std::to_string(lost + rtt_us.size()) +
+                  " cycles unanswered within their period";
+      }
+    }
+  } catch (const std::exception& e) {
+    r.error = std::string("could not run the raw ping-pong: ") + e.what();
+  }
+  ::unlink(config.c_str());
   return r;
 }
 

@@ -20,6 +20,7 @@
 #include <CLI/CLI.hpp>
 
 #include "riderless/bench/baselines.h"
+#include "riderless/bench/loop_bench.h"
 #include "riderless/bench/ping_pong.h"
 #include "riderless/bench/report.h"
 #include "riderless/bus/bus.h"
@@ -54,6 +55,7 @@ struct Options {
   bool stall_witness = true;
   double discovery_timeout_s = 20;
   bool quiet = false;
+  bool loop = false;           // also the whole loop through the real services
   double duration_s = 0;       // pong
   bool die_with_parent = false;  // pong, when spawned
 };
@@ -155,31 +157,54 @@ class ProgressLine {
   std::thread thread_;
 };
 
+std::string Label(const ordered_json& run) {
+  const std::string kind = run.value("kind", std::string("ping-pong"));
+  return (kind == "ping-pong" ? "" : kind.substr(5) + " ") + run["pairing"].get<std::string>();
+}
+
 void PrintHuman(const ordered_json& r) {
-  auto num = [](const ordered_json& v) {
+  auto fmt = [](const ordered_json& v, const char* f) {
     char b[32];
     if (v.is_number()) {
-      std::snprintf(b, sizeof b, "%.1f", v.get<double>());
+      std::snprintf(b, sizeof b, f, v.get<double>());
       return std::string(b);
     }
     return std::string("n/a");
   };
-  std::fprintf(stderr, "\n%-24s %8s %7s %7s %9s %9s %9s %9s | %9s %9s | %8s %8s\n", "pairing",
-               "cycles", "misses", "stalled", "lat p50", "p99", "p99.9", "max", "jit p99", "max",
-               "p99/dds", "jit/ct");
+  auto num = [&](const ordered_json& v) { return fmt(v, "%.1f"); };
+  auto ratio = [&](const ordered_json& v) { return fmt(v, "%.2f"); };
+  std::fprintf(stderr, "\n%-24s %8s %7s %7s %9s %9s %9s %9s | %9s %9s | %8s %8s %8s %8s\n",
+               "pairing", "cycles", "misses", "stalled", "lat p50", "p99", "p99.9", "max", "jit p99",
+               "max", "p50/raw", "p99/raw", "p99/dds", "jit/ct");
   for (const auto& x : r["runs"]) {
     const std::string stalled = x.contains("misses_in_machine_stall")
                                     ? std::to_string(x["misses_in_machine_stall"].get<long long>())
                                     : std::string("n/a");
-    std::fprintf(stderr, "%-24s %8llu %7llu %7s %9s %9s %9s %9s | %9s %9s | %8s %8s\n",
-                 x["pairing"].get<std::string>().c_str(), x["cycles"].get<unsigned long long>(),
+    std::fprintf(stderr, "%-24s %8llu %7llu %7s %9s %9s %9s %9s | %9s %9s | %8s %8s %8s %8s\n",
+                 Label(x).c_str(), x["cycles"].get<unsigned long long>(),
                  x["deadline_misses"].get<unsigned long long>(), stalled.c_str(),
                  num(x["latency_us"]["p50"]).c_str(),
                  num(x["latency_us"]["p99"]).c_str(), num(x["latency_us"]["p99_9"]).c_str(),
                  num(x["latency_us"]["max"]).c_str(), num(x["jitter_us"]["p99"]).c_str(),
                  num(x["jitter_us"]["max"]).c_str(),
-                 num(x["ratios"]["latency_p99_to_ddsperf_rtt_p99"]).c_str(),
-                 num(x["ratios"]["jitter_p99_to_cyclictest_p99"]).c_str());
+                 ratio(x["ratios"]["latency_p50_to_raw_rtt_p50"]).c_str(),
+                 ratio(x["ratios"]["latency_p99_to_raw_rtt_p99"]).c_str(),
+                 ratio(x["ratios"]["latency_p99_to_ddsperf_rtt_p99"]).c_str(),
+                 ratio(x["ratios"]["jitter_p99_to_cyclictest_p99"]).c_str());
+  }
+  bool legs_header = false;
+  for (const auto& x : r["runs"]) {
+    if (!x.contains("legs_us")) continue;
+    if (!legs_header) {
+      std::fprintf(stderr, "\n%-24s %19s %19s %19s %19s   (p50 / p99, us)\n", "where the latency went",
+                   "state out", "to controller", "compute", "to plant");
+      legs_header = true;
+    }
+    auto leg = [&](const char* k) {
+      return num(x["legs_us"][k]["p50"]) + " / " + num(x["legs_us"][k]["p99"]);
+    };
+    std::fprintf(stderr, "%-24s %19s %19s %19s %19s\n", Label(x).c_str(), leg("state_out").c_str(),
+                 leg("to_controller").c_str(), leg("compute").c_str(), leg("to_plant").c_str());
   }
   const auto& b = r["baseline"];
   if (b["ddsperf_rtt_us"].is_object()) {
@@ -187,6 +212,14 @@ void PrintHuman(const ordered_json& r) {
                  num(b["ddsperf_rtt_us"]["p50"]).c_str(), num(b["ddsperf_rtt_us"]["p99"]).c_str());
   } else {
     std::fprintf(stderr, "ddsperf: %s\n", b["ddsperf"]["reason"].dump().c_str());
+  }
+  for (const auto& [pairing, f] : b["raw_rtt_us"].items()) {
+    if (f.is_object()) {
+      std::fprintf(stderr, "raw-API round trip %s: p50 %s us, p99 %s us\n", pairing.c_str(),
+                   num(f["p50"]).c_str(), num(f["p99"]).c_str());
+    } else {
+      std::fprintf(stderr, "raw-API %s: %s\n", pairing.c_str(), b["raw"][pairing]["reason"].dump().c_str());
+    }
   }
   if (b["cyclictest_us"].is_object()) {
     std::fprintf(stderr, "cyclictest: p99 %s us, max %s us\n", num(b["cyclictest_us"]["p99"]).c_str(),
@@ -302,6 +335,32 @@ int RunPingRole(const Options& o) {
     if (pong) pong->Stop(SIGTERM, 5s);
   }
 
+  if (o.loop) {
+    // The whole loop per pairing (plant on the ping's vendor, controller on the pong's):
+    // lockstep as fast as it goes, then real time at 10 ms.
+    bench::LoopOptions lo;
+    lo.bin_dir = process::ExecutableDir();
+    lo.bus = o.bus;
+    lo.cycles = o.cycles;
+    lo.warmup = o.warmup;
+    lo.rt = o.rt_priority > 0;
+    for (const auto& pr : pairings) {
+      for (const bool lockstep : {true, false}) {
+        if (process::ShutdownRequested()) break;
+        lo.lockstep = lockstep;
+        const std::string name = std::string(lockstep ? "loop-lockstep " : "loop-realtime ") + pr.Name();
+        if (!o.quiet) std::fprintf(stderr, "[%s] %d periods of the real plant and controller...\n",
+                                   name.c_str(), o.cycles);
+        try {
+          runs.push_back(bench::RunLoop(lo, pr.ping, pr.pong));
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "riderless-bench: %s: %s\n", name.c_str(), e.what());
+          failed.push_back({{"pairing", name}, {"error", e.what()}});
+        }
+      }
+    }
+  }
+
   if (witness) {
     const std::vector<process::Stall> stalls = witness->Stop();
     for (auto& m : runs) {
@@ -327,6 +386,17 @@ int RunPingRole(const Options& o) {
     baselines.cyclictest = bench::RunCyclictest(bo);
     if (!o.quiet) std::fprintf(stderr, "[baseline] ddsperf ping-pong for %.0f s...\n", bo.seconds);
     baselines.ddsperf = bench::RunDdsperf(bo);
+    const std::string self_path = SelfPath();
+    const std::string bin_dir = self_path.substr(0, self_path.rfind('/'));
+    for (const auto& pr : pairings) {
+      if (process::ShutdownRequested()) break;
+      if (!o.quiet) {
+        std::fprintf(stderr, "[baseline] raw-API ping-pong %s for %.0f s...\n", pr.Name().c_str(),
+                     bo.seconds);
+      }
+      baselines.raw[pr.Name()] = bench::RunRawPingPong(bo, bin_dir, std::string(bus::ToString(pr.ping)),
+                                                       std::string(bus::ToString(pr.pong)));
+    }
   }
 
   ordered_json report = bench::MakeReport(runs, baselines, setup);
@@ -420,6 +490,10 @@ int main(int argc, char** argv) {
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
     app.add_flag("--quiet", o.quiet, "no progress line and no table on stderr");
+    app.add_flag("--loop", o.loop,
+                 "also run the whole loop per pairing: the real riderless-plant (paper-controlled) "
+                 "against the real riderless-controller, lockstep and real time at 10 ms, "
+                 "--cycles periods each, with the latency's legs per period");
     app.add_option("--duration", o.duration_s, "pong: stop after this many seconds (0: on SIGTERM)")
         ->check(CLI::NonNegativeNumber);
     app.add_flag("--die-with-parent", o.die_with_parent, "pong: exit when the spawning ping exits")

@@ -1,5 +1,6 @@
 #include "riderless/bench/measurement.h"
 
+#include <cmath>
 #include <cstdlib>
 
 namespace riderless::bench {
@@ -17,8 +18,12 @@ Figures Figures::Of(const Measurement& m) {
       ++f.skipped;
       continue;
     }
-    f.jitter_us.Add(static_cast<double>(c.woke_ns - c.scheduled_ns) / 1e3);
-    if (i > 0 && !m.cycles[i - 1].skipped) {
+    if (!std::isnan(c.state_out_us)) f.state_out_us.Add(c.state_out_us);
+    if (!std::isnan(c.to_controller_us)) f.to_controller_us.Add(c.to_controller_us);
+    if (!std::isnan(c.compute_us)) f.compute_us.Add(c.compute_us);
+    if (!std::isnan(c.to_plant_us)) f.to_plant_us.Add(c.to_plant_us);
+    if (m.jitter_measured) f.jitter_us.Add(static_cast<double>(c.woke_ns - c.scheduled_ns) / 1e3);
+    if (m.jitter_measured && i > 0 && !m.cycles[i - 1].skipped) {
       const std::int64_t interval = c.woke_ns - m.cycles[i - 1].woke_ns;
       f.interval_error_us.Add(static_cast<double>(std::llabs(interval - m.period_ns)) / 1e3);
     }
@@ -54,6 +59,10 @@ void Figures::Append(const Figures& o) {
   cycles += o.cycles;
   latency_us.Append(o.latency_us);
   jitter_us.Append(o.jitter_us);
+  state_out_us.Append(o.state_out_us);
+  to_controller_us.Append(o.to_controller_us);
+  compute_us.Append(o.compute_us);
+  to_plant_us.Append(o.to_plant_us);
   interval_error_us.Append(o.interval_error_us);
   deadline_misses += o.deadline_misses;
   late += o.late;
@@ -86,6 +95,12 @@ nlohmann::ordered_json Figures::ToJson(bool histograms) const {
   j["latency_us"] = latency_us.ToJson();
   j["jitter_us"] = jitter_us.ToJson();
   j["interval_error_us"] = interval_error_us.ToJson();
+  if (!state_out_us.empty() || !to_controller_us.empty()) {
+    j["legs_us"] = {{"state_out", state_out_us.ToJson()},
+                    {"to_controller", to_controller_us.ToJson()},
+                    {"compute", compute_us.ToJson()},
+                    {"to_plant", to_plant_us.ToJson()}};
+  }
   if (histograms) {
     j["histograms"] = {{"latency_us", latency_us.MakeHistogram().ToJson()},
                        {"jitter_us", jitter_us.MakeHistogram(0.1, 1e6).ToJson()}};

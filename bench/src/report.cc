@@ -18,13 +18,24 @@ using nlohmann::ordered_json;
 
 constexpr double kLatencyTargetRatio = 1.5;  // issue 6: p99 within 1.5x ddsperf's round trip
 constexpr double kJitterTargetRatio = 2.0;   // p99 within 2x cyclictest's
+// Issue 16: p50 within 1.1x the same vendors' raw round trip and 1.2x ddsperf's, p99 within
+// 1.5x the raw one.
+constexpr double kRawP50TargetRatio = 1.1;
+constexpr double kDdsperfP50TargetRatio = 1.2;
+constexpr double kRawP99TargetRatio = 1.5;
+
+ordered_json Within(const ordered_json& ratio, double target) {
+  return ratio.is_null() ? ordered_json(nullptr) : ordered_json(ratio.get<double>() <= target);
+}
 
 ordered_json Ratio(double num, const std::optional<BaselineFigures>& base, double BaselineFigures::*field) {
   if (!base || (*base).*field <= 0) return nullptr;
   return std::round(num / ((*base).*field) * 1000) / 1000;
 }
 
-ordered_json FiguresWithRatios(const Figures& f, const Baselines& b, bool histograms) {
+// `raw`: the raw-API floor of this run's pairing (nullopt for pooled figures).
+ordered_json FiguresWithRatios(const Figures& f, const Baselines& b, bool histograms,
+                               const std::optional<BaselineFigures>& raw = std::nullopt) {
   ordered_json j = f.ToJson(histograms);
   const auto& dp = b.ddsperf.figures;
   const auto& ct = b.cyclictest.figures;
@@ -33,8 +44,10 @@ ordered_json FiguresWithRatios(const Figures& f, const Baselines& b, bool histog
   ordered_json r;
   r["latency_p50_to_ddsperf_rtt_p50"] = f.latency_us.empty() ? nullptr : Ratio(lat50, dp, &BaselineFigures::p50);
   r["latency_p99_to_ddsperf_rtt_p99"] = f.latency_us.empty() ? nullptr : Ratio(lat99, dp, &BaselineFigures::p99);
-  r["jitter_p99_to_cyclictest_p99"] = Ratio(jit99, ct, &BaselineFigures::p99);
-  r["jitter_max_to_cyclictest_max"] = Ratio(jitmax, ct, &BaselineFigures::max);
+  r["latency_p50_to_raw_rtt_p50"] = f.latency_us.empty() ? nullptr : Ratio(lat50, raw, &BaselineFigures::p50);
+  r["latency_p99_to_raw_rtt_p99"] = f.latency_us.empty() ? nullptr : Ratio(lat99, raw, &BaselineFigures::p99);
+  r["jitter_p99_to_cyclictest_p99"] = f.jitter_us.empty() ? nullptr : Ratio(jit99, ct, &BaselineFigures::p99);
+  r["jitter_max_to_cyclictest_max"] = f.jitter_us.empty() ? nullptr : Ratio(jitmax, ct, &BaselineFigures::max);
   j["ratios"] = r;
   ordered_json meets;
   meets["zero_deadline_misses"] = f.deadline_misses == 0;
@@ -46,6 +59,10 @@ ordered_json FiguresWithRatios(const Figures& f, const Baselines& b, bool histog
       r["jitter_p99_to_cyclictest_p99"].is_null()
           ? ordered_json(nullptr)
           : ordered_json(r["jitter_p99_to_cyclictest_p99"].get<double>() <= kJitterTargetRatio);
+  meets["latency_p50_within_1_1x_raw"] = Within(r["latency_p50_to_raw_rtt_p50"], kRawP50TargetRatio);
+  meets["latency_p50_within_1_2x_ddsperf"] =
+      Within(r["latency_p50_to_ddsperf_rtt_p50"], kDdsperfP50TargetRatio);
+  meets["latency_p99_within_1_5x_raw"] = Within(r["latency_p99_to_raw_rtt_p99"], kRawP99TargetRatio);
   j["meets_targets"] = meets;
   return j;
 }
@@ -65,7 +82,19 @@ ordered_json BaselineJson(const Baselines& b) {
   };
   j["ddsperf"] = detail(b.ddsperf);
   j["cyclictest"] = detail(b.cyclictest);
+  ordered_json raw_figures = ordered_json::object(), raw_detail = ordered_json::object();
+  for (const auto& [pairing, result] : b.raw) {
+    raw_figures[pairing] = ToJson(result.figures);
+    raw_detail[pairing] = detail(result);
+  }
+  j["raw_rtt_us"] = raw_figures;
+  j["raw"] = raw_detail;
   return j;
+}
+
+// How a run is named in the CSV and the picture: the pairing, after the kind for loop runs.
+std::string Label(const Measurement& m) {
+  return m.kind == "ping-pong" ? m.pairing : m.kind + " " + m.pairing;
 }
 
 std::string Escape(const std::string& s) {
@@ -87,12 +116,16 @@ ordered_json MakeReport(const std::vector<Measurement>& runs, const Baselines& b
     const Figures f = Figures::Of(m);
     pooled.Append(f);
     ordered_json r;
+    r["kind"] = m.kind;
     r["pairing"] = m.pairing;
     r["ping_middleware"] = m.ping_middleware;
     r["pong_middleware"] = m.pong_middleware;
     r["discovery_s"] = std::round(m.discovery_s * 1000) / 1000;
     r["duplicates"] = m.duplicates;
-    r.update(FiguresWithRatios(f, b, true));
+    const auto raw = b.raw.find(m.pairing);
+    r.update(FiguresWithRatios(f, b, true,
+                               raw != b.raw.end() ? raw->second.figures : std::nullopt));
+    r.update(m.extra);
     run_list.push_back(r);
   }
   ordered_json j;
@@ -125,7 +158,7 @@ void WriteCsv(const std::string& path, const std::vector<Measurement>& runs) {
     for (std::size_t i = 0; i < m.cycles.size(); ++i) {
       const Cycle& c = m.cycles[i];
       if (c.skipped) {
-        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,,,1,1\n", m.pairing.c_str(), i,
+        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,,,1,1\n", Label(m).c_str(), i,
                       static_cast<double>(c.scheduled_ns - t0) / 1e6);
         out << buf;
         continue;
@@ -134,11 +167,11 @@ void WriteCsv(const std::string& path, const std::vector<Measurement>& runs) {
       const double lat = answered ? static_cast<double>(c.answered_ns - c.sent_ns) / 1e3 : 0;
       const bool miss = !answered || c.answered_ns - c.sent_ns > m.budget_ns;
       if (answered) {
-        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,%.3f,%.3f,%d,0\n", m.pairing.c_str(), i,
+        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,%.3f,%.3f,%d,0\n", Label(m).c_str(), i,
                       static_cast<double>(c.scheduled_ns - t0) / 1e6,
                       static_cast<double>(c.woke_ns - c.scheduled_ns) / 1e3, lat, miss ? 1 : 0);
       } else {
-        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,%.3f,,1,0\n", m.pairing.c_str(), i,
+        std::snprintf(buf, sizeof buf, "%s,%zu,%.6f,%.3f,,1,0\n", Label(m).c_str(), i,
                       static_cast<double>(c.scheduled_ns - t0) / 1e6,
                       static_cast<double>(c.woke_ns - c.scheduled_ns) / 1e3);
       }
@@ -267,7 +300,7 @@ std::string WritePlot(const std::string& path, const std::vector<Measurement>& r
   mark(ordered_json(period_us), "deadline", "#cc0000", true);
   g << "plot ";
   for (std::size_t r = 0; r < runs.size(); ++r) {
-    g << (r ? ", " : "") << "$h0_" << r << " using 1:2 with steps lw 2 title '" << runs[r].pairing << "'";
+    g << (r ? ", " : "") << "$h0_" << r << " using 1:2 with steps lw 2 title '" << Label(runs[r]) << "'";
   }
   g << "\nunset arrow\nunset label\n";
   // 2: latency percentiles.
@@ -280,7 +313,7 @@ std::string WritePlot(const std::string& path, const std::vector<Measurement>& r
   mark(ordered_json(period_us), "deadline", "#cc0000", false);
   g << "plot ";
   for (std::size_t r = 0; r < runs.size(); ++r) {
-    g << (r ? ", " : "") << "$p0_" << r << " using 1:2 with lines lw 2 title '" << runs[r].pairing << "'";
+    g << (r ? ", " : "") << "$p0_" << r << " using 1:2 with lines lw 2 title '" << Label(runs[r]) << "'";
   }
   g << "\nunset arrow\nunset label\nset xtics autofreq\n";
   // 3: jitter histograms.
@@ -291,7 +324,7 @@ std::string WritePlot(const std::string& path, const std::vector<Measurement>& r
   }
   g << "plot ";
   for (std::size_t r = 0; r < runs.size(); ++r) {
-    g << (r ? ", " : "") << "$h1_" << r << " using 1:2 with steps lw 2 title '" << runs[r].pairing << "'";
+    g << (r ? ", " : "") << "$h1_" << r << " using 1:2 with steps lw 2 title '" << Label(runs[r]) << "'";
   }
   g << "\nunset arrow\nunset label\n";
   // 4: latency over the run.
@@ -300,7 +333,7 @@ std::string WritePlot(const std::string& path, const std::vector<Measurement>& r
   mark(ordered_json(period_us), "deadline", "#cc0000", false);
   g << "plot ";
   for (std::size_t r = 0; r < runs.size(); ++r) {
-    g << (r ? ", " : "") << "$t_" << r << " using 1:2 with points pt 7 ps 0.3 title '" << runs[r].pairing << "'";
+    g << (r ? ", " : "") << "$t_" << r << " using 1:2 with points pt 7 ps 0.3 title '" << Label(runs[r]) << "'";
   }
   g << "\nunset multiplot\n";
   {
@@ -340,7 +373,8 @@ std::string WritePlot(const std::string& path, const std::vector<Measurement>& r
     return v.is_null() ? std::string("–") : v.dump();
   };
   for (const auto& r : report["runs"]) {
-    html << "<tr><td>" << r["pairing"].get<std::string>() << "</td><td>" << r["cycles"] << "</td><td>"
+    const std::string kind = r.value("kind", std::string("ping-pong"));
+    html << "<tr><td>" << (kind == "ping-pong" ? "" : kind + " ") << r["pairing"].get<std::string>() << "</td><td>" << r["cycles"] << "</td><td>"
          << r["deadline_misses"] << "</td><td>" << cell(r["latency_us"]["p50"]) << " µs</td><td>"
          << cell(r["latency_us"]["p99"]) << " µs</td><td>" << cell(r["latency_us"]["p99_9"])
          << " µs</td><td>" << cell(r["latency_us"]["max"]) << " µs</td><td>" << cell(r["jitter_us"]["p99"])

@@ -60,6 +60,16 @@ BaselineResult RunDdsperf(const BaselineOptions& o);
 /// without -m (mlockall) when that is not permitted.
 BaselineResult RunCyclictest(const BaselineOptions& o);
 
+/// The raw-API floor (bench/raw/): `riderless-raw-<pong> pong` answering
+/// `riderless-raw-<ping> ping` for `o.seconds` at the measurement's period — the same round
+/// trip, types, topics and QoS as the bench, on the vendors' own APIs without the bus. The
+/// programs are looked for in `bin_dir` (riderless-bench's own folder). Vendors are
+/// "cyclonedds" or "fastdds"; Cyclone runs under the ddsperf baseline's loopback
+/// configuration, Fast DDS sets the same network in code. Figures are nearest-rank
+/// percentiles of every answered cycle's round trip, µs.
+BaselineResult RunRawPingPong(const BaselineOptions& o, const std::string& bin_dir,
+                              const std::string& ping_vendor, const std::string& pong_vendor);
+
 /// {"p50", "p90", "p99", "max", "samples"} or null.
 nlohmann::ordered_json ToJson(const std::optional<BaselineFigures>& f);
 

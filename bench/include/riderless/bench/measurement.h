@@ -9,6 +9,7 @@
 /// reuse the analysis and the report.
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -27,9 +28,17 @@ struct Cycle {
   /// The loop was already a whole period late for this cycle (after a stall): it was skipped
   /// rather than sent in a burst, as cyclictest and a real-time loop do; a deadline miss.
   bool skipped = false;
+  /// Where the latency went (the full loop's record has them; NaN when not known): the
+  /// state's write, to the controller, its computation, back to the plant, µs.
+  double state_out_us = kNoLeg, to_controller_us = kNoLeg, compute_us = kNoLeg,
+         to_plant_us = kNoLeg;
+  static constexpr double kNoLeg = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Measurement {
+  /// "ping-pong" (bench ping against bench pong), "loop-lockstep" or "loop-realtime" (the
+  /// real riderless-plant and riderless-controller, loop_bench.h).
+  std::string kind = "ping-pong";
   std::string pairing;          ///< "<ping vendor>:<pong vendor>"
   std::string ping_middleware;  ///< the measuring side
   std::string pong_middleware;  ///< the answering side
@@ -41,6 +50,12 @@ struct Measurement {
   /// Of the deadline misses, those in a period where one CPU stood still long enough to
   /// cause them (the stall witness, riderless/process/stall_witness.h); -1: no witness ran.
   std::int64_t misses_in_machine_stall = -1;
+  /// False when the measuring side's wake-up times are not in the cycles (the full loop:
+  /// the plant reports its own period jitter, in `extra`); jitter is then left out.
+  bool jitter_measured = true;
+  /// What else the run reports about itself (the loop: the plant's period jitter, its
+  /// summary), copied into the run's JSON.
+  nlohmann::ordered_json extra = nlohmann::ordered_json::object();
 };
 
 /// The cycles that missed their deadline (late, lost or skipped), as the periods they began.
@@ -59,13 +74,16 @@ struct Figures {
   std::uint64_t lost = 0;     ///< sent, never answered
   std::uint64_t skipped = 0;  ///< not sent: the loop overran the whole period
   std::int64_t misses_in_machine_stall = -1;  ///< see Measurement; -1: no witness ran
+  /// The latency's legs (cycles that have them): state out, to controller, compute, to plant.
+  Distribution state_out_us, to_controller_us, compute_us, to_plant_us;
 
   static Figures Of(const Measurement& m);
   void Append(const Figures& other);
 
   /// {"cycles", "period_ms", "budget_ms", "deadline_misses", "late", "lost", "skipped",
   ///  "latency_us": {p50, p90, p99, p99_9, max, ...}, "jitter_us": {...},
-  ///  "interval_error_us": {...}}, with a stall witness "misses_in_machine_stall" and
+  ///  "interval_error_us": {...}}, "legs_us": {state_out, to_controller, compute, to_plant}
+  ///  when the cycles have them, with a stall witness "misses_in_machine_stall" and
   ///  "misses_machine_running", and with histograms "histograms": {"latency_us": ...}.
   nlohmann::ordered_json ToJson(bool histograms) const;
 };

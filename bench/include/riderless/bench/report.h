@@ -4,6 +4,7 @@
 /// The report of a measurement run: JSON (the contract in bench/README.md), a per-cycle CSV
 /// and a picture of the distributions (gnuplot: PNG, SVG, or an HTML page around the SVG).
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,8 @@ struct Baselines {
   bool ran = false;  ///< false: --no-baselines
   BaselineResult ddsperf;
   BaselineResult cyclictest;
+  /// The raw-API round trip (bench/raw/) per pairing ("fastdds:cyclonedds", ...).
+  std::map<std::string, BaselineResult> raw;
 };
 
 /// The whole report. Top-level figures are those of the only run, or of all runs pooled

@@ -41,7 +41,8 @@ target_include_directories(riderless_gains_synth PRIVATE ${CSDP_INCLUDE_DIR} ${D
 # SDPA starts a thread per block and iteration; src/sdpa_threads.h runs them in the caller,
 # through these wraps of the statically linked calls (they pass everything else through).
 target_link_options(riderless_gains_synth INTERFACE
-  "LINKER:--wrap=pthread_create" "LINKER:--wrap=pthread_join")
+  "LINKER:--wrap=pthread_create" "LINKER:--wrap=pthread_join"
+  "LINKER:--wrap=pthread_mutex_lock" "LINKER:--wrap=pthread_mutex_unlock")
 # The vendors' headers are not -Wpedantic clean.
 set_source_files_properties(src/sdpa_solver.cc src/sdpa_threads.cc src/csdp_solver.cc src/dsdp_solver.cc
   PROPERTIES COMPILE_OPTIONS "-Wno-pedantic;-Wno-unused-parameter;-Wno-register")

@@ -14,6 +14,10 @@ int __real_pthread_join(pthread_t thread, void** result);
 int __wrap_pthread_create(pthread_t* thread, const pthread_attr_t* attr, void* (*start)(void*),
                           void* arg);
 int __wrap_pthread_join(pthread_t thread, void** result);
+int __real_pthread_mutex_lock(pthread_mutex_t* mutex);
+int __real_pthread_mutex_unlock(pthread_mutex_t* mutex);
+int __wrap_pthread_mutex_lock(pthread_mutex_t* mutex);
+int __wrap_pthread_mutex_unlock(pthread_mutex_t* mutex);
 }
 
 namespace {
@@ -52,6 +56,19 @@ extern "C" int __wrap_pthread_join(pthread_t thread, void** result) {
     return 0;
   }
   return __real_pthread_join(thread, result);
+}
+
+// SDPA hands out the Schur complement's (i, j) jobs under one static mutex, a lock and an
+// unlock per job (a tenth of the solve in perf). While its one thread runs in the caller,
+// nobody else takes jobs: the lock has nothing to guard.
+extern "C" int __wrap_pthread_mutex_lock(pthread_mutex_t* mutex) {
+  if (t_inline_depth > 0 && mutex == &sdpa::Newton::job_mutex) return 0;
+  return __real_pthread_mutex_lock(mutex);
+}
+
+extern "C" int __wrap_pthread_mutex_unlock(pthread_mutex_t* mutex) {
+  if (t_inline_depth > 0 && mutex == &sdpa::Newton::job_mutex) return 0;
+  return __real_pthread_mutex_unlock(mutex);
 }
 
 namespace riderless::gains::internal {

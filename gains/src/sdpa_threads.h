@@ -6,13 +6,16 @@
 // is ~80 thread starts per grid point and iteration (8,000 clone3 calls for N = 100 with the
 // blocks packed, measured with strace), a third of the solve on a 2-core VM. While an
 // InlineSdpaThreads lives on a thread, the thread SDPA starts there for its Schur complement
-// runs in the caller instead: the same function on the same data, without the thread.
+// runs in the caller instead: the same function on the same data, without the thread (and
+// without the lock around each of its jobs, which then has no one to guard against).
 //
-// How: the executables link with -Wl,--wrap=pthread_create,--wrap=pthread_join (set by
+// How: the executables link with -Wl,--wrap= of pthread_create, pthread_join,
+// pthread_mutex_lock and pthread_mutex_unlock (set by
 // riderless_gains_synth's CMake target), which routes the calls made by statically linked
 // code — SDPA's — through sdpa_threads.cc. Only SDPA's own Schur-complement thread functions
-// are run inline, only while the guard lives and SDPA is set to one thread; everything else
-// (OpenBLAS's pool, std::thread, other libraries) goes to the real pthread_create.
+// are run inline, and only SDPA's job mutex is skipped, only while the guard lives and SDPA
+// is set to one thread; everything else (OpenBLAS's pool and locks, std::thread, other
+// libraries) goes to the real functions.
 
 namespace riderless::gains::internal {
 

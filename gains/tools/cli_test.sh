@@ -28,6 +28,14 @@ grep -q "disk (9)" "$tmp/err" || { echo "FAIL: infeasible message does not name 
 [ ! -e "$tmp/inf.json" ] || { echo "FAIL: a file was written for an infeasible design"; fail=1; }
 expect 0 "small design" -- "$bin/riderless-synth" --v-min 1.5 --v-max 2.5 --grid 10 --quiet \
   --out "$tmp/ok.json"
+# The README's measurement command: the shipped design with the time of each step in JSON.
+expect 0 "the paper's design with --json" -- "$bin/riderless-synth" --v-min 0.2 --json --quiet \
+  --out "$tmp/paper.json"
+for key in '"steps_ms"' '"solver_setup"' '"solve"' '"check"' '"total"' '"wall"' '"cpu"' \
+  '"iterations"' '"schedule_id"'; do
+  grep -q "$key" "$tmp/out" || { echo "FAIL: --json has no $key"; fail=1; }
+done
+[ "$(wc -l <"$tmp/out")" -eq 1 ] || { echo "FAIL: --json is not one line"; fail=1; }
 expect 0 "check the small design" -- "$bin/riderless-gains" check "$tmp/ok.json"
 expect 0 "show" -- "$bin/riderless-gains" show "$tmp/ok.json"
 expect 0 "check the shipped schedule" -- "$bin/riderless-gains" check "$schedules/paper-prototype.json"

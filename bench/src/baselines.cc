@@ -166,6 +166,17 @@ std::string LoopbackCycloneConfig() {
 )";
 }
 
+namespace {
+// The loopback-only Cyclone configuration in a file of its own for one baseline run; "" if it
+// cannot be written. The caller removes it.
+std::string WriteLoopbackConfig(const std::string& dir, const std::string& what) {
+  const std::string path = dir + "/riderless-bench-" + what + "-" + std::to_string(::getpid()) + ".xml";
+  std::ofstream out(path);
+  out << LoopbackCycloneConfig();
+  return out ? path : "";
+}
+}  // namespace
+
 BaselineResult RunDdsperf(const BaselineOptions& o) {
   BaselineResult r;
   r.note = "real round trip: 2 x what ddsperf prints (it prints half the round trip); "
@@ -177,14 +188,10 @@ BaselineResult RunDdsperf(const BaselineOptions& o) {
     r.error = "ddsperf not found on PATH (Debian package cyclonedds-tools)";
     return r;
   }
-  const std::string config = o.work_dir + "/riderless-bench-ddsperf-" + std::to_string(::getpid()) + ".xml";
-  {
-    std::ofstream out(config);
-    out << LoopbackCycloneConfig();
-    if (!out) {
-      r.error = "cannot write " + config;
-      return r;
-    }
+  const std::string config = WriteLoopbackConfig(o.work_dir, "ddsperf");
+  if (config.empty()) {
+    r.error = "cannot write the Cyclone configuration in " + o.work_dir;
+    return r;
   }
   const std::map<std::string, std::string> env = {{"CYCLONEDDS_URI", "file://" + config}};
   const double rate_hz = 1e9 / static_cast<double>(o.period_ns);
@@ -287,14 +294,10 @@ BaselineResult RunRawPingPong(const BaselineOptions& o, const std::string& bin_d
       return r;
     }
   }
-  const std::string config = o.work_dir + "/riderless-bench-raw-" + std::to_string(::getpid()) + ".xml";
-  {
-    std::ofstream out(config);
-    out << LoopbackCycloneConfig();
-    if (!out) {
-      r.error = "cannot write " + config;
-      return r;
-    }
+  const std::string config = WriteLoopbackConfig(o.work_dir, "raw");
+  if (config.empty()) {
+    r.error = "cannot write the Cyclone configuration in " + o.work_dir;
+    return r;
   }
   const std::map<std::string, std::string> env = {{"CYCLONEDDS_URI", "file://" + config}};
   const std::string domain = std::to_string(o.domain_id);

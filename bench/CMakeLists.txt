@@ -27,7 +27,7 @@ target_compile_definitions(riderless-bench-swaps PRIVATE
   RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")
 
 # The raw-API floor (bench/raw/): the bench's round trip on each vendor's own API, with the
-# bus's types, topics and QoS — the one place outside services/ that includes a vendor
+# bus's types, topics and QoS — the one place outside bus/ that includes a vendor
 # header, because measuring the vendor without the bus is its point. riderless-bench runs
 # them beside ddsperf (baselines.h); they are measurement tools, not part of the system.
 add_executable(riderless-raw-cyclonedds raw/cyclonedds_ping_pong.c)

@@ -18,6 +18,26 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(RIDERLESS_BUILD_TESTS "Build the unit and integration tests" ON)
 option(RIDERLESS_BUILD_BENCHMARKS "Build the Google Benchmark kernels" ON)
 
+# Opt-in instrumented builds (README, "Fuzzing and sanitizers"), each in its own build folder:
+#   RIDERLESS_FUZZ      clang + libFuzzer: the fuzz targets (fuzz/), everything instrumented
+#                       with ASan + UBSan and coverage; build the target riderless_fuzz only
+#   RIDERLESS_SANITIZE  ASan + UBSan for everything (the unit tests find what they find)
+option(RIDERLESS_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(RIDERLESS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(RIDERLESS_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "RIDERLESS_FUZZ needs clang: -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14")
+endif()
+if(RIDERLESS_FUZZ OR RIDERLESS_SANITIZE)
+  # Any UB is an error, not a line on stderr: a fuzzer or a test must see it.
+  set(_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                  -fno-omit-frame-pointer)
+  if(RIDERLESS_FUZZ)
+    list(APPEND _sanitizers -fsanitize=fuzzer-no-link)
+  endif()
+  add_compile_options(${_sanitizers})
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(RiderlessDependencies)
 include(RiderlessTargets)
@@ -27,6 +47,7 @@ if(RIDERLESS_BUILD_TESTS)
 endif()
 
 # Layers, bottom up. Each folder only uses the ones above it in this list.
+#   input      bounded readers of outside data (file size, JSON shape, line limits)
 #   idl        topic types, generated for both vendors
 #   security   DDS Security deployment files (OpenSSL): made, checked; no vendor code
 #   bus        middleware-neutral bus; the only place with vendor headers
@@ -40,11 +61,12 @@ endif()
 #   monitor    riderless-monitor
 #   bench      riderless-bench: latency and jitter measurement runs
 #   tools      riderless (umbrella: runs plant, controller and monitor together)
+#   fuzz       a fuzz target per reader of outside data; their corpora replayed as tests
 #   tests      multi-process integration tests
 # RIDERLESS_COMPONENTS builds a subset (e.g. "model;gains") for work on one layer; empty, the
 # default, is every folder. The default is not the list itself, so that a build folder made
 # before a folder was added does not keep leaving it out.
-set(RIDERLESS_ALL_COMPONENTS idl security bus stats process model gains plant controller monitor bench tools tests)
+set(RIDERLESS_ALL_COMPONENTS input idl security bus stats process model gains plant controller monitor bench tools fuzz tests)
 set(RIDERLESS_COMPONENTS "" CACHE STRING "Folders to build (empty: all)")
 set(_riderless_components "${RIDERLESS_COMPONENTS}")
 if(_riderless_components STREQUAL "")

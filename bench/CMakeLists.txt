@@ -6,7 +6,8 @@ riderless_library(riderless_bench
   SOURCES src/distribution.cc src/measurement.cc src/baselines.cc src/report.cc src/ping_pong.cc
     src/loop_bench.cc
   DEPS riderless_bus riderless_process riderless_plant_sim nlohmann_json::nlohmann_json
-    Threads::Threads)
+    Threads::Threads
+  PRIVATE_DEPS riderless_input)
 
 riderless_executable(riderless-bench
   SOURCES src/bench_main.cc

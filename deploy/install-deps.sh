@@ -21,6 +21,8 @@ packages=(
   # network namespaces, packet filtering (multi-host tests), plots, the report's browser
   # test, the .deb (dpkg-shlibdeps) and the unit files' check
   iproute2 nftables gnuplot-nox chromium fonts-dejavu-core dpkg-dev systemd
+  # fuzzing (libFuzzer needs clang; deploy/fuzz.sh)
+  clang-14 libfuzzer-14-dev
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -20,7 +20,7 @@ riderless_library(riderless_gains
     src/gain_schedule_evaluator.cc
     src/schedule_check.cc
   DEPS riderless_model Eigen3::Eigen
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS riderless_input nlohmann_json::nlohmann_json)
 
 # riderless_gains_synth: the LMI synthesis and the three SDP solvers (design tools only).
 riderless_library(riderless_gains_synth
@@ -58,11 +58,12 @@ riderless_library(riderless_gains_plot
 riderless_executable(riderless-synth SOURCES tools/riderless_synth_main.cc
   DEPS riderless_gains_synth riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
 riderless_executable(riderless-gains SOURCES tools/riderless_gains_main.cc tools/gains_push.cc
-  DEPS riderless_gains riderless_gains_plot riderless_bus riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS riderless_gains riderless_gains_plot riderless_input riderless_bus riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 riderless_test(riderless_gains_test
   SOURCES
     src/gain_schedule_test.cc
+    src/gain_schedule_limits_test.cc
     src/gain_schedule_evaluator_test.cc
     src/sdp_solver_test.cc
     src/lmi_synthesis_test.cc

@@ -11,7 +11,7 @@ riderless_library(riderless_model
     src/analysis.cc
     src/discretize.cc
   DEPS Eigen3::Eigen
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS riderless_input nlohmann_json::nlohmann_json)
 
 riderless_test(riderless_model_test
   SOURCES

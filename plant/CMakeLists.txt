@@ -13,7 +13,8 @@ riderless_library(riderless_plant_sim
     src/scenario.cc
     src/sensors.cc
     src/speed_profile.cc
-  DEPS riderless_model riderless_stats nlohmann_json::nlohmann_json Threads::Threads)
+  DEPS riderless_model riderless_stats nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE_DEPS riderless_input)
 
 riderless_executable(riderless-plant
   SOURCES src/plant_main.cc src/plant_service.cc src/bus_command_source.cc

@@ -150,3 +150,13 @@ if(RIDERLESS_BUILD_TESTS)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.sh ${CMAKE_BINARY_DIR}/bin 145)
   set_tests_properties(report_in_chromium PROPERTIES LABELS readme TIMEOUT 300)
 endif()
+
+# Hostile gain documents from a participant of the test's own, at a controller in a real-time
+# run (issue 10): each refused with its limit, no period missed, the bicycle upright.
+riderless_test(hostile_gains_test
+  SOURCES hostile_gains_test.cc
+  DEPS riderless_test_support riderless_gains riderless_bus nlohmann_json::nlohmann_json
+  LABELS realtime TIMEOUT 150 SERIAL)
+if(TARGET hostile_gains_test)
+  add_dependencies(hostile_gains_test riderless-plant riderless-controller)
+endif()

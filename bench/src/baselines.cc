@@ -15,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include "riderless/input/bounded_text.h"
+#include "riderless/input/json_limits.h"
 #include "riderless/process/child_process.h"
 
 namespace riderless::bench {
@@ -22,6 +24,11 @@ namespace {
 
 using process::ChildProcess;
 using namespace std::chrono_literals;
+
+// Limits of what the baselines print (bench/README.md): a cyclictest result of 100 000 bins
+// is about 2 MB; ddsperf prints one line per second of a run.
+constexpr std::size_t kMaxCyclictestBytes = 16 << 20;
+constexpr std::size_t kMaxDdsperfLines = 1 << 20;
 
 double ToUs(double value, const std::string& unit) {
   if (unit == "ns") return value / 1e3;
@@ -36,11 +43,13 @@ std::string Tail(const std::string& s, std::size_t n = 300) {
   return t;
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// cyclictest's result file: what is over the limit or unreadable gives no figures.
+std::string ReadResultFile(const std::string& path) {
+  try {
+    return input::ReadBoundedFile(path, kMaxCyclictestBytes, "cyclictest --json result");
+  } catch (const std::exception&) {
+    return "";
+  }
 }
 
 }  // namespace
@@ -73,14 +82,33 @@ std::optional<BaselineFigures> ParseDdsperfOutput(const std::string& text) {
   static constexpr std::array<double, 5> kF = {0, 0.5, 0.9, 0.99, 1.0};
   std::vector<Second> seconds;
   double lo = 1e300, hi = 0, n = 0;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), line); it != std::sregex_iterator(); ++it) {
-    const auto& m = *it;
-    const auto cnt = std::stoull(m[11]);
-    if (cnt == 0) continue;
+  // Line by line, and only lines of a plausible length: libstdc++'s std::regex recurses once
+  // per character matched, so a long run of digits overflowed the stack (issue 10's fuzzer).
+  // A report line is under 200 characters; anything longer is not one of ddsperf's.
+  std::size_t begin = 0;
+  for (std::size_t lines = 0; begin < text.size() && lines < kMaxDdsperfLines; ++lines) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    const std::size_t length = end - begin;
+    const std::size_t first = begin;
+    begin = end + 1;
+    if (length > 512) continue;
+    const std::string one = text.substr(first, length);
+    std::smatch m;
+    if (!std::regex_search(one, m, line)) continue;
     Second sec{};
-    for (int k = 0; k < 5; ++k) sec.x[static_cast<std::size_t>(k)] = ToUs(std::stod(m[1 + 2 * k]), m[2 + 2 * k]);
+    try {
+      const auto cnt = std::stoull(m[11]);
+      if (cnt == 0) continue;
+      for (std::size_t k = 0; k < 5; ++k) {
+        sec.x[k] = ToUs(std::stod(m[1 + 2 * k]), m[2 + 2 * k]);
+        if (!std::isfinite(sec.x[k]) || sec.x[k] > 1e12) throw std::out_of_range("figure");
+      }
+      sec.n = static_cast<double>(cnt);
+    } catch (const std::logic_error&) {  // "1.2.3.", 10^400: not a figure ddsperf prints
+      continue;
+    }
     for (std::size_t k = 1; k < 5; ++k) sec.x[k] = std::max(sec.x[k], sec.x[k - 1]);
-    sec.n = static_cast<double>(cnt);
     lo = std::min(lo, sec.x[0]);
     hi = std::max(hi, sec.x[4]);
     n += sec.n;
@@ -119,21 +147,47 @@ std::optional<BaselineFigures> ParseDdsperfOutput(const std::string& text) {
 }
 
 std::optional<BaselineFigures> ParseCyclictestJson(const std::string& text) {
+  // cyclictest's --json: {"thread": {"0": {"histogram": {"<us>": count, ...}, "cycles": n,
+  // "max": us, ...}}, ...}. A histogram has one key per µs bin (up to 100 000 of them).
+  try {
+    input::CheckJsonLimits(text,
+                           {.max_bytes = kMaxCyclictestBytes,
+                            .max_depth = 8,
+                            .max_array_length = 1024,
+                            .max_object_members = 200000,
+                            .max_string_length = 4096},
+                           "cyclictest --json", "cyclictest's JSON result");
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
   const auto j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.contains("thread")) return std::nullopt;
+  if (j.is_discarded() || !j.is_object() || !j.contains("thread")) return std::nullopt;
   const auto& threads = j["thread"];
   if (!threads.is_object() || threads.empty()) return std::nullopt;
   const auto& t = threads.begin().value();
-  if (!t.contains("histogram") || !t.contains("cycles")) return std::nullopt;
+  if (!t.is_object() || !t.contains("histogram") || !t.contains("cycles")) return std::nullopt;
+  const auto& histogram = t["histogram"];
+  if (!histogram.is_object() || !t["cycles"].is_number_unsigned()) return std::nullopt;
+  const auto cycles = t["cycles"].get<std::uint64_t>();
+  double mx = 0.0;
+  if (t.contains("max")) {
+    if (!t["max"].is_number()) return std::nullopt;
+    mx = t["max"].get<double>();
+    if (!std::isfinite(mx)) return std::nullopt;
+  }
   std::vector<std::pair<double, std::uint64_t>> bins;
   std::uint64_t in_range = 0;
-  for (const auto& [k, v] : t["histogram"].items()) {
-    bins.emplace_back(std::stod(k), v.get<std::uint64_t>());
-    in_range += v.get<std::uint64_t>();
+  for (const auto& [k, v] : histogram.items()) {
+    char* end = nullptr;
+    const double us = std::strtod(k.c_str(), &end);
+    if (k.empty() || end != k.c_str() + k.size() || !std::isfinite(us)) return std::nullopt;
+    if (!v.is_number_unsigned()) return std::nullopt;
+    const auto c = v.get<std::uint64_t>();
+    if (c > cycles - in_range) return std::nullopt;  // more in the bins than cycles were run
+    bins.emplace_back(us, c);
+    in_range += c;
   }
   std::sort(bins.begin(), bins.end());
-  const auto cycles = t["cycles"].get<std::uint64_t>();
-  const double mx = t.value("max", 0.0);
   auto percentile = [&](double q) {
     const auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(cycles)));
     std::uint64_t seen = 0;
@@ -144,7 +198,6 @@ std::optional<BaselineFigures> ParseCyclictestJson(const std::string& text) {
     return mx;  // in the overflow above the histogram's range: the max bounds it
   };
   if (cycles == 0) return std::nullopt;
-  (void)in_range;
   return BaselineFigures{percentile(0.5), percentile(0.9), percentile(0.99), mx, cycles};
 }
 
@@ -261,7 +314,7 @@ BaselineResult RunCyclictest(const BaselineOptions& o) {
         why = "cyclictest exited " + std::to_string(rc) + ": " + Tail(p.Stderr());
         return std::nullopt;
       }
-      auto f = ParseCyclictestJson(ReadFile(json));
+      auto f = ParseCyclictestJson(ReadResultFile(json));
       if (!f) why = "cyclictest wrote no readable --json result";
       return f;
     } catch (const std::exception& e) {

@@ -88,7 +88,10 @@ std::string CycloneConfigXml(const BusOptions& o) {
     << "<MaxAutoParticipantIndex>" << o.max_participant_index << "</MaxAutoParticipantIndex>"
     << "<Peers>";
   for (const auto& p : o.peers) x << "<Peer address=\"" << p << "\"/>";
-  x << "</Peers></Discovery></Domain></CycloneDDS>";
+  // No sample bigger than a gain document may be (plus its header) is ever deserialized:
+  // without this Cyclone reassembles and allocates whatever a peer announces (up to 2 GiB).
+  x << "</Peers></Discovery><Internal><MaxSampleSize>" << kMaxGainDocumentBytes + 1024
+    << "B</MaxSampleSize></Internal></Domain></CycloneDDS>";
   return x.str();
 }
 

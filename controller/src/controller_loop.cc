@@ -9,8 +9,11 @@ namespace {
 constexpr auto kRelaxed = std::memory_order_relaxed;
 
 // A state the law must not act on: not finite, or beyond what a bicycle can do (a roll past
-// 90° has fallen, rates beyond 100 rad/s are a sensor fault, speeds outside −1..50 m/s too).
+// 90° has fallen, rates beyond 100 rad/s are a sensor fault, speeds outside −1..50 m/s too;
+// an actuator limit that is no steering motor's, NaN included, would otherwise slip through
+// the loader's comparison with the schedule's).
 bool Plausible(const bus::State& s) {
+  if (!(s.actuator_limit >= 0 && s.actuator_limit <= 1e3)) return false;
   const double v[] = {s.phi, s.delta, s.phi_dot, s.delta_dot, s.speed};
   for (double x : v) {
     if (!std::isfinite(x)) return false;

@@ -7,12 +7,12 @@
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
 
 #include "bus_loop_io.h"
+#include "riderless/gains/gain_schedule.h"
 #include "riderless/process/shutdown.h"
 
 namespace riderless::controller {
@@ -20,13 +20,6 @@ namespace {
 
 using std::chrono::milliseconds;
 
-std::string ReadWholeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 }  // namespace
 
@@ -56,8 +49,27 @@ ControllerNode::ControllerNode(ControllerOptions options, ScheduleLoader loader)
 ControllerNode::~ControllerNode() = default;
 
 void ControllerNode::Submit(const std::string& document, const std::string& source,
-                            std::uint64_t request_id, bool from_bus) {
-  LoadResult r = loader_.Load(document, source, loop_->plant());
+                            std::uint64_t request_id) {
+  // The parser refuses a document over its limits before it parses anything (issue 10).
+  Acknowledge(loader_.Load(document, source, loop_->plant()), source, request_id);
+}
+
+bool ControllerNode::SubmitFile(const std::string& path) {
+  std::string doc;
+  try {
+    doc = gains::ReadGainScheduleFile(path);
+  } catch (const std::exception& e) {
+    LoadResult refused;
+    refused.reason = e.what();
+    Acknowledge(std::move(refused), path, 0);
+    return false;
+  }
+  Submit(doc, path, 0);
+  return true;
+}
+
+void ControllerNode::Acknowledge(LoadResult r, const std::string& source,
+                                 std::uint64_t request_id) {
   bus::GainScheduleAck ack;
   ack.bicycle_id = options_.bicycle_id;
   ack.source_id = source_id_;
@@ -89,8 +101,7 @@ void ControllerNode::Submit(const std::string& document, const std::string& sour
     spdlog::error("gain schedule from {} rejected, '{}' stays active: {}", source,
                   ack.active_schedule_id.str(), r.reason);
   }
-  (void)from_bus;  // file loads are acknowledged too, with request_id 0
-  acks_->Write(ack);
+  acks_->Write(ack);  // file loads are acknowledged too, with request_id 0
 }
 
 void ControllerNode::LoaderLoop() {
@@ -121,7 +132,7 @@ void ControllerNode::LoaderLoop() {
       bus::GainSchedule push;
       while (pushes_->Take(push)) {
         if (push.bicycle_id != options_.bicycle_id) continue;
-        Submit(push.document, "push " + std::to_string(push.request_id), push.request_id, true);
+        Submit(push.document, "push " + std::to_string(push.request_id), push.request_id);
       }
     }
     // The file replaced on disk.
@@ -136,13 +147,7 @@ void ControllerNode::LoaderLoop() {
           p += sizeof(inotify_event) + ev->len;
         }
       }
-      if (changed) {
-        try {
-          Submit(ReadWholeFile(options_.gains_path), options_.gains_path, 0, false);
-        } catch (const std::exception& e) {
-          spdlog::error("{}", e.what());
-        }
-      }
+      if (changed) SubmitFile(options_.gains_path);
     }
     law_.Reclaim();
     // What the loop only counted, said here, once per change.
@@ -186,13 +191,7 @@ void ControllerNode::RealtimeLoop() {
 int ControllerNode::Run() {
   process::InstallShutdownHandlers();
   if (!options_.gains_path.empty()) {
-    std::string doc;
-    try {
-      doc = ReadWholeFile(options_.gains_path);
-    } catch (const std::exception& e) {
-      throw std::invalid_argument(std::string(e.what()) + " (--gains)");
-    }
-    Submit(doc, options_.gains_path, 0, false);
+    SubmitFile(options_.gains_path);
     std::lock_guard lock(loader_mutex_);
     if (accepted_ == 0) {
       throw std::invalid_argument(options_.gains_path +

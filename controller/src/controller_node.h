@@ -47,8 +47,12 @@ class ControllerNode {
  private:
   void RealtimeLoop();
   void LoaderLoop();
-  void Submit(const std::string& document, const std::string& source, std::uint64_t request_id,
-              bool from_bus);
+  void Submit(const std::string& document, const std::string& source, std::uint64_t request_id);
+  // The gains file, read within the parser's size limit; a refusal is acknowledged like a
+  // rejected schedule. Returns whether it was read.
+  bool SubmitFile(const std::string& path);
+  // Makes the decision in `r` take effect (or not) and acknowledges it on the bus.
+  void Acknowledge(LoadResult r, const std::string& source, std::uint64_t request_id);
 
   ControllerOptions options_;
   ScheduleLoader loader_;

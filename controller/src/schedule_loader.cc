@@ -35,7 +35,7 @@ LoadResult ScheduleLoader::Load(std::string_view document, const std::string& so
       return reject("the plant reports model '" + plant->model_name + "', the schedule is for '" +
                     model_.name() + "'");
     }
-    if (std::abs(plant->actuator_limit - s.design.actuator_limit) > 1e-9) {
+    if (!(std::abs(plant->actuator_limit - s.design.actuator_limit) <= 1e-9)) {  // NaN too
       std::ostringstream m;
       m << "designed for an actuator limit of " << s.design.actuator_limit
         << " N·m, the plant's is " << plant->actuator_limit << " N·m";

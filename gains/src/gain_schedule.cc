@@ -19,6 +19,9 @@
 #include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
+#include "riderless/input/bounded_text.h"
+#include "riderless/input/json_limits.h"
+
 namespace riderless::gains {
 namespace {
 
@@ -33,10 +36,22 @@ using Json = nlohmann::ordered_json;
   throw std::invalid_argument(os.str());
 }
 
-std::string Describe(const Json& j) {
-  std::string s = j.dump();
-  if (s.size() > 40) s = s.substr(0, 37) + "...";
-  return std::string(j.type_name()) + " " + s;
+std::string Describe(const Json& j) { return input::Describe(j); }
+
+// The shape a schedule may have (gains/README.md, "Limits"). The format itself needs depth 4
+// (document → Y → a matrix → a row) and 20 design keys; the paper's grid is 101 speeds in
+// 66 KB, so 1024 speeds (about 680 KB) fit in 1 MiB with room for indentation and words.
+constexpr input::JsonLimits kLimits{.max_bytes = kMaxGainScheduleBytes,
+                                    .max_depth = 8,
+                                    .max_array_length = kMaxGainScheduleSpeeds,
+                                    .max_object_members = 64,
+                                    .max_string_length = 4096};
+
+std::string Expected() {
+  return "a gain schedule (" + std::string(kGainScheduleFormat) + ") of at most " +
+         std::to_string(kLimits.max_bytes) + " bytes, " + std::to_string(kLimits.max_array_length) +
+         " speeds, nesting depth " + std::to_string(kLimits.max_depth) + " and strings of " +
+         std::to_string(kLimits.max_string_length) + " bytes (gains/README.md, Limits)";
 }
 
 // --- A SAX front end that remembers where in the document an error happened -----------
@@ -130,9 +145,13 @@ struct Reader {
   }
 
   double Number(const Json& j, const std::string& path) const {
+    // Beyond 1e12 no coefficient of a bicycle or its gains means anything, and products of
+    // such numbers in the checks (4x4 solves, eigenvalues) could overflow to inf or NaN.
     if (!j.is_number()) Fail(source, path, "found " + Describe(j), "a finite number");
     const double v = j.get<double>();
-    if (!std::isfinite(v)) Fail(source, path, "found " + Describe(j), "a finite number");
+    if (!(std::abs(v) <= 1e12)) {
+      Fail(source, path, "found " + Describe(j), "a finite number of magnitude at most 1e12");
+    }
     return v;
   }
 
@@ -148,7 +167,11 @@ struct Reader {
   }
 
   int Integer(const Json& j, const std::string& path) const {
-    if (!j.is_number_integer()) Fail(source, path, "found " + Describe(j), "an integer");
+    if (!j.is_number_integer() || j.get<std::int64_t>() < -1'000'000'000 ||
+        j.get<std::int64_t>() > 1'000'000'000 ||
+        (j.is_number_unsigned() && j.get<std::uint64_t>() > 1'000'000'000)) {
+      Fail(source, path, "found " + Describe(j), "an integer of magnitude at most 1e9");
+    }
     return j.get<int>();
   }
 
@@ -276,7 +299,7 @@ void Validate(const GainSchedule& s, const std::string& source) {
       // K = K̄·Y⁻¹ at the grid points, or the file contradicts itself.
       const RowVector4 k = y.llt().solve(s.Kbar[i].transpose()).transpose();
       const double err = (k - s.K[i]).cwiseAbs().maxCoeff();
-      if (err > 1e-6 * std::max(1.0, k.cwiseAbs().maxCoeff())) {
+      if (!(err <= 1e-6 * std::max(1.0, k.cwiseAbs().maxCoeff()))) {
         std::ostringstream found;
         found << "K[" << i << "] differs from Kbar[" << i << "]·Y[" << i << "]⁻¹ by " << err;
         Fail(source, "K[" + std::to_string(i) + "]", found.str(),
@@ -311,6 +334,9 @@ const char* ToString(Interpolation interpolation) {
 }
 
 GainSchedule ParseGainSchedule(std::string_view text, const std::string& source) {
+  // Shape first, without a DOM: what passes cannot make nlohmann recurse or allocate without
+  // bound (issue 10: a deeply nested document crashed the controller in an error message).
+  input::CheckJsonLimits(text, kLimits, source, Expected());
   Json root;
   {
     PathTrackingSax sax(root);
@@ -418,14 +444,15 @@ GainSchedule ParseGainSchedule(std::string_view text, const std::string& source)
 }
 
 GainSchedule ParseGainScheduleFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw std::invalid_argument(path + ": cannot open the gain schedule file (" +
-                                std::strerror(errno) + ")");
+  return ParseGainSchedule(ReadGainScheduleFile(path), path);
+}
+
+std::string ReadGainScheduleFile(const std::string& path) {
+  try {
+    return input::ReadBoundedFile(path, kMaxGainScheduleBytes, "gain schedule file");
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());  // unreadable: a user error like any other
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseGainSchedule(text.str(), path);
 }
 
 std::string SerializeGainSchedule(const GainSchedule& schedule) {

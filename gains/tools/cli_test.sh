@@ -44,4 +44,18 @@ expect 2 "check a truncated file" -- "$bin/riderless-gains" check "$tmp/truncate
 grep -q "truncated" "$tmp/err" || { echo "FAIL: truncation not reported"; fail=1; }
 expect 1 "check on another bicycle" -- "$bin/riderless-gains" check "$tmp/ok.json" --model benchmark
 expect 2 "no subcommand" -- "$bin/riderless-gains"
+# Issue 10: a pathologically nested document crashed show and push --force (SIGSEGV).
+awk 'BEGIN { for (i = 0; i < 200000; i++) printf "["; for (i = 0; i < 200000; i++) printf "]" }' \
+  >"$tmp/deep.json"
+expect 2 "show a deeply nested document" -- "$bin/riderless-gains" show "$tmp/deep.json"
+grep -q "(nesting depth)" "$tmp/err" || { echo "FAIL: the depth limit is not named"; fail=1; }
+expect 2 "push a deeply nested document" -- "$bin/riderless-gains" push "$tmp/deep.json"
+# --force sends it anyway; no controller listens on domain 70 (tests/test_domains.h), so the
+# push times out (exit 3) instead of crashing.
+expect 3 "push --force a deeply nested document" -- "$bin/riderless-gains" push --force \
+  --domain 70 --timeout 1 "$tmp/deep.json"
+head -c 2000000 /dev/zero | tr '\0' ' ' >"$tmp/big.json"
+expect 2 "check an oversized file" -- "$bin/riderless-gains" check "$tmp/big.json"
+grep -q "(file size)" "$tmp/err" || { echo "FAIL: the size limit is not named"; fail=1; }
+expect 2 "show /dev/zero" -- "$bin/riderless-gains" show /dev/zero
 exit $fail

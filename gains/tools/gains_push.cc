@@ -1,7 +1,6 @@
 #include "gains_push.h"
 
 #include <chrono>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <random>
@@ -13,6 +12,7 @@
 
 #include "riderless/bus/bus.h"
 #include "riderless/gains/gain_schedule.h"
+#include "riderless/input/bounded_text.h"
 
 namespace riderless::gains_tool {
 namespace {
@@ -27,16 +27,17 @@ struct PushArgs {
 };
 
 int Push(const PushArgs& a) {
-  std::ifstream in(a.file, std::ios::binary);
-  if (!in) {
-    std::cerr << "riderless-gains push: " << a.file << ": cannot be read\n";
-    return 2;
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
   bus::GainSchedule msg;
   msg.bicycle_id = a.bicycle_id;
-  msg.document = ss.str();
+  try {
+    // --force sends what a controller will refuse, up to what the bus carries (idl/riderless.idl).
+    msg.document = a.force ? input::ReadBoundedFile(a.file, bus::kMaxGainDocumentBytes,
+                                                    "gain schedule file")
+                           : gains::ReadGainScheduleFile(a.file);
+  } catch (const std::exception& e) {
+    std::cerr << "riderless-gains push: not sent: " << e.what() << "\n";
+    return 2;
+  }
   // The one parser, here too: a file that cannot be a schedule is refused before it is sent
   // (--force sends it anyway, to see what a controller does with it).
   try {

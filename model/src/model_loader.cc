@@ -9,6 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "riderless/input/bounded_text.h"
+#include "riderless/input/json_limits.h"
+
 namespace riderless::model {
 namespace {
 
@@ -61,6 +64,14 @@ std::string StemOf(const std::string& path) {
 }  // namespace
 
 BicycleFile ParseBicycleFile(const std::string& json_text, const std::string& origin) {
+  // Shape first (model/README.md, "Limits"): the format is one flat object of about 30 keys.
+  input::CheckJsonLimits(json_text,
+                         {.max_bytes = kMaxBicycleFileBytes,
+                          .max_depth = 8,
+                          .max_array_length = 1024,
+                          .max_object_members = 256,
+                          .max_string_length = 4096},
+                         origin, "a bicycle parameter file within its limits, see model/README.md");
   json doc;
   try {
     doc = json::parse(json_text);
@@ -98,7 +109,7 @@ BicycleFile ParseBicycleFile(const std::string& json_text, const std::string& or
       Fail(origin, std::string("missing key '") + f.key + "' (" + f.meaning + ")");
     if (!it->is_number())
       Fail(origin, std::string("key '") + f.key + "' is a JSON " + it->type_name() +
-                       " (" + it->dump() + "); expected a number, the " + f.meaning);
+                       " (" + input::Describe(*it) + "); expected a number, the " + f.meaning);
     const double value = it->get<double>();
     if (!std::isfinite(value))
       Fail(origin, std::string("key '") + f.key + "': expected a finite number");
@@ -113,12 +124,13 @@ BicycleFile ParseBicycleFile(const std::string& json_text, const std::string& or
 }
 
 BicycleFile LoadBicycleFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw std::runtime_error(path + ": cannot open the bicycle parameter file (expected a "
-                             "readable JSON file, or the model name 'paper' or 'benchmark')");
+  std::string text;
+  try {
+    text = input::ReadBoundedFile(path, kMaxBicycleFileBytes, "bicycle parameter file");
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string(e.what()) + " (expected a readable JSON file, or the "
+                             "model name 'paper' or 'benchmark')");
   }
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   return ParseBicycleFile(text, path);
 }
 

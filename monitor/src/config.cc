@@ -8,6 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "riderless/input/bounded_text.h"
+#include "riderless/input/json_limits.h"
+
 namespace riderless::monitor {
 namespace {
 
@@ -27,7 +30,7 @@ class Section {
   Section(const json& j, std::string where, std::string prefix)
       : j_(j), where_(std::move(where)), prefix_(std::move(prefix)) {
     if (!j_.is_object()) {
-      throw ConfigError(where_ + ": \"" + prefix_ + "\" must be an object, got " + j_.dump());
+      throw ConfigError(where_ + ": \"" + prefix_ + "\" must be an object, got " + input::Describe(j_));
     }
   }
   ~Section() = default;
@@ -94,7 +97,7 @@ class Section {
     return prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key);
   }
   [[noreturn]] void Fail(std::string_view key, const json& v, std::string_view expected) const {
-    throw ConfigError(Where(where_, Path(key)) + " is " + v.dump() + ", expected " +
+    throw ConfigError(Where(where_, Path(key)) + " is " + input::Describe(v) + ", expected " +
                       std::string(expected));
   }
 
@@ -107,6 +110,18 @@ class Section {
 }  // namespace
 
 void ApplyConfigJson(std::string_view text, std::string_view where, MonitorConfig& c) {
+  // Shape first (monitor/README.md, "Limits"): the format is depth 2, about 40 keys.
+  try {
+    input::CheckJsonLimits(text,
+                           {.max_bytes = kMaxConfigBytes,
+                            .max_depth = 8,
+                            .max_array_length = 1024,
+                            .max_object_members = 256,
+                            .max_string_length = 4096},
+                           std::string(where), "a monitor config within its limits");
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(e.what());
+  }
   json j;
   try {
     j = json::parse(text);
@@ -115,7 +130,7 @@ void ApplyConfigJson(std::string_view text, std::string_view where, MonitorConfi
   }
   Section top(j, std::string(where), "");
   if (const json* f = top.Object("format"); f != nullptr && *f != kFormat) {
-    throw ConfigError(Where(where, "format") + " is " + f->dump() + ", expected \"" +
+    throw ConfigError(Where(where, "format") + " is " + input::Describe(*f) + ", expected \"" +
                       std::string(kFormat) + "\"");
   }
   top.Number("period_ms", 1e6, c.period_ns);
@@ -172,11 +187,13 @@ void ApplyConfigJson(std::string_view text, std::string_view where, MonitorConfi
 }
 
 MonitorConfig LoadConfig(const std::string& path, MonitorConfig defaults) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot read the monitor config file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  ApplyConfigJson(ss.str(), path, defaults);
+  std::string text;
+  try {
+    text = input::ReadBoundedFile(path, kMaxConfigBytes, "monitor config file");
+  } catch (const std::exception& e) {
+    throw ConfigError(e.what());
+  }
+  ApplyConfigJson(text, path, defaults);
   return defaults;
 }
 

@@ -42,10 +42,12 @@ void BusCommandSource::Publish(const PlantState& s, std::uint64_t sequence) {
 
 void BusCommandSource::SetCommandLegs(const bus::Command& c, std::int64_t taken_ns,
                                       CommandSample::Legs& legs) {
+  // The controller's times are whatever a sample says: in double, so that absurd values give
+  // absurd legs rather than a signed overflow (undefined behaviour).
   const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
-  legs.to_controller_us = us(c.sent_time_ns - c.compute_time_ns - c.state_sample_time_ns);
+  legs.to_controller_us = us(c.sent_time_ns) - us(c.compute_time_ns) - us(c.state_sample_time_ns);
   legs.compute_us = us(c.compute_time_ns);
-  legs.to_plant_us = us(taken_ns - c.sent_time_ns);
+  legs.to_plant_us = us(taken_ns) - us(c.sent_time_ns);
 }
 
 CommandSample BusCommandSource::Command(const PlantState& state) {

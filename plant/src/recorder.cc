@@ -1,11 +1,14 @@
 #include "riderless/plant/recorder.h"
 
+#include "riderless/input/bounded_text.h"
+
 #include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -135,39 +138,95 @@ void Recorder::Stop() {
   if (failed_.load()) throw std::runtime_error(path_ + ": writing the record failed (" + error_ + ")");
 }
 
+namespace {
+
+// One cell of a record: "nan" or a number that uses the whole cell.
+[[noreturn]] void BadRecord(const std::string& source, std::size_t line, const std::string& what) {
+  throw std::runtime_error(source + ":" + std::to_string(line) + ": " + what);
+}
+
+double RecordNumber(std::string_view cell, const std::string& source, std::size_t line) {
+  if (cell == "nan") return NAN;
+  const std::string c(cell);
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(c.c_str(), &end);
+  if (c.empty() || end != c.c_str() + c.size() || (errno == ERANGE && std::isinf(v))) {
+    BadRecord(source, line, "'" + c.substr(0, 40) + "'; expected a number or nan");
+  }
+  return v;
+}
+
+std::int64_t RecordTime(std::string_view cell, const std::string& source, std::size_t line) {
+  const std::string c(cell);
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(c.c_str(), &end, 10);
+  // Plant clock times are ≥ 0 and far below 2^62 ns (146 years): differences cannot overflow.
+  if (c.empty() || end != c.c_str() + c.size() || errno == ERANGE || v < 0 ||
+      v > (std::int64_t{1} << 62)) {
+    BadRecord(source, line, "period_start_ns '" + c.substr(0, 40) +
+                                "'; expected an integer time in ns, 0 to 2^62");
+  }
+  return v;
+}
+
+}  // namespace
+
 Record ReadRecordFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the record file");
+  std::string text;
+  try {
+    text = input::ReadBoundedFile(path, kMaxRecordBytes, "plant record file");
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+  return ParseRecord(text, path);
+}
+
+Record ParseRecord(std::string_view text, const std::string& source) {
+  std::vector<std::string_view> lines;
+  try {
+    lines = input::SplitBoundedLines(text, {kMaxRecordRows + 1, 1024}, source, "plant record");
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
   Record record;
-  std::string line;
-  std::getline(in, line);
-  if (line == kRecordLegsHeader) {
+  const std::string_view header = lines.empty() ? std::string_view() : lines[0];
+  if (header == kRecordLegsHeader) {
     record.columns = RecordColumns::kWithLegs;
-  } else if (line != kRecordHeader) {
-    throw std::runtime_error(path + ": not a plant record (header '" + line + "')");
+  } else if (header != kRecordHeader) {
+    throw std::runtime_error(source + ": not a plant record (header '" +
+                             std::string(header.substr(0, 80)) + "')");
   }
   const bool legs = record.columns == RecordColumns::kWithLegs;
   const std::size_t n_cells = legs ? 16 : 10;
-  for (std::size_t number = 2; std::getline(in, line); ++number) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+  std::vector<std::string_view> cells;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const std::size_t number = i + 1;
+    const std::string_view line = lines[i];
+    cells.clear();
+    for (std::size_t b = 0;;) {
+      const std::size_t e = line.find(',', b);
+      cells.push_back(line.substr(b, e == std::string_view::npos ? e : e - b));
+      if (e == std::string_view::npos) break;
+      b = e + 1;
+    }
+    if (line.empty()) cells.clear();
     if (cells.size() != n_cells) {
-      if (in.peek() == std::char_traits<char>::eof()) break;  // the last line, cut short
-      throw std::runtime_error(path + ":" + std::to_string(number) + ": " +
-                               std::to_string(cells.size()) + " fields; expected " +
-                               std::to_string(n_cells));
+      if (i + 1 == lines.size()) break;  // the last line, cut short
+      BadRecord(source, number,
+                std::to_string(cells.size()) + " fields; expected " + std::to_string(n_cells));
     }
     double v[14];
-    for (std::size_t i = 0; i < 14; ++i) {
-      v[i] = i < 10 || legs ? (cells[i] == "nan" ? NAN : std::stod(cells[i])) : NAN;
+    for (std::size_t k = 0; k < 14; ++k) {
+      v[k] = k < 10 || legs ? RecordNumber(cells[k], source, number) : NAN;
     }
     RecordRow r{v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12],
                 v[13], 0,
                 std::isnan(v[6]) ? CommandSample::Status::kMissing : CommandSample::Status::kFresh};
     if (legs) {
-      r.period_start_ns = std::stoll(cells[14]);
-      const std::string& c = cells[15];
+      r.period_start_ns = RecordTime(cells[14], source, number);
+      const std::string_view c = cells[15];
       if (c == "fresh") {
         r.command = CommandSample::Status::kFresh;
       } else if (c == "late") {
@@ -175,8 +234,8 @@ Record ReadRecordFile(const std::string& path) {
       } else if (c == "missing") {
         r.command = CommandSample::Status::kMissing;
       } else {
-        throw std::runtime_error(path + ":" + std::to_string(number) + ": command '" + c +
-                                 "'; expected fresh, late or missing");
+        BadRecord(source, number,
+                  "command '" + std::string(c.substr(0, 40)) + "'; expected fresh, late or missing");
       }
     }
     record.rows.push_back(r);

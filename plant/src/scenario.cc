@@ -10,6 +10,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "riderless/input/bounded_text.h"
+#include "riderless/input/json_limits.h"
+
 namespace riderless::plant {
 namespace {
 
@@ -51,7 +54,7 @@ class Json {
     const auto it = j_.find(key);
     if (it == j_.end()) Fail(key, std::string("missing; expected ") + expected);
     if (!it->is_number())
-      Fail(key, std::string("is a JSON ") + it->type_name() + " (" + it->dump() + "); expected " + expected);
+      Fail(key, std::string("is a JSON ") + it->type_name() + " (" + input::Describe(*it) + "); expected " + expected);
     const double x = it->get<double>();
     if (!std::isfinite(x)) Fail(key, std::string("not finite; expected ") + expected);
     return x;
@@ -119,7 +122,7 @@ SpeedProfile ParseSpeed(const Json& s, double rho, const std::string& base_dir) 
     int i = 0;
     for (const json& p : s.At("points")) {
       if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
-        s.Fail("points[" + std::to_string(i) + "]", "is " + p.dump() + "; expected [t_s, v_m_s]");
+        s.Fail("points[" + std::to_string(i) + "]", "is " + input::Describe(p) + "; expected [t_s, v_m_s]");
       pts.push_back({p[0].get<double>(), p[1].get<double>()});
       ++i;
     }
@@ -174,6 +177,15 @@ Scenario NamedScenario(const std::string& name) {
 
 Scenario ParseScenario(const std::string& text, const std::string& origin,
                        const std::string& base_dir) {
+  // Shape first (plant/README.md, "Limits"): a scenario needs depth 3 (speed → points →
+  // a point); 10 000 speed points or pulses, 64 KiB of text would be a very long run.
+  input::CheckJsonLimits(text,
+                         {.max_bytes = kMaxScenarioBytes,
+                          .max_depth = 8,
+                          .max_array_length = 10000,
+                          .max_object_members = 64,
+                          .max_string_length = 4096},
+                         origin, "a scenario file within its limits, see plant/README.md");
   json doc;
   try {
     doc = json::parse(text);
@@ -238,14 +250,15 @@ Scenario ParseScenario(const std::string& text, const std::string& origin,
 }
 
 Scenario LoadScenarioFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::string text;
+  try {
+    text = input::ReadBoundedFile(path, kMaxScenarioBytes, "scenario file");
+  } catch (const std::runtime_error& e) {
     std::string names;
     for (const std::string& n : NamedScenarioNames()) names += (names.empty() ? "" : ", ") + n;
-    throw std::runtime_error(path + ": cannot open the scenario file (expected a readable JSON "
+    throw std::runtime_error(std::string(e.what()) + " (expected a readable JSON "
                              "file or one of the scenario names " + names + ")");
   }
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   return ParseScenario(text, path, std::filesystem::path(path).parent_path().string());
 }
 

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "riderless/input/bounded_text.h"
+
 namespace riderless::plant {
 namespace {
 
@@ -83,12 +85,13 @@ SpeedProfile SpeedProfile::Coasting(double v0, double v1, double duration,
 SpeedProfile SpeedProfile::FromCsvText(const std::string& text, const std::string& origin,
                                        double max_acceleration) {
   std::vector<SpeedPoint> points;
-  std::istringstream in(text);
-  std::string line;
+  // Limits (plant/README.md, "Limits"): a point per line, 100 000 lines (1000 s at 10 ms).
+  const auto lines = input::SplitBoundedLines(text, {kMaxSpeedProfileLines, 256}, origin,
+                                              "speed profile of \"t,v\" lines");
   int number = 0;
-  while (std::getline(in, line)) {
+  for (const std::string_view line : lines) {
     ++number;
-    const std::string t = Trim(line);
+    const std::string t = Trim(std::string(line));
     if (t.empty() || t[0] == '#') continue;
     if (points.empty() && (t == "t,v" || t == "t, v")) continue;  // header
     const auto comma = t.find(',');
@@ -105,9 +108,7 @@ SpeedProfile SpeedProfile::FromCsvText(const std::string& text, const std::strin
 }
 
 SpeedProfile SpeedProfile::FromCsvFile(const std::string& path, double max_acceleration) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open the speed profile file");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = input::ReadBoundedFile(path, kMaxSpeedProfileBytes, "speed profile file");
   return FromCsvText(text, path, max_acceleration);
 }
 

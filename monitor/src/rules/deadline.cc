@@ -66,8 +66,15 @@ void DeadlineRule::StateStream(const bus::State& s, std::int64_t now, bool conti
     gap = static_cast<std::int64_t>(s.sequence_number - last_seq_ - 1);
     const auto steps = static_cast<std::int64_t>(s.sequence_number - last_seq_);
     // Interval per step on the plant's clock, against the period.
-    const std::int64_t interval = (s.sample_time_ns - last_sample_ns_) / steps;
-    jitter = std::abs(interval - config().period_ns);
+    // Saturated: the stamps are whatever a sample says, and a signed overflow is undefined.
+    std::int64_t span = 0;
+    if (__builtin_sub_overflow(s.sample_time_ns, last_sample_ns_, &span)) {
+      span = s.sample_time_ns > last_sample_ns_ ? INT64_MAX : INT64_MIN + 1;
+    }
+    const std::int64_t interval = span / steps;
+    const std::int64_t period = config().period_ns;
+    jitter = interval >= period ? interval - period
+                                : (interval <= INT64_MIN + period ? INT64_MAX : period - interval);
     last_interval_ns_ = interval;
   }
   // A repeated sequence number with a newer stamp is the plant's handshake (state 0 once

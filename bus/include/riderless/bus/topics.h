@@ -5,6 +5,7 @@
 /// topic name or a QoS.
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 
@@ -33,6 +34,12 @@ struct TopicSpec {
   std::string_view type_name;  ///< IDL scoped type name, identical for both vendors
   TopicQos qos;
 };
+
+/// The largest GainSchedule.document the bus hands a reader (Cyclone discards bigger samples
+/// on receipt: Internal/MaxSampleSize). Above the gain schedule parser's own limit (1 MiB,
+/// gains/README.md "Limits"), so that a document over that limit still reaches the
+/// controller and is refused with an acknowledgement that names the limit.
+inline constexpr std::size_t kMaxGainDocumentBytes = 4 << 20;
 
 /// The control period the whole system is built around (the paper's 10 ms).
 inline constexpr std::chrono::nanoseconds kControlPeriod = std::chrono::milliseconds(10);

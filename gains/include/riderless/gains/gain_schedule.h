@@ -7,6 +7,7 @@
 /// allocates); the real-time side is GainScheduleEvaluator.
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -23,6 +24,11 @@ using Matrix4 = Eigen::Matrix<double, 4, 4>;
 
 /// The value of the file's "format" key.
 inline constexpr std::string_view kGainScheduleFormat = "riderless.gain-schedule/1";
+
+/// Limits of a schedule document (gains/README.md, "Limits"): its size in bytes, and the
+/// number of grid speeds (also the longest array). Over either it is refused unparsed.
+inline constexpr std::size_t kMaxGainScheduleBytes = 1 << 20;
+inline constexpr std::size_t kMaxGainScheduleSpeeds = 1024;
 
 /// How K(v) is formed between grid points.
 enum class Interpolation {
@@ -74,16 +80,23 @@ struct GainSchedule {
 };
 
 /// Parses a schedule from `text`; `source` (a file name) is used in messages only.
-/// Throws std::invalid_argument with a message "<source>: key '<key>': <what was found>;
+/// Throws std::invalid_argument "<source>: <path>: <what> exceeds the limit of <n> (<limit>);
+/// expected …" before any parse when the text breaks a limit (document size, nesting depth,
+/// array length — that is, number of speeds —, object members, string length), and
+/// otherwise with a message "<source>: key '<key>': <what was found>;
 /// expected <what>" when the text is not JSON (also when truncated), the format tag is
 /// wrong, a number is not finite (strings such as "NaN", or overflowing literals like
-/// 1e999), an array has the wrong length, the speeds do not increase strictly, a Y is not
+/// 1e999) or beyond 1e12, an array has the wrong length, the speeds do not increase strictly, a Y is not
 /// symmetric positive definite, K does not equal K̄·Y⁻¹ at a grid point (paper
 /// interpolation), the interpolation is unknown, or the certified range lies outside the grid.
 GainSchedule ParseGainSchedule(std::string_view text, const std::string& source);
 
 /// Reads and parses `path` (as ParseGainSchedule; unreadable files throw too).
 GainSchedule ParseGainScheduleFile(const std::string& path);
+
+/// The text of `path`, refused (std::invalid_argument naming the limit) unless it is a
+/// regular file of at most kMaxGainScheduleBytes: for readers that send the text on unparsed.
+std::string ReadGainScheduleFile(const std::string& path);
 
 /// The schedule as the file's JSON text (ends with a newline). Validates first, as the
 /// parser would, and throws std::invalid_argument if the schedule would not parse back.

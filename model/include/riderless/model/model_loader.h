@@ -6,6 +6,7 @@
 ///   "benchmark"  the Whipple–Carvallo benchmark bicycle, WhippleModel(BenchmarkParameters())
 ///   anything else: a path to a bicycle parameter file (JSON, format in model/README.md)
 
+#include <cstddef>
 #include <string>
 
 #include "riderless/model/lpv_model.h"
@@ -23,6 +24,10 @@ struct BicycleFile {
 /// message. Throws std::invalid_argument naming origin, the key and what was expected: not
 /// JSON, not an object, a missing key, an unknown key, a non-number, a non-positive mass,
 /// radius or wheelbase, an impossible inertia.
+/// The largest parameter file accepted (model/README.md, "Limits"); also nesting depth 8,
+/// 256 keys, strings of 4096 bytes. Over any, std::invalid_argument names the limit.
+inline constexpr std::size_t kMaxBicycleFileBytes = 64 * 1024;
+
 BicycleFile ParseBicycleFile(const std::string& json_text, const std::string& origin);
 
 /// Reads and parses a bicycle parameter file. Throws std::runtime_error if the file cannot be

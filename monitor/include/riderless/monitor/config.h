@@ -6,6 +6,7 @@
 /// angle in the file is in degrees and every time in milliseconds or seconds as the key's
 /// suffix says; in this struct everything is SI (rad, ns, fractions).
 
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -18,6 +19,11 @@ class ConfigError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
 };
+
+/// The largest config file or text accepted (monitor/README.md, "Limits"); the other limits
+/// (nesting depth 8, 1024 array elements, 256 keys per object, strings of 4096 bytes) are
+/// far above what the format needs. Over any, ConfigError names the limit.
+inline constexpr std::size_t kMaxConfigBytes = 64 * 1024;
 
 struct MonitorConfig {
   /// The control period the rules measure against (--period-ms), ns.

@@ -17,8 +17,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -98,6 +100,15 @@ struct Record {
 /// is not one (an unknown header, a malformed row); a last row cut short by a killed run is
 /// dropped, as Recorder promises whole lines only.
 Record ReadRecordFile(const std::string& path);
+
+/// Limits of a record read back (plant/README.md, "Limits"): 2^22 rows are 11.6 hours at
+/// 100 Hz, 256 MiB holds them with the legs; a line is at most 1024 bytes. Over a limit,
+/// ReadRecordFile and ParseRecord throw std::runtime_error naming it.
+inline constexpr std::size_t kMaxRecordBytes = std::size_t{256} << 20;
+inline constexpr std::size_t kMaxRecordRows = std::size_t{1} << 22;
+
+/// As ReadRecordFile, from the text of a record; `source` names it in messages.
+Record ParseRecord(std::string_view text, const std::string& source);
 
 /// A period the plant missed, from a record with the legs: its command came late or not at
 /// all (`skipped` false, the row's period), or it was skipped after an overrun (`skipped`

@@ -6,6 +6,7 @@
 /// built in (`paper-uncontrolled`, `paper-controlled`, `paper-slap`); users describe their own
 /// in a JSON scenario file (format in plant/README.md).
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,6 +42,10 @@ Scenario NamedScenario(const std::string& name);
 /// Parses a scenario file's text. `origin` (the path) starts every error message and
 /// `base_dir` resolves a relative speed-profile file. Throws std::invalid_argument naming the
 /// origin, the key (e.g. "disturbances[1].duration_s") and what was expected.
+/// The largest scenario file accepted (plant/README.md, "Limits"); also nesting depth 8,
+/// 10 000 array elements (speed points, pulses), 64 keys per object, strings of 4096 bytes.
+inline constexpr std::size_t kMaxScenarioBytes = 1 << 20;
+
 Scenario ParseScenario(const std::string& json_text, const std::string& origin,
                        const std::string& base_dir = ".");
 

@@ -40,6 +40,10 @@ class SpeedProfile {
   /// starting with '#' ignored. Errors name the file and the line.
   static SpeedProfile FromCsvFile(const std::string& path,
                                   double max_acceleration = kDefaultMaxAcceleration);
+  /// Limits of a profile file (plant/README.md, "Limits"): over them it is refused with
+  /// std::invalid_argument naming the limit (file size, line count, line length of 256).
+  static constexpr std::size_t kMaxSpeedProfileBytes = 4 << 20;
+  static constexpr std::size_t kMaxSpeedProfileLines = 100000;
   /// Same, from text; `origin` names the source in errors.
   static SpeedProfile FromCsvText(const std::string& text, const std::string& origin,
                                   double max_acceleration = kDefaultMaxAcceleration);

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Builds riderless with AddressSanitizer + UndefinedBehaviorSanitizer (-DRIDERLESS_SANITIZE=ON)
+# into ./build-asan and runs the unit tests (everything but the multi-process tests in tests/
+# and the real-time runs, whose timing the sanitizers' slowdown would break). Any report fails.
+# Usage: deploy/sanitize.sh [ctest options]
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+cmake -S "$top" -B "$top/build-asan" -G Ninja "${launcher[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DRIDERLESS_SANITIZE=ON -DRIDERLESS_BUILD_BENCHMARKS=OFF \
+  "-DRIDERLESS_COMPONENTS=input;idl;bus;stats;process;model;gains;plant;controller;monitor;bench;tools;fuzz" \
+  >/dev/null
+cmake --build "$top/build-asan" --parallel "$(nproc)"
+cd "$top/build-asan"
+# halt_on_error: the first report ends the test; detect_leaks: a leak is a finding too.
+export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=1
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+ctest --output-on-failure --parallel "$(nproc)" --timeout 600 --label-exclude realtime "$@"

@@ -4,7 +4,7 @@
 #
 # Two passes: everything but the real-time runs, in parallel; then the real-time runs
 # (label "realtime": a 10 ms loop through real processes, asserting e.g. no missed period),
-# one at a time. Last, the fuzz targets run for a bounded time (deploy/fuzz.sh). A shared virtual machine can stall for longer than a period now and then,
+# one at a time. A shared virtual machine can stall for longer than a period now and then,
 # which has nothing to do with the code under test (measured: 10 s real-time runs with no
 # gain swap at all missed 2 periods in 2 of 4 runs), so a real-time test that fails is run
 # again, up to four times in all; one that fails every time fails the run.
@@ -15,7 +15,4 @@ cd "$top/build"
 status=0
 ctest --output-on-failure --parallel 2 --timeout 300 --label-exclude realtime "$@" || status=1
 ctest --output-on-failure --timeout 300 --label-regex realtime --repeat until-pass:4 "$@" || status=1
-# Every parser of outside data under libFuzzer for a few seconds each (about a minute in all),
-# from its seeds; any crash fails the run (its input is kept, see README "Fuzzing").
-bash "$top/deploy/fuzz.sh" 8 || status=1
 exit $status

@@ -22,7 +22,7 @@
 #include "process.h"
 #include "riderless/bus/bus.h"
 #include "riderless/gains/gain_schedule.h"
-#include "riderless/service/stall_witness.h"
+#include "riderless/process/stall_witness.h"
 #include "run_helpers.h"
 #include "test_domains.h"
 
@@ -30,11 +30,11 @@ namespace riderless::testing {
 namespace {
 
 using namespace std::chrono_literals;
-using service::ExplainMisses;
-using service::MissedPeriod;
-using service::MissVerdict;
-using service::Stall;
-using service::StallWitness;
+using process::ExplainMisses;
+using process::MissedPeriod;
+using process::MissVerdict;
+using process::Stall;
+using process::StallWitness;
 
 constexpr std::int64_t kPeriodNs = 10'000'000;
 constexpr std::size_t kMaxStalledPeriods = 20;

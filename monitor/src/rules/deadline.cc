@@ -1,6 +1,7 @@
 #include "rules/deadline.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 
 #include "rules/format.h"

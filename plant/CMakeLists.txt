@@ -13,12 +13,19 @@ riderless_library(riderless_plant_sim
     src/scenario.cc
     src/sensors.cc
     src/speed_profile.cc
-  DEPS riderless_model riderless_stats nlohmann_json::nlohmann_json Threads::Threads
+    src/board_estimator.cc
+    src/hardware_gateway.cc
+  DEPS riderless_model riderless_board riderless_stats nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_DEPS riderless_input)
 
 riderless_executable(riderless-plant
-  SOURCES src/plant_main.cc src/plant_service.cc src/bus_command_source.cc
+  SOURCES src/plant_main.cc src/plant_service.cc src/hardware_service.cc src/bus_command_source.cc
   DEPS riderless_plant_sim riderless_model riderless_bus riderless_process CLI11::CLI11 spdlog::spdlog)
+
+# The board's firmware, emulated on a pty, in front of the simulated bicycle (no DDS).
+riderless_executable(riderless-board-emulator
+  SOURCES src/board_emulator_main.cc src/board_emulator.cc src/board_sensors.cc src/pty_link.cc
+  DEPS riderless_plant_sim riderless_board riderless_model riderless_process CLI11::CLI11)
 
 riderless_test(riderless_plant_sim_test
   SOURCES
@@ -33,6 +40,7 @@ riderless_test(riderless_plant_sim_test
     src/test_gains.cc
     src/alloc_counter.cc
     src/plant_main_test.cc
+    src/board_estimator_test.cc
   DEPS riderless_plant_sim
   LABELS plant)
 if(TARGET riderless_plant_sim_test)

@@ -159,4 +159,13 @@ riderless_test(hostile_gains_test
   LABELS realtime TIMEOUT 150 SERIAL)
 if(TARGET hostile_gains_test)
   add_dependencies(hostile_gains_test riderless-plant riderless-controller)
+
+# The hardware gateway through the board emulator on a pty (issue 13): real time, the board's
+# clock paces the runs.
+riderless_test(hardware_gateway_test
+  SOURCES hardware_gateway_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS realtime TIMEOUT 120 SERIAL)
+if(TARGET hardware_gateway_test)
+  add_dependencies(hardware_gateway_test riderless riderless-board-emulator riderless-plant riderless-controller riderless-monitor)
 endif()

@@ -37,6 +37,8 @@ inline State Reference<State>(int i) {
   s.model_name = std::string(60, 'm') + std::to_string(i % 10) + "xyz";  // exactly 64
   s.actuator_limit = 1.5 + i;
   s.run_ended = (i % 2) == 1;
+  s.link_lost = (i % 3) == 1;
+  s.link_errors = 11u + static_cast<std::uint64_t>(i);
   return s;
 }
 

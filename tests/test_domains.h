@@ -51,6 +51,16 @@ enum TestDomain : int {
   kDomainGainsCliForcePush = 70,  // gains/tools/cli_test.sh: push --force, nobody listening
   kDomainHostileGains = 71,       // +vendor (2)
 
+
+  // Issue 13 (the hardware gateway through the board emulator): explicit ids in 125–139.
+  kDomainHardwareControlled = 125,
+  kDomainHardwareSlap = 126,
+  kDomainHardwareUncontrolled = 127,
+  kDomainHardwareCorrupt = 128,
+  kDomainHardwareKilled = 129,
+  kDomainHardwareUnplug = 130,
+  kDomainHardwareWrongBaud = 131,
+  kDomainHardwareRun = 132,
 };
 
 }  // namespace riderless::testing

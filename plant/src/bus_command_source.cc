@@ -36,6 +36,8 @@ void BusCommandSource::Publish(const PlantState& s, std::uint64_t sequence) {
   out_.commands_late = late_;
   out_.commands_missing = missing_;
   out_.commands_rejected = rejected_;
+  out_.link_lost = s.link_lost;
+  out_.link_errors = s.link_errors;
   states_->Write(out_);
   state_written_ns_ = bus::MonotonicNowNs();
 }

@@ -26,6 +26,7 @@
 #include "riderless/model/model_loader.h"
 #include "riderless/plant/bicycle_simulator.h"
 #include "riderless/plant/command_source.h"
+#include "riderless/plant/hardware_gateway.h"
 #include "riderless/plant/model_inspection.h"
 #include "riderless/plant/plant_loop.h"
 #include "riderless/plant/recorder.h"
@@ -35,6 +36,7 @@
 #include "riderless/process/cli.h"
 #include "riderless/process/realtime.h"
 #include "riderless/process/shutdown.h"
+#include "hardware_service.h"
 #include "plant_service.h"
 
 namespace {
@@ -59,6 +61,10 @@ struct Options {
   std::optional<double> fall_angle_deg;
   std::string mode;  // "" = offline with --gains-vector, else realtime
   riderless::plant::BusRunOptions bus_run;
+  std::string hardware;  // the board's serial device
+  int baud = 460800;
+  std::string speed_profile;
+  riderless::plant::HardwareRunOptions hw;
 };
 
 std::array<double, 4> ParseGains(const std::string& text) {
@@ -228,6 +234,61 @@ int RunScenario(const Options& o) {
   return 0;
 }
 
+// The gateway to a real bicycle's board: the same bus loop, paced by the board's frames.
+int RunHardware(const Options& o) {
+  riderless::plant::GatewayConfig g;
+  g.device = o.hardware;
+  g.baud = o.baud;
+  if (o.torque_limit) g.torque_limit = *o.torque_limit;
+  if (o.fall_angle_deg) {
+    if (!(*o.fall_angle_deg > 0 && *o.fall_angle_deg <= 90))
+      throw std::invalid_argument("--fall-angle-deg: expected an angle in (0, 90] degrees");
+    g.fall_angle = *o.fall_angle_deg * M_PI / 180.0;
+  }
+  std::optional<riderless::plant::SpeedProfile> profile;
+  if (!o.speed_profile.empty()) {
+    profile = riderless::plant::SpeedProfile::FromCsvFile(o.speed_profile);
+    g.speed_profile = &*profile;
+  }
+  riderless::plant::HardwareGateway gateway(g);
+  riderless::plant::BusRunOptions b = o.bus_run;
+  b.controlled = !o.no_controller;
+  b.model_name = o.model.value_or("paper");
+  b.duration_s = o.duration.value_or(3600.0 * 24);
+  b.record_path = o.record;
+  b.record_legs = o.record_legs;
+  riderless::process::InstallShutdownHandlers();
+  nlohmann::json summary;
+  try {
+    summary = riderless::plant::RunOnHardware(gateway, b, o.hw);
+  } catch (const std::exception& e) {
+    // What the line carried says why (nothing, or garbage: the baud rate), also for machines.
+    if (o.json) std::cout << nlohmann::json{{"error", e.what()}, {"link", gateway.ToJson()}}.dump() << std::endl;
+    throw;
+  }
+  summary["model"] = b.model_name;
+  summary["controlled"] = b.controlled;
+  if (o.json) {
+    std::cout << summary.dump() << std::endl;
+    return 0;
+  }
+  const auto& link = summary["link"];
+  std::printf("board %s at %d baud: %s at t = %.2f s, |phi| max %.2f deg, final %.2f deg, "
+              "frames %llu, lost %llu, late %llu, errors %llu, link losses %llu, serial round "
+              "trip p50 %.0f us (%.1f %% of the period)\n",
+              o.hardware.c_str(), o.baud, summary["fallen"].get<bool>() ? "FELL" : "upright",
+              summary["t_end"].get<double>(), summary["phi_max_abs_rad"].get<double>() * 180 / M_PI,
+              summary["phi_final_rad"].get<double>() * 180 / M_PI,
+              static_cast<unsigned long long>(link["frames"].get<std::uint64_t>()),
+              static_cast<unsigned long long>(link["lost_frames"].get<std::uint64_t>()),
+              static_cast<unsigned long long>(link["late_frames"].get<std::uint64_t>()),
+              static_cast<unsigned long long>(link["errors_total"].get<std::uint64_t>()),
+              static_cast<unsigned long long>(link["link_losses"].get<std::uint64_t>()),
+              link["serial_round_trip_us"]["p50"].get<double>(),
+              link["serial_round_trip_us"]["p50"].get<double>() / (gateway.period() * 1e4));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -275,14 +336,33 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 60'000))
       ->capture_default_str();
   riderless::process::AddRealtimeOptions(app, o.bus_run.rt, "the real-time plant loop");
+  auto* hw = app.add_option("--hardware", o.hardware,
+                            "be the gateway to a bicycle's board on this serial device "
+                            "(board/PROTOCOL.md), e.g. /dev/ttyUSB0");
+  app.add_option("--baud", o.baud, "with --hardware: the serial line's baud rate")
+      ->capture_default_str();
+  app.add_option("--speed-profile", o.speed_profile,
+                 "with --hardware: the speed from this CSV profile (t,v) instead of the board's "
+                 "wheel encoder");
+  app.add_option("--standstill-s", o.hw.standstill_s,
+                 "with --hardware: stand still this long for the gyro bias before the run, s")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--connect-timeout", o.hw.connect_timeout_s,
+                 "with --hardware: wait this long for the board's first frame, s")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   eig->excludes(scen);
   scen->excludes(eig);
+  hw->excludes(eig);
+  hw->excludes(scen);
   riderless::process::ParseOrExit(app, argc, argv);
 
   try {
     if (o.eigenvalues) return RunEigenvalues(o);
     if (!o.scenario.empty()) return RunScenario(o);
-    std::cerr << "riderless-plant: choose a mode: --eigenvalues or --scenario NAME|FILE "
+    if (!o.hardware.empty()) return RunHardware(o);
+    std::cerr << "riderless-plant: choose a mode: --eigenvalues, --scenario NAME|FILE or --hardware DEVICE "
                  "(see --help)\n";
     return 2;
   } catch (const std::exception& e) {

@@ -54,7 +54,9 @@ struct RunOptions {
   bool no_controller = false;
   bool rt = false;
   std::string security;
-  std::vector<std::string> plant_args, controller_args, monitor_args;
+  bool hardware_emulator = false;  // the plant as the gateway to an emulated board on a pty
+  int baud = 460800;
+  std::vector<std::string> plant_args, controller_args, monitor_args, board_args;
 };
 
 // The last non-empty stdout line of a service, which by contract is its JSON summary.
@@ -143,7 +145,22 @@ int Run(const RunOptions& o) {
   const std::string record = !o.record.empty() || o.plot.empty() ? o.record : TemporaryRecordPath();
   riderless::process::InstallShutdownHandlers();
 
-  std::unique_ptr<ChildProcess> monitor, controller, plant;
+  std::unique_ptr<ChildProcess> monitor, controller, plant, board;
+  // --hardware-emulator: the board first (it makes the pty), the plant as its gateway.
+  const std::string link = "/tmp/riderless-board-" + std::to_string(::getpid());
+  if (o.hardware_emulator) {
+    std::vector<std::string> argv = {dir + "/riderless-board-emulator", "--pty", link, "--scenario",
+                                     o.scenario, "--baud", std::to_string(o.baud)};
+    if (o.duration) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration)});
+    if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
+    if (o.rt) argv.push_back("--rt");
+    argv.insert(argv.end(), o.board_args.begin(), o.board_args.end());
+    board = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
+                                           ChildProcess::Stderr::kCapture);
+    for (int i = 0; i < 250 && ::access(link.c_str(), F_OK) != 0 && board->Running(); ++i) {
+      std::this_thread::sleep_for(20ms);
+    }
+  }
   if (!o.no_monitor) {
     auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain, o.security);
     argv.push_back("--json");
@@ -165,9 +182,14 @@ int Run(const RunOptions& o) {
   }
   {
     auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain, o.security);
-    argv.insert(argv.end(), {"--scenario", o.scenario, "--mode", o.mode, "--json"});
+    if (board) {
+      // The board's clock paces the run and its scenario says when it is over.
+      argv.insert(argv.end(), {"--hardware", link, "--baud", std::to_string(o.baud), "--json"});
+    } else {
+      argv.insert(argv.end(), {"--scenario", o.scenario, "--mode", o.mode, "--json"});
+      if (o.duration) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration)});
+    }
     if (!controlled) argv.push_back("--no-controller");
-    if (o.duration) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration)});
     if (!record.empty()) argv.insert(argv.end(), {"--record", record});
     if (o.record_legs) argv.push_back("--record-legs");
     if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
@@ -201,6 +223,9 @@ int Run(const RunOptions& o) {
   const int monitor_rc = monitor ? monitor->Stop(SIGINT, 5s) : 0;
   const int controller_rc = controller ? controller->Stop(SIGINT, 5s) : 0;
   if (monitor && !monitor->Stderr().empty() && !o.json) std::cerr << monitor->Stderr();
+  // The board lingers half a second after its run, then prints its summary.
+  const int board_rc = board ? (board->Wait(5s) == -1 ? board->Stop(SIGINT, 5s) : board->Wait(0ms)) : 0;
+  if (board) ::unlink(link.c_str());
 
   nlohmann::json summary = {{"scenario", o.scenario},
                             {"mode", o.mode},
@@ -216,6 +241,11 @@ int Run(const RunOptions& o) {
                             {"exit_codes",
                              {{"plant", plant_rc}, {"controller", controller_rc}, {"monitor", monitor_rc}}},
                             {"interrupted", interrupted}};
+  if (board) {
+    summary["mode"] = "hardware-emulator";
+    summary["board"] = LastJsonLine(*board);
+    summary["exit_codes"]["board"] = board_rc;
+  }
   const RunVerdict verdict = JudgeRun(summary);
   summary["verdict"] = verdict.ToJson();
   if (!o.plot.empty()) {
@@ -283,6 +313,13 @@ Subcommand AddRun(CLI::App& riderless) {
   run->add_option("--plant-arg", o->plant_args, "extra argument for riderless-plant (repeatable)");
   run->add_option("--controller-arg", o->controller_args, "extra argument for riderless-controller (repeatable)");
   run->add_option("--monitor-arg", o->monitor_args, "extra argument for riderless-monitor (repeatable)");
+  run->add_flag("--hardware-emulator", o->hardware_emulator,
+                "close the loop through the serial code path: riderless-board-emulator on a pty, "
+                "the plant as its gateway (riderless-plant --hardware); the summary adds \"board\"");
+  run->add_option("--baud", o->baud, "with --hardware-emulator: the serial line's baud rate")
+      ->capture_default_str();
+  run->add_option("--board-arg", o->board_args,
+                  "with --hardware-emulator: extra argument for riderless-board-emulator (repeatable)");
   return {run, [o] { return Run(*o); }};
 }
 

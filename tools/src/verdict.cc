@@ -115,13 +115,15 @@ RunVerdict JudgeRun(const nlohmann::json& summary) {
   } else if (v.controlled && v.fallen) {
     v.failures.push_back(Fmt("the controlled bicycle fell at %.2f s", Num(plant, "t_end")));
   }
-  for (const char* service : {"plant", "controller", "monitor"}) {
+  // "board": riderless-board-emulator, in a --hardware-emulator run (absent otherwise).
+  for (const char* service : {"plant", "controller", "monitor", "board"}) {
     // The monitor's own exit code is its worst level (1 ERROR, 3 STALE at any time); what
     // counts for the run is the level it ended at, judged below. 4: the monitor failed.
     const int rc = codes.value(service, 0);
     const bool failed = std::string(service) == "monitor" ? (rc == 2 || rc >= 4) : rc != 0;
     if (failed && !(summary.value("interrupted", false) && rc == 130)) {
-      v.failures.push_back(std::string("riderless-") + service + " exited with code " +
+      const std::string program = std::string(service) == "board" ? "board-emulator" : service;
+      v.failures.push_back("riderless-" + program + " exited with code " +
                            std::to_string(rc));
     }
   }

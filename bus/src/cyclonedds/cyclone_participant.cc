@@ -55,6 +55,8 @@ struct Cyclone<State> {
     CopyOut(m.model_name, v.model_name);
     v.actuator_limit = m.actuator_limit;
     v.run_ended = m.run_ended;
+    v.link_lost = m.link_lost;
+    v.link_errors = m.link_errors;
   }
   static void FromVendor(const Vendor& v, State& m) {
     m.bicycle_id = v.bicycle_id;
@@ -75,6 +77,8 @@ struct Cyclone<State> {
     CopyIn(v.model_name, m.model_name);
     m.actuator_limit = v.actuator_limit;
     m.run_ended = v.run_ended;
+    m.link_lost = v.link_lost;
+    m.link_errors = v.link_errors;
   }
 };
 

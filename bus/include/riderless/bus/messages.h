@@ -63,6 +63,8 @@ struct State {
   BoundedString<64> model_name;
   double actuator_limit = 0;
   bool run_ended = false;
+  bool link_lost = false;
+  std::uint64_t link_errors = 0;
   bool operator==(const State&) const = default;
 };
 

@@ -58,6 +58,8 @@ class BicycleSimulator final : public Plant {
   /// True speed at t().
   double v() const { return speed_.At(t_); }
   bool fallen() const { return fallen_; }
+  /// Distance rolled since t = 0, m (what a wheel encoder counts).
+  double distance() const { return distance_; }
   std::uint64_t periods() const { return k_; }
   const PeriodRecord& last_period() const override { return last_; }
   /// Commands rejected (non-finite or |u| > plausible_torque) and how many bursts of

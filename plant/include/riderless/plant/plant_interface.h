@@ -3,12 +3,13 @@
 /// @file
 /// The plant as the periodic loop sees it, in the style of a ros2_control hardware
 /// interface: the loop reads the state, writes the steering torque, and advances one period.
-/// Behind it today: the simulated bicycle (BicycleSimulator). Later: a gateway to the real
-/// bicycle over a serial link, where read() returns the latest sensor frame, write() queues the
-/// torque frame and advance() waits for (or checks) the next frame from the bicycle.
+/// Behind it: the simulated bicycle (BicycleSimulator), and the gateway to a real bicycle's
+/// board over a serial link (HardwareGateway), where read() returns the state from the latest
+/// sensor frame, write() sends the torque frame and advance() waits for the board's next frame.
 ///
-/// Every method here runs in the real-time loop: implementations must not allocate, lock or
-/// block on I/O in read(), write() or advance().
+/// Every method here runs in the real-time loop: implementations must not allocate or lock
+/// in read(), write() or advance(), and block on nothing but what paces the loop (the
+/// gateway's advance() waits on the serial line, as the simulator's caller waits on a timer).
 
 #include <cstdint>
 #include <string_view>
@@ -26,6 +27,11 @@ struct PlantState {
   double v = 0.0;          ///< forward speed, m/s
   std::uint64_t period = 0;  ///< index of the period this state starts
   bool fallen = false;     ///< the run is over: |φ| reached the fall angle
+  /// A hardware gateway lost its board: no measurement this period (the angles, rates and
+  /// speed are NaN). The simulator never sets it.
+  bool link_lost = false;
+  /// The gateway's frames refused or lost on the link so far (0 for the simulator).
+  std::uint64_t link_errors = 0;
 };
 
 /// What happened to a torque passed to write().

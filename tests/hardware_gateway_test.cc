@@ -50,6 +50,15 @@ nlohmann::json LastJson(const Process& p) {
   return nullptr;
 }
 
+std::vector<nlohmann::json> MonitorEvents(const Process& p) {
+  std::vector<nlohmann::json> out;
+  for (const auto& line : p.StdoutLines()) {
+    auto j = nlohmann::json::parse(line, nullptr, false);
+    if (!j.is_discarded() && j.is_object() && j.contains("rule")) out.push_back(std::move(j));
+  }
+  return out;
+}
+
 // One run: the emulator first (it makes the link), then controller, monitor and gateway.
 struct BoardRun {
   std::string link = TempFile("board", "");
@@ -247,7 +256,7 @@ TEST(HardwareGateway, KilledGatewayLeavesTheMotorZeroedWithinTwoPeriods) {
               after_kill_ms, after_valid_ms);
 }
 
-TEST(HardwareGateway, UnpluggedBoardAndTheGatewayReconnects) {
+TEST(HardwareGateway, UnpluggedBoardIsALinkErrorUntilTheGatewayReconnects) {
   StallWitness witness;
   BoardRun run("paper-controlled", kDomainHardwareUnplug, {"--unplug-at", "4", "--unplug-ms", "300"},
                {}, true, true);
@@ -266,6 +275,20 @@ TEST(HardwareGateway, UnpluggedBoardAndTheGatewayReconnects) {
   ASSERT_TRUE(controller.is_object()) << run.controller->Describe();
   EXPECT_GE(controller["failsafe_entries"].get<int>(), 1) << controller.dump(2);
   EXPECT_GT(controller["commands"].get<int>(), 900) << controller.dump(2);
+  // The monitor said ERROR about the link while it was down, and OK once it was back.
+  const auto events = MonitorEvents(*run.monitor);
+  int error_at = -1, ok_after = -1;
+  for (int i = 0; i < static_cast<int>(events.size()); ++i) {
+    if (events[i]["rule"] != "link") continue;
+    if (events[i]["level"] == "ERROR" && error_at < 0) error_at = i;
+    if (events[i]["level"] == "OK" && error_at >= 0 && ok_after < 0) ok_after = i;
+  }
+  EXPECT_GE(error_at, 0) << nlohmann::json(events).dump(2);
+  EXPECT_GT(ok_after, error_at) << nlohmann::json(events).dump(2);
+  // A state without measurement is the link rule's, not a broken roll.
+  for (const auto& e : events) {
+    if (e["rule"] == "roll") EXPECT_NE(e["level"], "ERROR") << e.dump();
+  }
 }
 
 TEST(HardwareGateway, WrongBaudRateIsGarbageCountedNotACrash) {

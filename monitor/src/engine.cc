@@ -5,6 +5,7 @@
 #include "rules/bus_topic.h"
 #include "rules/deadline.h"
 #include "rules/gains.h"
+#include "rules/link.h"
 #include "rules/liveness.h"
 #include "rules/roll.h"
 #include "rules/saturation.h"
@@ -18,6 +19,7 @@ std::string_view RuleName(Rule rule) {
     case Rule::kRoll: return "roll";
     case Rule::kLiveness: return "liveness";
     case Rule::kGains: return "gains";
+    case Rule::kLink: return "link";
   }
   return "?";
 }
@@ -36,6 +38,7 @@ class BicycleRules {
     rules_.push_back(std::make_unique<RollRule>(config, facts_, out));
     rules_.push_back(std::make_unique<DeadlineRule>(config, facts_, out));
     rules_.push_back(std::make_unique<GainsRule>(config, facts_, out));
+    rules_.push_back(std::make_unique<LinkRule>(config, facts_, out));
     for (const auto& r : rules_) all_.push_back(r.get());
     all_.push_back(&liveness_);
   }

@@ -8,6 +8,8 @@ namespace riderless::monitor {
 
 void RollRule::OnState(const bus::State& s, Arrival arrival, std::int64_t now) {
   if (arrival == Arrival::kFirst || arrival == Arrival::kRestart) facts().fallen = false;
+  // A gateway that lost its board has no roll to judge (NaN): the link rule says so.
+  if (s.link_lost) return;
   const auto& r = config().roll;
   const double a = std::abs(s.phi);
   const bool newly_fallen = !facts().fallen && a >= r.fallen_rad;

@@ -159,6 +159,7 @@ riderless_test(hostile_gains_test
   LABELS realtime TIMEOUT 150 SERIAL)
 if(TARGET hostile_gains_test)
   add_dependencies(hostile_gains_test riderless-plant riderless-controller)
+endif()
 
 # The hardware gateway through the board emulator on a pty (issue 13): real time, the board's
 # clock paces the runs.

@@ -52,6 +52,8 @@ riderless_fuzz_target(speed_profile SOURCE speed_profile_fuzz.cc DEPS riderless_
 riderless_fuzz_target(record SOURCE record_fuzz.cc DEPS riderless_plant_sim)
 riderless_fuzz_target(monitor_config SOURCE monitor_config_fuzz.cc DEPS riderless_monitor
   SEEDS ${CMAKE_SOURCE_DIR}/monitor/monitor-config.example.json)
+# The serial line from a board: splitter, codec and estimator (seeds: frames the emulator sends).
+riderless_fuzz_target(board_link SOURCE board_link_fuzz.cc DEPS riderless_plant_sim riderless_board)
 # The baseline parsers without the rest of riderless_bench (which links the bus): a fuzz build
 # then compiles no vendor code at all.
 riderless_fuzz_target(baselines SOURCE baselines_fuzz.cc
@@ -70,3 +72,10 @@ file(WRITE ${CMAKE_BINARY_DIR}/fuzz/seeds.txt "")
 foreach(entry IN LISTS _seeds)
   file(APPEND ${CMAKE_BINARY_DIR}/fuzz/seeds.txt "${entry}\n")
 endforeach()
+
+# The fuzzers themselves, a few seconds a target, in every test run (deploy/fuzz.sh builds
+# them with clang into build-fuzz/). It takes both cores, so CTest runs nothing beside it.
+if(RIDERLESS_BUILD_TESTS AND NOT RIDERLESS_FUZZ)
+  add_test(NAME fuzz_run COMMAND bash ${CMAKE_SOURCE_DIR}/deploy/fuzz.sh 6)
+  set_tests_properties(fuzz_run PROPERTIES LABELS fuzz PROCESSORS 2 TIMEOUT 1500)
+endif()

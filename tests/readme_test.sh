@@ -93,6 +93,13 @@ riderless security check /tmp/riderless-sec
 riderless run --security /tmp/riderless-sec
 EOF
     ;;
+    hardware) cat <<'EOF'
+riderless-board-emulator --pty /tmp/board --scenario paper-controlled --rt &
+riderless-controller --gains gains/schedules/paper-prototype.json --json --rt &
+riderless-plant --hardware /tmp/board --json --rt
+riderless run --scenario paper-controlled --hardware-emulator --rt --json
+EOF
+    ;;
     install) cat <<'EOF'
 cmake --install build --prefix /opt/riderless
 cpack --config build/CPackConfig.cmake -B build/package
@@ -101,7 +108,7 @@ EOF
     ;;
   esac
 }
-groups="quickstart pictures report swap bench security install"
+groups="quickstart pictures report swap bench security hardware install"
 
 case $group in
   coverage)
@@ -171,6 +178,30 @@ case $group in
     run 2 "riderless-plant --middleware fastdds --security /tmp/riderless-sec --scenario paper-controlled"
     expect_in "$tmp/err" "riderless-plant: --security: $perm: signature does not verify against the permissions CA"
     rm -rf /tmp/riderless-sec
+    ;;
+  hardware)
+    # The README's three terminals: the board emulator and the controller left running (as
+    # a reader's terminals would), the plant as the gateway in front; then the one command.
+    ln -s "$src/gains" gains
+    rm -f /tmp/board
+    while IFS= read -r cmd; do
+      case $cmd in
+        *'&')
+          bash -c "${cmd%&}" >"$tmp/bg.out" 2>"$tmp/bg.err" &
+          pids+=($!)
+          echo "ok: '$cmd' (running, pid $!)"
+          # the emulator makes the pty; the plant needs it there
+          for _ in $(seq 50); do [ -e /tmp/board ] && break; sleep 0.1; done
+          ;;
+        *) run 0 "$cmd"
+           expect_in "$tmp/out" '"fallen":false'
+           # the terminals' run is over: their controller is not the one command's
+           for p in "${pids[@]}"; do kill "$p" 2>/dev/null; wait "$p" 2>/dev/null; done
+           pids=()
+           ;;
+      esac
+    done < <(commands hardware)
+    expect_in "$tmp/out" '"board":{'
     ;;
   install)
     # `cmake --install`, as the README shows it, into a scratch root (DESTDIR): the

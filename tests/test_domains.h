@@ -61,6 +61,7 @@ enum TestDomain : int {
   kDomainHardwareUnplug = 130,
   kDomainHardwareWrongBaud = 131,
   kDomainHardwareRun = 132,
+  kDomainReadmeHardware = 133,  // tests/readme_test.sh hardware group (tests/CMakeLists.txt)
 };
 
 }  // namespace riderless::testing

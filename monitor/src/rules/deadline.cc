@@ -63,8 +63,13 @@ Level DeadlineRule::Worst() const {
 void DeadlineRule::StateStream(const bus::State& s, std::int64_t now, bool continuing) {
   std::int64_t gap = 0;
   std::int64_t jitter = 0;
+  // The state that ends a run is the plant's closing word, sent after its loop and stamped
+  // by it, not a sample of a period: its interval says nothing of the loop's timing (through
+  // a board it can lag the last frame by a period), so only its gap counts.
   if (continuing && s.sequence_number > last_seq_) {
     gap = static_cast<std::int64_t>(s.sequence_number - last_seq_ - 1);
+  }
+  if (continuing && s.sequence_number > last_seq_ && !s.run_ended) {
     const auto steps = static_cast<std::int64_t>(s.sequence_number - last_seq_);
     // Interval per step on the plant's clock, against the period.
     // Saturated: the stamps are whatever a sample says, and a signed overflow is undefined.

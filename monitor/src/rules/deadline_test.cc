@@ -49,6 +49,19 @@ TEST(MonitorDeadline, ThePlantsHandshakeIsNoGapInTheStateStream) {
   EXPECT_EQ(sim.Current(Rule::kDeadline, "state"), L::kOk);
 }
 
+TEST(MonitorDeadline, TheRunsClosingStateIsNoIntervalOfTheLoop) {
+  // Through a board, the plant's closing state can come a period after the last frame's
+  // (measured: 20.007 ms): not a deadline error of the loop. A late state inside the run is.
+  Sim sim;
+  sim.Steps(300, P{});
+  sim.Step(P{.state_jitter_ns = 10'007'000, .run_ended = true});
+  EXPECT_EQ(sim.Find(Rule::kDeadline, "state").size(), 0u) << sim.Dump();
+  Sim late;
+  late.Steps(300, P{});
+  late.Step(P{.state_jitter_ns = 10'007'000});
+  EXPECT_EQ(late.Current(Rule::kDeadline, "state"), L::kError) << late.Dump();
+}
+
 TEST(MonitorDeadline, SlowComputeIsReported) {
   Sim sim;
   sim.Steps(10, P{.compute_ns = 2'000'000});

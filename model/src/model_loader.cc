@@ -75,7 +75,7 @@ BicycleFile ParseBicycleFile(const std::string& json_text, const std::string& or
   json doc;
   try {
     doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number past double
     Fail(origin, std::string("not valid JSON (") + e.what() +
                      "); expected a bicycle parameter file, see model/README.md");
   }

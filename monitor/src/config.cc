@@ -125,7 +125,7 @@ void ApplyConfigJson(std::string_view text, std::string_view where, MonitorConfi
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number past double
     throw ConfigError(std::string(where) + ": not valid JSON (" + e.what() + ")");
   }
   Section top(j, std::string(where), "");

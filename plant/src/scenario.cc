@@ -189,7 +189,7 @@ Scenario ParseScenario(const std::string& text, const std::string& origin,
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number past double
     throw std::invalid_argument(origin + ": not valid JSON (" + e.what() +
                                 "); expected a scenario file, see plant/README.md");
   }

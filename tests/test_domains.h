@@ -68,6 +68,14 @@ enum TestDomain : int {
   kDomainOwnershipFreeze = 93,   // +pairing
   kDomainFailoverTime = 97,      // +pairing
   kDomainRunStandby = 101,
+
+  // Issue 15 (live view), explicit ids in its range 155..169.
+  kDomainLiveMetrics = 155,
+  kDomainLiveDashboard = 156,
+  kDomainEcho = 157,          // +vendor (2)
+  kDomainTopics = 159,
+  kDomainStockCyclone = 160,
+  kDomainServiceMetrics = 161,
 };
 
 }  // namespace riderless::testing

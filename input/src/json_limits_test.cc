@@ -75,3 +75,20 @@ TEST(JsonLimits, DescribeIsShortForAnyValue) {
 
 }  // namespace
 }  // namespace riderless::input
+
+TEST(ParseJson, EveryParserErrorIsARefusalNamingTheSource) {
+  using Json = nlohmann::json;
+  EXPECT_EQ(riderless::input::ParseJson<Json>("{\"a\": 1}", "f.json")["a"], 1);
+  // A syntax error, and a number past double's range (nlohmann's out_of_range, not a
+  // parse_error): both the same refusal.
+  for (const char* text : {"{\"a\": ", "{\"a\": 0.06e5892}"}) {
+    try {
+      (void)riderless::input::ParseJson<Json>(text, "f.json", "a test document");
+      ADD_FAILURE() << text << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind("f.json: not valid JSON (", 0), 0u) << m;
+      EXPECT_NE(m.find("; expected a test document"), std::string::npos) << m;
+    }
+  }
+}

@@ -72,13 +72,8 @@ BicycleFile ParseBicycleFile(const std::string& json_text, const std::string& or
                           .max_object_members = 256,
                           .max_string_length = 4096},
                          origin, "a bicycle parameter file within its limits, see model/README.md");
-  json doc;
-  try {
-    doc = json::parse(json_text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number past double
-    Fail(origin, std::string("not valid JSON (") + e.what() +
-                     "); expected a bicycle parameter file, see model/README.md");
-  }
+  const json doc = input::ParseJson<json>(
+      json_text, origin, "a bicycle parameter file, see model/README.md");
   if (!doc.is_object()) {
     Fail(origin, std::string("the top level is a JSON ") + doc.type_name() +
                      "; expected an object with the keys w, c, lambda, g, rR, mR, ...");

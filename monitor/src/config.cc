@@ -111,6 +111,7 @@ class Section {
 
 void ApplyConfigJson(std::string_view text, std::string_view where, MonitorConfig& c) {
   // Shape first (monitor/README.md, "Limits"): the format is depth 2, about 40 keys.
+  json j;
   try {
     input::CheckJsonLimits(text,
                            {.max_bytes = kMaxConfigBytes,
@@ -119,14 +120,9 @@ void ApplyConfigJson(std::string_view text, std::string_view where, MonitorConfi
                             .max_object_members = 256,
                             .max_string_length = 4096},
                            std::string(where), "a monitor config within its limits");
+    j = input::ParseJson<json>(text, std::string(where));
   } catch (const std::invalid_argument& e) {
     throw ConfigError(e.what());
-  }
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number past double
-    throw ConfigError(std::string(where) + ": not valid JSON (" + e.what() + ")");
   }
   Section top(j, std::string(where), "");
   if (const json* f = top.Object("format"); f != nullptr && *f != kFormat) {

@@ -186,13 +186,8 @@ Scenario ParseScenario(const std::string& text, const std::string& origin,
                           .max_object_members = 64,
                           .max_string_length = 4096},
                          origin, "a scenario file within its limits, see plant/README.md");
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number past double
-    throw std::invalid_argument(origin + ": not valid JSON (" + e.what() +
-                                "); expected a scenario file, see plant/README.md");
-  }
+  const json doc =
+      input::ParseJson<json>(text, origin, "a scenario file, see plant/README.md");
   if (!doc.is_object()) {
     throw std::invalid_argument(origin + ": the top level is a JSON " +
                                 std::string(doc.type_name()) + "; expected an object");

@@ -9,6 +9,7 @@
 /// does with the DOM is bounded (depth, sizes, total bytes).
 
 #include <cstddef>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -49,6 +50,22 @@ std::string Describe(const Json& value, std::size_t max_chars = 40) {
     s = std::string(value.type_name()) + " " + s;
   }
   return s;
+}
+
+/// The DOM of `text` (run CheckJsonLimits first), or std::invalid_argument
+///   "<source>: not valid JSON (<the parser's message>)[; expected <expected>]".
+/// Every exception the parser throws becomes that refusal: not only parse_error but also
+/// out_of_range, which nlohmann throws for a number past double's range ("1e999"; found by
+/// fuzzing after three readers had caught parse_error alone).
+template <class Json>
+Json ParseJson(std::string_view text, const std::string& source, std::string_view expected = {}) {
+  try {
+    return Json::parse(text);
+  } catch (const typename Json::exception& e) {
+    std::string message = source + ": not valid JSON (" + e.what() + ")";
+    if (!expected.empty()) message += "; expected " + std::string(expected);
+    throw std::invalid_argument(message);
+  }
 }
 
 }  // namespace riderless::input

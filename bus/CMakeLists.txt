@@ -6,6 +6,7 @@ riderless_library(riderless_bus
   SOURCES
     src/bus.cc
     src/options.cc
+    src/writer_gate.cc
     src/fastdds/fast_participant.cc
     src/cyclonedds/cyclone_participant.cc
     src/security_properties.cc

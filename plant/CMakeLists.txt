@@ -18,9 +18,21 @@ riderless_library(riderless_plant_sim
   DEPS riderless_model riderless_board riderless_stats nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_DEPS riderless_input)
 
+# Whose commands the plant applies (the writer in charge, its standbys, foreign writers): pure
+# logic over the bus's writer identities and gate, no participant.
+riderless_library(riderless_plant_ownership
+  SOURCES src/command_acceptance.cc
+  DEPS riderless_bus)
+
 riderless_executable(riderless-plant
   SOURCES src/plant_main.cc src/plant_service.cc src/hardware_service.cc src/bus_command_source.cc
-  DEPS riderless_plant_sim riderless_model riderless_bus riderless_process CLI11::CLI11 spdlog::spdlog)
+  DEPS riderless_plant_sim riderless_plant_ownership riderless_model riderless_bus
+    riderless_process CLI11::CLI11 spdlog::spdlog)
+
+riderless_test(command_acceptance_test
+  SOURCES src/command_acceptance_test.cc
+  DEPS riderless_plant_ownership
+  LABELS plant)
 
 # The board's firmware, emulated on a pty, in front of the simulated bicycle (no DDS).
 riderless_executable(riderless-board-emulator

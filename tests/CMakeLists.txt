@@ -15,6 +15,12 @@ target_link_libraries(bus_probe PRIVATE riderless_bus riderless_process nlohmann
 target_compile_options(bus_probe PRIVATE ${RIDERLESS_WARNINGS})
 set_target_properties(bus_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
+# Who owns the command topic, as a separate process sees it.
+add_executable(ownership_probe ownership_probe.cc)
+target_link_libraries(ownership_probe PRIVATE riderless_bus riderless_process nlohmann_json::nlohmann_json)
+target_compile_options(ownership_probe PRIVATE ${RIDERLESS_WARNINGS})
+set_target_properties(ownership_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
 riderless_test(cross_vendor_test
   SOURCES cross_vendor_test.cc
   DEPS riderless_test_support nlohmann_json::nlohmann_json
@@ -169,4 +175,14 @@ riderless_test(hardware_gateway_test
   LABELS realtime TIMEOUT 120 SERIAL)
 if(TARGET hardware_gateway_test)
   add_dependencies(hardware_gateway_test riderless riderless-board-emulator riderless-plant riderless-controller riderless-monitor)
+endif()
+
+# Command ownership: foreign commanders, a standby taking over from a killed or frozen
+# primary, every vendor pairing (issue 11).
+riderless_test(ownership_test
+  SOURCES ownership_test.cc
+  DEPS riderless_test_support riderless_bus nlohmann_json::nlohmann_json
+  LABELS realtime TIMEOUT 300 SERIAL)
+if(TARGET ownership_test)
+  add_dependencies(ownership_test riderless-plant riderless-controller ownership_probe)
 endif()

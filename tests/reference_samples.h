@@ -39,6 +39,11 @@ inline State Reference<State>(int i) {
   s.run_ended = (i % 2) == 1;
   s.link_lost = (i % 3) == 1;
   s.link_errors = 11u + static_cast<std::uint64_t>(i);
+  s.commander = "0110a1d6cc5d126db5243612.0000020" + std::to_string(i % 10);  // exactly 33
+  s.commander_source_id = 0xBEEF0000u + static_cast<std::uint32_t>(i);
+  s.commander_changes = 11u + static_cast<std::uint64_t>(i);
+  s.foreign_commands = 13u + static_cast<std::uint64_t>(i);
+  s.foreign_writer = std::string(40, 'f');  // exactly 40
   return s;
 }
 
@@ -57,6 +62,7 @@ inline Command Reference<Command>(int i) {
   c.speed_clamped = (i % 3) == 0;
   c.failsafe = (i % 4) == 1;
   c.schedule_id = "paper-prototype-" + std::to_string(i);
+  c.ownership_strength = -5 + i;
   return c;
 }
 

@@ -62,6 +62,13 @@ enum TestDomain : int {
   kDomainHardwareWrongBaud = 131,
   kDomainHardwareRun = 132,
   kDomainReadmeHardware = 133,  // tests/readme_test.sh hardware group (tests/CMakeLists.txt)
+
+  // Issue 11's range, 85–104 (explicit values while engineers work in parallel).
+  kDomainOwnershipForeign = 85,  // +pairing
+  kDomainOwnershipKill = 89,     // +pairing
+  kDomainOwnershipFreeze = 93,   // +pairing
+  kDomainFailoverTime = 97,      // +pairing
+  kDomainRunStandby = 101,
 };
 
 }  // namespace riderless::testing

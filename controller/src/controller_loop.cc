@@ -31,6 +31,7 @@ ControllerLoop::ControllerLoop(ControllerLoopOptions options, ControllerInterfac
     : options_(options), law_(law), inputs_(inputs), outputs_(outputs) {
   cmd_.bicycle_id = options_.bicycle_id;
   cmd_.source_id = options_.source_id;
+  cmd_.ownership_strength = options_.ownership_strength;
 }
 
 std::optional<PlantFacts> ControllerLoop::plant() const {

@@ -45,10 +45,24 @@ int main(int argc, char** argv) {
     app.add_option("--inject-delay-us", o.inject_delay_us,
                    "test aid: hold each command back this long (to exercise deadline alarms)")
         ->check(CLI::Range(0, 1'000'000));
+    bool standby = false;
+    auto* strength = app.add_option(
+        "--strength", o.ownership_strength,
+        "DDS OWNERSHIP_STRENGTH of this controller's commands: of several controllers for one "
+        "bicycle the plant takes the strongest alive one's (README, \"Failover\")");
+    strength->capture_default_str();
+    app.add_flag("--standby", standby,
+                 "hot standby: compute every period like the primary, with strength " +
+                     std::to_string(controller::kStandbyStrength) +
+                     " (below the primary's default " +
+                     std::to_string(controller::kPrimaryStrength) +
+                     "), so the plant takes over these commands when the primary stops")
+        ->excludes(strength);
     process::AddRealtimeOptions(app, o.rt, "the control loop");
     app.add_flag("--json", o.json, "print the end-of-run summary as one JSON object on stdout");
     process::ParseOrExit(app, argc, argv);
     if (o.gains_path.empty()) o.gains_path = process::DataFile("gains/schedules/paper-prototype.json");
+    if (standby) o.ownership_strength = controller::kStandbyStrength;
 
     controller::ScheduleLoader loader(model::LoadModel(model_spec));
     controller::ControllerNode node(o, std::move(loader));

@@ -32,7 +32,7 @@ ControllerNode::ControllerNode(ControllerOptions options, ScheduleLoader loader)
   // Only this bicycle's states and pushes reach the readers: on a domain of many bicycles
   // the 10 ms loop wakes for its own states alone.
   states_ = participant_->CreateReader<bus::State>({options_.bicycle_id});
-  commands_ = participant_->CreateWriter<bus::Command>();
+  commands_ = participant_->CreateWriter<bus::Command>({options_.ownership_strength});
   pushes_ = participant_->CreateReader<bus::GainSchedule>({options_.bicycle_id});
   acks_ = participant_->CreateWriter<bus::GainScheduleAck>();
   loop_inputs_ = std::make_unique<BusLoopInputs>(*states_);
@@ -40,6 +40,7 @@ ControllerNode::ControllerNode(ControllerOptions options, ScheduleLoader loader)
   loop_ = std::make_unique<ControllerLoop>(
       ControllerLoopOptions{.bicycle_id = options_.bicycle_id,
                             .source_id = source_id_,
+                            .ownership_strength = options_.ownership_strength,
                             .period_ns = std::chrono::nanoseconds(bus::kControlPeriod).count(),
                             .failsafe_periods = options_.failsafe_periods,
                             .inject_delay_ns = options_.inject_delay_us * 1000},
@@ -190,6 +191,9 @@ void ControllerNode::RealtimeLoop() {
 
 int ControllerNode::Run() {
   process::InstallShutdownHandlers();
+  spdlog::info("controller of bicycle {}: source_id {}, OWNERSHIP_STRENGTH {} ({})",
+               options_.bicycle_id, source_id_, options_.ownership_strength,
+               options_.ownership_strength >= kPrimaryStrength ? "primary" : "standby");
   if (!options_.gains_path.empty()) {
     SubmitFile(options_.gains_path);
     std::lock_guard lock(loader_mutex_);
@@ -223,7 +227,9 @@ int ControllerNode::Run() {
 nlohmann::json ControllerNode::Summary() const {
   std::lock_guard lock(loader_mutex_);
   const ControllerLoopStats& st = loop_->stats();
-  return {{"states", st.states.load()},
+  return {{"ownership_strength", options_.ownership_strength},
+          {"role", options_.ownership_strength >= kPrimaryStrength ? "primary" : "standby"},
+          {"states", st.states.load()},
           {"commands", st.commands.load()},
           {"commands_dropped", st.commands_dropped.load()},
           {"saturated_commands", st.saturated.load()},

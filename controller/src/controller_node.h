@@ -22,6 +22,11 @@
 
 namespace riderless::controller {
 
+/// OWNERSHIP_STRENGTH of the command writer: a primary's by default, a standby's with
+/// --standby. Any two controllers of one bicycle differ (equal ones are ranked by GUID).
+inline constexpr std::int32_t kPrimaryStrength = 100;
+inline constexpr std::int32_t kStandbyStrength = 50;
+
 struct ControllerOptions {
   bus::BusOptions bus;
   std::uint32_t bicycle_id = 1;
@@ -33,6 +38,7 @@ struct ControllerOptions {
   std::int64_t inject_delay_us = 0;  ///< test aid: delay each command by this much
   bool json = false;
   process::RealtimeRequest rt;     ///< for the real-time loop's thread
+  std::int32_t ownership_strength = kPrimaryStrength;
 };
 
 class ControllerNode {

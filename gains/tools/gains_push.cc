@@ -1,11 +1,13 @@
 #include "gains_push.h"
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <memory>
 #include <random>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -24,6 +26,7 @@ struct PushArgs {
   double timeout_s = 10;
   bool force = false;
   bool json = false;
+  int controllers = 1;  ///< acknowledgements (from distinct controllers) to wait for
 };
 
 int Push(const PushArgs& a) {
@@ -67,11 +70,18 @@ int Push(const PushArgs& a) {
     std::cerr << "riderless-gains push: the middleware refused the sample\n";
     return 3;
   }
+  // Each controller of the bicycle (a primary and its standbys) answers for itself: its
+  // source_id and the schedule it holds afterwards.
   bus::GainScheduleAck ack;
-  while (Clock::now() < end) {
+  std::vector<std::uint32_t> answered;
+  bool all_accepted = true;
+  while (Clock::now() < end && static_cast<int>(answered.size()) < a.controllers) {
     if (!acks->Wait(std::chrono::milliseconds(50))) continue;
     while (acks->Take(ack)) {
       if (ack.request_id != msg.request_id || ack.bicycle_id != a.bicycle_id) continue;
+      if (std::find(answered.begin(), answered.end(), ack.source_id) != answered.end()) continue;
+      answered.push_back(ack.source_id);
+      all_accepted = all_accepted && ack.accepted;
       if (a.json) {
         std::cout << nlohmann::json{{"request_id", ack.request_id},
                                     {"schedule_id", ack.schedule_id.str()},
@@ -83,17 +93,22 @@ int Push(const PushArgs& a) {
                   << std::endl;
       } else if (ack.accepted) {
         std::cout << "accepted: schedule " << ack.schedule_id.view() << " is active on bicycle "
-                  << a.bicycle_id << "\n";
+                  << a.bicycle_id;
+        if (a.controllers > 1) std::cout << " (controller " << ack.source_id << ")";
+        std::cout << "\n";
       } else {
-        std::cout << "rejected: " << ack.reason.view() << "\n"
+        std::cout << "rejected";
+        if (a.controllers > 1) std::cout << " by controller " << ack.source_id;
+        std::cout << ": " << ack.reason.view() << "\n"
                   << "still active: " << ack.active_schedule_id.view() << "\n";
       }
-      return ack.accepted ? 0 : 1;
+      if (static_cast<int>(answered.size()) == a.controllers) break;
     }
   }
-  std::cerr << "riderless-gains push: no acknowledgement from a controller of bicycle "
-            << a.bicycle_id << " on domain " << a.bus.domain_id << " within " << a.timeout_s
-            << " s\n";
+  if (static_cast<int>(answered.size()) == a.controllers) return all_accepted ? 0 : 1;
+  std::cerr << "riderless-gains push: " << answered.size() << " of " << a.controllers
+            << " acknowledgement(s) from the controllers of bicycle " << a.bicycle_id
+            << " on domain " << a.bus.domain_id << " within " << a.timeout_s << " s\n";
   return 3;
 }
 
@@ -113,7 +128,13 @@ void AddPushCommand(CLI::App& app, Action* action) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_flag("--force", args->force, "send even if the file fails the local parse");
-  cmd->add_flag("--json", args->json, "print the acknowledgement as one JSON object");
+  cmd->add_flag("--json", args->json,
+                "print each acknowledgement as one JSON object (a line per controller)");
+  cmd->add_option("--controllers", args->controllers,
+                  "wait for this many controllers' acknowledgements (a primary and its "
+                  "standbys: each says which schedule it holds)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   cmd->callback([args, action] { *action = [args] { return Push(*args); }; });
 }
 

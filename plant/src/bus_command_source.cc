@@ -11,8 +11,9 @@ BusCommandSource::BusCommandSource(bus::Participant& participant, const Plant& p
                                    double actuator_limit, CommandDeadline deadline,
                                    std::uint32_t source_id)
     : states_(participant.CreateWriter<bus::State>()),
-      // Only this bicycle's commands: the period's wait wakes for its own controller alone.
-      commands_(participant.CreateReader<bus::Command>({bicycle_id})),
+      // Only this bicycle's commands, and of those only the writers the gate lets through
+      // (where the middleware can, before they can own the command instance).
+      commands_(participant.CreateReader<bus::Command>({bicycle_id, &gate_})),
       plant_(plant),
       deadline_(deadline) {
   out_.bicycle_id = bicycle_id;
@@ -38,6 +39,22 @@ void BusCommandSource::Publish(const PlantState& s, std::uint64_t sequence) {
   out_.commands_rejected = rejected_;
   out_.link_lost = s.link_lost;
   out_.link_errors = s.link_errors;
+  if (!(acceptance_.commander() == published_commander_)) {
+    published_commander_ = acceptance_.commander();
+    out_.commander = published_commander_.known() ? published_commander_.Chars().data() : "";
+  }
+  out_.commander_source_id = acceptance_.commander_source_id();
+  out_.commander_changes = acceptance_.takeovers();
+  if (const std::uint64_t f = acceptance_.foreign_commands(); f != published_foreign_) {
+    published_foreign_ = f;
+    for (const auto& h : gate_.HeldWriters()) {
+      if (h.hostile) {
+        out_.foreign_writer = h.writer.Chars().data();
+        break;
+      }
+    }
+  }
+  out_.foreign_commands = published_foreign_;
   states_->Write(out_);
   state_written_ns_ = bus::MonotonicNowNs();
 }
@@ -55,6 +72,7 @@ void BusCommandSource::SetCommandLegs(const bus::Command& c, std::int64_t taken_
 CommandSample BusCommandSource::Command(const PlantState& state) {
   if (period_start_ns_ == 0) period_start_ns_ = bus::MonotonicNowNs();
   const std::uint64_t seq = state.period;
+  period_ = seq;
   Publish(state, seq);
   if (deadline_.uncontrolled) return {CommandSample::Status::kFresh, 0.0, 0.0};
   const std::int64_t until =
@@ -68,8 +86,7 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
   result.legs.state_out_us = static_cast<double>(state_written_ns_ - period_start_ns_) / 1e3;
   result.period_start_ns = period_start_ns_;
   while (!fresh) {
-    while (commands_->Take(in_)) {
-      if (in_.bicycle_id != out_.bicycle_id) continue;
+    while (TakeAccepted()) {
       // A failsafe command from a controller that lost us answers no state.
       if (in_.state_sequence_number == seq && in_.state_sample_time_ns == period_start_ns_ &&
           !in_.failsafe) {
@@ -91,6 +108,7 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
     if (now >= until) break;
     commands_->Wait(std::chrono::nanoseconds(until - now));
   }
+  acceptance_.EndPeriod();
   if (fresh) {
     result.status = CommandSample::Status::kFresh;
     last_latency_ns_ = arrival - period_start_ns_;
@@ -110,11 +128,12 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
   return result;
 }
 
-bool BusCommandSource::Handshake(const PlantState& initial, std::int64_t timeout_ns) {
+bool BusCommandSource::Handshake(const PlantState& initial, std::int64_t timeout_ns,
+                                 std::int64_t settle_ns) {
   // State 0, the initial state, published once a period until a controller answers it. The
   // run then starts with state 0 again (a controller answers a repeated 0 as new), so the
   // handshake looks to everyone like the run's first period, repeated.
-  const std::int64_t end = bus::MonotonicNowNs() + timeout_ns;
+  std::int64_t end = bus::MonotonicNowNs() + timeout_ns;
   bool answered = false;
   while (!answered && bus::MonotonicNowNs() < end) {
     period_start_ns_ = bus::MonotonicNowNs();
@@ -122,16 +141,51 @@ bool BusCommandSource::Handshake(const PlantState& initial, std::int64_t timeout
     const std::int64_t until = std::min(end, period_start_ns_ + deadline_.period_ns);
     while (!answered && bus::MonotonicNowNs() < until) {
       if (!commands_->Wait(std::chrono::nanoseconds(until - bus::MonotonicNowNs()))) continue;
-      while (commands_->Take(in_)) {
+      while (TakeAccepted()) {
         // Any of the handshake's states will do: a controller slower than a period still
         // proves the loop is closed (and its lateness is then counted in the run).
-        answered = answered || (in_.bicycle_id == out_.bicycle_id && !in_.failsafe &&
-                                in_.state_sequence_number == 0);
+        if (!in_.failsafe && in_.state_sequence_number == 0 && !answered) {
+          answered = true;
+          end = std::min(end, bus::MonotonicNowNs() + settle_ns);
+        }
       }
     }
   }
+  // Settling may have ended early on the timeout: answered is what counts.
+  while (bus::MonotonicNowNs() < end) {
+    period_start_ns_ = bus::MonotonicNowNs();
+    Publish(initial, 0);
+    std::this_thread::sleep_for(std::chrono::nanoseconds(deadline_.period_ns));
+    while (TakeAccepted()) {
+    }
+  }
+  acceptance_.EndHandshake();
   period_start_ns_ = 0;
   return answered;
+}
+
+bool BusCommandSource::TakeAccepted() {
+  while (commands_->Take(in_, info_)) {
+    if (in_.bicycle_id != out_.bicycle_id) continue;
+    // Where the middleware tells the writer's strength (Cyclone DDS), that one; else the one
+    // the command declares (Fast DDS 2.9 does not tell).
+    const std::int32_t strength = info_.ownership_strength.value_or(in_.ownership_strength);
+    const std::uint64_t before = acceptance_.takeovers();
+    if (!acceptance_.Accept(info_.writer, strength, in_.source_id)) continue;
+    if (acceptance_.takeovers() != before) NoteTakeover(period_);
+    return true;
+  }
+  return false;
+}
+
+void BusCommandSource::NoteTakeover(std::uint64_t period) {
+  if (takeovers_seen_ < kMaxTakeovers) {
+    takeovers_[takeovers_seen_] = {period, period_start_ns_, acceptance_.commander(),
+                                   acceptance_.commander_source_id(),
+                                   acceptance_.commander_strength()};
+  }
+  ++takeovers_seen_;
+  takeovers_seen_atomic_.store(takeovers_seen_, std::memory_order_relaxed);
 }
 
 void BusCommandSource::PublishFinal(const PlantState& state, std::int64_t sample_time_ns) {

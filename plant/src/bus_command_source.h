@@ -3,11 +3,15 @@
 // The plant's side of the bus: each period publish the State, then take the Command that
 // answers it. Private to plant/ (riderless-plant's realtime and lockstep modes).
 
+#include <algorithm>
+#include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
 
 #include "riderless/bus/bus.h"
+#include "riderless/plant/command_acceptance.h"
 #include "riderless/plant/command_source.h"
 #include "riderless/plant/plant_interface.h"
 
@@ -42,8 +46,21 @@ class BusCommandSource final : public CommandSource {
 
   /// Before the run: publish the initial state until a controller answers it (true), or
   /// `timeout_ns` passes (false). Proves discovery complete both ways, which "matched"
-  /// alone does not across vendors.
-  bool Handshake(const PlantState& initial, std::int64_t timeout_ns);
+  /// alone does not across vendors. After the first answer it goes on for `settle_ns`, so
+  /// that of a primary and a standby the plant closes the loop with the stronger one even
+  /// when it discovered the standby first; the writer whose answer came last is in charge.
+  bool Handshake(const PlantState& initial, std::int64_t timeout_ns,
+                 std::int64_t settle_ns = 500'000'000);
+
+  /// A change of the controller in charge after the handshake.
+  struct Takeover {
+    std::uint64_t period;
+    std::int64_t period_start_ns;
+    bus::WriterId writer;
+    std::uint32_t source_id;
+    std::int32_t strength;
+  };
+  static constexpr std::size_t kMaxTakeovers = 256;  ///< kept for the summary (more are counted)
 
   /// After the run: the last state (e.g. fallen), with run_ended set, so listeners see how it
   /// ended and know that no command is expected any more; stamped with the time it is the
@@ -53,6 +70,14 @@ class BusCommandSource final : public CommandSource {
   /// Commands whose torque the plant refused (non-finite or implausible), for the State.
   void CountRejected() { ++rejected_; }
   std::uint64_t late() const { return late_; }
+  const CommandAcceptance& acceptance() const { return acceptance_; }
+  /// The takeovers so far (the first kMaxTakeovers). Read by the loop's thread, or after it.
+  const Takeover* takeovers(std::size_t& n) const {
+    n = std::min<std::size_t>(takeovers_seen_, kMaxTakeovers);
+    return takeovers_.data();
+  }
+  /// Takeovers, for other threads (relaxed: for reporting).
+  std::uint64_t takeovers_count() const { return takeovers_seen_atomic_.load(std::memory_order_relaxed); }
   std::uint64_t missing() const { return missing_; }
   /// The start time of the current period (the State's sample time), CLOCK_MONOTONIC ns.
   void SetPeriodStart(std::int64_t t_ns) { period_start_ns_ = t_ns; }
@@ -64,8 +89,22 @@ class BusCommandSource final : public CommandSource {
   static void SetCommandLegs(const bus::Command& c, std::int64_t taken_ns,
                              CommandSample::Legs& legs);
 
+  /// Takes the commands of this period's reader, judged by the acceptance; true if one was
+  /// applicable (it is in `in_`).
+  bool TakeAccepted();
+  void NoteTakeover(std::uint64_t period);
+
+  bus::WriterGate gate_;  // before the reader, whose filter uses it
+  CommandAcceptance acceptance_{gate_};
   std::unique_ptr<bus::Writer<bus::State>> states_;
   std::unique_ptr<bus::Reader<bus::Command>> commands_;
+  bus::SampleInfo info_;
+  bus::WriterId published_commander_;
+  std::uint64_t published_foreign_ = 0;
+  std::array<Takeover, kMaxTakeovers> takeovers_{};
+  std::uint64_t takeovers_seen_ = 0;
+  std::uint64_t period_ = 0;  // of the current Command() call
+  std::atomic<std::uint64_t> takeovers_seen_atomic_{0};
   const Plant& plant_;
   CommandDeadline deadline_;
   bus::State out_;

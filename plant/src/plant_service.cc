@@ -27,6 +27,78 @@ timespec ToTimespec(std::int64_t ns) {
   return {static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
 }
 
+// Says, off the real-time path, what the loop only counted: a foreign writer once (when it is
+// first marked hostile) and every change of the controller in charge.
+class OwnershipReporter {
+ public:
+  explicit OwnershipReporter(const BusCommandSource& source) : source_(source) {}
+  void Report() {
+    const bus::WriterGate& gate = source_.acceptance().gate();
+    for (const auto& h : gate.HeldWriters()) {
+      if (!h.hostile || Said(h.writer)) continue;
+      spdlog::error("foreign commander {} claims OWNERSHIP_STRENGTH {} over the controller in "
+                    "charge ({}): its commands are counted (foreign_commands), never applied. "
+                    "A controller restarted while its standby is in charge must be restarted "
+                    "with --standby",
+                    h.writer.ToString(), h.strength, source_.acceptance().commander_strength());
+      said_[said_n_++ % said_.size()] = h.writer;
+    }
+    if (const std::uint64_t n = source_.takeovers_count(); n != takeovers_said_) {
+      std::size_t kept = 0;
+      const BusCommandSource::Takeover* t = source_.takeovers(kept);
+      for (std::uint64_t i = takeovers_said_; i < n && i < kept; ++i) {
+        spdlog::warn("controller {} (source_id {}) took charge at period {}: the one in charge "
+                     "missed a period",
+                     t[i].writer.ToString(), t[i].source_id, t[i].period);
+      }
+      takeovers_said_ = n;
+    }
+  }
+
+ private:
+  bool Said(const bus::WriterId& w) const {
+    for (const auto& s : said_) {
+      if (s == w) return true;
+    }
+    return false;
+  }
+  const BusCommandSource& source_;
+  std::array<bus::WriterId, bus::WriterGate::kCapacity> said_{};
+  std::size_t said_n_ = 0;
+  std::uint64_t takeovers_said_ = 0;
+};
+
+nlohmann::json OwnershipSummary(const BusCommandSource& source) {
+  const CommandAcceptance& a = source.acceptance();
+  nlohmann::json foreign = nlohmann::json::array();
+  nlohmann::json standing_by = nlohmann::json::array();
+  for (const auto& h : a.gate().HeldWriters()) {
+    if (h.samples == 0) continue;
+    nlohmann::json j = {{"writer", h.writer.ToString()}, {"strength", h.strength},
+                        {"commands", h.samples}};
+    (h.hostile ? foreign : standing_by).push_back(std::move(j));
+  }
+  std::size_t n = 0;
+  const BusCommandSource::Takeover* t = source.takeovers(n);
+  nlohmann::json takeovers = nlohmann::json::array();
+  for (std::size_t i = 0; i < n; ++i) {
+    takeovers.push_back({{"period", t[i].period},
+                         {"period_start_ns", t[i].period_start_ns},
+                         {"writer", t[i].writer.ToString()},
+                         {"source_id", t[i].source_id},
+                         {"strength", t[i].strength}});
+  }
+  return {{"foreign_commands", a.foreign_commands()},
+          {"foreign_writers", foreign},
+          {"held_commands", {{"standing_by", standing_by},
+                             {"unnamed", a.gate().held_unlisted()}}},
+          {"commander", {{"writer", a.commander().ToString()},
+                         {"source_id", a.commander_source_id()},
+                         {"strength", a.commander_strength()}}},
+          {"commander_changes", a.takeovers()},
+          {"takeovers", takeovers}};
+}
+
 }  // namespace
 
 nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
@@ -43,6 +115,12 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   process::Watchdog watchdog;
   watchdog.Ready(o.controlled ? "on the bus, waiting for a controller" : "on the bus");
 
+  if (o.controlled && o.bus.middleware == bus::Middleware::kFastDds) {
+    spdlog::info("Fast DDS 2.9 cannot hold a command writer back before its ownership "
+                 "arbitration: a participant declaring a higher OWNERSHIP_STRENGTH than the "
+                 "controller can starve this plant of commands (it cannot steer it); a Cyclone "
+                 "DDS plant holds such writers back (README, \"Failover\")");
+  }
   if (o.controlled) {
     spdlog::info("waiting up to {:.0f} s for a controller on domain {} ({})",
                  o.wait_for_controller_s, o.bus.domain_id, bus::ToString(o.bus.middleware));
@@ -52,7 +130,9 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
                                " s: is riderless-controller running on domain " +
                                std::to_string(o.bus.domain_id) + " with a matching --bicycle-id?");
     }
-    spdlog::info("controller answered; starting the run");
+    const CommandAcceptance& a = source.acceptance();
+    spdlog::info("controller {} (source_id {}, strength {}) answered; starting the run",
+                 a.commander().ToString(), a.commander_source_id(), a.commander_strength());
   }
 
   std::unique_ptr<Recorder> recorder;
@@ -68,8 +148,10 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   std::atomic<bool> finished{false};
   std::thread reporter([&] {
     std::uint64_t said = 0;
+    OwnershipReporter ownership(source);
     while (!finished.load()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      ownership.Report();
       if (const auto b = bursts.load(); b != said) {
         spdlog::warn("{} burst(s) of rejected steering commands (non-finite or |u| > {} N·m): "
                      "the last valid torque was held",
@@ -139,6 +221,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
     out["period_jitter_us"] = wake_jitter.ToJson();
     out["period_overruns"] = overruns;
   }
+  if (o.controlled) out.update(OwnershipSummary(source));
   return out;
 }
 

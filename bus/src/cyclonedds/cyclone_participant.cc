@@ -4,9 +4,12 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+#include <array>
+#include <atomic>
 #include <cstring>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <unordered_map>
 
 #include "../backends.h"
@@ -57,6 +60,11 @@ struct Cyclone<State> {
     v.run_ended = m.run_ended;
     v.link_lost = m.link_lost;
     v.link_errors = m.link_errors;
+    CopyOut(m.commander, v.commander);
+    v.commander_source_id = m.commander_source_id;
+    v.commander_changes = m.commander_changes;
+    v.foreign_commands = m.foreign_commands;
+    CopyOut(m.foreign_writer, v.foreign_writer);
   }
   static void FromVendor(const Vendor& v, State& m) {
     m.bicycle_id = v.bicycle_id;
@@ -79,6 +87,11 @@ struct Cyclone<State> {
     m.run_ended = v.run_ended;
     m.link_lost = v.link_lost;
     m.link_errors = v.link_errors;
+    CopyIn(v.commander, m.commander);
+    m.commander_source_id = v.commander_source_id;
+    m.commander_changes = v.commander_changes;
+    m.foreign_commands = v.foreign_commands;
+    CopyIn(v.foreign_writer, m.foreign_writer);
   }
 };
 
@@ -99,6 +112,7 @@ struct Cyclone<Command> {
     v.speed_clamped = m.speed_clamped;
     v.failsafe = m.failsafe;
     CopyOut(m.schedule_id, v.schedule_id);
+    v.ownership_strength = m.ownership_strength;
   }
   static void FromVendor(const Vendor& v, Command& m) {
     m.bicycle_id = v.bicycle_id;
@@ -113,6 +127,7 @@ struct Cyclone<Command> {
     m.speed_clamped = v.speed_clamped;
     m.failsafe = v.failsafe;
     CopyIn(v.schedule_id, m.schedule_id);
+    m.ownership_strength = v.ownership_strength;
   }
 };
 
@@ -225,6 +240,7 @@ dds_qos_t* MakeQos(const TopicQos& q) {
                                : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.history_depth);
   if (q.deadline.count() > 0) dds_qset_deadline(qos, q.deadline.count());
+  dds_qset_ownership(qos, q.exclusive_ownership ? DDS_OWNERSHIP_EXCLUSIVE : DDS_OWNERSHIP_SHARED);
   // Plain CDR only: Fast DDS 2.9 never delivers XCDR2 from Cyclone (dds-notes.md).
   const dds_data_representation_id_t xcdr1[] = {DDS_DATA_REPRESENTATION_XCDR1};
   dds_qset_data_representation(qos, 1, xcdr1);
@@ -239,8 +255,9 @@ using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
 template <typename T>
 class CycloneWriter final : public Writer<T> {
  public:
-  CycloneWriter(dds_entity_t participant, dds_entity_t topic) {
+  CycloneWriter(dds_entity_t participant, dds_entity_t topic, const WriterOptions& o) {
     QosPtr qos(MakeQos(Topic<T>::kSpec.qos));
+    dds_qset_ownership_strength(qos.get(), o.ownership_strength);
     dds_entity_t w = dds_create_writer(participant, topic, qos.get(), nullptr);
     Check(w, "creating the writer of " + std::string(Topic<T>::kSpec.name));
     writer_ = Entity(w);
@@ -267,23 +284,106 @@ class CycloneWriter final : public Writer<T> {
   typename Cyclone<T>::Vendor vendor_{};
 };
 
+// A matched writer as this reader knows it.
+struct Publication {
+  WriterId writer;
+  std::int32_t strength = 0;
+};
+
+// Cyclone names a sample's writer by a local instance handle; its GUID and strength come from
+// the matched-publication data, which allocates. So each writer is looked up once (by Take,
+// or by Resolve() off the real-time path for writers the gate held back before anyone took
+// their samples) and kept here; the receive threads' filter reads the table without locks.
+class PublicationTable {
+ public:
+  static constexpr std::size_t kCapacity = 16;
+
+  // Lock-free; an empty Publication when `handle` is not in the table.
+  const Publication& Peek(dds_instance_handle_t handle) const {
+    for (const Entry& e : entries_) {
+      if (e.handle.load(std::memory_order_acquire) == handle && handle != 0) return e.pub;
+    }
+    return unknown_;
+  }
+  // Peek, or look it up now (one allocation per new writer).
+  const Publication& Find(dds_entity_t reader, dds_instance_handle_t handle) {
+    const Publication& p = Peek(handle);
+    if (&p != &unknown_ || handle == 0) return p;
+    return Insert(reader, handle);
+  }
+  // The filter met a writer it could not name: remember it for Resolve().
+  void Unnamed(dds_instance_handle_t handle) {
+    for (auto& u : unnamed_) {
+      dds_instance_handle_t zero = 0;
+      if (u.load(std::memory_order_relaxed) == handle) return;
+      if (u.compare_exchange_strong(zero, handle)) return;
+    }
+  }
+  // Names every writer matched now, and those the filter met unnamed.
+  void Resolve(dds_entity_t reader) {
+    for (auto& u : unnamed_) {
+      const dds_instance_handle_t h = u.exchange(0);
+      if (h != 0) Find(reader, h);
+    }
+    dds_instance_handle_t matched[kCapacity];
+    const dds_return_t n = dds_get_matched_publications(reader, matched, kCapacity);
+    for (dds_return_t i = 0; i < n && i < static_cast<dds_return_t>(kCapacity); ++i) {
+      Find(reader, matched[i]);
+    }
+  }
+
+ private:
+  struct Entry {
+    std::atomic<dds_instance_handle_t> handle{0};
+    Publication pub;
+  };
+  const Publication& Insert(dds_entity_t reader, dds_instance_handle_t handle) {
+    std::lock_guard lock(mutex_);
+    if (const Publication& p = Peek(handle); &p != &unknown_) return p;
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, handle);
+    if (ep == nullptr) return unknown_;  // gone already
+    Entry& e = entries_[next_++ % kCapacity];  // the oldest goes when full
+    e.handle.store(0, std::memory_order_release);
+    std::memcpy(e.pub.writer.guid.data(), ep->key.v, 16);
+    int32_t strength = 0;
+    if (ep->qos != nullptr && dds_qget_ownership_strength(ep->qos, &strength)) {
+      e.pub.strength = strength;
+    } else {
+      e.pub.strength = 0;
+    }
+    dds_builtintopic_free_endpoint(ep);
+    e.handle.store(handle, std::memory_order_release);
+    return e.pub;
+  }
+
+  std::array<Entry, kCapacity> entries_;
+  std::array<std::atomic<dds_instance_handle_t>, 8> unnamed_{};
+  std::size_t next_ = 0;
+  std::mutex mutex_;
+  Publication unknown_;
+};
+
 template <typename T>
 class CycloneReader final : public Reader<T> {
  public:
-  CycloneReader(dds_entity_t participant, dds_entity_t topic, const ReaderFilter& filter) {
-    if (filter.bicycle_id) {
+  CycloneReader(dds_entity_t participant, dds_entity_t topic, const ReaderFilter& filter)
+      : filter_{filter.bicycle_id.value_or(0), filter.bicycle_id.has_value(), filter.writers,
+                &writers_} {
+    if (filter.bicycle_id || filter.writers != nullptr) {
       // A topic entity of this reader's own carries the filter (Cyclone filters per topic
       // entity, in the receive path, before the reader's cache).
-      bicycle_id_ = *filter.bicycle_id;
       const std::string name(Topic<T>::kSpec.name);
       dds_entity_t t =
           dds_create_topic(participant, Cyclone<T>::Descriptor(), name.c_str(), nullptr, nullptr);
       Check(t, "creating a filtered topic entity for " + std::string(Topic<T>::kSpec.name));
       own_topic_ = Entity(t);
       dds_topic_filter f{};
-      f.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
-      f.f.sample_arg = &CycloneReader::IsOurBicycle;
-      f.arg = &bicycle_id_;
+      // Cyclone checks ownership, then this filter (dds_rhc_default.c, inst_accepts_sample),
+      // and only a sample that passes both makes its writer the instance's owner: a writer
+      // the gate holds back never owns the instance here.
+      f.mode = DDS_TOPIC_FILTER_SAMPLE_SAMPLEINFO_ARG;
+      f.f.sample_sampleinfo_arg = &CycloneReader::Accepts;
+      f.arg = &filter_;
       Check(dds_set_topic_filter_extended(t, &f),
             "setting the bicycle filter on " + std::string(Topic<T>::kSpec.name));
       topic = t;
@@ -298,8 +398,24 @@ class CycloneReader final : public Reader<T> {
     Check(ws, "creating a waitset");
     waitset_ = Entity(ws);
     Check(dds_waitset_attach(ws, cond, 0), "attaching the read condition");
+    if (filter.writers != nullptr) {
+      filter.writers->SetAheadOfOwnership(true);
+      // The gate's filter must know a writer before its first sample arrives, or it holds
+      // that writer back as unnamed: name each as it matches, on a thread of the reader's own
+      // (the lookup allocates and takes the reader's lock, so neither the filter, which runs
+      // on a receive thread, nor Take, on the real-time one, may do it).
+      resolver_ = std::thread([this] { ResolveWriters(); });
+    }
+  }
+  ~CycloneReader() override {
+    stop_.store(true);
+    if (resolver_.joinable()) resolver_.join();
   }
   bool Take(T& out) override {
+    SampleInfo ignored;
+    return Take(out, ignored);
+  }
+  bool Take(T& out, SampleInfo& si) override {
     // Loaned samples: Cyclone keeps the loan buffer, so a steady state allocates nothing.
     for (;;) {
       void* samples[1] = {nullptr};
@@ -310,6 +426,10 @@ class CycloneReader final : public Reader<T> {
       if (valid) {
         Cyclone<T>::FromVendor(*static_cast<const typename Cyclone<T>::Vendor*>(samples[0]),
                                out);
+        const Publication& pub = writers_.Find(reader_.get(), info.publication_handle);
+        si.writer = pub.writer;
+        si.ownership_strength.reset();
+        if (pub.writer.known()) si.ownership_strength = pub.strength;
       }
       dds_return_loan(reader_.get(), samples, n);
       if (valid) return true;  // else a dispose/unregister notification: skip it
@@ -319,6 +439,7 @@ class CycloneReader final : public Reader<T> {
     return dds_waitset_wait(waitset_.get(), nullptr, 0, timeout.count()) > 0;
   }
   ReaderStatus Status() override {
+    writers_.Resolve(reader_.get());
     dds_subscription_matched_status_t sm{};
     if (dds_get_subscription_matched_status(reader_.get(), &sm) == DDS_RETCODE_OK) {
       status_.matched_writers = static_cast<std::int32_t>(sm.current_count);
@@ -345,12 +466,37 @@ class CycloneReader final : public Reader<T> {
   }
 
  private:
-  static bool IsOurBicycle(const void* sample, void* arg) {
-    return static_cast<const typename Cyclone<T>::Vendor*>(sample)->bicycle_id ==
-           *static_cast<const std::uint32_t*>(arg);
+  struct FilterArg {
+    std::uint32_t bicycle_id;
+    bool by_bicycle;
+    WriterGate* gate;
+    PublicationTable* writers;
+  };
+  static bool Accepts(const void* sample, const dds_sample_info_t* info, void* arg) {
+    const auto* f = static_cast<const FilterArg*>(arg);
+    if (f->by_bicycle &&
+        static_cast<const typename Cyclone<T>::Vendor*>(sample)->bicycle_id != f->bicycle_id) {
+      return false;
+    }
+    if (f->gate == nullptr) return true;
+    const Publication& p = f->writers->Peek(info->publication_handle);
+    if (!p.writer.known()) f->writers->Unnamed(info->publication_handle);
+    return f->gate->Passes(p.writer, p.strength);
   }
 
-  std::uint32_t bicycle_id_ = 0;  // the filter's argument: lives as long as the reader
+  void ResolveWriters() {
+    while (!stop_.load()) {
+      uint32_t status = 0;
+      dds_take_status(reader_.get(), &status, DDS_SUBSCRIPTION_MATCHED_STATUS);
+      writers_.Resolve(reader_.get());
+      std::this_thread::sleep_for(std::chrono::milliseconds(status != 0 ? 1 : 20));
+    }
+  }
+
+  PublicationTable writers_;
+  FilterArg filter_;  // the filter's argument: lives as long as the reader
+  std::atomic<bool> stop_{false};
+  std::thread resolver_;  // last: joined in the destructor, before anything goes
   Entity own_topic_;  // declared first: deleted after the reader that uses it
   Entity reader_;     // declared before the waitset so the waitset goes first
   Entity waitset_;
@@ -415,8 +561,8 @@ class CycloneParticipant final : public Participant {
 
  protected:
 #define RIDERLESS_CYCLONE_DEFINE(T)                                                   \
-  std::unique_ptr<Writer<T>> DoCreateWriter(const T*) override {                      \
-    return std::make_unique<CycloneWriter<T>>(participant_.get(), TopicFor<T>());     \
+  std::unique_ptr<Writer<T>> DoCreateWriter(const T*, const WriterOptions& o) override { \
+    return std::make_unique<CycloneWriter<T>>(participant_.get(), TopicFor<T>(), o);  \
   }                                                                                   \
   std::unique_ptr<Reader<T>> DoCreateReader(const T*, const ReaderFilter& f) override { \
     return std::make_unique<CycloneReader<T>>(participant_.get(), TopicFor<T>(), f);   \

@@ -21,6 +21,7 @@
 #include <bit>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <unordered_map>
 
@@ -76,6 +77,11 @@ struct Fast<State> {
     v.run_ended(m.run_ended);
     v.link_lost(m.link_lost);
     v.link_errors(m.link_errors);
+    CopyOut(m.commander, v.commander());
+    v.commander_source_id(m.commander_source_id);
+    v.commander_changes(m.commander_changes);
+    v.foreign_commands(m.foreign_commands);
+    CopyOut(m.foreign_writer, v.foreign_writer());
   }
   static void FromVendor(const Vendor& v, State& m) {
     m.bicycle_id = v.bicycle_id();
@@ -98,6 +104,11 @@ struct Fast<State> {
     m.run_ended = v.run_ended();
     m.link_lost = v.link_lost();
     m.link_errors = v.link_errors();
+    CopyIn(v.commander(), m.commander);
+    m.commander_source_id = v.commander_source_id();
+    m.commander_changes = v.commander_changes();
+    m.foreign_commands = v.foreign_commands();
+    CopyIn(v.foreign_writer(), m.foreign_writer);
   }
 };
 
@@ -118,6 +129,7 @@ struct Fast<Command> {
     v.speed_clamped(m.speed_clamped);
     v.failsafe(m.failsafe);
     CopyOut(m.schedule_id, v.schedule_id());
+    v.ownership_strength(m.ownership_strength);
   }
   static void FromVendor(const Vendor& v, Command& m) {
     m.bicycle_id = v.bicycle_id();
@@ -132,6 +144,7 @@ struct Fast<Command> {
     m.speed_clamped = v.speed_clamped();
     m.failsafe = v.failsafe();
     CopyIn(v.schedule_id(), m.schedule_id);
+    m.ownership_strength = v.ownership_strength();
   }
 };
 
@@ -223,13 +236,16 @@ void ApplyCommon(const TopicQos& q, Qos& qos) {
   qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   qos.history().depth = q.history_depth;
   if (q.deadline.count() > 0) qos.deadline().period = ToDuration(q.deadline);
+  qos.ownership().kind =
+      q.exclusive_ownership ? dds::EXCLUSIVE_OWNERSHIP_QOS : dds::SHARED_OWNERSHIP_QOS;
   // Our transports are UDP only; data sharing would bypass them between Fast processes.
   qos.data_sharing().off();
 }
 
-dds::DataWriterQos WriterQos(const TopicQos& q) {
+dds::DataWriterQos WriterQos(const TopicQos& q, const WriterOptions& o) {
   dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;
   ApplyCommon(q, qos);
+  qos.ownership_strength().value = static_cast<std::uint32_t>(o.ownership_strength);
   if (q.heartbeat_period.count() > 0) {
     qos.reliable_writer_qos().times.heartbeatPeriod = ToDuration(q.heartbeat_period);
   }
@@ -251,8 +267,9 @@ dds::DataReaderQos ReaderQos(const TopicQos& q) {
 template <typename T>
 class FastWriter final : public Writer<T> {
  public:
-  FastWriter(dds::Publisher* publisher, dds::Topic* topic) : publisher_(publisher) {
-    writer_ = publisher->create_datawriter(topic, WriterQos(Topic<T>::kSpec.qos));
+  FastWriter(dds::Publisher* publisher, dds::Topic* topic, const WriterOptions& o)
+      : publisher_(publisher) {
+    writer_ = publisher->create_datawriter(topic, WriterQos(Topic<T>::kSpec.qos, o));
     if (writer_ == nullptr) {
       throw BusError("Fast DDS: creating the writer of " + std::string(Topic<T>::kSpec.name) +
                      " failed");
@@ -293,21 +310,27 @@ constexpr const char* kBicycleFilterClass = "RIDERLESS_BICYCLE_ID";
 
 class BicycleIdFilter final : public dds::IContentFilter {
  public:
-  explicit BicycleIdFilter(std::uint32_t id) : id_(id) {}
+  explicit BicycleIdFilter(std::optional<std::uint32_t> id) : id_(id) {}
   bool evaluate(const SerializedPayload& payload, const FilterSampleInfo&,
                 const GUID_t&) const override {
     // The 4-byte encapsulation header (the low bit of its second byte: little endian), then
     // the first member, a 4-byte unsigned at offset 4 in every encoding of a @final struct.
     if (payload.data == nullptr || payload.length < 8) return false;
-    std::uint32_t v;
-    std::memcpy(&v, payload.data + 4, sizeof v);
-    const bool little = (payload.data[1] & 1) != 0;
-    if (little != (std::endian::native == std::endian::little)) v = __builtin_bswap32(v);
-    return v == id_;
+    if (id_) {
+      std::uint32_t v;
+      std::memcpy(&v, payload.data + 4, sizeof v);
+      const bool little = (payload.data[1] & 1) != 0;
+      if (little != (std::endian::native == std::endian::little)) v = __builtin_bswap32(v);
+      if (v != *id_) return false;
+    }
+    // Not the writer: in Fast DDS 2.9 a reader's filter gets no writer GUID for a received
+    // sample (FilterSampleInfo is empty; Fast DDS 3 fills it), so the reader's WriterGate
+    // is applied by Take, after the ownership arbitration (README, "Failover").
+    return true;
   }
 
  private:
-  std::uint32_t id_;
+  std::optional<std::uint32_t> id_;
 };
 
 class BicycleIdFilterFactory final : public dds::IContentFilterFactory {
@@ -320,12 +343,13 @@ class BicycleIdFilterFactory final : public dds::IContentFilterFactory {
       return ReturnCode_t::RETCODE_BAD_PARAMETER;
     }
     char* end = nullptr;
-    const unsigned long id = std::strtoul(parameters[0], &end, 10);
-    if (end == parameters[0] || *end != '\0' || id > 0xFFFFFFFFul) {
+    const unsigned long v = std::strtoul(parameters[0], &end, 10);
+    if (end == parameters[0] || *end != '\0' || v > 0xFFFFFFFFul) {
       return ReturnCode_t::RETCODE_BAD_PARAMETER;
     }
+    const std::optional<std::uint32_t> id = static_cast<std::uint32_t>(v);
     delete static_cast<BicycleIdFilter*>(filter);  // an update replaces the old instance
-    filter = new BicycleIdFilter(static_cast<std::uint32_t>(id));
+    filter = new BicycleIdFilter(id);
     return ReturnCode_t::RETCODE_OK;
   }
   ReturnCode_t delete_content_filter(const char*, dds::IContentFilter* filter) override {
@@ -347,15 +371,19 @@ class FastReader final : public Reader<T> {
   FastReader(dds::DomainParticipant* participant, dds::Subscriber* subscriber, dds::Topic* topic,
              const ReaderFilter& filter)
       : participant_(participant), subscriber_(subscriber) {
+    // filter.writers: not applied here. Fast DDS 2.9 gives a reader's content filter no writer
+    // identity for received samples (FilterSampleInfo stays empty; Fast DDS 3 fills it), and
+    // implements neither ignore_publication nor get_matched_publication_data, so nothing can
+    // hold a writer back ahead of the ownership arbitration; the gate's owner applies it to
+    // what it takes (see WriterGate).
     dds::TopicDescription* description = topic;
     if (filter.bicycle_id) {
       static std::atomic<unsigned> serial{0};
-      const std::string name = std::string(Topic<T>::kSpec.name) + "/bicycle-" +
-                               std::to_string(*filter.bicycle_id) + "#" +
+      const std::string id = std::to_string(*filter.bicycle_id);
+      const std::string name = std::string(Topic<T>::kSpec.name) + "/bicycle-" + id + "#" +
                                std::to_string(serial.fetch_add(1));
-      filtered_ = participant->create_contentfilteredtopic(
-          name, topic, "bicycle_id = %0", {std::to_string(*filter.bicycle_id)},
-          kBicycleFilterClass);
+      filtered_ = participant->create_contentfilteredtopic(name, topic, "bicycle_id = %0", {id},
+                                                           kBicycleFilterClass);
       if (filtered_ == nullptr) {
         throw BusError("Fast DDS: creating the bicycle filter on " +
                        std::string(Topic<T>::kSpec.name) + " failed");
@@ -374,10 +402,17 @@ class FastReader final : public Reader<T> {
     if (filtered_ != nullptr) participant_->delete_contentfilteredtopic(filtered_);
   }
   bool Take(T& out) override {
-    dds::SampleInfo info;
-    while (reader_->take_next_sample(&vendor_, &info) == Ok()) {
-      if (info.valid_data) {
+    SampleInfo ignored;
+    return Take(out, ignored);
+  }
+  bool Take(T& out, SampleInfo& info) override {
+    dds::SampleInfo si;
+    while (reader_->take_next_sample(&vendor_, &si) == Ok()) {
+      if (si.valid_data) {
         Fast<T>::FromVendor(vendor_, out);
+        // A Fast DDS instance handle of an endpoint is its GUID.
+        std::memcpy(info.writer.guid.data(), si.publication_handle.value, 16);
+        info.ownership_strength.reset();
         return true;
       }
     }
@@ -522,8 +557,8 @@ class FastParticipant final : public Participant {
 
  protected:
 #define RIDERLESS_FAST_DEFINE(T)                                                \
-  std::unique_ptr<Writer<T>> DoCreateWriter(const T*) override {                \
-    return std::make_unique<FastWriter<T>>(publisher_, TopicFor<T>());          \
+  std::unique_ptr<Writer<T>> DoCreateWriter(const T*, const WriterOptions& o) override { \
+    return std::make_unique<FastWriter<T>>(publisher_, TopicFor<T>(), o);       \
   }                                                                             \
   std::unique_ptr<Reader<T>> DoCreateReader(const T*, const ReaderFilter& f) override { \
     return std::make_unique<FastReader<T>>(participant_, subscriber_, TopicFor<T>(), f); \

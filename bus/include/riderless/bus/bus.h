@@ -7,6 +7,8 @@
 ///
 /// Everything above bus/ uses only this header, topics.h, messages.h and options.h.
 
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -36,6 +38,120 @@ struct ReaderStatus {
   std::uint64_t samples_rejected = 0;             ///< total, DDS sample-rejected
 };
 
+/// A DDS writer's identity: its RTPS GUID (participant prefix, 12 bytes; entity id, 4), the
+/// same whichever vendor wrote or read it. All zero: not known.
+struct WriterId {
+  std::array<std::uint8_t, 16> guid{};
+  bool known() const;
+  /// "prefix.entity" in hex, e.g. "010f6a3b9c2d000001000000.00000103" (33 characters).
+  std::string ToString() const;
+  /// The same into a buffer, without allocating (NUL-terminated).
+  std::array<char, 34> Chars() const noexcept;
+  friend bool operator==(const WriterId&, const WriterId&) = default;
+};
+
+/// What the middleware says about one taken sample.
+struct SampleInfo {
+  WriterId writer;
+  /// The writer's OWNERSHIP_STRENGTH as discovered, where the middleware says it (Cyclone DDS
+  /// does; Fast DDS 2.9's DataReader::get_matched_publication_data is not implemented).
+  std::optional<std::int32_t> ownership_strength;
+};
+
+/// How a writer is created.
+struct WriterOptions {
+  /// OWNERSHIP_STRENGTH, for topics with exclusive ownership (TopicQos): of the alive writers
+  /// of one instance, readers take the strongest one's samples.
+  std::int32_t ownership_strength = 0;
+};
+
+/// Which writers a reader lets through, decided by the process (the plant's command
+/// acceptance) and applied where the middleware allows before its OWNERSHIP arbitration, so
+/// that a writer held back can never own an instance at this reader however strong it claims
+/// to be. Cyclone DDS 0.10 does (its topic filter runs before a sample can make its writer
+/// the owner); Fast DDS 2.9 cannot (its reader filters get no writer identity), so there the
+/// reader's owner applies it after taking (README, "Failover").
+///
+/// The gate knows one writer in charge, the writers formerly in charge, and the strength of
+/// the one in charge (the threshold). It counts what it holds back per writer, and marks a
+/// writer *hostile* when it claimed at least the threshold while the gate was closed (the
+/// one in charge answering): it tried to outrank the writer in charge. Hostile writers are
+/// held in every mode.
+///
+/// Thread safety: one thread changes the gate; any thread may call Passes() (the middleware's
+/// receive threads do) and read the counts. Lock-free, no allocation.
+class WriterGate {
+ public:
+  static constexpr std::size_t kCapacity = 8;
+  enum class Mode : std::uint8_t {
+    kOpen,      ///< everyone but hostile writers passes (before any writer is in charge)
+    kStandbys,  ///< the one in charge, former ones, and writers below the threshold pass
+    kClosed,    ///< only the writer in charge passes
+  };
+
+  /// `w` is in charge with `strength`; the previous one becomes a former one.
+  void SetInCharge(const WriterId& w, std::int32_t strength) noexcept;
+  void SetMode(Mode m) noexcept { mode_.store(m, std::memory_order_release); }
+  Mode mode() const noexcept { return mode_.load(std::memory_order_acquire); }
+  const WriterId& in_charge() const noexcept { return in_charge_; }  ///< the changing thread's
+  std::int32_t threshold() const noexcept { return threshold_.load(std::memory_order_relaxed); }
+
+  /// Set by the reader: whether its middleware applies the gate before ownership. Where it
+  /// cannot, a former writer in charge that is stronger than the one in charge passes even a
+  /// closed gate: the middleware gives it the instance back anyway, and holding it back would
+  /// leave the plant with no commands at all.
+  void SetAheadOfOwnership(bool ahead) noexcept {
+    ahead_.store(ahead, std::memory_order_release);
+  }
+  bool ahead_of_ownership() const noexcept { return ahead_.load(std::memory_order_acquire); }
+
+  /// The middleware's (or the owner's) question for each sample of writer `w`, which claims
+  /// `strength`: may it go on? A writer not known (all-zero id) passes only an open gate.
+  bool Passes(const WriterId& w, std::int32_t strength) noexcept;
+
+  /// A writer the gate has held back.
+  struct Held {
+    WriterId writer;
+    std::uint64_t samples = 0;
+    std::int32_t strength = 0;  ///< the highest it claimed
+    bool hostile = false;
+    bool former = false;  ///< was in charge once
+  };
+  /// Up to kCapacity writers held back since the start (later ones, and samples of writers
+  /// the middleware could not name yet, are counted in held_unlisted()).
+  std::array<Held, kCapacity> HeldWriters() const noexcept;
+  std::uint64_t held_unlisted() const noexcept {
+    return held_unlisted_.load(std::memory_order_relaxed);
+  }
+  /// Samples held back from hostile writers: the foreign commands.
+  std::uint64_t hostile_samples() const noexcept {
+    return hostile_samples_.load(std::memory_order_relaxed);
+  }
+
+ private:
+  // A GUID as two words; a slot is read only when `used` says it is complete.
+  struct Slot {
+    std::atomic<std::uint64_t> hi{0}, lo{0};
+    std::atomic<bool> used{false};
+    std::atomic<std::uint64_t> samples{0};
+    std::atomic<std::int32_t> strength{0};
+    std::atomic<bool> hostile{false};
+  };
+  static bool Matches(const Slot& s, std::uint64_t hi, std::uint64_t lo) noexcept;
+  bool IsFormer(std::uint64_t hi, std::uint64_t lo) const noexcept;
+  Slot* FindHeld(std::uint64_t hi, std::uint64_t lo) noexcept;
+  Slot* HeldSlot(std::uint64_t hi, std::uint64_t lo) noexcept;  // found or claimed
+
+  std::atomic<Mode> mode_{Mode::kOpen};
+  std::atomic<bool> ahead_{false};
+  WriterId in_charge_;
+  std::atomic<std::uint64_t> charge_hi_{0}, charge_lo_{0};
+  std::atomic<std::int32_t> threshold_{0};
+  std::array<Slot, kCapacity> former_;
+  std::array<Slot, kCapacity> held_;
+  std::atomic<std::uint64_t> held_unlisted_{0}, hostile_samples_{0};
+};
+
 template <typename T>
 class Writer {
  public:
@@ -53,6 +169,8 @@ class Reader {
   /// Takes the oldest unread sample into `out`; false when there is none. Does not block.
   /// For State and Command it does not allocate.
   virtual bool Take(T& out) = 0;
+  /// The same, and who wrote the sample.
+  virtual bool Take(T& out, SampleInfo& info) = 0;
   /// Blocks until an unread sample is available (true) or `timeout` passes (false).
   virtual bool Wait(std::chrono::nanoseconds timeout) = 0;
   virtual ReaderStatus Status() = 0;
@@ -65,6 +183,9 @@ class Reader {
 /// filter Fast DDS writers also apply, so they do not even send the others' samples to it).
 struct ReaderFilter {
   std::optional<std::uint32_t> bicycle_id;  ///< only this bicycle's samples; empty: all
+  /// Only the writers this gate lets through (ahead of ownership); null: every writer. The
+  /// gate must outlive the reader.
+  WriterGate* writers = nullptr;
 };
 
 /// A DDS domain participant of one vendor.
@@ -76,8 +197,8 @@ class Participant {
   const BusOptions& options() const { return options_; }
 
   template <typename T>
-  std::unique_ptr<Writer<T>> CreateWriter() {
-    return DoCreateWriter(static_cast<const T*>(nullptr));
+  std::unique_ptr<Writer<T>> CreateWriter(const WriterOptions& options = {}) {
+    return DoCreateWriter(static_cast<const T*>(nullptr), options);
   }
   template <typename T>
   std::unique_ptr<Reader<T>> CreateReader(const ReaderFilter& filter = {}) {
@@ -88,7 +209,7 @@ class Participant {
   explicit Participant(BusOptions options) : options_(std::move(options)) {}
 
 #define RIDERLESS_BUS_DECLARE(T)                                         \
-  virtual std::unique_ptr<Writer<T>> DoCreateWriter(const T* tag) = 0;   \
+  virtual std::unique_ptr<Writer<T>> DoCreateWriter(const T* tag, const WriterOptions& o) = 0; \
   virtual std::unique_ptr<Reader<T>> DoCreateReader(const T* tag, const ReaderFilter& f) = 0;
   RIDERLESS_BUS_DECLARE(State)
   RIDERLESS_BUS_DECLARE(Command)

@@ -65,6 +65,11 @@ struct State {
   bool run_ended = false;
   bool link_lost = false;
   std::uint64_t link_errors = 0;
+  BoundedString<40> commander;
+  std::uint32_t commander_source_id = 0;
+  std::uint64_t commander_changes = 0;
+  std::uint64_t foreign_commands = 0;
+  BoundedString<40> foreign_writer;
   bool operator==(const State&) const = default;
 };
 
@@ -82,6 +87,7 @@ struct Command {
   bool speed_clamped = false;
   bool failsafe = false;
   BoundedString<64> schedule_id;
+  std::int32_t ownership_strength = 0;
   bool operator==(const Command&) const = default;
 };
 

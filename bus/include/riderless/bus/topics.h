@@ -27,6 +27,10 @@ struct TopicQos {
   /// samples for good after a loss (../shared/reference/dds-notes.md), so reliable topics
   /// set it short.
   std::chrono::nanoseconds heartbeat_period;
+  /// DDS OWNERSHIP: false SHARED (every writer's samples reach every reader), true EXCLUSIVE
+  /// (per instance, a reader takes only the samples of the alive writer of highest
+  /// OWNERSHIP_STRENGTH; WriterOptions sets a writer's strength).
+  bool exclusive_ownership = false;
 };
 
 struct TopicSpec {
@@ -55,11 +59,24 @@ struct Topic<State> {
                                    {Reliability::kBestEffort, Durability::kVolatile, 1,
                                     kControlPeriod, std::chrono::nanoseconds(0)}};
 };
+// Commands are EXCLUSIVE: of two controllers for one bicycle (a primary and a hot standby),
+// the plant takes the stronger one's; a writer that misses the deadline loses the instance to
+// the next one down (README, "Failover"). The deadline is one and a half periods: with the
+// period itself, every jitter of a command that is still in time handed the instance to the
+// standby for a moment (and Fast DDS 2.9 then starved the primary until the standby missed a
+// deadline in turn). History 4, not 1: a Fast DDS 2.9 exclusive reader at keep-last-1 lets a
+// sample of a writer that does not own the instance push the owner's unread sample out of
+// the history before it rejects it, so with a standby beside the primary the plant lost more
+// than half of the primary's commands (measured: 172 of ~450 in 4.6 s; 540 of 540 at depth
+// 4). Readers take every sample anyway and judge each by the state it answers. Exclusive
+// readers match only exclusive writers: a build before this one does not talk to this one's
+// command topic.
+inline constexpr std::chrono::nanoseconds kCommandDeadline = kControlPeriod * 3 / 2;
 template <>
 struct Topic<Command> {
   static constexpr TopicSpec kSpec{"riderless/command", "riderless::msg::Command",
-                                   {Reliability::kBestEffort, Durability::kVolatile, 1,
-                                    kControlPeriod, std::chrono::nanoseconds(0)}};
+                                   {Reliability::kBestEffort, Durability::kVolatile, 4,
+                                    kCommandDeadline, std::chrono::nanoseconds(0), true}};
 };
 // Health: every level change matters to an operator, so reliable; transient-local so a
 // dashboard that joins late still gets the last changes per bicycle, i.e. the levels now.

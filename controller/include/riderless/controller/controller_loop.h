@@ -48,6 +48,9 @@ class LoopOutputs {
 struct ControllerLoopOptions {
   std::uint32_t bicycle_id = 1;
   std::uint32_t source_id = 0;  ///< this process, in every command
+  /// The command writer's OWNERSHIP_STRENGTH, declared in every command too (the plant ranks
+  /// writers by it where the middleware does not tell a sample's strength).
+  std::int32_t ownership_strength = 0;
   std::int64_t period_ns = 10'000'000;
   int failsafe_periods = 5;           ///< no valid state for this many periods: zero torque
   std::int64_t inject_delay_ns = 0;   ///< test aid: delay each command by this much

@@ -2,7 +2,7 @@
 # tested with synthetic streams), and the service that wires it to the bus.
 
 # The rules, one class each (src/rules/), behind rule.h; the engine only routes samples.
-set(RIDERLESS_MONITOR_RULES saturation roll deadline gains liveness bus_topic link)
+set(RIDERLESS_MONITOR_RULES saturation roll deadline gains liveness bus_topic link intrusion)
 list(TRANSFORM RIDERLESS_MONITOR_RULES PREPEND src/rules/ OUTPUT_VARIABLE _rules)
 list(TRANSFORM _rules APPEND .cc OUTPUT_VARIABLE _rule_sources)
 list(TRANSFORM _rules APPEND _test.cc OUTPUT_VARIABLE _rule_tests)

@@ -6,6 +6,7 @@
 #include "rules/deadline.h"
 #include "rules/gains.h"
 #include "rules/link.h"
+#include "rules/intrusion.h"
 #include "rules/liveness.h"
 #include "rules/roll.h"
 #include "rules/saturation.h"
@@ -20,6 +21,7 @@ std::string_view RuleName(Rule rule) {
     case Rule::kLiveness: return "liveness";
     case Rule::kGains: return "gains";
     case Rule::kLink: return "link";
+    case Rule::kIntrusion: return "intrusion";
   }
   return "?";
 }
@@ -39,6 +41,7 @@ class BicycleRules {
     rules_.push_back(std::make_unique<DeadlineRule>(config, facts_, out));
     rules_.push_back(std::make_unique<GainsRule>(config, facts_, out));
     rules_.push_back(std::make_unique<LinkRule>(config, facts_, out));
+    rules_.push_back(std::make_unique<IntrusionRule>(config, facts_, out));
     for (const auto& r : rules_) all_.push_back(r.get());
     all_.push_back(&liveness_);
   }
@@ -46,9 +49,14 @@ class BicycleRules {
   void OnState(const bus::State& s, std::int64_t now) {
     const Arrival arrival = liveness_.ObserveState(s, now);
     if (arrival == Arrival::kSecond) return;
+    commander_source_ = s.commander_source_id;
     for (BicycleRule* r : all_) r->OnState(s, arrival, now);
   }
   void OnCommand(const bus::Command& c, std::int64_t now) {
+    // Where the plant says whose commands it applies, only those count: the command topic's
+    // ownership hands a reader a standby's command now and then (when the one in charge
+    // is a moment late), and a foreign one's is the intrusion rule's business.
+    if (commander_source_ != 0 && c.source_id != commander_source_) return;
     if (liveness_.ObserveCommand(c, now) == Arrival::kSecond) return;
     for (BicycleRule* r : all_) r->OnCommand(c, now);
   }
@@ -75,6 +83,7 @@ class BicycleRules {
 
  private:
   BicycleFacts facts_;
+  std::uint32_t commander_source_ = 0;  // the plant's controller in charge, 0 while unknown
   LivenessRule liveness_;
   std::vector<std::unique_ptr<BicycleRule>> rules_;
   std::vector<BicycleRule*> all_;  // rules_ then liveness_

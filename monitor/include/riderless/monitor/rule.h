@@ -20,11 +20,11 @@
 
 namespace riderless::monitor {
 
-enum class Rule : std::uint8_t { kSaturation, kDeadline, kRoll, kLiveness, kGains, kLink };
-inline constexpr int kRuleCount = 6;
+enum class Rule : std::uint8_t { kSaturation, kDeadline, kRoll, kLiveness, kGains, kLink, kIntrusion };
+inline constexpr int kRuleCount = 7;
 inline constexpr int kLevelCount = 4;
 
-/// "saturation" | "deadline" | "roll" | "liveness" | "gains" | "link".
+/// "saturation" | "deadline" | "roll" | "liveness" | "gains" | "link" | "intrusion".
 std::string_view RuleName(Rule rule);
 
 /// One level change of one rule for one subject.

@@ -52,6 +52,7 @@ struct RunOptions {
   bool json = false;
   bool no_monitor = false;
   bool no_controller = false;
+  bool standby = false;  ///< a hot standby controller beside the primary
   bool rt = false;
   std::string security;
   bool hardware_emulator = false;  // the plant as the gateway to an emulated board on a pty
@@ -139,13 +140,14 @@ int Run(const RunOptions& o) {
   const bool controlled = !o.no_controller && riderless::plant::LoadScenario(o.scenario).controlled;
   std::vector<std::pair<std::string, std::string>> roles = {{"plant", plant_mw}};
   if (controlled) roles.emplace_back("controller", controller_mw);
+  if (controlled && o.standby) roles.emplace_back("standby", controller_mw);
   if (!o.no_monitor) roles.emplace_back("monitor", monitor_mw);
   CheckSecurityUpFront(o, roles);
   // A picture needs the record: the user's, or one of our own for the time of the run.
   const std::string record = !o.record.empty() || o.plot.empty() ? o.record : TemporaryRecordPath();
   riderless::process::InstallShutdownHandlers();
 
-  std::unique_ptr<ChildProcess> monitor, controller, plant, board;
+  std::unique_ptr<ChildProcess> monitor, controller, standby, plant, board;
   // --hardware-emulator: the board first (it makes the pty), the plant as its gateway.
   const std::string link = "/tmp/riderless-board-" + std::to_string(::getpid());
   if (o.hardware_emulator) {
@@ -179,6 +181,14 @@ int Run(const RunOptions& o) {
     argv.insert(argv.end(), o.controller_args.begin(), o.controller_args.end());
     controller = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
                                                 ChildProcess::Stderr::kInherit);
+    if (o.standby) {
+      // The same controller with a lower OWNERSHIP_STRENGTH: it computes every period and
+      // the plant takes its commands when the primary stops (README, "Failover").
+      argv.push_back("--standby");
+      if (!o.security.empty()) argv.insert(argv.end(), {"--identity", "standby"});
+      standby = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
+                                               ChildProcess::Stderr::kInherit);
+    }
   }
   {
     auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain, o.security);
@@ -208,7 +218,8 @@ int Run(const RunOptions& o) {
       plant_rc = plant->Stop(SIGINT, 5s);
       break;
     }
-    if (controller && !controller->Running()) {
+    // With a standby, one controller may stop: the other steers (that is the point).
+    if (controller && !controller->Running() && !(standby && standby->Running())) {
       std::cerr << "riderless run: the controller exited early (code " << controller->Wait(0ms)
                 << ")\n";
       plant_rc = plant->Stop(SIGINT, 5s);
@@ -220,8 +231,10 @@ int Run(const RunOptions& o) {
   // and then stopped as a loss).
   if (monitor) ::kill(monitor->pid(), SIGINT);
   if (controller) ::kill(controller->pid(), SIGINT);
+  if (standby) ::kill(standby->pid(), SIGINT);
   const int monitor_rc = monitor ? monitor->Stop(SIGINT, 5s) : 0;
   const int controller_rc = controller ? controller->Stop(SIGINT, 5s) : 0;
+  const int standby_rc = standby ? standby->Stop(SIGINT, 5s) : 0;
   if (monitor && !monitor->Stderr().empty() && !o.json) std::cerr << monitor->Stderr();
   // The board lingers half a second after its run, then prints its summary.
   const int board_rc = board ? (board->Wait(5s) == -1 ? board->Stop(SIGINT, 5s) : board->Wait(0ms)) : 0;
@@ -236,11 +249,13 @@ int Run(const RunOptions& o) {
                               {"monitor", o.no_monitor ? nlohmann::json(nullptr) : nlohmann::json(monitor_mw)}}},
                             {"plant", LastJsonLine(*plant)},
                             {"controller", controller ? LastJsonLine(*controller) : nullptr},
+                            {"standby", standby ? LastJsonLine(*standby) : nullptr},
                             {"monitor", monitor ? LastJsonLine(*monitor) : nullptr},
                             {"monitor_events", monitor ? EventLines(*monitor) : nullptr},
                             {"exit_codes",
                              {{"plant", plant_rc}, {"controller", controller_rc}, {"monitor", monitor_rc}}},
                             {"interrupted", interrupted}};
+  if (standby) summary["exit_codes"]["standby"] = standby_rc;
   if (board) {
     summary["mode"] = "hardware-emulator";
     summary["board"] = LastJsonLine(*board);
@@ -309,6 +324,9 @@ Subcommand AddRun(CLI::App& riderless) {
                   "DDS Security: a directory made by `riderless security init`; each service "
                   "uses its own identity (default: $RIDERLESS_SECURITY, else plain DDS)")
       ->envname("RIDERLESS_SECURITY");
+  run->add_flag("--standby", o->standby,
+                "also start a hot standby controller (riderless-controller --standby): it takes "
+                "over when the primary stops");
   run->add_flag("--rt", o->rt, "plant and controller loops ask for SCHED_FIFO and locked memory");
   run->add_option("--plant-arg", o->plant_args, "extra argument for riderless-plant (repeatable)");
   run->add_option("--controller-arg", o->controller_args, "extra argument for riderless-controller (repeatable)");

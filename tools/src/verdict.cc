@@ -120,7 +120,12 @@ RunVerdict JudgeRun(const nlohmann::json& summary) {
     // The monitor's own exit code is its worst level (1 ERROR, 3 STALE at any time); what
     // counts for the run is the level it ended at, judged below. 4: the monitor failed.
     const int rc = codes.value(service, 0);
-    const bool failed = std::string(service) == "monitor" ? (rc == 2 || rc >= 4) : rc != 0;
+    bool failed = std::string(service) == "monitor" ? (rc == 2 || rc >= 4) : rc != 0;
+    // With a hot standby (run --standby) one of the two controllers may stop: the other
+    // steers, which is the point; the run needs one of them to have run to the end.
+    if (std::string(service) == "controller" && codes.contains("standby")) {
+      failed = rc != 0 && codes.value("standby", 0) != 0;
+    }
     if (failed && !(summary.value("interrupted", false) && rc == 130)) {
       const std::string program = std::string(service) == "board" ? "board-emulator" : service;
       v.failures.push_back("riderless-" + program + " exited with code " +

@@ -185,7 +185,7 @@ void BusCommandSource::NoteTakeover(std::uint64_t period) {
                                    acceptance_.commander_strength()};
   }
   ++takeovers_seen_;
-  takeovers_seen_atomic_.store(takeovers_seen_, std::memory_order_relaxed);
+  takeovers_seen_atomic_.store(takeovers_seen_, std::memory_order_release);
 }
 
 void BusCommandSource::PublishFinal(const PlantState& state, std::int64_t sample_time_ns) {

@@ -71,9 +71,11 @@ class BusCommandSource final : public CommandSource {
   void CountRejected() { ++rejected_; }
   std::uint64_t late() const { return late_; }
   const CommandAcceptance& acceptance() const { return acceptance_; }
-  /// The takeovers so far (the first kMaxTakeovers). Read by the loop's thread, or after it.
+  /// The takeovers so far (the first kMaxTakeovers). Safe from any thread: an entry is
+  /// complete before the count that includes it is published.
   const Takeover* takeovers(std::size_t& n) const {
-    n = std::min<std::size_t>(takeovers_seen_, kMaxTakeovers);
+    n = std::min<std::size_t>(takeovers_seen_atomic_.load(std::memory_order_acquire),
+                              kMaxTakeovers);
     return takeovers_.data();
   }
   /// Takeovers, for other threads (relaxed: for reporting).

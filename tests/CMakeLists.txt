@@ -129,11 +129,11 @@ if(TARGET operator_view_test)
 endif()
 
 # Every command README.md shows, run as it shows it (tests/readme_test.sh; issue 14). The
-# run.sh, bench, security and hardware groups are real-time runs, so they run alone.
+# run.sh, bench, security, hardware and failover groups are real-time runs, so they run alone.
 if(RIDERLESS_BUILD_TESTS)
-  # group:domain (test_domains.h, kDomainReadme: 148–154, install takes two; security 115, hardware 133)
+  # group:domain (test_domains.h, kDomainReadme: 148–154, install takes two; security 115, hardware 133, failover 102)
   set(_readme_groups coverage:0 pictures:148 report:149 swap:150 install:151 quickstart:153 bench:154
-    security:115 hardware:133)
+    security:115 hardware:133 failover:102)
   foreach(entry IN LISTS _readme_groups)
     string(REPLACE ":" ";" entry "${entry}")
     list(GET entry 0 group)
@@ -141,7 +141,7 @@ if(RIDERLESS_BUILD_TESTS)
     add_test(NAME readme_${group}
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
         ${domain} ${group})
-    if(group STREQUAL "quickstart" OR group STREQUAL "bench" OR group STREQUAL "security" OR group STREQUAL "hardware")
+    if(group STREQUAL "quickstart" OR group STREQUAL "bench" OR group STREQUAL "security" OR group STREQUAL "hardware" OR group STREQUAL "failover")
       set_tests_properties(readme_${group} PROPERTIES LABELS realtime RUN_SERIAL TRUE TIMEOUT 300)
     else()
       set_tests_properties(readme_${group} PROPERTIES LABELS readme TIMEOUT 300)

@@ -100,6 +100,11 @@ riderless-plant --hardware /tmp/board --json --rt
 riderless run --scenario paper-controlled --hardware-emulator --rt --json
 EOF
     ;;
+    failover) cat <<'EOF'
+riderless-controller
+riderless-controller --standby
+EOF
+    ;;
     install) cat <<'EOF'
 cmake --install build --prefix /opt/riderless
 cpack --config build/CPackConfig.cmake -B build/package
@@ -108,7 +113,7 @@ EOF
     ;;
   esac
 }
-groups="quickstart pictures report swap bench security hardware install"
+groups="quickstart pictures report swap bench security hardware failover install"
 
 case $group in
   coverage)
@@ -202,6 +207,29 @@ case $group in
       esac
     done < <(commands hardware)
     expect_in "$tmp/out" '"board":{'
+    ;;
+  failover)
+    # The README's two terminals, a primary and a hot standby, and a plant in front of them;
+    # the primary killed (kill -9) 4 s into the run: the standby steers on, the bicycle stays up.
+    primary=""
+    while IFS= read -r cmd; do
+      bash -c "exec $cmd" >"$tmp/bg.out" 2>"$tmp/bg.err" &
+      pids+=($!)
+      [ -z "$primary" ] && primary=$!
+      echo "ok: '$cmd' (running, pid $!)"
+    done < <(commands failover)
+    sleep 1
+    riderless-plant --scenario paper-controlled --json >"$tmp/plant.out" 2>"$tmp/plant.err" &
+    plant=$!
+    sleep 4
+    kill -9 "$primary"
+    wait "$plant"
+    rc=$?
+    [ "$rc" -eq 0 ] || { echo "FAIL: riderless-plant: exit $rc"; cat "$tmp/plant.err"; fail=1; }
+    expect_in "$tmp/plant.out" '"fallen":false'
+    changes=$(tail -n 1 "$tmp/plant.out" | sed -n 's/.*"commander_changes":\([0-9]*\).*/\1/p')
+    [ "${changes:-0}" -ge 1 ] || { echo "FAIL: no takeover after the primary's death (commander_changes ${changes:-none})"; tail -n 1 "$tmp/plant.out"; fail=1; }
+    echo "ok: the standby took over ($changes change(s)), the bicycle stayed up"
     ;;
   install)
     # `cmake --install`, as the README shows it, into a scratch root (DESTDIR): the

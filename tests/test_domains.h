@@ -69,6 +69,7 @@ enum TestDomain : int {
   kDomainOwnershipFreeze = 93,   // +pairing
   kDomainFailoverTime = 97,      // +pairing
   kDomainRunStandby = 101,
+  kDomainReadmeFailover = 102,  // tests/readme_test.sh failover group (tests/CMakeLists.txt)
 };
 
 }  // namespace riderless::testing

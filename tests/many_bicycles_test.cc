@@ -81,11 +81,13 @@ TEST(ManyBicycles, ThreeBicyclesOnOneDomainBalanceIndependently) {
     const auto c = LastJson(*controllers[i]);
     // The middleware kept the other bicycles' states from it (its reader filters by
     // bicycle, whichever vendor wrote them), and it answered every one of its own: one
-    // command per state, its own plant's periods (plus the handshake's and the end's).
+    // command per state, its own plant's periods (plus the handshake's and the end's). The
+    // handshake goes on for 0.5 s after the first answer (a standby found first must not keep
+    // the loop, README "Failover"): 50 periods of state 0 more.
     EXPECT_EQ(c["foreign_states"], 0) << c.dump(2);
     EXPECT_EQ(c["commands"], c["states"]) << c.dump(2);
     EXPECT_GE(c["states"].get<int>(), p["periods"].get<int>()) << c.dump(2);
-    EXPECT_LE(c["states"].get<int>(), p["periods"].get<int>() + 20) << c.dump(2);
+    EXPECT_LE(c["states"].get<int>(), p["periods"].get<int>() + 50 + 20) << c.dump(2);
     EXPECT_EQ(c["plant_runs_ended"], 1) << c.dump(2);
   }
   const auto m = LastJson(monitor);

@@ -355,7 +355,7 @@ TEST_P(Ownership, FailoverTimeOverTwentyKills) {
     const Misses m = MissesWithin(rec, stalls, kills[k], at);
     missed.push_back(m.missed);
     excused += m.excused;
-    EXPECT_LE(m.missed, 2) << "kill " << k;
+    EXPECT_LE(m.missed, 2) << "kill " << k << ", takeovers from then on: " << nlohmann::json(after).dump();
   }
   auto p50 = [](std::vector<int> v) {
     std::sort(v.begin(), v.end());
@@ -367,6 +367,9 @@ TEST_P(Ownership, FailoverTimeOverTwentyKills) {
               pairing().plant, pairing().controllers, kKills, p50(periods),
               *std::max_element(periods.begin(), periods.end()), p50(missed),
               *std::max_element(missed.begin(), missed.end()), excused);
+  std::printf("per kill (periods to takeover/missed):");
+  for (int k = 0; k < kKills; ++k) std::printf(" %d/%d", periods[k], missed[k]);
+  std::printf("\n");
 }
 
 INSTANTIATE_TEST_SUITE_P(Pairings, Ownership, ::testing::Range(0, kPairings), Name);

@@ -77,7 +77,10 @@ void HardwareGateway::OnFrame(std::span<const std::uint8_t> bytes, std::int64_t 
 void HardwareGateway::TakeFrame(const board::SensorFrame& f, std::int64_t now) {
   const std::int64_t period_ns = static_cast<std::int64_t>(period() * 1e9 + 0.5);
   const bool was_lost = state_.link_lost;
-  if (have_frame_) {
+  if (have_frame_ && drained_) {
+    // The frames we chose not to read (Drain) are neither lost nor late.
+    drained_ = false;
+  } else if (have_frame_) {
     const auto gap = static_cast<std::uint16_t>(f.sequence - frame_.sequence);
     // A repeat or an old frame is nothing new, unless the link was lost: then it may be a
     // board that restarted its sequence.
@@ -259,6 +262,10 @@ void HardwareGateway::SendHeartbeat(bool ready) {
 void HardwareGateway::Drain() {
   if (port_.is_open()) ::tcflush(port_.fd(), TCIFLUSH);
   splitter_.Reset();
+  // The line was not read meanwhile on purpose (the bus handshake lasts half a second): the
+  // link's timeout starts again now, and the sequence gap to the next frame is no loss.
+  drained_ = have_frame_;
+  last_arrival_ns_ = MonotonicNs();
 }
 
 void HardwareGateway::StartRun() { start_pending_ = true; }

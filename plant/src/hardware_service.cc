@@ -37,6 +37,8 @@ class FreshOnly final : public CommandSource {
   std::uint64_t dropped_ = 0;
 };
 
+constexpr int kReadyFrames = 3;
+
 void StandStill(HardwareGateway& gw, const HardwareRunOptions& h) {
   const auto need = static_cast<std::uint64_t>(h.standstill_s / gw.period() + 0.5);
   spdlog::info("board on {}: estimating the gyro bias over {:.1f} s standing still", gw.name(),
@@ -84,7 +86,12 @@ nlohmann::json RunOnHardware(HardwareGateway& gw, const BusRunOptions& o, const 
   }
   // What the line buffered while we talked to the controller is history now.
   gw.Drain();
-  gw.SendHeartbeat(true);
+  // READY is one 10-byte frame, and on a noisy line one of them may be refused (at 1 % of
+  // bytes corrupted, one in ten): a board that never hears READY holds the bicycle for good.
+  // Say it three times over (30 bytes, 0.7 ms at 460 800 baud): the board acts on the first
+  // it takes, and each is a heartbeat (zero torque, the watchdog re-armed) until the run's
+  // first command.
+  for (int i = 0; i < kReadyFrames; ++i) gw.SendHeartbeat(true);
   gw.StartRun();
   gw.advance();  // the run's first frame
   spdlog::info("READY: the board may release the bicycle");

@@ -258,6 +258,8 @@ class CycloneWriter final : public Writer<T> {
   CycloneWriter(dds_entity_t participant, dds_entity_t topic, const WriterOptions& o) {
     QosPtr qos(MakeQos(Topic<T>::kSpec.qos));
     dds_qset_ownership_strength(qos.get(), o.ownership_strength);
+    const auto lease = Topic<T>::kSpec.qos.writer_liveliness_lease;
+    if (lease.count() > 0) dds_qset_liveliness(qos.get(), DDS_LIVELINESS_MANUAL_BY_TOPIC, lease.count());
     dds_entity_t w = dds_create_writer(participant, topic, qos.get(), nullptr);
     Check(w, "creating the writer of " + std::string(Topic<T>::kSpec.name));
     writer_ = Entity(w);

@@ -246,6 +246,10 @@ dds::DataWriterQos WriterQos(const TopicQos& q, const WriterOptions& o) {
   dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;
   ApplyCommon(q, qos);
   qos.ownership_strength().value = static_cast<std::uint32_t>(o.ownership_strength);
+  if (q.writer_liveliness_lease.count() > 0) {
+    qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    qos.liveliness().lease_duration = ToDuration(q.writer_liveliness_lease);
+  }
   if (q.heartbeat_period.count() > 0) {
     qos.reliable_writer_qos().times.heartbeatPeriod = ToDuration(q.heartbeat_period);
   }
@@ -259,6 +263,10 @@ dds::DataReaderQos ReaderQos(const TopicQos& q) {
   dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
   ApplyCommon(q, qos);
   qos.type_consistency().representation.m_value.assign({dds::XCDR_DATA_REPRESENTATION});
+  if (q.writer_liveliness_lease.count() > 0) {
+    qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    qos.liveliness().lease_duration = ToDuration(q.writer_liveliness_lease);
+  }
   return qos;
 }
 
@@ -459,6 +467,8 @@ class FastReader final : public Reader<T> {
   ReaderStatus status_;
 };
 
+constexpr std::chrono::milliseconds kAnnouncementPeriod{250};
+
 dds::DomainParticipantQos ConfiguredQos(const BusOptions& o, std::int32_t index) {
   dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
   qos.name("riderless");
@@ -481,6 +491,14 @@ dds::DomainParticipantQos ConfiguredQos(const BusOptions& o, std::int32_t index)
   rtps::IPLocator::setIPv4(user, o.interface_address);
   user.port = UserUnicastPort(o.domain_id, index);
   wire.default_unicast_locator_list.push_back(user);
+  // A participant that joins later is found only by the announcements of the ones already
+  // there: Fast DDS 2.9 does not answer a new participant's announcement with its own, and
+  // ignores the endpoints of a participant it has not had an announcement from. With the
+  // default period (3 s) a Fast DDS plant met a controller started 0.3 s before it up to 3 s
+  // late, in 5 of 6 tries (a hot standby that is not a standby yet, or a stronger primary
+  // arriving mid-run); Cyclone answers at once. A quarter-second period bounds that; it costs
+  // one small DATA(p) per probed port per period.
+  wire.builtin.discovery_config.leaseDuration_announcementperiod = ToDuration(kAnnouncementPeriod);
   // Unicast discovery: every participant index on every peer, like Cyclone does.
   for (const auto& peer : o.peers) {
     for (std::int32_t i = 0; i <= o.max_participant_index; ++i) {

@@ -7,6 +7,14 @@
 namespace riderless::monitor {
 
 void SaturationRule::OnCommand(const bus::Command& c, std::int64_t now) {
+  // The window measures time at the limit, one command per period. The plant's handshake
+  // publishes state 0 for half a second and every answer to it answers the same period: a
+  // bicycle released at a large roll would otherwise start its run at ERROR from fifty
+  // saturated answers to one state.
+  const bool repeat = answered_any_ && c.state_sequence_number == last_answered_;
+  answered_any_ = true;
+  last_answered_ = c.state_sequence_number;
+  if (repeat) return;
   window_.Add(now, c.saturated ? 1 : 0, 1);
   if (c.saturated) {
     ++totals().saturated_commands;

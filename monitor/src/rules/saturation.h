@@ -23,6 +23,8 @@ class SaturationRule final : public BicycleRule {
   Channel saturation_;
   SlidingWindow window_;
   double last_saturated_torque_ = 0;
+  bool answered_any_ = false;
+  std::uint64_t last_answered_ = 0;  ///< the state the last command answered
 };
 
 }  // namespace riderless::monitor

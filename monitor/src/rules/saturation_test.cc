@@ -45,5 +45,27 @@ TEST(MonitorSaturation, OnItsOwnCountsSaturatedCommands) {
   EXPECT_EQ(rule.Worst(), L::kWarn);
 }
 
+// The plant's handshake repeats state 0 for half a second; fifty saturated answers to it are
+// one period at the limit, not half of the window.
+TEST(MonitorSaturation, RepeatedAnswersToOneStateCountOnce) {
+  MonitorConfig c;
+  BicycleFacts facts{.bicycle_id = 1, .controller_source = 22};
+  Recorder out;
+  SaturationRule rule(c, facts, out);
+  bus::Command cmd;
+  cmd.saturated = true;
+  cmd.state_sequence_number = 0;
+  for (int i = 0; i < 50; ++i) rule.OnCommand(cmd, i * c.period_ns);
+  EXPECT_EQ(rule.Worst(), L::kWarn);
+  EXPECT_EQ(out.summary.saturated_commands, 1u);
+  // New states at the limit do count, one each.
+  for (int i = 1; i <= 60; ++i) {
+    cmd.state_sequence_number = static_cast<std::uint64_t>(i);
+    rule.OnCommand(cmd, (50 + i) * c.period_ns);
+  }
+  EXPECT_EQ(rule.Worst(), L::kError);
+  EXPECT_EQ(out.summary.saturated_commands, 61u);
+}
+
 }  // namespace
 }  // namespace riderless::monitor

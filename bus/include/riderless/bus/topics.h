@@ -31,6 +31,10 @@ struct TopicQos {
   /// (per instance, a reader takes only the samples of the alive writer of highest
   /// OWNERSHIP_STRENGTH; WriterOptions sets a writer's strength).
   bool exclusive_ownership = false;
+  /// Writers offer LIVELINESS MANUAL_BY_TOPIC with this lease (every write asserts it);
+  /// zero: the default, AUTOMATIC with an infinite lease. Readers request the default, so
+  /// any reader matches; a reader tracks a writer by the lease the writer offers.
+  std::chrono::nanoseconds writer_liveliness_lease{0};
 };
 
 struct TopicSpec {
@@ -71,12 +75,23 @@ struct Topic<State> {
 // 4). Readers take every sample anyway and judge each by the state it answers. Exclusive
 // readers match only exclusive writers: a build before this one does not talk to this one's
 // command topic.
+//
+// The deadline alone does not fail over on a Cyclone DDS 0.10 plant: its reader renews an
+// instance's deadline on every sample that reaches the instance, the ones it rejects by
+// ownership included (dds_rhc_default.c, postprocess_instance_update, still so in 0.10.5 and
+// master), so a standby answering every period keeps a dead primary's deadline from ever
+// lapsing and the instance stays the dead writer's until its participant's lease (10–20 s)
+// ends. A writer whose liveliness is lost gives up its instances at every reader
+// (ddsi_rhc_unregister_wr), so commands also carry a manual-by-topic lease of the same
+// one and a half periods, asserted by every command: a controller killed, frozen or cut off
+// loses the instance 15 ms after its last command on both vendors.
 inline constexpr std::chrono::nanoseconds kCommandDeadline = kControlPeriod * 3 / 2;
 template <>
 struct Topic<Command> {
   static constexpr TopicSpec kSpec{"riderless/command", "riderless::msg::Command",
                                    {Reliability::kBestEffort, Durability::kVolatile, 4,
-                                    kCommandDeadline, std::chrono::nanoseconds(0), true}};
+                                    kCommandDeadline, std::chrono::nanoseconds(0), true,
+                                    kCommandDeadline}};
 };
 // Health: every level change matters to an operator, so reliable; transient-local so a
 // dashboard that joins late still gets the last changes per bicycle, i.e. the levels now.

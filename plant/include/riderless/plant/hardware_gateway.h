@@ -127,7 +127,7 @@ class HardwareGateway final : public Plant {
   std::uint64_t run_start_period_ = 0;
   double run_start_t_ = 0;
   std::uint16_t host_seq_ = 0, last_command_seq_ = 0, last_host_delay_us_ = 0;
-  bool rtt_pending_ = false, start_pending_ = false;
+  bool rtt_pending_ = false, start_pending_ = false, drained_ = false;
   double u_cmd_ = 0, u_applied_ = 0;
   bool written_ = false, saturated_ = false;
   CommandStatus status_ = CommandStatus::kApplied;

@@ -32,8 +32,9 @@ struct TopicQos {
   /// OWNERSHIP_STRENGTH; WriterOptions sets a writer's strength).
   bool exclusive_ownership = false;
   /// Writers offer LIVELINESS MANUAL_BY_TOPIC with this lease (every write asserts it);
-  /// zero: the default, AUTOMATIC with an infinite lease. Readers request the default, so
-  /// any reader matches; a reader tracks a writer by the lease the writer offers.
+  /// zero: the default, AUTOMATIC with an infinite lease. A Cyclone DDS reader tracks a
+  /// writer by the lease the writer offers and requests the default; a Fast DDS 2.9 reader
+  /// tracks writers only by the lease it requests, so it requests the same one.
   std::chrono::nanoseconds writer_liveliness_lease{0};
 };
 

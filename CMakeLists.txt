@@ -54,6 +54,7 @@ endif()
 #   stats      latency statistics for the real-time paths (no I/O)
 #   process    what every executable does as a process: command line, signals, real time,
 #              child processes, the stall witness
+#   live       metrics registry, Prometheus format, HTTP server (no DDS, no bicycle)
 #   model      the LPV bicycle: A(v), B, from the paper or from geometry
 #   board      the board link: frame codec, raw-reading calibration, serial port
 #   gains      gain schedule file, closed-loop check, LMI synthesis
@@ -67,7 +68,7 @@ endif()
 # RIDERLESS_COMPONENTS builds a subset (e.g. "model;gains") for work on one layer; empty, the
 # default, is every folder. The default is not the list itself, so that a build folder made
 # before a folder was added does not keep leaving it out.
-set(RIDERLESS_ALL_COMPONENTS input idl security bus stats process model board gains plant controller monitor bench tools fuzz tests)
+set(RIDERLESS_ALL_COMPONENTS input idl security bus stats process live model board gains plant controller monitor bench tools fuzz tests)
 set(RIDERLESS_COMPONENTS "" CACHE STRING "Folders to build (empty: all)")
 set(_riderless_components "${RIDERLESS_COMPONENTS}")
 if(_riderless_components STREQUAL "")

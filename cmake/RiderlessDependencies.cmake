@@ -44,6 +44,10 @@ riderless_require(PKG_CONFIG_FOUND "pkg-config" pkg-config)
 pkg_check_modules(libsystemd QUIET IMPORTED_TARGET libsystemd)
 riderless_require(libsystemd_FOUND "libsystemd" libsystemd-dev)
 
+# HTTP for /metrics and the live page (live/).
+pkg_check_modules(CPP_HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
+riderless_require(CPP_HTTPLIB_FOUND "cpp-httplib" libcpp-httplib-dev)
+
 # SDP solvers (see ../shared/reference/sdp-solvers.md for how each links).
 find_path(CSDP_INCLUDE_DIR csdp/declarations.h)
 find_library(CSDP_LIBRARY sdp)

@@ -10,8 +10,9 @@ target_include_directories(riderless_controller PUBLIC
   $<TARGET_PROPERTY:riderless_bus,INTERFACE_INCLUDE_DIRECTORIES>)
 
 riderless_executable(riderless-controller
-  SOURCES src/controller_main.cc src/controller_node.cc
-  DEPS riderless_controller riderless_bus riderless_process spdlog::spdlog nlohmann_json::nlohmann_json)
+  SOURCES src/controller_main.cc src/controller_node.cc src/controller_metrics.cc
+  DEPS riderless_controller riderless_bus riderless_process riderless_live spdlog::spdlog
+    nlohmann_json::nlohmann_json)
 
 riderless_test(realtime_box_test SOURCES src/realtime_box_test.cc DEPS riderless_controller)
 riderless_test(controller_loop_test SOURCES src/controller_loop_test.cc DEPS riderless_controller)

@@ -23,6 +23,8 @@ packages=(
   iproute2 nftables gnuplot-nox chromium fonts-dejavu-core dpkg-dev systemd
   # fuzzing (libFuzzer needs clang; deploy/fuzz.sh)
   clang-14 libfuzzer-14-dev
+  # live view: HTTP for /metrics and the dashboard; promtool for the tests (chromium above)
+  libcpp-httplib-dev prometheus
 )
 
 if [ "$(id -u)" -ne 0 ]; then
@@ -44,3 +46,8 @@ echo "install-deps.sh: installing ${#missing[@]} packages: ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The prometheus package is here for promtool only: its server (which would listen on every
+# interface) stays off.
+if [[ " ${missing[*]} " == *" prometheus "* ]] && [ -d /run/systemd/system ]; then
+  systemctl disable --now prometheus >/dev/null 2>&1 || true
+fi

@@ -26,8 +26,9 @@ riderless_library(riderless_plant_ownership
 
 riderless_executable(riderless-plant
   SOURCES src/plant_main.cc src/plant_service.cc src/hardware_service.cc src/bus_command_source.cc
+    src/plant_metrics.cc
   DEPS riderless_plant_sim riderless_plant_ownership riderless_model riderless_bus
-    riderless_process CLI11::CLI11 spdlog::spdlog)
+    riderless_process riderless_live CLI11::CLI11 spdlog::spdlog)
 
 riderless_test(command_acceptance_test
   SOURCES src/command_acceptance_test.cc

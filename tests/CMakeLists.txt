@@ -186,3 +186,21 @@ riderless_test(ownership_test
 if(TARGET ownership_test)
   add_dependencies(ownership_test riderless-plant riderless-controller ownership_probe)
 endif()
+
+# The live view: /metrics through promtool, the live page in headless Chromium (issue 15).
+riderless_test(live_view_test
+  SOURCES live_view_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB
+  LABELS dds TIMEOUT 120)
+if(TARGET live_view_test)
+  add_dependencies(live_view_test riderless-plant riderless-controller riderless-monitor)
+endif()
+
+# riderless echo and riderless topics against real services, through each vendor (issue 15).
+riderless_test(topics_echo_test
+  SOURCES topics_echo_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS dds TIMEOUT 120)
+if(TARGET topics_echo_test)
+  add_dependencies(topics_echo_test riderless riderless-plant riderless-controller)
+endif()

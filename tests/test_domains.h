@@ -70,6 +70,14 @@ enum TestDomain : int {
   kDomainFailoverTime = 97,      // +pairing
   kDomainRunStandby = 101,
   kDomainReadmeFailover = 102,  // tests/readme_test.sh failover group (tests/CMakeLists.txt)
+
+  // Issue 15 (live view), explicit ids in its range 155..169.
+  kDomainLiveMetrics = 155,
+  kDomainLiveDashboard = 156,
+  kDomainEcho = 157,          // +vendor (2)
+  kDomainTopics = 159,
+  kDomainStockCyclone = 160,
+  kDomainServiceMetrics = 161,
 };
 
 }  // namespace riderless::testing

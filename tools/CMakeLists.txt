@@ -11,7 +11,15 @@ riderless_library(riderless_tools
 file(GLOB riderless_subcommand_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_command.cc)
 riderless_executable(riderless
   SOURCES src/riderless_main.cc src/subcommands.cc ${riderless_subcommand_sources}
+    src/message_json.cc
   DEPS riderless_tools riderless_gains_plot riderless_model riderless_bus riderless_process riderless_security
     nlohmann_json::nlohmann_json CLI11::CLI11)
 
 riderless_test(riderless_tools_test SOURCES src/verdict_test.cc DEPS riderless_tools LABELS tools)
+# riderless echo's JSON: every IDL field (read from idl/riderless.idl), hostile text.
+riderless_test(message_json_test SOURCES src/message_json_test.cc src/message_json.cc
+  DEPS riderless_bus nlohmann_json::nlohmann_json LABELS tools)
+if(TARGET message_json_test)
+  target_compile_definitions(message_json_test PRIVATE
+    RIDERLESS_IDL_FILE="${CMAKE_SOURCE_DIR}/idl/riderless.idl")
+endif()

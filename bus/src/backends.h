@@ -8,6 +8,7 @@
 #include <string>
 
 #include "riderless/bus/bus.h"
+#include "riderless/bus/discovery.h"
 #include "riderless/security/deployment.h"
 
 namespace riderless::bus::internal {
@@ -38,5 +39,31 @@ std::optional<security::IdentityFiles> CheckedSecurityFiles(const BusOptions& op
 
 // Cyclone's XML for Network::kConfigured.
 std::string CycloneConfigXml(const BusOptions& options);
+
+// Cyclone reads a domain's configuration once per process: creates it on first use.
+std::int32_t EnsureCycloneDomain(const BusOptions& options);
+// A Cyclone participant entity (dds_entity_t) named for this process, secured with
+// `security` when not null; the caller deletes it. Throws BusError.
+std::int32_t CreateCycloneParticipantEntity(const BusOptions& options,
+                                            const security::IdentityFiles* security);
+
+// The name our participants carry in discovery: "<program>[<pid>]".
+std::string ParticipantName();
+
+DomainSnapshot DiscoverCyclone(const BusOptions& options, const security::IdentityFiles* security,
+                               std::chrono::milliseconds listen);
+DomainSnapshot DiscoverFastDds(const BusOptions& options, const security::IdentityFiles* security,
+                               std::chrono::milliseconds listen);
+
+// Cyclone reads a domain's configuration once per process: creates it on first use.
+std::int32_t EnsureCycloneDomain(const BusOptions& options);
+// A Cyclone participant entity (dds_entity_t) named for this process; the caller deletes it.
+std::int32_t CreateCycloneParticipantEntity(const BusOptions& options);
+
+// The name our participants carry in discovery: "<program>[<pid>]".
+std::string ParticipantName();
+
+DomainSnapshot DiscoverCyclone(const BusOptions& options, std::chrono::milliseconds listen);
+DomainSnapshot DiscoverFastDds(const BusOptions& options, std::chrono::milliseconds listen);
 
 }  // namespace riderless::bus::internal

@@ -5,6 +5,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdio>
 #include <ctime>
 #include <sstream>
 
@@ -32,6 +34,35 @@ std::int64_t MonotonicNowNs() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+DomainSnapshot Discover(const BusOptions& options, std::chrono::milliseconds listen) {
+  Validate(options);
+  // A secure domain shows itself only to an authenticated participant: the same checks and
+  // files as CreateParticipant.
+  const auto files = internal::CheckedSecurityFiles(options);
+  const security::IdentityFiles* secure = files ? &*files : nullptr;
+  return options.middleware == Middleware::kFastDds
+             ? internal::DiscoverFastDds(options, secure, listen)
+             : internal::DiscoverCyclone(options, secure, listen);
+}
+
+std::string VendorName(unsigned char major, unsigned char minor) {
+  // The OMG's assigned vendor ids for the implementations one meets most.
+  if (major == 0x01) {
+    switch (minor) {
+      case 0x01: return "RTI Connext DDS";
+      case 0x02: return "OpenSplice DDS";
+      case 0x03: return "OpenDDS";
+      case 0x0f: return "Fast DDS";
+      case 0x10: return "Cyclone DDS";
+      case 0x12: return "RTI Connext DDS Micro";
+      default: break;
+    }
+  }
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "%02x.%02x", major, minor);
+  return buf;
+}
+
 std::unique_ptr<Participant> CreateParticipant(const BusOptions& options) {
   Validate(options);
   // Checked here again (the command line checked it too): a library user gets the same
@@ -48,6 +79,10 @@ std::unique_ptr<Participant> CreateParticipant(const BusOptions& options) {
 }
 
 namespace internal {
+
+std::string ParticipantName() {
+  return std::string(program_invocation_short_name) + "[" + std::to_string(::getpid()) + "]";
+}
 
 namespace {
 

@@ -6,6 +6,7 @@
 
 #include "riderless/bus/bus.h"
 #include "riderless/controller/controller_loop.h"
+#include "riderless/live/metrics.h"
 
 namespace riderless::controller {
 
@@ -23,10 +24,20 @@ class BusLoopInputs final : public LoopInputs {
 class BusLoopOutputs final : public LoopOutputs {
  public:
   explicit BusLoopOutputs(bus::Writer<bus::Command>& commands) : commands_(commands) {}
-  bool WriteCommand(const bus::Command& c) override { return commands_.Write(c); }
+  bool WriteCommand(const bus::Command& c) override {
+    // A failsafe command for want of a state computed nothing (compute_time_ns 0); every
+    // answer did. Observe is lock-free and allocation-free.
+    if (compute_seconds_ != nullptr && c.compute_time_ns > 0) {
+      compute_seconds_->Observe(static_cast<double>(c.compute_time_ns) / 1e9);
+    }
+    return commands_.Write(c);
+  }
+  /// --http: where each answer's compute time goes. Set before the loop starts.
+  void ObserveComputeInto(live::Histogram* h) { compute_seconds_ = h; }
 
  private:
   bus::Writer<bus::Command>& commands_;
+  live::Histogram* compute_seconds_ = nullptr;
 };
 
 }  // namespace riderless::controller

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "controller_node.h"
+#include "riderless/live/http_server.h"
 #include "riderless/model/model_loader.h"
 #include "riderless/process/cli.h"
 #include "riderless/process/data_dir.h"
@@ -60,6 +61,7 @@ int main(int argc, char** argv) {
         ->excludes(strength);
     process::AddRealtimeOptions(app, o.rt, "the control loop");
     app.add_flag("--json", o.json, "print the end-of-run summary as one JSON object on stdout");
+    live::AddHttpOption(app, o.http, "/metrics (Prometheus)");
     process::ParseOrExit(app, argc, argv);
     if (o.gains_path.empty()) o.gains_path = process::DataFile("gains/schedules/paper-prototype.json");
     if (standby) o.ownership_strength = controller::kStandbyStrength;

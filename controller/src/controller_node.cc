@@ -207,6 +207,7 @@ int ControllerNode::Run() {
     std::lock_guard lock(loader_mutex_);
     middleware_threads_raised_ = raised;
   }
+  if (!options_.http.empty()) StartHttp();
   std::thread loader([this] { LoaderLoop(); });
   std::thread loop([this] { RealtimeLoop(); });
   watchdog_.Ready("controlling bicycle " + std::to_string(options_.bicycle_id));
@@ -221,6 +222,7 @@ int ControllerNode::Run() {
   stop_.store(true);
   loop.join();
   loader.join();
+  if (http_) http_->Stop();
   return 0;
 }
 

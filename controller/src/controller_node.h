@@ -13,10 +13,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bus_loop_io.h"
 #include "riderless/bus/bus.h"
 #include "riderless/controller/controller_loop.h"
 #include "riderless/controller/gain_scheduled_controller.h"
 #include "riderless/controller/schedule_loader.h"
+#include "riderless/live/http_server.h"
+#include "riderless/live/metrics.h"
 #include "riderless/process/realtime.h"
 #include "riderless/process/watchdog.h"
 
@@ -39,6 +42,7 @@ struct ControllerOptions {
   bool json = false;
   process::RealtimeRequest rt;     ///< for the real-time loop's thread
   std::int32_t ownership_strength = kPrimaryStrength;
+  std::string http;                ///< --http ADDR:PORT for /metrics; empty: off
 };
 
 class ControllerNode {
@@ -59,6 +63,9 @@ class ControllerNode {
   bool SubmitFile(const std::string& path);
   // Makes the decision in `r` take effect (or not) and acknowledges it on the bus.
   void Acknowledge(LoadResult r, const std::string& source, std::uint64_t request_id);
+  /// --http: /metrics from the loop's and the loader's counters, read at each scrape
+  /// (controller_metrics.cc).
+  void StartHttp();
 
   ControllerOptions options_;
   ScheduleLoader loader_;
@@ -74,8 +81,13 @@ class ControllerNode {
   process::Watchdog watchdog_;  // systemd (Type=notify, WatchdogSec=): a no-op outside it
 
   std::unique_ptr<LoopInputs> loop_inputs_;
-  std::unique_ptr<LoopOutputs> loop_outputs_;
+  std::unique_ptr<BusLoopOutputs> loop_outputs_;
   std::unique_ptr<ControllerLoop> loop_;
+
+  // --http: the command writer observes each answer's compute time into the histogram
+  // (lock-free, bus_loop_io.h).
+  std::unique_ptr<live::Registry> registry_;
+  std::unique_ptr<live::HttpServer> http_;
 
   // The loader's view.
   mutable std::mutex loader_mutex_;  // guards the fields below; never taken by the loop

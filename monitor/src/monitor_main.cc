@@ -21,7 +21,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include "live_view.h"
 #include "riderless/bus/bus.h"
+#include "riderless/live/http_server.h"
+#include "riderless/live/process_metrics.h"
 #include "riderless/monitor/config.h"
 #include "riderless/monitor/engine.h"
 #include "riderless/monitor/output.h"
@@ -98,6 +101,7 @@ struct Options {
   bool publish_health = true;
   bool no_controller = false;
   bool lockstep = false;
+  std::string http;  ///< --http ADDR:PORT: /metrics and the live page; empty: off
 };
 
 int Run(const Options& o) {
@@ -143,6 +147,23 @@ int Run(const Options& o) {
 
   Engine engine(config, start,
                 o.bicycle_id == 0 ? std::nullopt : std::optional<std::uint32_t>(o.bicycle_id));
+  // The live view (--http): metrics and the page, read by the HTTP threads lock-free.
+  std::unique_ptr<live::Registry> registry;
+  std::unique_ptr<monitor::LiveView> view;
+  std::unique_ptr<live::HttpServer> http;
+  if (!o.http.empty()) {
+    registry = std::make_unique<live::Registry>();
+    live::AddProcessMetrics(*registry);
+    view = std::make_unique<monitor::LiveView>(*registry, config.period_ns);
+    try {
+      http = monitor::ServeLiveView(live::ParseListenAddress(o.http), *registry, *view);
+    } catch (const std::runtime_error& e) {
+      std::cerr << "riderless-monitor: error: " << e.what() << " (--http)\n";
+      return kExitMonitorFailed;
+    }
+    std::fprintf(stderr, "riderless-monitor: live page and /metrics on http://%s\n",
+                 o.http.c_str());
+  }
   Inbox<bus::State> state_in;
   Inbox<bus::Command> command_in;
   Inbox<bus::GainScheduleAck> ack_in;
@@ -192,12 +213,20 @@ int Run(const Options& o) {
         engine.OnAck(a[k].sample, ts_a), ++k;
       }
     }
+    if (view) {
+      for (const auto& x : s) view->OnState(x.sample);
+      for (const auto& x : c) view->OnCommand(x.sample);
+    }
     const std::int64_t now = bus::MonotonicNowNs();
     engine.OnReaderStatus(bus::Topic<bus::State>::kSpec.name, Counters(states->Status()), now);
     engine.OnReaderStatus(bus::Topic<bus::Command>::kSpec.name, Counters(commands->Status()), now);
     engine.Tick(now);
 
     engine.TakeEvents(events);
+    if (view) {
+      for (const auto& e : events) view->OnEvent(e);
+      view->OnTick(engine.summary(), engine.CurrentWorst());
+    }
     for (const auto& e : events) {
       if (o.json) {
         std::cout << monitor::EventJson(e, start).dump() << "\n";
@@ -212,6 +241,7 @@ int Run(const Options& o) {
   }
 
   stop = true;
+  if (http) http->Stop();
   ts.join();
   tc.join();
   ta.join();
@@ -259,6 +289,7 @@ int main(int argc, char** argv) {
                  "uncontrolled run: no controller expected (liveness.expect_controller false)");
     app.add_flag("--lockstep", o.lockstep,
                  "the plant runs in lockstep: no period to hold, timing rules off");
+    live::AddHttpOption(app, o.http, "/metrics (Prometheus) and the live page");
     process::ParseOrExit(app, argc, argv);
     return Run(o);
   });

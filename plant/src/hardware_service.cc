@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "bus_command_source.h"
+#include "plant_metrics.h"
 #include "riderless/bus/bus.h"
 #include "riderless/plant/plant_loop.h"
 #include "riderless/plant/recorder.h"
@@ -101,6 +102,12 @@ nlohmann::json RunOnHardware(HardwareGateway& gw, const BusRunOptions& o, const 
     recorder = std::make_unique<Recorder>(o.record_path, o.record_legs ? RecordColumns::kWithLegs
                                                                       : RecordColumns::kStandard);
   }
+  std::unique_ptr<PlantMetrics> metrics;
+  if (!o.http.empty()) {
+    metrics = std::make_unique<PlantMetrics>(live::ParseListenAddress(o.http), o.bicycle_id,
+                                             gw.period());
+    spdlog::info("/metrics on http://{}", o.http);
+  }
   RunSummary summary(gw.period());
   FreshOnly fresh(source);
   PlantLoop loop(gw, fresh, summary, recorder.get(), o.duration_s);
@@ -115,6 +122,12 @@ nlohmann::json RunOnHardware(HardwareGateway& gw, const BusRunOptions& o, const 
     if (r.command.status != CommandSample::Status::kMissing &&
         gw.last_period().status == CommandStatus::kRejected) {
       source.CountRejected();
+    }
+    if (metrics) {
+      // The board's frames pace the loop: no timer to be late against (-1).
+      metrics->OnPeriod(r.command, gw.last_period(), -1);
+      metrics->OnOwnership(source.acceptance());
+      metrics->OnLink(gw.read());
     }
     if (gw.link_lost() != link_was_lost) {
       link_was_lost = gw.link_lost();

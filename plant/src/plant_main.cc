@@ -33,6 +33,7 @@
 #include "riderless/plant/run_summary.h"
 #include "riderless/plant/scenario.h"
 #include "riderless/bus/options.h"
+#include "riderless/live/http_server.h"
 #include "riderless/process/cli.h"
 #include "riderless/process/realtime.h"
 #include "riderless/process/shutdown.h"
@@ -336,6 +337,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 60'000))
       ->capture_default_str();
   riderless::process::AddRealtimeOptions(app, o.bus_run.rt, "the real-time plant loop");
+  riderless::live::AddHttpOption(app, o.bus_run.http,
+                                 "/metrics (Prometheus) during bus runs and --hardware");
   auto* hw = app.add_option("--hardware", o.hardware,
                             "be the gateway to a bicycle's board on this serial device "
                             "(board/PROTOCOL.md), e.g. /dev/ttyUSB0");

@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "bus_command_source.h"
+#include "plant_metrics.h"
 #include "riderless/bus/bus.h"
 #include "riderless/plant/plant_loop.h"
 #include "riderless/plant/recorder.h"
@@ -140,6 +141,12 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
     recorder = std::make_unique<Recorder>(
         o.record_path, o.record_legs ? RecordColumns::kWithLegs : RecordColumns::kStandard);
   }
+  std::unique_ptr<PlantMetrics> metrics;
+  if (!o.http.empty()) {
+    metrics = std::make_unique<PlantMetrics>(live::ParseListenAddress(o.http), o.bicycle_id,
+                                             sim.period());
+    spdlog::info("/metrics on http://{}", o.http);
+  }
   RunSummary summary(sim.period());
   PlantLoop loop(sim, source, summary, recorder.get(), o.duration_s);
 
@@ -171,7 +178,8 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   for (;;) {
     if (process::ShutdownRequested()) break;
     const std::int64_t start = o.lockstep ? bus::MonotonicNowNs() : next;
-    if (!o.lockstep) wake_jitter.Record(bus::MonotonicNowNs() - next);
+    const std::int64_t wake_late = o.lockstep ? -1 : bus::MonotonicNowNs() - next;
+    if (!o.lockstep) wake_jitter.Record(wake_late);
     source.SetPeriodStart(start);
     const PlantLoop::TickResult r = loop.Tick();
     watchdog.Beat();
@@ -181,6 +189,10 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
       source.CountRejected();
     }
     if (r.rejected_burst_started) bursts.fetch_add(1);
+    if (metrics) {
+      metrics->OnPeriod(r.command, sim.last_period(), wake_late);
+      metrics->OnOwnership(source.acceptance());
+    }
     if (!o.lockstep) {
       next += period_ns;
       const std::int64_t now = bus::MonotonicNowNs();
@@ -188,6 +200,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
         // This period ran past the start of the next: skip ahead rather than run a burst
         // of catch-up periods, and count it.
         ++overruns;
+        if (metrics) metrics->OnOverrun();
         next += ((now - next) / period_ns + 1) * period_ns;
       }
       const timespec ts = ToTimespec(next);

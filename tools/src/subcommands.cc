@@ -9,6 +9,8 @@ namespace riderless::tools {
   X(Security)                    \
   X(Plot)                        \
   X(Report)                      \
+  X(Echo)                        \
+  X(Topics)                      \
   /* end of the table */
 
 #define RIDERLESS_DECLARE(Name) Subcommand Add##Name(CLI::App& riderless);

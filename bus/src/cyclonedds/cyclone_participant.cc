@@ -505,23 +505,6 @@ class CycloneReader final : public Reader<T> {
   ReaderStatus status_;
 };
 
-// Cyclone reads a domain's configuration once per process, when the domain is created; a
-// process may hold several participants on one domain (tests do), so create it once.
-dds_entity_t EnsureDomain(const BusOptions& o) {
-  static std::mutex mutex;
-  static std::unordered_map<std::int32_t, dds_entity_t> domains;
-  std::lock_guard lock(mutex);
-  if (auto it = domains.find(o.domain_id); it != domains.end()) return it->second;
-  dds_entity_t d = 0;
-  if (o.network == Network::kConfigured) {
-    const std::string xml = CycloneConfigXml(o);
-    d = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
-    Check(d, "creating domain " + std::to_string(o.domain_id) + " on " + o.interface_address);
-  }
-  domains.emplace(o.domain_id, d);
-  return d;
-}
-
 // Where the security plugins are: Debian installs them in a folder beside libddsc
 // (libddsc0debian/), which is not on the loader's path; elsewhere, the loader's path.
 std::string CyclonePluginDir() {
@@ -541,24 +524,8 @@ class CycloneParticipant final : public Participant {
  public:
   CycloneParticipant(const BusOptions& o, const security::IdentityFiles* security)
       : Participant(o) {
-    EnsureDomain(o);
-    dds_qos_t* qos = dds_create_qos();
-    if (security != nullptr) {
-      for (const auto& [name, value] : CycloneDdsSecurityProperties(*security, CyclonePluginDir())) {
-        dds_qset_prop(qos, name.c_str(), value.c_str());
-      }
-    }
-    dds_entity_t p = dds_create_participant(static_cast<dds_domainid_t>(o.domain_id), qos, nullptr);
-    dds_delete_qos(qos);
-    if (p < 0 && security != nullptr) {
-      // The files passed our checks, so the plugins refused something we do not check.
-      throw BusError("Cyclone DDS: the security plugins refused the files of identity '" +
-                     o.security.identity + "' in " + o.security.directory + ": " +
-                     dds_strretcode(p) + " (run with CYCLONEDDS_URI tracing for the reason)");
-    }
-    Check(p, "creating a participant on domain " + std::to_string(o.domain_id) +
-                 (o.network == Network::kVendor ? " (CYCLONEDDS_URI)" : ""));
-    participant_ = Entity(p);
+    EnsureCycloneDomain(o);
+    participant_ = Entity(CreateCycloneParticipantEntity(o, security));
   }
 
  protected:
@@ -594,6 +561,45 @@ class CycloneParticipant final : public Participant {
 };
 
 }  // namespace
+
+// Cyclone reads a domain's configuration once per process, when the domain is created; a
+// process may hold several participants on one domain (tests do), so create it once.
+std::int32_t EnsureCycloneDomain(const BusOptions& o) {
+  static std::mutex mutex;
+  static std::unordered_map<std::int32_t, dds_entity_t> domains;
+  std::lock_guard lock(mutex);
+  if (auto it = domains.find(o.domain_id); it != domains.end()) return it->second;
+  dds_entity_t d = 0;
+  if (o.network == Network::kConfigured) {
+    const std::string xml = CycloneConfigXml(o);
+    d = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
+    Check(d, "creating domain " + std::to_string(o.domain_id) + " on " + o.interface_address);
+  }
+  domains.emplace(o.domain_id, d);
+  return d;
+}
+
+std::int32_t CreateCycloneParticipantEntity(const BusOptions& o,
+                                            const security::IdentityFiles* security) {
+  QosPtr qos(dds_create_qos());
+  dds_qset_entity_name(qos.get(), ParticipantName().c_str());
+  if (security != nullptr) {
+    for (const auto& [name, value] : CycloneDdsSecurityProperties(*security, CyclonePluginDir())) {
+      dds_qset_prop(qos.get(), name.c_str(), value.c_str());
+    }
+  }
+  const dds_entity_t p =
+      dds_create_participant(static_cast<dds_domainid_t>(o.domain_id), qos.get(), nullptr);
+  if (p < 0 && security != nullptr) {
+    // The files passed our checks, so the plugins refused something we do not check.
+    throw BusError("Cyclone DDS: the security plugins refused the files of identity '" +
+                   o.security.identity + "' in " + o.security.directory + ": " +
+                   dds_strretcode(p) + " (run with CYCLONEDDS_URI tracing for the reason)");
+  }
+  Check(p, "creating a participant on domain " + std::to_string(o.domain_id) +
+               (o.network == Network::kVendor ? " (CYCLONEDDS_URI)" : ""));
+  return p;
+}
 
 std::unique_ptr<Participant> CreateCycloneDdsParticipant(const BusOptions& options,
                                                          const security::IdentityFiles* security) {

@@ -1,0 +1,117 @@
+// `riderless echo` and `riderless topics` against real services (issue 15), through each
+// vendor: what a user types to see the bus at work.
+
+#include <signal.h>
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "process.h"
+#include "test_domains.h"
+
+namespace riderless::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct Services {
+  Services(int domain, const std::string& plant_mw, const std::string& controller_mw)
+      : controller({BinDir() + "/riderless-controller", "--middleware", controller_mw, "--domain",
+                    std::to_string(domain)}),
+        plant({BinDir() + "/riderless-plant", "--middleware", plant_mw, "--domain",
+               std::to_string(domain), "--scenario", "paper-controlled", "--mode", "realtime",
+               "--duration", "20"}) {}
+  ~Services() {
+    plant.Stop(SIGINT, 5s);
+    controller.Stop(SIGINT, 5s);
+  }
+  Process controller, plant;
+};
+
+class Echo : public ::testing::TestWithParam<const char*> {};
+
+// The issue's own command: `riderless echo riderless/state --count 5 --json`.
+TEST_P(Echo, PrintsFiveStatesAsJsonLines) {
+  const int domain = kDomainEcho + (std::string(GetParam()) == "fastdds" ? 1 : 0);
+  Services s(domain, "cyclonedds", "fastdds");
+  Process echo({BinDir() + "/riderless", "echo", "riderless/state", "--count", "5", "--json",
+                "--timeout", "30", "--middleware", GetParam(), "--domain", std::to_string(domain)});
+  ASSERT_EQ(echo.Wait(40s), 0) << echo.Describe();
+  const auto lines = echo.StdoutLines();
+  ASSERT_EQ(lines.size(), 5u) << echo.Describe();
+  std::uint64_t last = 0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto j = nlohmann::ordered_json::parse(lines[i]);
+    EXPECT_EQ(j.begin().key(), "bicycle_id");  // the IDL's order
+    EXPECT_EQ(j["bicycle_id"], 1);
+    EXPECT_EQ(j["model_name"], "paper");
+    EXPECT_DOUBLE_EQ(j["actuator_limit"].get<double>(), 1.5);
+    ASSERT_TRUE(j["phi"].is_number());
+    const auto seq = j["sequence_number"].get<std::uint64_t>();
+    if (i > 0) EXPECT_GT(seq, last);
+    last = seq;
+  }
+  // For people: one key=value line per sample; commands too.
+  Process human({BinDir() + "/riderless", "echo", "riderless/command", "--count", "2",
+                 "--timeout", "30", "--middleware", GetParam(), "--domain", std::to_string(domain)});
+  ASSERT_EQ(human.Wait(40s), 0) << human.Describe();
+  ASSERT_EQ(human.StdoutLines().size(), 2u);
+  EXPECT_EQ(human.StdoutLines()[0].rfind("riderless/command  bicycle_id=1 ", 0), 0u)
+      << human.StdoutLines()[0];
+  EXPECT_NE(human.StdoutLines()[0].find("schedule_id=\"paper-prototype"), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, Echo, ::testing::Values("cyclonedds", "fastdds"));
+
+TEST(Echo, NothingPublishedIsAClearTimeout) {
+  Process echo({BinDir() + "/riderless", "echo", "riderless/health", "--count", "1", "--timeout",
+                "1", "--domain", std::to_string(kDomainTopics + 1)});
+  EXPECT_EQ(echo.Wait(20s), 1) << echo.Describe();
+  EXPECT_NE(echo.Stderr().find("is anything publishing"), std::string::npos) << echo.Stderr();
+  Process bad({BinDir() + "/riderless", "echo", "riderless/nothing"});
+  EXPECT_EQ(bad.Wait(10s), 2) << bad.Describe();
+}
+
+// Plant on Fast DDS, controller on Cyclone DDS; `riderless topics` through either vendor
+// names both, their vendors and the QoS of the topics.
+TEST(Topics, ListsWritersAndReadersWithVendorsAndQos) {
+  const int domain = kDomainTopics;
+  Services s(domain, "fastdds", "cyclonedds");
+  std::this_thread::sleep_for(1s);
+  for (const char* mw : {"cyclonedds", "fastdds"}) {
+    Process topics({BinDir() + "/riderless", "topics", "--json", "--listen", "2.5", "--middleware",
+                    mw, "--domain", std::to_string(domain)});
+    ASSERT_EQ(topics.Wait(30s), 0) << topics.Describe();
+    const auto j = nlohmann::json::parse(topics.StdoutLines().back());
+    const nlohmann::json* state = nullptr;
+    for (const auto& t : j["topics"]) {
+      if (t["topic"] == "riderless/state") state = &t;
+    }
+    ASSERT_NE(state, nullptr) << mw << ": " << j.dump();
+    EXPECT_EQ((*state)["type"], "riderless::msg::State");
+    bool plant_writes = false, controller_reads = false;
+    for (const auto& w : (*state)["writers"]) {
+      plant_writes |= w["participant"].get<std::string>().rfind("riderless-plant[", 0) == 0 &&
+                      w["vendor"] == "Fast DDS" && w["reliability"] == "best-effort" &&
+                      w["durability"] == "volatile";
+    }
+    for (const auto& r : (*state)["readers"]) {
+      controller_reads |= r["participant"].get<std::string>().rfind("riderless-controller[", 0) == 0 &&
+                          r["vendor"] == "Cyclone DDS";
+    }
+    EXPECT_TRUE(plant_writes) << mw << ": " << state->dump();
+    EXPECT_TRUE(controller_reads) << mw << ": " << state->dump();
+  }
+  Process human({BinDir() + "/riderless", "topics", "--listen", "1.5", "--domain",
+                 std::to_string(domain)});
+  ASSERT_EQ(human.Wait(30s), 0) << human.Describe();
+  EXPECT_NE(human.Stdout().find("riderless/gains_ack  [riderless::msg::GainScheduleAck]"),
+            std::string::npos)
+      << human.Stdout();
+}
+
+}  // namespace
+}  // namespace riderless::testing

@@ -21,7 +21,7 @@ riderless_test(bench_report_test SOURCES src/report_test.cc DEPS riderless_bench
 # What a live gain swap costs (issue 5's benchmark): push → ack, push → first command with
 # the new schedule, periods missed during the swaps.
 riderless_executable(riderless-bench-swaps
-  SOURCES src/swap_bench_main.cc
+  SOURCES src/swap_bench_main.cc src/run_phase.cc
   DEPS riderless_gains riderless_plant_sim riderless_bus riderless_process CLI11::CLI11
        nlohmann_json::nlohmann_json)
 target_compile_definitions(riderless-bench-swaps PRIVATE
@@ -37,3 +37,10 @@ target_compile_options(riderless-raw-cyclonedds PRIVATE -Wall -Wextra)
 add_executable(riderless-raw-fastdds raw/fastdds_ping_pong.cc)
 target_link_libraries(riderless-raw-fastdds PRIVATE riderless_idl_fastdds)
 target_compile_options(riderless-raw-fastdds PRIVATE -Wall -Wextra)
+
+# What watching a run costs (issue 15): the live page and Prometheus scrapes against a quiet
+# phase of the same run.
+riderless_executable(riderless-bench-live
+  SOURCES src/live_bench_main.cc src/run_phase.cc
+  DEPS riderless_plant_sim riderless_bus riderless_process CLI11::CLI11
+       nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)

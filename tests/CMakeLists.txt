@@ -125,7 +125,7 @@ riderless_test(operator_view_test
   LABELS dds TIMEOUT 180)
 if(TARGET operator_view_test)
   add_dependencies(operator_view_test riderless riderless-plant riderless-controller riderless-monitor
-    riderless-gains riderless-synth riderless-bench riderless-bench-swaps)
+    riderless-gains riderless-synth riderless-bench riderless-bench-swaps riderless-bench-live)
 endif()
 
 # Every command README.md shows, run as it shows it (tests/readme_test.sh; issue 14). The
@@ -203,4 +203,17 @@ riderless_test(topics_echo_test
   LABELS dds TIMEOUT 120)
 if(TARGET topics_echo_test)
   add_dependencies(topics_echo_test riderless riderless-plant riderless-controller)
+endif()
+
+# Stock tools (issue 15): an independent Cyclone DDS subscriber with the shipped
+# deploy/dds/cyclonedds.xml, and --network vendor with both vendors' shipped files.
+add_executable(stock_cyclone_subscriber stock_cyclone_subscriber.c)
+target_link_libraries(stock_cyclone_subscriber PRIVATE riderless_idl_cyclonedds CycloneDDS::ddsc)
+set_target_properties(stock_cyclone_subscriber PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+riderless_test(stock_tools_test
+  SOURCES stock_tools_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS dds TIMEOUT 120)
+if(TARGET stock_tools_test)
+  add_dependencies(stock_tools_test stock_cyclone_subscriber riderless riderless-plant riderless-controller)
 endif()

@@ -117,7 +117,7 @@ TEST(LiveView, MetricsOfARunPassPromtool) {
 TEST(LiveView, DashboardChartsMoveInHeadlessChromium) {
   HeadlessBrowser browser;
   if (!browser.available()) GTEST_SKIP() << "chromium missing: deploy/install-deps.sh installs it";
-  LiveRun run(kDomainLiveDashboard, 12);
+  LiveRun run(kDomainLiveDashboard, 25);
   ASSERT_TRUE(run.WaitForStates(100)) << run.monitor.Describe();
   const std::string profile = TempFile("chromium", "");
   browser.Start(profile);
@@ -171,11 +171,12 @@ std::string Get(int port, const std::string& path) {
 std::string PrometheusConfig(int plant, int controller, int monitor) {
   std::ifstream in(SourceDir() + "/deploy/prometheus.yml");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  for (auto [from, to] : {std::pair{"127.0.0.1:9471", plant}, std::pair{"127.0.0.1:9472", controller},
-                          std::pair{"127.0.0.1:9473", monitor}}) {
-    const auto at = text.find(from);
+  for (auto [from, to] : {std::pair{"\"127.0.0.1:9471\"", plant},
+                          std::pair{"\"127.0.0.1:9472\"", controller},
+                          std::pair{"\"127.0.0.1:9473\"", monitor}}) {
+    const auto at = text.find(from);  // the target, not the comment above it
     if (at == std::string::npos) return "";
-    text.replace(at, std::string(from).size(), "127.0.0.1:" + std::to_string(to));
+    text.replace(at, std::string(from).size(), "\"127.0.0.1:" + std::to_string(to) + "\"");
   }
   return text;
 }

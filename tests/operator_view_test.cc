@@ -134,7 +134,8 @@ TEST(Pictures, RunPlotAndRecordPlotAndSchedulePlot) {
 // Every tool: --version, exit codes in --help, --help on stdout.
 TEST(EveryTool, VersionAndExitCodesInHelp) {
   for (const char* tool : {"riderless", "riderless-plant", "riderless-controller", "riderless-monitor",
-                           "riderless-gains", "riderless-synth", "riderless-bench", "riderless-bench-swaps"}) {
+                           "riderless-gains", "riderless-synth", "riderless-bench", "riderless-bench-swaps",
+                           "riderless-bench-live"}) {
     Process version({BinDir() + "/" + tool, "--version"});
     ASSERT_EQ(version.Wait(10s), 0) << version.Describe();
     EXPECT_EQ(version.Stdout().rfind(std::string(tool) + " ", 0), 0u) << version.Stdout();

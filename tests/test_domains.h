@@ -76,8 +76,8 @@ enum TestDomain : int {
   kDomainLiveDashboard = 156,
   kDomainEcho = 157,          // +vendor (2)
   kDomainTopics = 159,
-  kDomainStockCyclone = 160,
-  kDomainServiceMetrics = 161,
+  kDomainStockCyclone = 160,  // 160, 161 (network vendor), 166 (+6)
+  kDomainServiceMetrics = 162,  // HTTP ports of 162..165 too
 };
 
 }  // namespace riderless::testing

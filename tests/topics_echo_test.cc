@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "process.h"
+#include "running_services.h"
 #include "test_domains.h"
 
 namespace riderless::testing {
@@ -17,26 +18,12 @@ namespace {
 
 using namespace std::chrono_literals;
 
-struct Services {
-  Services(int domain, const std::string& plant_mw, const std::string& controller_mw)
-      : controller({BinDir() + "/riderless-controller", "--middleware", controller_mw, "--domain",
-                    std::to_string(domain)}),
-        plant({BinDir() + "/riderless-plant", "--middleware", plant_mw, "--domain",
-               std::to_string(domain), "--scenario", "paper-controlled", "--mode", "realtime",
-               "--duration", "20"}) {}
-  ~Services() {
-    plant.Stop(SIGINT, 5s);
-    controller.Stop(SIGINT, 5s);
-  }
-  Process controller, plant;
-};
-
 class Echo : public ::testing::TestWithParam<const char*> {};
 
 // The issue's own command: `riderless echo riderless/state --count 5 --json`.
 TEST_P(Echo, PrintsFiveStatesAsJsonLines) {
   const int domain = kDomainEcho + (std::string(GetParam()) == "fastdds" ? 1 : 0);
-  Services s(domain, "cyclonedds", "fastdds");
+  RunningServices s(domain, "cyclonedds", "fastdds");
   Process echo({BinDir() + "/riderless", "echo", "riderless/state", "--count", "5", "--json",
                 "--timeout", "30", "--middleware", GetParam(), "--domain", std::to_string(domain)});
   ASSERT_EQ(echo.Wait(40s), 0) << echo.Describe();
@@ -79,7 +66,7 @@ TEST(Echo, NothingPublishedIsAClearTimeout) {
 // names both, their vendors and the QoS of the topics.
 TEST(Topics, ListsWritersAndReadersWithVendorsAndQos) {
   const int domain = kDomainTopics;
-  Services s(domain, "fastdds", "cyclonedds");
+  RunningServices s(domain, "fastdds", "cyclonedds");
   std::this_thread::sleep_for(1s);
   for (const char* mw : {"cyclonedds", "fastdds"}) {
     Process topics({BinDir() + "/riderless", "topics", "--json", "--listen", "2.5", "--middleware",

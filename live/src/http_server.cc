@@ -121,6 +121,7 @@ Query ToQuery(const httplib::Request& req) {
 struct HttpServer::Impl {
   httplib::Server server;
   std::atomic<bool> stopping{false};
+  std::atomic<int> streams{0};
 };
 
 HttpServer::HttpServer() : impl_(std::make_unique<Impl>()) {
@@ -173,8 +174,17 @@ void HttpServer::EventStream(
     std::function<std::unique_ptr<EventSource>(const Query&)> open) {
   impl_->server.Get(path, [this, interval, open = std::move(open)](const httplib::Request& req,
                                                                    httplib::Response& res) {
+    // Each stream holds a connection thread for as long as its page is open: leave room for
+    // scrapes, which must never queue behind pages.
+    if (impl_->streams.fetch_add(1) >= kMaxStreams) {
+      impl_->streams.fetch_sub(1);
+      res.status = 503;
+      res.set_content("too many live pages open; /metrics stays served\n", "text/plain");
+      return;
+    }
     std::shared_ptr<EventSource> source = open(ToQuery(req));
     if (!source) {
+      impl_->streams.fetch_sub(1);
       res.status = 404;
       res.set_content("no such stream\n", "text/plain");
       return;
@@ -188,7 +198,8 @@ void HttpServer::EventStream(
           std::string data = source->Next();
           const std::string event = data.empty() ? ": idle\n\n" : "data: " + data + "\n\n";
           return sink.write(event.data(), event.size());
-        });
+        },
+        [this](bool) { impl_->streams.fetch_sub(1); });
   });
 }
 

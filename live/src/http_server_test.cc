@@ -3,7 +3,14 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <thread>
+#include <vector>
 
 #include "riderless/live/metrics.h"
 
@@ -63,6 +70,41 @@ TEST(HttpServer, ServesMetricsPagesAndEvents) {
   EXPECT_NE(received.find("data: {\"n\":1}\n\ndata: {\"n\":2}\n\ndata: {\"n\":3}"),
             std::string::npos)
       << received;
+  server.Stop();
+}
+
+// A raw client that asks for a stream and then just holds the connection.
+int OpenStream(int port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return -1;
+  const std::string req = "GET /events HTTP/1.1\r\nHost: x\r\n\r\n";
+  if (write(fd, req.data(), req.size()) < 0) return -1;
+  return fd;
+}
+
+TEST(HttpServer, OpenPagesNeverStarveScrapes) {
+  Registry registry;
+  HttpServer server;
+  server.Metrics(registry);
+  server.EventStream("/events", std::chrono::milliseconds(20),
+                     [](const Query&) { return std::make_unique<Counting>(); });
+  const int port = server.Start({"127.0.0.1", -1});
+  std::vector<int> held;
+  for (int i = 0; i < HttpServer::kMaxStreams; ++i) held.push_back(OpenStream(port));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // all of them streaming
+  httplib::Client client("127.0.0.1", port);
+  client.set_read_timeout(2, 0);
+  auto extra = client.Get("/events");
+  ASSERT_TRUE(extra);
+  EXPECT_EQ(extra->status, 503);
+  auto m = client.Get("/metrics");
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->status, 200);
+  for (int fd : held) close(fd);
   server.Stop();
 }
 

@@ -6,7 +6,8 @@
 /// a lower CPU priority (nice 10) than anything of the control path and only ever reads what
 /// the loops publish lock-free (metrics.h), so a slow or hostile client costs the loops
 /// nothing but CPU time on another thread. Requests are GET only, bodies refused, at most
-/// kMaxConnections served at once (more wait in the kernel's listen queue).
+/// kMaxConnections served at once (more wait in the kernel's listen queue), of which
+/// at most kMaxStreams live pages.
 
 #include <atomic>
 #include <chrono>
@@ -60,6 +61,8 @@ class EventSource {
 class HttpServer {
  public:
   static constexpr int kMaxConnections = 8;
+  /// Event streams open at once; more are refused (503), so scrapes always find a thread.
+  static constexpr int kMaxStreams = kMaxConnections - 2;
 
   HttpServer();
   ~HttpServer();  // stops

@@ -1,0 +1,58 @@
+// Stock DDS tools see the services (issue 15): an independent Cyclone DDS participant that
+// uses only the generated types and the shipped deploy/dds/cyclonedds.xml receives State
+// samples; our own tools told `--network vendor` with either vendor's shipped file do too.
+
+#include <signal.h>
+
+#include <chrono>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "process.h"
+#include "running_services.h"
+#include "test_domains.h"
+
+namespace riderless::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string CycloneUri() { return "file://" + SourceDir() + "/deploy/dds/cyclonedds.xml"; }
+std::string FastProfile() { return SourceDir() + "/deploy/dds/fastdds-profile.xml"; }
+
+TEST(StockTools, IndependentCycloneSubscriberWithTheShippedFileReceivesStates) {
+  // Services on their default network, one on each vendor: the stock participant must find
+  // a Fast DDS plant too.
+  for (const char* mw : {"fastdds", "cyclonedds"}) {
+    const int domain = kDomainStockCyclone + (std::string(mw) == "fastdds" ? 0 : 6);
+    RunningServices s(domain, mw, mw);
+    Process sub({TestBinDir() + "/stock_cyclone_subscriber", std::to_string(domain), "5", "30"},
+                {{"CYCLONEDDS_URI", CycloneUri()}});
+    ASSERT_EQ(sub.Wait(40s), 0) << mw << ": " << sub.Describe();
+    const auto lines = sub.StdoutLines();
+    ASSERT_EQ(lines.size(), 5u);
+    for (const auto& l : lines) {
+      const auto j = nlohmann::json::parse(l);
+      EXPECT_EQ(j["bicycle_id"], 1);
+      EXPECT_EQ(j["model_name"], "paper");
+      EXPECT_GT(j["speed"].get<double>(), 0.9);
+    }
+  }
+}
+
+TEST(StockTools, NetworkVendorWithTheShippedFilesMatchesTheDefaults) {
+  const int domain = kDomainStockCyclone + 1;
+  RunningServices s(domain, "cyclonedds", "cyclonedds");
+  for (const char* mw : {"cyclonedds", "fastdds"}) {
+    Process echo({BinDir() + "/riderless", "echo", "riderless/state", "--count", "3", "--json",
+                  "--timeout", "30", "--network", "vendor", "--middleware", mw, "--domain",
+                  std::to_string(domain)},
+                 {{"CYCLONEDDS_URI", CycloneUri()}, {"FASTRTPS_DEFAULT_PROFILES_FILE", FastProfile()}});
+    ASSERT_EQ(echo.Wait(40s), 0) << mw << ": " << echo.Describe();
+    EXPECT_EQ(echo.StdoutLines().size(), 3u) << mw;
+  }
+}
+
+}  // namespace
+}  // namespace riderless::testing

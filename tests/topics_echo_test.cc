@@ -38,7 +38,9 @@ TEST_P(Echo, PrintsFiveStatesAsJsonLines) {
     EXPECT_DOUBLE_EQ(j["actuator_limit"].get<double>(), 1.5);
     ASSERT_TRUE(j["phi"].is_number());
     const auto seq = j["sequence_number"].get<std::uint64_t>();
-    if (i > 0) EXPECT_GT(seq, last);
+    if (i > 0) {
+      EXPECT_GT(seq, last);
+    }
     last = seq;
   }
   // For people: one key=value line per sample; commands too.

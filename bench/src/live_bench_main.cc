@@ -75,7 +75,7 @@ int Run(const Options& o) {
   std::vector<std::string> plant = {dir + "/riderless-plant", "--middleware", mw, "--domain",
                                     domain, "--scenario", "paper-controlled", "--mode",
                                     "realtime", "--duration", std::to_string(run_s), "--json",
-                                    "--record", record, "--http", http(0)};
+                                    "--record", record, "--record-legs", "--http", http(0)};
   std::vector<std::string> ctl = {dir + "/riderless-controller", "--middleware", mw,
                                   "--domain", domain, "--http", http(1)};
   if (o.rt) {

@@ -39,7 +39,7 @@ TEST_P(Echo, PrintsFiveStatesAsJsonLines) {
     ASSERT_TRUE(j["phi"].is_number());
     const auto seq = j["sequence_number"].get<std::uint64_t>();
     if (i > 0) {
-      EXPECT_GT(seq, last);
+      EXPECT_GE(seq, last);  // the handshake repeats state 0 until a controller answers
     }
     last = seq;
   }

@@ -214,6 +214,11 @@ int HttpServer::Start(const ListenAddress& where) {
   }
   port_ = port;
   listener_ = std::thread([this] { impl_->server.listen_after_bind(); });
+  // Until it is listening: a stop() before that would be lost (httplib only stops a running
+  // server) and the listener would then never end.
+  for (int i = 0; i < 2000 && !s.is_running(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   return port_;
 }
 

@@ -594,6 +594,8 @@ dds::DomainParticipant* CreateFastParticipant(const BusOptions& o,
   if (o.network == Network::kVendor) {
     // The factory has already loaded FASTRTPS_DEFAULT_PROFILES_FILE (or the default XML
     // file) when present; its default participant profile is PARTICIPANT_QOS_DEFAULT.
+    // Load the XML first: until then the default QoS is the built-in one, not the profile's.
+    factory->load_profiles();
     dds::DomainParticipantQos qos = factory->get_default_participant_qos();
     qos.name(ParticipantName());
     participant = factory->create_participant(o.domain_id, Secured(qos, security), listener, mask);

@@ -75,7 +75,9 @@ TEST(LiveView, MetricsOfARunPassPromtool) {
   const std::string promtool = Promtool();
   if (promtool.empty()) GTEST_SKIP() << "promtool missing: deploy/install-deps.sh installs it";
   LiveRun run(kDomainLiveMetrics, 6);
-  ASSERT_TRUE(run.WaitForStates(150)) << run.monitor.Describe() << run.plant.Describe();
+  // The plant's handshake repeats state 0 for 0.5 s after the controller's first answer
+  // (README, "Failover"): those states carry no command latency. 250 states leave ~200 that do.
+  ASSERT_TRUE(run.WaitForStates(250)) << run.monitor.Describe() << run.plant.Describe();
   const std::string text = run.Get("/metrics");
 
   // Prometheus's own checker, strict: its lint findings fail the test too.
@@ -88,7 +90,7 @@ TEST(LiveView, MetricsOfARunPassPromtool) {
   EXPECT_EQ(rc, 0) << said << "\n" << text;
 
   // What a user relies on is there, for bicycle 1.
-  for (const char* rule : {"saturation", "deadline", "roll", "liveness", "gains"}) {
+  for (const char* rule : {"saturation", "deadline", "roll", "liveness", "gains", "link", "intrusion"}) {
     EXPECT_NE(text.find("riderless_health_level{bicycle_id=\"1\",rule=\"" + std::string(rule) + "\"}"),
               std::string::npos)
         << rule;
@@ -98,6 +100,10 @@ TEST(LiveView, MetricsOfARunPassPromtool) {
       << text;
   EXPECT_NE(text.find("riderless_controller_in_charge_info{bicycle_id=\"1\",source_id=\""),
             std::string::npos);
+  // Command ownership, from the plant's State: one controller, no takeover, nobody foreign.
+  EXPECT_NE(text.find("riderless_commander_changes_total{bicycle_id=\"1\"} 0\n"), std::string::npos);
+  EXPECT_NE(text.find("riderless_foreign_commands_total{bicycle_id=\"1\"} 0\n"), std::string::npos);
+  EXPECT_NE(text.find("riderless_link_lost{bicycle_id=\"1\"} 0\n"), std::string::npos);
   EXPECT_NE(text.find("# TYPE riderless_command_latency_seconds histogram"), std::string::npos);
   std::smatch m;
   ASSERT_TRUE(std::regex_search(

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <ctime>
 #include <thread>
 
 #include "riderless/live/process_metrics.h"
@@ -100,6 +101,10 @@ TEST(Metrics, SeriesAddedWhileRenderingAreSafe) {
 }
 
 TEST(ProcessMetrics, ReadsThisProcess) {
+  // The kernel counts CPU time in clock ticks (10 ms): a test process that has just started
+  // may have none yet. Spend a few ticks first.
+  volatile double sink = 0;
+  while (std::clock() < CLOCKS_PER_SEC / 20) sink = sink + 1;  // 50 ms of this process's CPU
   Registry r;
   AddProcessMetrics(r);
   const std::string text = r.Render();

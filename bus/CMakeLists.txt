@@ -16,3 +16,4 @@ riderless_library(riderless_bus
   PRIVATE_DEPS riderless_idl_fastdds riderless_idl_cyclonedds)
 
 riderless_test(bus_options_test SOURCES src/options_test.cc DEPS riderless_bus)
+riderless_test(bus_discovery_test SOURCES src/discovery_test.cc DEPS riderless_bus)

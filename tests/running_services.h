@@ -7,24 +7,35 @@
 
 #include <chrono>
 #include <string>
+#include <vector>
 
 #include "process.h"
 
 namespace riderless::testing {
 
 struct RunningServices {
+  /// `extra`: more options for both (e.g. --security DIR).
   RunningServices(int domain, const std::string& plant_mw, const std::string& controller_mw,
-                  double seconds = 20)
-      : controller({BinDir() + "/riderless-controller", "--middleware", controller_mw,
-                    "--domain", std::to_string(domain)}),
-        plant({BinDir() + "/riderless-plant", "--middleware", plant_mw, "--domain",
-               std::to_string(domain), "--scenario", "paper-controlled", "--mode", "realtime",
-               "--duration", std::to_string(seconds)}) {}
+                  double seconds = 20, const std::vector<std::string>& extra = {})
+      : controller(With({BinDir() + "/riderless-controller", "--middleware", controller_mw,
+                         "--domain", std::to_string(domain)},
+                        extra)),
+        plant(With({BinDir() + "/riderless-plant", "--middleware", plant_mw, "--domain",
+                    std::to_string(domain), "--scenario", "paper-controlled", "--mode",
+                    "realtime", "--duration", std::to_string(seconds)},
+                   extra)) {}
   ~RunningServices() {
     plant.Stop(SIGINT, std::chrono::seconds(5));
     controller.Stop(SIGINT, std::chrono::seconds(5));
   }
   Process controller, plant;
+
+ private:
+  static std::vector<std::string> With(std::vector<std::string> argv,
+                                       const std::vector<std::string>& extra) {
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return argv;
+  }
 };
 
 }  // namespace riderless::testing

@@ -78,6 +78,7 @@ enum TestDomain : int {
   kDomainTopics = 159,
   kDomainStockCyclone = 160,  // 160, 161 (network vendor), 166 (+6)
   kDomainServiceMetrics = 162,  // HTTP ports of 162..165 too
+  kDomainEchoSecure = 167,      // riderless echo and topics with --security
 };
 
 }  // namespace riderless::testing

@@ -4,12 +4,14 @@
 #include <signal.h>
 
 #include <chrono>
+#include <filesystem>
 #include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "process.h"
+#include "run_helpers.h"
 #include "running_services.h"
 #include "test_domains.h"
 
@@ -71,7 +73,7 @@ TEST(Topics, ListsWritersAndReadersWithVendorsAndQos) {
   RunningServices s(domain, "fastdds", "cyclonedds");
   std::this_thread::sleep_for(1s);
   for (const char* mw : {"cyclonedds", "fastdds"}) {
-    Process topics({BinDir() + "/riderless", "topics", "--json", "--listen", "2.5", "--middleware",
+    Process topics({BinDir() + "/riderless", "topics", "--json", "--listen", "4", "--middleware",
                     mw, "--domain", std::to_string(domain)});
     ASSERT_EQ(topics.Wait(30s), 0) << topics.Describe();
     const auto j = nlohmann::json::parse(topics.StdoutLines().back());
@@ -100,6 +102,40 @@ TEST(Topics, ListsWritersAndReadersWithVendorsAndQos) {
   EXPECT_NE(human.Stdout().find("riderless/gains_ack  [riderless::msg::GainScheduleAck]"),
             std::string::npos)
       << human.Stdout();
+}
+
+// On a secure domain (riderless security init): the operator's identity reads the states and
+// sees the topics through either vendor; without credentials nothing shows.
+TEST(Echo, AndTopicsThroughDdsSecurity) {
+  const std::string dir = TempFile("security", "");
+  Process init({BinDir() + "/riderless", "security", "init", dir});
+  ASSERT_EQ(init.Wait(60s), 0) << init.Describe();
+  const int domain = kDomainEchoSecure;
+  const std::string d = std::to_string(domain);
+  RunningServices s(domain, "fastdds", "cyclonedds", 20, {"--security", dir});
+  for (const char* mw : {"cyclonedds", "fastdds"}) {
+    Process echo({BinDir() + "/riderless", "echo", "riderless/state", "--count", "3", "--json",
+                  "--timeout", "30", "--middleware", mw, "--domain", d, "--security", dir});
+    ASSERT_EQ(echo.Wait(40s), 0) << mw << ": " << echo.Describe();
+    ASSERT_EQ(echo.StdoutLines().size(), 3u) << mw;
+    EXPECT_EQ(nlohmann::json::parse(echo.StdoutLines()[0])["model_name"], "paper");
+    Process topics({BinDir() + "/riderless", "topics", "--json", "--listen", "4", "--middleware",
+                    mw, "--domain", d, "--security", dir});
+    ASSERT_EQ(topics.Wait(30s), 0) << mw << ": " << topics.Describe();
+    const auto j = nlohmann::json::parse(topics.StdoutLines().back());
+    bool plant_writes = false;
+    for (const auto& t : j["topics"]) {
+      if (t["topic"] != "riderless/state") continue;
+      for (const auto& w : t["writers"]) {
+        plant_writes |= w["participant"].get<std::string>().rfind("riderless-plant[", 0) == 0;
+      }
+    }
+    EXPECT_TRUE(plant_writes) << mw << ": " << j.dump();
+  }
+  Process plain({BinDir() + "/riderless", "echo", "riderless/state", "--count", "1", "--timeout",
+                 "3", "--domain", d});
+  EXPECT_EQ(plain.Wait(20s), 1) << plain.Describe();
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -46,6 +46,10 @@ DomainSnapshot Discover(const BusOptions& options, std::chrono::milliseconds lis
 }
 
 std::string VendorName(unsigned char major, unsigned char minor) {
+  // Under DDS Security a participant's GUID prefix is a hash of its identity with the first
+  // bit set (DDS Security 1.1, 9.3.1.1): where the vendor id is read from the prefix (Cyclone
+  // DDS 0.10's built-in topics carry no other), it is not there.
+  if ((major & 0x80) != 0) return "? (secure GUID)";
   // The OMG's assigned vendor ids for the implementations one meets most.
   if (major == 0x01) {
     switch (minor) {

@@ -20,7 +20,10 @@ namespace {
 
 struct TopicsOptions {
   bus::BusOptions bus;
-  double listen_s = 2;
+  // Fast DDS 2.9 participants may answer a newcomer only at their next periodic announcement
+  // (every 3 s by default): measured, a Fast DDS plant was missed in 2 of 5 listens of 2.5 s
+  // through Fast DDS and in none of 6 of 4 s.
+  double listen_s = 4;
   bool json = false;
 };
 

@@ -17,7 +17,9 @@ namespace riderless::bus {
 struct DiscoveredParticipant {
   std::string guid_prefix;  ///< 12 bytes as hex "010f.1a2b...."
   std::string name;         ///< the participant's entity name ("riderless-plant[1234]"), or ""
-  std::string vendor;       ///< "Fast DDS", "Cyclone DDS", or the RTPS vendor id "01.xx"
+  /// "Fast DDS", "Cyclone DDS", or the RTPS vendor id "01.xx". Through Cyclone DDS on a
+  /// secure domain "? (secure GUID)": Cyclone reads it from the GUID prefix, a hash there.
+  std::string vendor;
 };
 
 struct DiscoveredEndpoint {

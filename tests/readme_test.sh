@@ -41,6 +41,18 @@ run() {
 expect_in() {  # expect_in FILE TEXT
   grep -qF -- "$2" "$1" || { echo "FAIL: '$2' not in $1:"; head -n 30 "$1"; fail=1; }
 }
+http_get() {  # http_get PORT PATH: the response's body on stdout (bash's /dev/tcp, no client needed)
+  exec 3<>"/dev/tcp/127.0.0.1/$1" || return 1
+  printf 'GET %s HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n' "$2" >&3
+  sed '1,/^\r\{0,1\}$/d' <&3
+  exec 3<&-
+}
+# background NAME COMMAND: starts the README's command as a reader's second terminal would.
+background() {
+  bash -c "$2" >"$tmp/$1.out" 2>"$tmp/$1.err" &
+  pids+=($!)
+  echo "ok: '$2' (running, pid $!)"
+}
 expect_file() {  # expect_file PATH: exists and is not empty
   [ -s "$1" ] || { echo "FAIL: $1 was not written"; fail=1; }
 }
@@ -105,6 +117,15 @@ riderless-controller
 riderless-controller --standby
 EOF
     ;;
+    live) cat <<'EOF'
+riderless-monitor --http 127.0.0.1:9473
+riderless-controller --http 127.0.0.1:9472
+riderless-plant --scenario paper-controlled --http 127.0.0.1:9471
+riderless echo riderless/state --count 5 --json
+riderless echo riderless/command --bicycle-id 1
+riderless topics
+EOF
+    ;;
     install) cat <<'EOF'
 cmake --install build --prefix /opt/riderless
 cpack --config build/CPackConfig.cmake -B build/package
@@ -113,7 +134,7 @@ EOF
     ;;
   esac
 }
-groups="quickstart pictures report swap bench security hardware failover install"
+groups="quickstart pictures report swap bench security hardware failover live install"
 
 case $group in
   coverage)
@@ -230,6 +251,39 @@ case $group in
     changes=$(tail -n 1 "$tmp/plant.out" | sed -n 's/.*"commander_changes":\([0-9]*\).*/\1/p')
     [ "${changes:-0}" -ge 1 ] || { echo "FAIL: no takeover after the primary's death (commander_changes ${changes:-none})"; tail -n 1 "$tmp/plant.out"; fail=1; }
     echo "ok: the standby took over ($changes change(s)), the bicycle stayed up"
+    ;;
+  live)
+    # The services with --http, each in its own "terminal"; the tools while the bicycle runs.
+    mapfile -t cmd < <(commands live)
+    background monitor "${cmd[0]}"
+    background controller "${cmd[1]}"
+    sleep 1
+    background plant "${cmd[2]}"
+    plant_pid=${pids[-1]}
+    run 0 "${cmd[3]}"
+    [ "$(grep -c '"sequence_number"' "$tmp/out")" -eq 5 ] || { echo "FAIL: not 5 JSON states:"; cat "$tmp/out"; fail=1; }
+    # Until Ctrl-C, as the README says: two seconds' worth, then SIGINT (exit 0).
+    bash -c "${cmd[4]}" >"$tmp/echo.out" 2>"$tmp/echo.err" &
+    echo_pid=$!
+    sleep 2
+    kill -INT "$echo_pid"
+    wait "$echo_pid"
+    rc=$?
+    [ "$rc" -eq 0 ] || { echo "FAIL: '${cmd[4]}' then Ctrl-C: exit $rc"; cat "$tmp/echo.err"; fail=1; }
+    expect_in "$tmp/echo.out" "riderless/command  bicycle_id=1 "
+    echo "ok: '${cmd[4]}' (Ctrl-C after 2 s, exit $rc)"
+    run 0 "${cmd[5]}"
+    expect_in "$tmp/out" "riderless/state  [riderless::msg::State]"
+    for port in 9471 9472 9473; do
+      http_get "$port" /metrics >"$tmp/metrics" || { echo "FAIL: nothing on port $port"; fail=1; }
+      expect_in "$tmp/metrics" "process_cpu_seconds_total"
+    done
+    expect_in "$tmp/metrics" 'riderless_health_level{bicycle_id="1",rule="roll"}'
+    http_get 9473 / >"$tmp/page"
+    expect_in "$tmp/page" "riderless — live"
+    wait "$plant_pid"
+    rc=$?
+    [ "$rc" -eq 0 ] || { echo "FAIL: '${cmd[2]}': exit $rc"; tail -n 20 "$tmp/plant.err"; fail=1; }
     ;;
   install)
     # `cmake --install`, as the README shows it, into a scratch root (DESTDIR): the

@@ -79,6 +79,7 @@ enum TestDomain : int {
   kDomainStockCyclone = 160,  // 160, 161 (network vendor), 166 (+6)
   kDomainServiceMetrics = 162,  // HTTP ports of 162..165 too
   kDomainEchoSecure = 167,      // riderless echo and topics with --security
+  kDomainReadmeLive = 168,      // tests/readme_test.sh live group (tests/CMakeLists.txt)
 };
 
 }  // namespace riderless::testing

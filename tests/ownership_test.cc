@@ -35,6 +35,7 @@ using process::Stall;
 using process::StallWitness;
 
 constexpr std::int64_t kPeriodNs = 10'000'000;
+constexpr auto kControllersUp = std::chrono::milliseconds(1500);
 
 struct Pairing {
   const char* plant;
@@ -205,7 +206,10 @@ FailoverRun RunWithFault(const Pairing& pairing, const std::string& domain, bool
   StallWitness witness;
   Process primary(Controller(domain, pairing.controllers));
   Process standby(Controller(domain, pairing.controllers, {"--standby"}));
-  std::this_thread::sleep_for(500ms);  // both discovered before the plant's handshake settles
+  // Both up and found before the plant's handshake settles (0.5 s after the first answer): a
+  // stronger controller found after it is taken for an intruder (README, "Failover"), and a
+  // Fast DDS controller took 1–1.5 s from its start to answering a plant on this machine.
+  std::this_thread::sleep_for(kControllersUp);
   Process plant(Plant(domain, pairing.plant, "9", record));
   StateWatch watch(domain);
   std::mt19937 rng(seed);
@@ -316,7 +320,7 @@ TEST_P(Ownership, FailoverTimeOverTwentyKills) {
   };
   start();
   start();
-  std::this_thread::sleep_for(500ms);
+  std::this_thread::sleep_for(kControllersUp);
   Process plant(Plant(domain, pairing().plant, std::to_string(kKills * 1.5 + 4), record));
   StateWatch watch(domain);
   std::this_thread::sleep_for(2500ms);

@@ -8,8 +8,10 @@ riderless_library(riderless_bus
     src/options.cc
     src/writer_gate.cc
     src/fastdds/fast_participant.cc
+    src/fastdds/fast_participant_factory.cc
     src/fastdds/fast_discovery.cc
     src/cyclonedds/cyclone_participant.cc
+    src/cyclonedds/cyclone_plugin_dir.cc
     src/cyclonedds/cyclone_discovery.cc
     src/security_properties.cc
   DEPS CLI11::CLI11 Threads::Threads riderless_security

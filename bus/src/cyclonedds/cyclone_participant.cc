@@ -13,6 +13,7 @@
 #include <unordered_map>
 
 #include "../backends.h"
+#include "cyclone_plugin_dir.h"
 #include "../security_properties.h"
 #include "cyclonedds/riderless.h"
 
@@ -504,21 +505,6 @@ class CycloneReader final : public Reader<T> {
   Entity waitset_;
   ReaderStatus status_;
 };
-
-// Where the security plugins are: Debian installs them in a folder beside libddsc
-// (libddsc0debian/), which is not on the loader's path; elsewhere, the loader's path.
-std::string CyclonePluginDir() {
-  Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&dds_create_participant), &info) == 0 ||
-      info.dli_fname == nullptr) {
-    return "";
-  }
-  std::string lib = info.dli_fname;
-  const auto slash = lib.rfind('/');
-  if (slash == std::string::npos) return "";
-  const std::string debian = lib.substr(0, slash) + "/libddsc0debian";
-  return ::access((debian + "/libdds_security_auth.so").c_str(), R_OK) == 0 ? debian : "";
-}
 
 class CycloneParticipant final : public Participant {
  public:

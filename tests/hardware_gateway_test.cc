@@ -179,6 +179,8 @@ TEST(HardwareGateway, SlappedBicycleRecoversThroughTheSerialLink) {
   EXPECT_FALSE(board["fallen"].get<bool>()) << board.dump(2);
   EXPECT_GT(board["phi_max_abs_rad"].get<double>(), 1.0 * kDeg) << board.dump(2);
   EXPECT_LT(std::abs(board["phi_final_deg"].get<double>()), 0.75) << board.dump(2);
+  std::printf("slap: phi max %.2f deg, final %.3f deg\n", board["phi_max_abs_rad"].get<double>() / kDeg,
+              board["phi_final_deg"].get<double>());
 }
 
 TEST(HardwareGateway, UncontrolledBicycleFalls) {

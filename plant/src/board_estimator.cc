@@ -55,7 +55,13 @@ PlantState BoardEstimator::Update(const board::SensorFrame& f) {
   } else {
     // Moving: bias and start roll frozen at their standstill values; integrate.
     const double rate = gyro - bias_;
-    if (dt > 0) roll_ += 0.5 * (rate + last_rate_) * dt;
+    // Leaving a standstill, the bicycle was held at the last still frame: it can have moved
+    // for at most the one period before this frame, however long ago that frame was (the
+    // host does not read the line during the bus handshake, so the gap is often 0.5 s; the
+    // trapezoid over it multiplied this one noisy rate sample fifty times, a start-roll error
+    // of up to 0.1°, seen as a 1° roll left at the end of the slap experiment).
+    const double span = standstill_ ? std::min(dt, cal.period_s) : dt;
+    if (span > 0) roll_ += 0.5 * (rate + last_rate_) * span;
     last_rate_ = rate;
   }
   standstill_ = still;

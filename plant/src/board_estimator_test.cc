@@ -65,6 +65,25 @@ TEST(BoardEstimatorTest, MovingItIntegratesTheCorrectedGyroOverTheBoardsTimeStep
   EXPECT_NEAR(s.t, 3.98, 1e-9);
 }
 
+// The gateway does not read the line during the bus handshake (half a second, the bicycle
+// held): the first frame after it may already be rolling. The bicycle was held at the last
+// frame seen, so the roll moves by at most one period's worth of that first rate, not the
+// gap's (0.5 s of one noisy sample was a 0.1° error in the start roll).
+TEST(BoardEstimatorTest, LeavingAStandstillAfterUnreadFramesIntegratesOnePeriodAtMost) {
+  BoardEstimator e;
+  for (int k = 0; k < 100; ++k) e.Update(Still(static_cast<std::uint16_t>(k), k * 0.01, 5, 2048));
+  const double phi0 = e.pendulum_roll();
+  board::SensorFrame f = Still(150, 1.49, 505, 2048);  // 5 °/s: the slap's first sample
+  f.wheel_pulses = 1;
+  f.pulse_period_us = 36'000;
+  f.since_pulse_us = 0;
+  const PlantState s = e.Update(f);
+  EXPECT_FALSE(e.standstill());
+  EXPECT_NEAR(s.phi_dot, 5.0 * kDeg, 1e-12);
+  EXPECT_NEAR(s.phi - phi0, 0.5 * 5.0 * kDeg * 0.01, 1e-12);
+  EXPECT_NEAR(s.t, 1.49, 1e-9);  // the board's clock still counts the whole gap
+}
+
 TEST(BoardEstimatorTest, ClockAndSequenceWrapAndGoingBackIsAFault) {
   BoardEstimator e;
   board::SensorFrame f = Still(0xFFFF, 0, 0, 2048);

@@ -11,6 +11,10 @@ endmacro()
 
 find_package(Threads REQUIRED)
 
+# idl/gen_messages.py generates the bus's message types from the IDL.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+riderless_require(Python3_Interpreter_FOUND "Python 3" python3)
+
 find_package(Eigen3 3.4 QUIET NO_MODULE)
 riderless_require(Eigen3_FOUND "Eigen 3.4" libeigen3-dev)
 

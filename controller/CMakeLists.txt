@@ -3,11 +3,9 @@
 
 riderless_library(riderless_controller
   SOURCES src/gain_scheduled_controller.cc src/schedule_loader.cc src/controller_loop.cc
-  DEPS riderless_gains riderless_model riderless_stats)
-# The loop reads and writes the bus's plain message structs (riderless/bus/messages.h,
-# header-only, no vendor code) but links nothing of the bus, so its tests carry no DDS.
-target_include_directories(riderless_controller PUBLIC
-  $<TARGET_PROPERTY:riderless_bus,INTERFACE_INCLUDE_DIRECTORIES>)
+  DEPS riderless_gains riderless_model riderless_stats riderless_messages)
+# The loop reads and writes the bus's plain message structs (riderless_messages: header-only,
+# no vendor code) but links nothing of the bus, so its tests carry no DDS.
 
 riderless_executable(riderless-controller
   SOURCES src/controller_main.cc src/controller_node.cc src/controller_metrics.cc

@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   # toolchain
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git python3
   # middleware: both vendors, their code generators and tools
   libfastrtps-dev libfastcdr-dev fastddsgen openjdk-17-jre-headless
   cyclonedds-dev cyclonedds-tools

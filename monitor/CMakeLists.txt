@@ -8,13 +8,11 @@ list(TRANSFORM _rules APPEND .cc OUTPUT_VARIABLE _rule_sources)
 list(TRANSFORM _rules APPEND _test.cc OUTPUT_VARIABLE _rule_tests)
 riderless_library(riderless_monitor
   SOURCES src/channel.cc src/config.cc src/engine.cc src/output.cc ${_rule_sources}
-  DEPS nlohmann_json::nlohmann_json
+  DEPS riderless_messages nlohmann_json::nlohmann_json
   PRIVATE_DEPS riderless_input)
 target_include_directories(riderless_monitor PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# The engine reads the bus's plain message structs (riderless/bus/messages.h, header-only,
-# no vendor code) but links nothing of the bus, so its tests and benchmark carry no DDS.
-target_include_directories(riderless_monitor PUBLIC
-  $<TARGET_PROPERTY:riderless_bus,INTERFACE_INCLUDE_DIRECTORIES>)
+# The engine reads the bus's plain message structs (riderless_messages: header-only, no
+# vendor code) but links nothing of the bus, so its tests and benchmark carry no DDS.
 
 riderless_executable(riderless-monitor
   SOURCES src/monitor_main.cc src/live_view.cc

@@ -21,9 +21,13 @@ target_link_libraries(ownership_probe PRIVATE riderless_bus riderless_process nl
 target_compile_options(ownership_probe PRIVATE ${RIDERLESS_WARNINGS})
 set_target_properties(ownership_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
+# The reference samples cover every field of every message type (no DDS).
+riderless_test(reference_samples_test SOURCES reference_samples_test.cc DEPS riderless_messages)
+target_include_directories(reference_samples_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
 riderless_test(cross_vendor_test
   SOURCES cross_vendor_test.cc
-  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  DEPS riderless_test_support riderless_messages nlohmann_json::nlohmann_json
   LABELS dds TIMEOUT 90)
 add_dependencies(cross_vendor_test bus_probe)
 

@@ -8,8 +8,9 @@
 //   bus_probe intrude --middleware X --domain D --seconds S   an attacker: read states, write
 //                     full-torque commands and a gain schedule for bicycle 1, read acks
 //
-// receive prints one JSON line {"topic":..., "received":n, "mismatched":m} per topic and
-// exits 0 only when every topic arrived intact; ping prints discovery time and round-trip
+// receive prints one JSON line {"topic":..., "received":n, "mismatched":m,
+// "mismatched_fields":[...]} per message type of the IDL and exits 0 only when every topic
+// arrived intact, field by field; ping prints discovery time and round-trip
 // percentiles as JSON.
 
 #include <algorithm>
@@ -17,8 +18,10 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -42,33 +45,43 @@ bool WaitMatched(Writer<T>& w, Clock::time_point deadline) {
   return false;
 }
 
+// One of Each<T> for every message type of the IDL, in IDL order.
+template <template <typename> class Each, typename... Args>
+auto ForAllMessages(Args&... args) {
+  return std::apply([&](auto... tag) { return std::make_tuple(Each<decltype(tag)>(args...)...); },
+                    AllMessages{});
+}
+
+template <typename T>
+struct Sender {
+  explicit Sender(Participant& p) : writer(p.CreateWriter<T>()) {}
+  std::unique_ptr<Writer<T>> writer;
+  /// The reference samples 0..count-1, if this topic's reliability is `reliable`.
+  void WriteAll(int count, bool reliable) {
+    if ((Topic<T>::kSpec.qos.reliability == Reliability::kReliable) != reliable) return;
+    for (int i = 0; i < count; ++i) {
+      if (!writer->Write(testing_samples::Reference<T>(i))) {
+        std::cerr << "bus_probe: " << Topic<T>::kSpec.name << " refused sample " << i << "\n";
+      }
+    }
+  }
+};
+
 int Send(Participant& p, int count, double seconds) {
-  auto state = p.CreateWriter<State>();
-  auto command = p.CreateWriter<Command>();
-  auto health = p.CreateWriter<Health>();
-  auto gains = p.CreateWriter<GainSchedule>();
-  auto ack = p.CreateWriter<GainScheduleAck>();
+  auto senders = ForAllMessages<Sender>(p);
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   // Best-effort topics are sent over and over until the receiver has had time; reliable
   // ones once each, after the receiver matched (they are all transient-local, so a reader
   // that completes its side of discovery a moment later still gets them).
-  const bool matched = WaitMatched(*state, end) && WaitMatched(*command, end) &&
-                       WaitMatched(*health, end) && WaitMatched(*gains, end) &&
-                       WaitMatched(*ack, end);
+  const bool matched =
+      std::apply([&](auto&... s) { return (WaitMatched(*s.writer, end) && ...); }, senders);
   if (!matched) {
     std::cerr << "bus_probe: no receiver matched every topic\n";
     return 1;
   }
-  for (int i = 0; i < count; ++i) {
-    gains->Write(testing_samples::Reference<GainSchedule>(i));
-    ack->Write(testing_samples::Reference<GainScheduleAck>(i));
-    health->Write(testing_samples::Reference<Health>(i));
-  }
+  std::apply([&](auto&... s) { (s.WriteAll(count, true), ...); }, senders);
   while (Clock::now() < end) {
-    for (int i = 0; i < count; ++i) {
-      state->Write(testing_samples::Reference<State>(i));
-      command->Write(testing_samples::Reference<Command>(i));
-    }
+    std::apply([&](auto&... s) { (s.WriteAll(count, false), ...); }, senders);
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return 0;
@@ -76,17 +89,27 @@ int Send(Participant& p, int count, double seconds) {
 
 template <typename T>
 struct Tally {
+  Tally(Participant& p, int n)
+      : reader(p.CreateReader<T>()), count(n), seen(static_cast<std::size_t>(n)) {}
   std::unique_ptr<Reader<T>> reader;
   int count;
   std::vector<bool> seen;
   int received = 0;
   int mismatched = 0;
+  std::set<std::string> mismatched_fields;  // which fields arrived other than sent
   void Poll() {
     T s;
     while (reader->Take(s)) {
       const int i = testing_samples::IndexOf(s);
-      if (i < 0 || i >= count || !(s == testing_samples::Reference<T>(i))) {
+      if (i < 0 || i >= count) {
         ++mismatched;
+        mismatched_fields.insert("bicycle_id");
+        continue;
+      }
+      const auto differing = testing_samples::DifferingFields(s, testing_samples::Reference<T>(i));
+      if (!differing.empty()) {
+        ++mismatched;
+        mismatched_fields.insert(differing.begin(), differing.end());
         continue;
       }
       if (!seen[static_cast<std::size_t>(i)]) {
@@ -100,40 +123,30 @@ struct Tally {
     return {{"topic", std::string(Topic<T>::kSpec.name)},
             {"received", received},
             {"expected", count},
-            {"mismatched", mismatched}};
+            {"mismatched", mismatched},
+            {"mismatched_fields", mismatched_fields}};
   }
 };
 
-template <typename T>
-Tally<T> MakeTally(Participant& p, int count) {
-  return Tally<T>{p.CreateReader<T>(), count, std::vector<bool>(static_cast<std::size_t>(count)),
-                  0, 0};
-}
-
 int Receive(Participant& p, int count, double seconds) {
-  auto state = MakeTally<State>(p, count);
-  auto command = MakeTally<Command>(p, count);
-  auto health = MakeTally<Health>(p, count);
-  auto gains = MakeTally<GainSchedule>(p, count);
-  auto ack = MakeTally<GainScheduleAck>(p, count);
+  auto tallies = ForAllMessages<Tally>(p, count);
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   // Gains and acks are keep-last-1 per bicycle in the QoS table, and the reference samples
   // give each index its own bicycle_id, so all of them arrive.
   while (Clock::now() < end) {
-    state.Poll();
-    command.Poll();
-    health.Poll();
-    gains.Poll();
-    ack.Poll();
-    if (state.Done() && command.Done() && health.Done() && gains.Done() && ack.Done()) break;
+    const bool done = std::apply([](auto&... t) { return ((t.Poll(), t.Done()) & ...); }, tallies);
+    if (done) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   bool ok = true;
-  for (const auto& r : {state.Report(), command.Report(), health.Report(), gains.Report(),
-                        ack.Report()}) {
-    std::cout << r.dump() << "\n";
-    ok = ok && r["received"] == r["expected"] && r["mismatched"] == 0;
-  }
+  std::apply(
+      [&](const auto&... t) {
+        for (const auto& r : {t.Report()...}) {
+          std::cout << r.dump() << "\n";
+          ok = ok && r["received"] == r["expected"] && r["mismatched"] == 0;
+        }
+      },
+      tallies);
   std::cout.flush();
   return ok ? 0 : 1;
 }

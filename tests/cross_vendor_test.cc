@@ -1,5 +1,6 @@
 // Every topic crosses between every pairing of vendors, field by field, through real
-// processes on loopback: Fast→Fast, Cyclone→Cyclone, Fast→Cyclone, Cyclone→Fast.
+// processes on loopback (reference_samples.h gives every field of every message type a
+// value of its own, from the field lists generated from the IDL): Fast→Fast, Cyclone→Cyclone, Fast→Cyclone, Cyclone→Fast.
 
 #include <chrono>
 #include <string>
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pairings.h"
+#include "riderless/bus/messages.h"
 #include "process.h"
 #include "test_domains.h"
 
@@ -28,11 +30,13 @@ TEST_P(CrossVendor, EveryTopicArrivesFieldByField) {
   const int rc = receiver.Wait(std::chrono::seconds(30));
   ASSERT_EQ(rc, 0) << receiver.Describe() << "\nsender:\n" << sender.Describe();
   const auto lines = receiver.StdoutLines();
-  ASSERT_EQ(lines.size(), 5u) << receiver.Describe();
+  // One line per message type of the IDL: every field of each, from its one description.
+  ASSERT_EQ(lines.size(), static_cast<std::size_t>(bus::kMessageTypeCount)) << receiver.Describe();
   for (const auto& line : lines) {
     const auto j = nlohmann::json::parse(line);
     EXPECT_EQ(j["received"], 6) << line;
     EXPECT_EQ(j["mismatched"], 0) << line;
+    EXPECT_TRUE(j["mismatched_fields"].empty()) << line;
   }
 }
 

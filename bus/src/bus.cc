@@ -14,20 +14,6 @@
 
 namespace riderless::bus {
 
-std::string_view ToString(HealthLevel level) {
-  switch (level) {
-    case HealthLevel::kOk:
-      return "OK";
-    case HealthLevel::kWarn:
-      return "WARN";
-    case HealthLevel::kError:
-      return "ERROR";
-    case HealthLevel::kStale:
-      return "STALE";
-  }
-  return "?";
-}
-
 std::int64_t MonotonicNowNs() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);

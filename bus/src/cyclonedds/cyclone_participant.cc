@@ -10,6 +10,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <unordered_map>
 
 #include "../backends.h"
@@ -21,187 +22,52 @@ namespace riderless::bus::internal {
 namespace {
 
 // ---- conversions between our messages and idlc's C structs --------------------------
+// One generic conversion per pair of field types; the fields themselves come from the one
+// field list of each message (RIDERLESS_BUS_FIELDS_<T>, generated from the IDL), which idlc
+// keeps as the C struct's member names.
 
+template <typename A>
+void Convert(const A& from, A& to) {
+  to = from;
+}
 template <std::size_t N, std::size_t M>
-void CopyOut(const BoundedString<N>& from, char (&to)[M]) {
+void Convert(const BoundedString<N>& from, char (&to)[M]) {
   static_assert(M == N + 1, "IDL bound and BoundedString capacity disagree");
   std::memcpy(to, from.c_str(), from.size() + 1);
 }
 template <std::size_t N, std::size_t M>
-void CopyIn(const char (&from)[M], BoundedString<N>& to) {
+void Convert(const char (&from)[M], BoundedString<N>& to) {
   static_assert(M == N + 1, "IDL bound and BoundedString capacity disagree");
   to.assign(std::string_view(from, strnlen(from, N)));
+}
+// An unbounded string: the vendor struct borrows the buffer, for the dds_write call only.
+inline void Convert(const std::string& from, char*& to) { to = const_cast<char*>(from.c_str()); }
+inline void Convert(char* const& from, std::string& to) { to = from != nullptr ? from : ""; }
+template <typename A, typename B>
+  requires(std::is_enum_v<A> && std::is_enum_v<B>)
+void Convert(const A& from, B& to) {
+  to = static_cast<B>(from);
 }
 
 template <typename T>
 struct Cyclone;
 
-template <>
-struct Cyclone<State> {
-  using Vendor = riderless_msg_State;
-  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_State_desc; }
-  static void ToVendor(const State& m, Vendor& v) {
-    v.bicycle_id = m.bicycle_id;
-    v.source_id = m.source_id;
-    v.sequence_number = m.sequence_number;
-    v.sample_time_ns = m.sample_time_ns;
-    v.phi = m.phi;
-    v.delta = m.delta;
-    v.phi_dot = m.phi_dot;
-    v.delta_dot = m.delta_dot;
-    v.speed = m.speed;
-    v.applied_torque = m.applied_torque;
-    v.roll_disturbance = m.roll_disturbance;
-    v.command_latency_ns = m.command_latency_ns;
-    v.commands_late = m.commands_late;
-    v.commands_missing = m.commands_missing;
-    v.commands_rejected = m.commands_rejected;
-    CopyOut(m.model_name, v.model_name);
-    v.actuator_limit = m.actuator_limit;
-    v.run_ended = m.run_ended;
-    v.link_lost = m.link_lost;
-    v.link_errors = m.link_errors;
-    CopyOut(m.commander, v.commander);
-    v.commander_source_id = m.commander_source_id;
-    v.commander_changes = m.commander_changes;
-    v.foreign_commands = m.foreign_commands;
-    CopyOut(m.foreign_writer, v.foreign_writer);
-  }
-  static void FromVendor(const Vendor& v, State& m) {
-    m.bicycle_id = v.bicycle_id;
-    m.source_id = v.source_id;
-    m.sequence_number = v.sequence_number;
-    m.sample_time_ns = v.sample_time_ns;
-    m.phi = v.phi;
-    m.delta = v.delta;
-    m.phi_dot = v.phi_dot;
-    m.delta_dot = v.delta_dot;
-    m.speed = v.speed;
-    m.applied_torque = v.applied_torque;
-    m.roll_disturbance = v.roll_disturbance;
-    m.command_latency_ns = v.command_latency_ns;
-    m.commands_late = v.commands_late;
-    m.commands_missing = v.commands_missing;
-    m.commands_rejected = v.commands_rejected;
-    CopyIn(v.model_name, m.model_name);
-    m.actuator_limit = v.actuator_limit;
-    m.run_ended = v.run_ended;
-    m.link_lost = v.link_lost;
-    m.link_errors = v.link_errors;
-    CopyIn(v.commander, m.commander);
-    m.commander_source_id = v.commander_source_id;
-    m.commander_changes = v.commander_changes;
-    m.foreign_commands = v.foreign_commands;
-    CopyIn(v.foreign_writer, m.foreign_writer);
-  }
-};
-
-template <>
-struct Cyclone<Command> {
-  using Vendor = riderless_msg_Command;
-  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_Command_desc; }
-  static void ToVendor(const Command& m, Vendor& v) {
-    v.bicycle_id = m.bicycle_id;
-    v.source_id = m.source_id;
-    v.state_sequence_number = m.state_sequence_number;
-    v.state_sample_time_ns = m.state_sample_time_ns;
-    v.sent_time_ns = m.sent_time_ns;
-    v.compute_time_ns = m.compute_time_ns;
-    v.torque = m.torque;
-    v.torque_unsaturated = m.torque_unsaturated;
-    v.saturated = m.saturated;
-    v.speed_clamped = m.speed_clamped;
-    v.failsafe = m.failsafe;
-    CopyOut(m.schedule_id, v.schedule_id);
-    v.ownership_strength = m.ownership_strength;
-  }
-  static void FromVendor(const Vendor& v, Command& m) {
-    m.bicycle_id = v.bicycle_id;
-    m.source_id = v.source_id;
-    m.state_sequence_number = v.state_sequence_number;
-    m.state_sample_time_ns = v.state_sample_time_ns;
-    m.sent_time_ns = v.sent_time_ns;
-    m.compute_time_ns = v.compute_time_ns;
-    m.torque = v.torque;
-    m.torque_unsaturated = v.torque_unsaturated;
-    m.saturated = v.saturated;
-    m.speed_clamped = v.speed_clamped;
-    m.failsafe = v.failsafe;
-    CopyIn(v.schedule_id, m.schedule_id);
-    m.ownership_strength = v.ownership_strength;
-  }
-};
-
-template <>
-struct Cyclone<Health> {
-  using Vendor = riderless_msg_Health;
-  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_Health_desc; }
-  static void ToVendor(const Health& m, Vendor& v) {
-    v.bicycle_id = m.bicycle_id;
-    v.source_id = m.source_id;
-    v.time_ns = m.time_ns;
-    CopyOut(m.rule, v.rule);
-    v.level = static_cast<riderless_msg_HealthLevel>(m.level);
-    CopyOut(m.subject, v.subject);
-    v.value = m.value;
-    CopyOut(m.message, v.message);
-  }
-  static void FromVendor(const Vendor& v, Health& m) {
-    m.bicycle_id = v.bicycle_id;
-    m.source_id = v.source_id;
-    m.time_ns = v.time_ns;
-    CopyIn(v.rule, m.rule);
-    m.level = static_cast<HealthLevel>(v.level);
-    CopyIn(v.subject, m.subject);
-    m.value = v.value;
-    CopyIn(v.message, m.message);
-  }
-};
-
-template <>
-struct Cyclone<GainSchedule> {
-  using Vendor = riderless_msg_GainSchedule;
-  static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_GainSchedule_desc; }
-  // The vendor struct borrows m.document's buffer; it lives only for the dds_write call.
-  static void ToVendor(const GainSchedule& m, Vendor& v) {
-    v.bicycle_id = m.bicycle_id;
-    v.request_id = m.request_id;
-    CopyOut(m.schedule_id, v.schedule_id);
-    v.document = const_cast<char*>(m.document.c_str());
-  }
-  static void FromVendor(const Vendor& v, GainSchedule& m) {
-    m.bicycle_id = v.bicycle_id;
-    m.request_id = v.request_id;
-    CopyIn(v.schedule_id, m.schedule_id);
-    m.document = v.document != nullptr ? v.document : "";
-  }
-};
-
-template <>
-struct Cyclone<GainScheduleAck> {
-  using Vendor = riderless_msg_GainScheduleAck;
-  static const dds_topic_descriptor_t* Descriptor() {
-    return &riderless_msg_GainScheduleAck_desc;
-  }
-  static void ToVendor(const GainScheduleAck& m, Vendor& v) {
-    v.bicycle_id = m.bicycle_id;
-    v.source_id = m.source_id;
-    v.request_id = m.request_id;
-    CopyOut(m.schedule_id, v.schedule_id);
-    v.accepted = m.accepted;
-    CopyOut(m.active_schedule_id, v.active_schedule_id);
-    CopyOut(m.reason, v.reason);
-  }
-  static void FromVendor(const Vendor& v, GainScheduleAck& m) {
-    m.bicycle_id = v.bicycle_id;
-    m.source_id = v.source_id;
-    m.request_id = v.request_id;
-    CopyIn(v.schedule_id, m.schedule_id);
-    m.accepted = v.accepted;
-    CopyIn(v.active_schedule_id, m.active_schedule_id);
-    CopyIn(v.reason, m.reason);
-  }
-};
+#define RIDERLESS_CYCLONE_TO(f) Convert(m.f, v.f);
+#define RIDERLESS_CYCLONE_FROM(f) Convert(v.f, m.f);
+#define RIDERLESS_CYCLONE_TYPE(T)                                                                 \
+  template <>                                                                                     \
+  struct Cyclone<T> {                                                                             \
+    using Vendor = riderless_msg_##T;                                                             \
+    static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_##T##_desc; }       \
+    static void ToVendor(const T& m, Vendor& v) { RIDERLESS_BUS_FIELDS_##T(RIDERLESS_CYCLONE_TO) } \
+    static void FromVendor(const Vendor& v, T& m) {                                               \
+      RIDERLESS_BUS_FIELDS_##T(RIDERLESS_CYCLONE_FROM)                                            \
+    }                                                                                             \
+  };
+RIDERLESS_BUS_MESSAGES(RIDERLESS_CYCLONE_TYPE)
+#undef RIDERLESS_CYCLONE_TYPE
+#undef RIDERLESS_CYCLONE_FROM
+#undef RIDERLESS_CYCLONE_TO
 
 // ---- entities ---------------------------------------------------------------------
 
@@ -522,11 +388,7 @@ class CycloneParticipant final : public Participant {
   std::unique_ptr<Reader<T>> DoCreateReader(const T*, const ReaderFilter& f) override { \
     return std::make_unique<CycloneReader<T>>(participant_.get(), TopicFor<T>(), f);   \
   }
-  RIDERLESS_CYCLONE_DEFINE(State)
-  RIDERLESS_CYCLONE_DEFINE(Command)
-  RIDERLESS_CYCLONE_DEFINE(Health)
-  RIDERLESS_CYCLONE_DEFINE(GainSchedule)
-  RIDERLESS_CYCLONE_DEFINE(GainScheduleAck)
+  RIDERLESS_BUS_MESSAGES(RIDERLESS_CYCLONE_DEFINE)
 #undef RIDERLESS_CYCLONE_DEFINE
 
  private:

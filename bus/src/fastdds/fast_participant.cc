@@ -23,6 +23,7 @@
 #include <cstring>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 
 #include "../backends.h"
@@ -40,182 +41,47 @@ using eprosima::fastrtps::Duration_t;
 using eprosima::fastrtps::fixed_string;
 
 // ---- conversions between our messages and fastddsgen's classes ---------------------
+// One generic conversion per pair of field types; the fields themselves come from the one
+// field list of each message (RIDERLESS_BUS_FIELDS_<T>, generated from the IDL). fastddsgen
+// names each member's accessor after the IDL member, so v.f() is the vendor side of m.f.
 
+template <typename A>
+void Convert(const A& from, A& to) {
+  to = from;
+}
 template <std::size_t N>
-void CopyOut(const BoundedString<N>& from, fixed_string<N>& to) {
+void Convert(const BoundedString<N>& from, fixed_string<N>& to) {
   to = from.c_str();
 }
 template <std::size_t N>
-void CopyIn(const fixed_string<N>& from, BoundedString<N>& to) {
+void Convert(const fixed_string<N>& from, BoundedString<N>& to) {
   to.assign(std::string_view(from.c_str(), strnlen(from.c_str(), N)));
+}
+template <typename A, typename B>
+  requires(std::is_enum_v<A> && std::is_enum_v<B>)
+void Convert(const A& from, B& to) {
+  to = static_cast<B>(from);
 }
 
 template <typename T>
 struct Fast;
 
-template <>
-struct Fast<State> {
-  using Vendor = riderless::msg::State;
-  using PubSub = riderless::msg::StatePubSubType;
-  static void ToVendor(const State& m, Vendor& v) {
-    v.bicycle_id(m.bicycle_id);
-    v.source_id(m.source_id);
-    v.sequence_number(m.sequence_number);
-    v.sample_time_ns(m.sample_time_ns);
-    v.phi(m.phi);
-    v.delta(m.delta);
-    v.phi_dot(m.phi_dot);
-    v.delta_dot(m.delta_dot);
-    v.speed(m.speed);
-    v.applied_torque(m.applied_torque);
-    v.roll_disturbance(m.roll_disturbance);
-    v.command_latency_ns(m.command_latency_ns);
-    v.commands_late(m.commands_late);
-    v.commands_missing(m.commands_missing);
-    v.commands_rejected(m.commands_rejected);
-    CopyOut(m.model_name, v.model_name());
-    v.actuator_limit(m.actuator_limit);
-    v.run_ended(m.run_ended);
-    v.link_lost(m.link_lost);
-    v.link_errors(m.link_errors);
-    CopyOut(m.commander, v.commander());
-    v.commander_source_id(m.commander_source_id);
-    v.commander_changes(m.commander_changes);
-    v.foreign_commands(m.foreign_commands);
-    CopyOut(m.foreign_writer, v.foreign_writer());
-  }
-  static void FromVendor(const Vendor& v, State& m) {
-    m.bicycle_id = v.bicycle_id();
-    m.source_id = v.source_id();
-    m.sequence_number = v.sequence_number();
-    m.sample_time_ns = v.sample_time_ns();
-    m.phi = v.phi();
-    m.delta = v.delta();
-    m.phi_dot = v.phi_dot();
-    m.delta_dot = v.delta_dot();
-    m.speed = v.speed();
-    m.applied_torque = v.applied_torque();
-    m.roll_disturbance = v.roll_disturbance();
-    m.command_latency_ns = v.command_latency_ns();
-    m.commands_late = v.commands_late();
-    m.commands_missing = v.commands_missing();
-    m.commands_rejected = v.commands_rejected();
-    CopyIn(v.model_name(), m.model_name);
-    m.actuator_limit = v.actuator_limit();
-    m.run_ended = v.run_ended();
-    m.link_lost = v.link_lost();
-    m.link_errors = v.link_errors();
-    CopyIn(v.commander(), m.commander);
-    m.commander_source_id = v.commander_source_id();
-    m.commander_changes = v.commander_changes();
-    m.foreign_commands = v.foreign_commands();
-    CopyIn(v.foreign_writer(), m.foreign_writer);
-  }
-};
-
-template <>
-struct Fast<Command> {
-  using Vendor = riderless::msg::Command;
-  using PubSub = riderless::msg::CommandPubSubType;
-  static void ToVendor(const Command& m, Vendor& v) {
-    v.bicycle_id(m.bicycle_id);
-    v.source_id(m.source_id);
-    v.state_sequence_number(m.state_sequence_number);
-    v.state_sample_time_ns(m.state_sample_time_ns);
-    v.sent_time_ns(m.sent_time_ns);
-    v.compute_time_ns(m.compute_time_ns);
-    v.torque(m.torque);
-    v.torque_unsaturated(m.torque_unsaturated);
-    v.saturated(m.saturated);
-    v.speed_clamped(m.speed_clamped);
-    v.failsafe(m.failsafe);
-    CopyOut(m.schedule_id, v.schedule_id());
-    v.ownership_strength(m.ownership_strength);
-  }
-  static void FromVendor(const Vendor& v, Command& m) {
-    m.bicycle_id = v.bicycle_id();
-    m.source_id = v.source_id();
-    m.state_sequence_number = v.state_sequence_number();
-    m.state_sample_time_ns = v.state_sample_time_ns();
-    m.sent_time_ns = v.sent_time_ns();
-    m.compute_time_ns = v.compute_time_ns();
-    m.torque = v.torque();
-    m.torque_unsaturated = v.torque_unsaturated();
-    m.saturated = v.saturated();
-    m.speed_clamped = v.speed_clamped();
-    m.failsafe = v.failsafe();
-    CopyIn(v.schedule_id(), m.schedule_id);
-    m.ownership_strength = v.ownership_strength();
-  }
-};
-
-template <>
-struct Fast<Health> {
-  using Vendor = riderless::msg::Health;
-  using PubSub = riderless::msg::HealthPubSubType;
-  static void ToVendor(const Health& m, Vendor& v) {
-    v.bicycle_id(m.bicycle_id);
-    v.source_id(m.source_id);
-    v.time_ns(m.time_ns);
-    CopyOut(m.rule, v.rule());
-    v.level(static_cast<riderless::msg::HealthLevel>(m.level));
-    CopyOut(m.subject, v.subject());
-    v.value(m.value);
-    CopyOut(m.message, v.message());
-  }
-  static void FromVendor(const Vendor& v, Health& m) {
-    m.bicycle_id = v.bicycle_id();
-    m.source_id = v.source_id();
-    m.time_ns = v.time_ns();
-    CopyIn(v.rule(), m.rule);
-    m.level = static_cast<HealthLevel>(v.level());
-    CopyIn(v.subject(), m.subject);
-    m.value = v.value();
-    CopyIn(v.message(), m.message);
-  }
-};
-
-template <>
-struct Fast<GainSchedule> {
-  using Vendor = riderless::msg::GainSchedule;
-  using PubSub = riderless::msg::GainSchedulePubSubType;
-  static void ToVendor(const GainSchedule& m, Vendor& v) {
-    v.bicycle_id(m.bicycle_id);
-    v.request_id(m.request_id);
-    CopyOut(m.schedule_id, v.schedule_id());
-    v.document(m.document);
-  }
-  static void FromVendor(const Vendor& v, GainSchedule& m) {
-    m.bicycle_id = v.bicycle_id();
-    m.request_id = v.request_id();
-    CopyIn(v.schedule_id(), m.schedule_id);
-    m.document = v.document();
-  }
-};
-
-template <>
-struct Fast<GainScheduleAck> {
-  using Vendor = riderless::msg::GainScheduleAck;
-  using PubSub = riderless::msg::GainScheduleAckPubSubType;
-  static void ToVendor(const GainScheduleAck& m, Vendor& v) {
-    v.bicycle_id(m.bicycle_id);
-    v.source_id(m.source_id);
-    v.request_id(m.request_id);
-    CopyOut(m.schedule_id, v.schedule_id());
-    v.accepted(m.accepted);
-    CopyOut(m.active_schedule_id, v.active_schedule_id());
-    CopyOut(m.reason, v.reason());
-  }
-  static void FromVendor(const Vendor& v, GainScheduleAck& m) {
-    m.bicycle_id = v.bicycle_id();
-    m.source_id = v.source_id();
-    m.request_id = v.request_id();
-    CopyIn(v.schedule_id(), m.schedule_id);
-    m.accepted = v.accepted();
-    CopyIn(v.active_schedule_id(), m.active_schedule_id);
-    CopyIn(v.reason(), m.reason);
-  }
-};
+#define RIDERLESS_FAST_TO(f) Convert(m.f, v.f());
+#define RIDERLESS_FAST_FROM(f) Convert(v.f(), m.f);
+#define RIDERLESS_FAST_TYPE(T)                                                               \
+  template <>                                                                                \
+  struct Fast<T> {                                                                           \
+    using Vendor = riderless::msg::T;                                                        \
+    using PubSub = riderless::msg::T##PubSubType;                                            \
+    static void ToVendor(const T& m, Vendor& v) { RIDERLESS_BUS_FIELDS_##T(RIDERLESS_FAST_TO) } \
+    static void FromVendor(const Vendor& v, T& m) {                                          \
+      RIDERLESS_BUS_FIELDS_##T(RIDERLESS_FAST_FROM)                                          \
+    }                                                                                        \
+  };
+RIDERLESS_BUS_MESSAGES(RIDERLESS_FAST_TYPE)
+#undef RIDERLESS_FAST_TYPE
+#undef RIDERLESS_FAST_FROM
+#undef RIDERLESS_FAST_TO
 
 // ---- QoS from the one table ----------------------------------------------------------
 
@@ -497,11 +363,7 @@ class FastParticipant final : public Participant {
   std::unique_ptr<Reader<T>> DoCreateReader(const T*, const ReaderFilter& f) override { \
     return std::make_unique<FastReader<T>>(participant_, subscriber_, TopicFor<T>(), f); \
   }
-  RIDERLESS_FAST_DEFINE(State)
-  RIDERLESS_FAST_DEFINE(Command)
-  RIDERLESS_FAST_DEFINE(Health)
-  RIDERLESS_FAST_DEFINE(GainSchedule)
-  RIDERLESS_FAST_DEFINE(GainScheduleAck)
+  RIDERLESS_BUS_MESSAGES(RIDERLESS_FAST_DEFINE)
 #undef RIDERLESS_FAST_DEFINE
 
  private:

@@ -211,11 +211,7 @@ class Participant {
 #define RIDERLESS_BUS_DECLARE(T)                                         \
   virtual std::unique_ptr<Writer<T>> DoCreateWriter(const T* tag, const WriterOptions& o) = 0; \
   virtual std::unique_ptr<Reader<T>> DoCreateReader(const T* tag, const ReaderFilter& f) = 0;
-  RIDERLESS_BUS_DECLARE(State)
-  RIDERLESS_BUS_DECLARE(Command)
-  RIDERLESS_BUS_DECLARE(Health)
-  RIDERLESS_BUS_DECLARE(GainSchedule)
-  RIDERLESS_BUS_DECLARE(GainScheduleAck)
+  RIDERLESS_BUS_MESSAGES(RIDERLESS_BUS_DECLARE)
 #undef RIDERLESS_BUS_DECLARE
 
  private:

@@ -60,7 +60,7 @@ struct Topic;  // specialised below, one per message type
 // reliable resend would hold back the fresher one behind it), with the period as deadline.
 template <>
 struct Topic<State> {
-  static constexpr TopicSpec kSpec{"riderless/state", "riderless::msg::State",
+  static constexpr TopicSpec kSpec{"riderless/state", Fields<State>::kTypeName,
                                    {Reliability::kBestEffort, Durability::kVolatile, 1,
                                     kControlPeriod, std::chrono::nanoseconds(0)}};
 };
@@ -89,7 +89,7 @@ struct Topic<State> {
 inline constexpr std::chrono::nanoseconds kCommandDeadline = kControlPeriod * 3 / 2;
 template <>
 struct Topic<Command> {
-  static constexpr TopicSpec kSpec{"riderless/command", "riderless::msg::Command",
+  static constexpr TopicSpec kSpec{"riderless/command", Fields<Command>::kTypeName,
                                    {Reliability::kBestEffort, Durability::kVolatile, 4,
                                     kCommandDeadline, std::chrono::nanoseconds(0), true,
                                     kCommandDeadline}};
@@ -100,7 +100,7 @@ struct Topic<Command> {
 // other: Cyclone's volatile reader starts from the writer's next sample.)
 template <>
 struct Topic<Health> {
-  static constexpr TopicSpec kSpec{"riderless/health", "riderless::msg::Health",
+  static constexpr TopicSpec kSpec{"riderless/health", Fields<Health>::kTypeName,
                                    {Reliability::kReliable, Durability::kTransientLocal, 32,
                                     std::chrono::nanoseconds(0), std::chrono::milliseconds(50)}};
 };
@@ -108,13 +108,13 @@ struct Topic<Health> {
 // after a push still receives the last schedule pushed for its bicycle.
 template <>
 struct Topic<GainSchedule> {
-  static constexpr TopicSpec kSpec{"riderless/gains", "riderless::msg::GainSchedule",
+  static constexpr TopicSpec kSpec{"riderless/gains", Fields<GainSchedule>::kTypeName,
                                    {Reliability::kReliable, Durability::kTransientLocal, 1,
                                     std::chrono::nanoseconds(0), std::chrono::milliseconds(50)}};
 };
 template <>
 struct Topic<GainScheduleAck> {
-  static constexpr TopicSpec kSpec{"riderless/gains_ack", "riderless::msg::GainScheduleAck",
+  static constexpr TopicSpec kSpec{"riderless/gains_ack", Fields<GainScheduleAck>::kTypeName,
                                    {Reliability::kReliable, Durability::kTransientLocal, 16,
                                     std::chrono::nanoseconds(0), std::chrono::milliseconds(50)}};
 };

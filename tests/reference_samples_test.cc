@@ -1,0 +1,57 @@
+// The reference samples the cross-vendor test sends through every pairing of vendors cover
+// every field of every message type of the IDL: each field has a value of its own in every
+// sample, not the default, and not the previous sample's — so a field a backend does not
+// carry, or carries from the wrong place, cannot arrive equal. No DDS here.
+
+#include "reference_samples.h"
+
+#include <set>
+#include <string>
+#include <tuple>
+
+#include <gtest/gtest.h>
+
+namespace riderless::bus::testing_samples {
+namespace {
+
+constexpr int kSamples = 6;  // what cross_vendor_test sends
+
+template <typename T>
+void ExpectEveryFieldCovered() {
+  const std::string type(Fields<T>::kTypeName);
+  std::set<std::string> non_default;
+  for (int i = 0; i < kSamples; ++i) {
+    const T a = Reference<T>(i), b = Reference<T>(i + 1);
+    EXPECT_EQ(IndexOf(a), i) << type;
+    std::size_t n = 0;
+    std::apply([&](const auto&... f) { n = sizeof...(f); }, Fields<T>::kAll);
+    // Every field differs from the next sample's.
+    EXPECT_EQ(DifferingFields(a, b).size(), n) << type << " sample " << i;
+    for (const auto& name : DifferingFields(a, T{})) non_default.insert(name);
+  }
+  // And every field differs from a default-constructed one in some sample.
+  std::apply([&](const auto&... f) { ((EXPECT_TRUE(non_default.count(std::string(f.name))) << type << "." << f.name), ...); },
+             Fields<T>::kAll);
+}
+
+TEST(ReferenceSamples, CoverEveryFieldOfEveryMessageType) {
+  std::apply([](auto... tag) { (ExpectEveryFieldCovered<decltype(tag)>(), ...); }, AllMessages{});
+}
+
+TEST(ReferenceSamples, BoundedStringsAreFilledToTheirBound) {
+  EXPECT_EQ(Reference<State>(3).model_name.size(), decltype(State::model_name)::capacity());
+  EXPECT_EQ(Reference<GainScheduleAck>(0).reason.size(), decltype(GainScheduleAck::reason)::capacity());
+}
+
+TEST(Messages, DefaultsComeFromTheIdl) {
+  EXPECT_EQ(State{}.command_latency_ns, -1);  // @default(-1)
+  EXPECT_EQ(State{}.phi, 0.0);
+  EXPECT_EQ(Health{}.level, HealthLevel::kOk);
+  EXPECT_EQ(ToString(HealthLevel::kStale), "STALE");
+  EXPECT_EQ(Fields<State>::kTypeName, "riderless::msg::State");
+  EXPECT_TRUE(std::get<0>(Fields<State>::kAll).key);
+  EXPECT_EQ(std::get<0>(Fields<State>::kAll).name, "bicycle_id");
+}
+
+}  // namespace
+}  // namespace riderless::bus::testing_samples

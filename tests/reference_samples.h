@@ -74,12 +74,22 @@ int IndexOf(const T& sample) {
   return static_cast<int>(sample.bicycle_id) - kFirstBicycle;
 }
 
+/// The names of every field of T, in IDL order.
+template <typename T>
+std::vector<std::string> FieldNames() {
+  std::vector<std::string> out;
+  std::apply([&](const auto&... f) { (out.emplace_back(f.name), ...); }, Fields<T>::kAll);
+  return out;
+}
+
 /// The names of the fields in which `a` and `b` differ (empty: equal).
 template <typename T>
 std::vector<std::string> DifferingFields(const T& a, const T& b) {
   std::vector<std::string> out;
-  std::apply([&](const auto&... f) { ((a.*f.member == b.*f.member ? void() : out.emplace_back(f.name)), ...); },
-             Fields<T>::kAll);
+  const auto check = [&](const auto& f) {
+    if (!(a.*f.member == b.*f.member)) out.emplace_back(f.name);
+  };
+  std::apply([&](const auto&... f) { (check(f), ...); }, Fields<T>::kAll);
   return out;
 }
 

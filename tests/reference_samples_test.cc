@@ -8,6 +8,7 @@
 #include <set>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -19,19 +20,17 @@ constexpr int kSamples = 6;  // what cross_vendor_test sends
 template <typename T>
 void ExpectEveryFieldCovered() {
   const std::string type(Fields<T>::kTypeName);
+  const std::vector<std::string> all = FieldNames<T>();
   std::set<std::string> non_default;
   for (int i = 0; i < kSamples; ++i) {
     const T a = Reference<T>(i), b = Reference<T>(i + 1);
     EXPECT_EQ(IndexOf(a), i) << type;
-    std::size_t n = 0;
-    std::apply([&](const auto&... f) { n = sizeof...(f); }, Fields<T>::kAll);
     // Every field differs from the next sample's.
-    EXPECT_EQ(DifferingFields(a, b).size(), n) << type << " sample " << i;
+    EXPECT_EQ(DifferingFields(a, b), all) << type << " sample " << i;
     for (const auto& name : DifferingFields(a, T{})) non_default.insert(name);
   }
-  // And every field differs from a default-constructed one in some sample.
-  std::apply([&](const auto&... f) { ((EXPECT_TRUE(non_default.count(std::string(f.name))) << type << "." << f.name), ...); },
-             Fields<T>::kAll);
+  // And from a default-constructed message's in some sample.
+  for (const auto& name : all) EXPECT_TRUE(non_default.count(name)) << type << "." << name;
 }
 
 TEST(ReferenceSamples, CoverEveryFieldOfEveryMessageType) {

@@ -21,7 +21,7 @@ void BM_ControlLawUpdate(benchmark::State& st) {
   double v = 1.0;
   for (auto _ : st) {
     v = v > 4.9 ? 0.3 : v + 0.0137;  // walk across the grid: every segment gets its turn
-    c.Update({0.01, -0.005, 0.02, 0.01, v}, out);
+    benchmark::DoNotOptimize(c.Update({0.01, -0.005, 0.02, 0.01, v}, out));
     benchmark::DoNotOptimize(out.torque);
   }
 }

@@ -66,7 +66,7 @@ TEST_P(BusFilter, AReaderForOneBicycleGetsAllOfItsSamplesAndNoOther) {
   bus::Health h;
   const auto end = Clock::now() + 15s;
   while ((got_all < 30 || got_seven < 10) && Clock::now() < end) {
-    all->Wait(20ms);
+    (void)all->Wait(20ms);  // the Takes count what came
     while (all->Take(h)) ++got_all;
     while (seven->Take(h)) {
       ++got_seven;
@@ -100,7 +100,7 @@ TEST_P(BusFilter, TheStateStreamOfOneBicycleReachesItsReaderOnly) {
     for (std::uint32_t id : {1u, 2u}) {
       s.bicycle_id = id;
       s.sequence_number = k;
-      writer->Write(s);
+      EXPECT_TRUE(writer->Write(s));
     }
     std::this_thread::sleep_for(1ms);
     while (two->Take(s)) (s.bicycle_id == 2 ? own : foreign)++;

@@ -157,6 +157,7 @@ int Pong(Participant& p, double seconds) {
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   State s;
   Command c;
+  int dropped = 0;
   while (Clock::now() < end) {
     if (!states->Wait(std::chrono::milliseconds(100))) continue;
     while (states->Take(s)) {
@@ -164,9 +165,10 @@ int Pong(Participant& p, double seconds) {
       c.state_sequence_number = s.sequence_number;
       c.state_sample_time_ns = s.sample_time_ns;
       c.sent_time_ns = MonotonicNowNs();
-      commands->Write(c);
+      if (!commands->Write(c)) ++dropped;
     }
   }
+  if (dropped > 0) std::cerr << "bus_probe: " << dropped << " answers refused by the middleware\n";
   return 0;
 }
 
@@ -186,13 +188,15 @@ int Ping(Participant& p, int count, double period_ms, double seconds) {
   State s;
   Command c;
   double discovery_s = -1;
+  int dropped = 0;  // states the middleware refused
   if (WaitMatched(*states, end)) {
     for (std::uint64_t seq = 1; Clock::now() < end && discovery_s < 0; ++seq) {
       s.sequence_number = seq;
       s.sample_time_ns = MonotonicNowNs();
-      states->Write(s);
+      if (!states->Write(s)) ++dropped;
       if (commands->Wait(std::chrono::milliseconds(20))) {
-        while (commands->Take(c)) {}
+        while (commands->Take(c)) {
+        }
         discovery_s = std::chrono::duration<double>(Clock::now() - t0).count();
       }
     }
@@ -211,7 +215,7 @@ int Ping(Participant& p, int count, double period_ms, double seconds) {
     std::this_thread::sleep_until(next);
     s.sequence_number = 1'000'000 + static_cast<std::uint64_t>(i);
     s.sample_time_ns = MonotonicNowNs();
-    states->Write(s);
+    if (!states->Write(s)) ++dropped;
     bool got = false;
     const auto wait_until = Clock::now() + std::chrono::milliseconds(50);
     while (!got && Clock::now() < wait_until) {
@@ -228,6 +232,7 @@ int Ping(Participant& p, int count, double period_ms, double seconds) {
   nlohmann::json out = {{"discovery_s", discovery_s},
                         {"samples", rtt_us.size()},
                         {"lost", lost},
+                        {"dropped", dropped},
                         {"rtt_us",
                          {{"p50", Percentile(rtt_us, 0.5)},
                           {"p99", Percentile(rtt_us, 0.99)},

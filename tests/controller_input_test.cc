@@ -43,7 +43,7 @@ TEST(ControllerInput, NonFiniteAndImpossibleStatesAreSkippedAndCounted) {
   for (int i = 0; i < 500 && !answered; ++i) {
     s.sequence_number = 1;
     s.sample_time_ns = bus::MonotonicNowNs();
-    states->Write(s);
+    EXPECT_TRUE(states->Write(s));
     if (commands->Wait(10ms)) {
       while (commands->Take(c)) answered = answered || c.state_sequence_number == 1;
     }
@@ -63,7 +63,7 @@ TEST(ControllerInput, NonFiniteAndImpossibleStatesAreSkippedAndCounted) {
     s.speed = b[4];
     s.sequence_number = seq++;
     s.sample_time_ns = bus::MonotonicNowNs();
-    states->Write(s);
+    EXPECT_TRUE(states->Write(s));
     std::this_thread::sleep_for(10ms);
     while (commands->Take(c)) {
       if (c.state_sequence_number >= 2 && !c.failsafe) ++answered_bad;

@@ -101,11 +101,11 @@ TEST_P(MonitorProcess, AlarmsOnRollSaturationAndLateCommandsThenStaleWhenSilent)
     s.sample_time_ns = bus::MonotonicNowNs();
     s.command_latency_ns = i == 0 ? -1 : 15'000'000;
     s.commands_late = i == 0 ? 0 : i - 1;
-    states->Write(s);
+    EXPECT_TRUE(states->Write(s));
     c.state_sequence_number = i;
     c.state_sample_time_ns = s.sample_time_ns;
     c.sent_time_ns = bus::MonotonicNowNs();
-    commands->Write(c);
+    EXPECT_TRUE(commands->Write(c));
   }
   // Silence: the plant and the controller are gone.
   const auto stopped = Clock::now();

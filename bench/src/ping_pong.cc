@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include <iostream>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -72,7 +73,7 @@ Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progres
   for (; !found && bus::MonotonicNowNs() < give_up; ++probe) {
     s.sequence_number = probe;
     s.sample_time_ns = bus::MonotonicNowNs();
-    states->Write(s);
+    if (!states->Write(s)) ++m.writes_dropped;
     if (commands->Wait(std::chrono::milliseconds(10))) {
       while (commands->Take(c)) {
         if (c.bicycle_id == o.bicycle_id && c.state_sequence_number >= first_probe &&
@@ -115,7 +116,7 @@ Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progres
     s.sequence_number = base + k;
     s.sample_time_ns = bus::MonotonicNowNs();
     cy->sent_ns = s.sample_time_ns;
-    states->Write(s);
+    if (!states->Write(s)) ++m.writes_dropped;  // and the cycle is lost: no answer comes
     const std::int64_t next = cy->scheduled_ns + o.period_ns;
     std::uint64_t answered = 0;
     while (cy->answered_ns < 0) {
@@ -160,6 +161,7 @@ int RunPong(bus::Participant& p, double duration_s) {
   bus::Command c;
   c.source_id = source;
   c.schedule_id = "bench-pong";
+  std::uint64_t dropped = 0;
   while (!process::ShutdownRequested() && bus::MonotonicNowNs() < end) {
     if (!states->Wait(std::chrono::milliseconds(100))) continue;
     while (states->Take(s)) {
@@ -169,9 +171,10 @@ int RunPong(bus::Participant& p, double duration_s) {
       c.state_sample_time_ns = s.sample_time_ns;
       c.sent_time_ns = bus::MonotonicNowNs();
       c.compute_time_ns = c.sent_time_ns - got;
-      commands->Write(c);
+      if (!commands->Write(c)) ++dropped;
     }
   }
+  if (dropped > 0) std::cerr << "pong: " << dropped << " answers refused by the middleware\n";
   return 0;
 }
 

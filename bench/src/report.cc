@@ -122,6 +122,7 @@ ordered_json MakeReport(const std::vector<Measurement>& runs, const Baselines& b
     r["pong_middleware"] = m.pong_middleware;
     r["discovery_s"] = std::round(m.discovery_s * 1000) / 1000;
     r["duplicates"] = m.duplicates;
+    r["writes_dropped"] = m.writes_dropped;
     const auto raw = b.raw.find(m.pairing);
     r.update(FiguresWithRatios(f, b, true,
                                raw != b.raw.end() ? raw->second.figures : std::nullopt));

@@ -118,7 +118,7 @@ int Run(const Options& o) {
     msg.schedule_id = s.schedule_id;
     msg.document = i % 2 == 0 ? doc_b : doc_a;
     const std::int64_t t0 = bus::MonotonicNowNs();
-    pushes->Write(msg);
+    if (!pushes->Write(msg)) throw std::runtime_error("the middleware refused push " + std::to_string(msg.request_id));
     bool acked = false, applied = false;
     bus::GainScheduleAck ack;
     const std::int64_t give_up = t0 + 10'000'000'000;
@@ -136,7 +136,7 @@ int Run(const Options& o) {
           to_command.Record(bus::MonotonicNowNs() - t0);
         }
       }
-      commands->Wait(1ms);
+      (void)commands->Wait(1ms);  // the Takes above say what came
     }
     if (!acked || !applied) ++timeouts;
     std::cerr << "\rswap " << (i + 1) << "/" << o.swaps << std::flush;

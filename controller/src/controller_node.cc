@@ -102,7 +102,12 @@ void ControllerNode::Acknowledge(LoadResult r, const std::string& source,
     spdlog::error("gain schedule from {} rejected, '{}' stays active: {}", source,
                   ack.active_schedule_id.str(), r.reason);
   }
-  acks_->Write(ack);  // file loads are acknowledged too, with request_id 0
+  (void)from_bus;  // file loads are acknowledged too, with request_id 0
+  if (!acks_->Write(ack)) {
+    std::lock_guard lock(loader_mutex_);
+    ++acks_dropped_;
+    spdlog::error("the acknowledgement of {} could not be sent", source);
+  }
 }
 
 void ControllerNode::LoaderLoop() {
@@ -243,6 +248,7 @@ nlohmann::json ControllerNode::Summary() const {
           {"plant_runs_ended", st.runs_ended.load()},
           {"schedules_accepted", accepted_},
           {"schedules_rejected", rejected_},
+          {"acks_dropped", acks_dropped_},
           {"swaps_applied", st.swaps_applied.load()},
           {"active_schedule_id", active_id_},
           {"compute_us", loop_->compute_ns().ToJson()},

@@ -92,7 +92,7 @@ class ControllerNode {
   // The loader's view.
   mutable std::mutex loader_mutex_;  // guards the fields below; never taken by the loop
   std::string active_id_;
-  std::uint64_t accepted_ = 0, rejected_ = 0;
+  std::uint64_t accepted_ = 0, rejected_ = 0, acks_dropped_ = 0;
   nlohmann::json rt_granted_;
   int middleware_threads_raised_ = 0;
   nlohmann::json swaps_ = nlohmann::json::array();

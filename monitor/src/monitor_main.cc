@@ -182,6 +182,7 @@ int Run(const Options& o) {
   watchdog.Ready("watching");
   std::vector<monitor::Event> events;
   events.reserve(64);
+  std::uint64_t health_dropped = 0;
   const std::int64_t end =
       o.duration_s > 0 ? start + static_cast<std::int64_t>(o.duration_s * 1e9) : INT64_MAX;
   timespec next{};
@@ -233,7 +234,7 @@ int Run(const Options& o) {
       } else {
         std::cerr << monitor::HumanLine(e, start) << "\n";
       }
-      if (health) health->Write(ToHealth(e, source_id));
+      if (health && !health->Write(ToHealth(e, source_id))) ++health_dropped;
     }
     if (!events.empty()) std::cout.flush();
     events.clear();
@@ -253,7 +254,9 @@ int Run(const Options& o) {
               << monitor::LevelName(sum.worst) << "\n";
   }
   // The summary is always the last line of stdout (riderless run --json reads it).
-  std::cout << monitor::SummaryJson(sum, duration).dump() << std::endl;
+  auto summary = monitor::SummaryJson(sum, duration);
+  summary["health_dropped"] = health_dropped;  // level changes the bus refused to publish
+  std::cout << summary.dump() << std::endl;
   return monitor::ExitCode(sum.worst);
 }
 

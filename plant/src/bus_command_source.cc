@@ -55,7 +55,7 @@ void BusCommandSource::Publish(const PlantState& s, std::uint64_t sequence) {
     }
   }
   out_.foreign_commands = published_foreign_;
-  states_->Write(out_);
+  if (!states_->Write(out_)) ++states_dropped_;
   state_written_ns_ = bus::MonotonicNowNs();
 }
 
@@ -106,7 +106,7 @@ CommandSample BusCommandSource::Command(const PlantState& state) {
     if (fresh) break;
     const std::int64_t now = bus::MonotonicNowNs();
     if (now >= until) break;
-    commands_->Wait(std::chrono::nanoseconds(until - now));
+    (void)commands_->Wait(std::chrono::nanoseconds(until - now));  // Take says what came
   }
   acceptance_.EndPeriod();
   if (fresh) {

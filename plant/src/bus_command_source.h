@@ -81,6 +81,8 @@ class BusCommandSource final : public CommandSource {
   /// Takeovers, for other threads (relaxed: for reporting).
   std::uint64_t takeovers_count() const { return takeovers_seen_atomic_.load(std::memory_order_relaxed); }
   std::uint64_t missing() const { return missing_; }
+  /// States the middleware refused to send (each one a period the controller cannot answer).
+  std::uint64_t states_dropped() const { return states_dropped_; }
   /// The start time of the current period (the State's sample time), CLOCK_MONOTONIC ns.
   void SetPeriodStart(std::int64_t t_ns) { period_start_ns_ = t_ns; }
 
@@ -114,7 +116,7 @@ class BusCommandSource final : public CommandSource {
   std::int64_t period_start_ns_ = 0;
   std::int64_t state_written_ns_ = 0;
   std::int64_t last_latency_ns_ = -1;
-  std::uint64_t late_ = 0, missing_ = 0, rejected_ = 0;
+  std::uint64_t late_ = 0, missing_ = 0, rejected_ = 0, states_dropped_ = 0;
 };
 
 }  // namespace riderless::plant

@@ -47,6 +47,7 @@ struct Measurement {
   double discovery_s = 0;       ///< until the first answer came back
   std::vector<Cycle> cycles;
   std::uint64_t duplicates = 0; ///< answers for a state already answered (ignored)
+  std::uint64_t writes_dropped = 0;  ///< states the middleware refused to send (probes too)
   /// Of the deadline misses, those in a period where one CPU stood still long enough to
   /// cause them (the stall witness, riderless/process/stall_witness.h); -1: no witness ran.
   std::int64_t misses_in_machine_stall = -1;

@@ -158,7 +158,7 @@ class Writer {
   virtual ~Writer() = default;
   /// Publishes one sample. Never blocks on a best-effort topic; on a reliable one it may
   /// block up to the vendor's max_blocking_time. Returns false if the middleware refused it.
-  virtual bool Write(const T& sample) = 0;
+  [[nodiscard]] virtual bool Write(const T& sample) = 0;
   virtual WriterStatus Status() = 0;
 };
 
@@ -168,11 +168,11 @@ class Reader {
   virtual ~Reader() = default;
   /// Takes the oldest unread sample into `out`; false when there is none. Does not block.
   /// For State and Command it does not allocate.
-  virtual bool Take(T& out) = 0;
+  [[nodiscard]] virtual bool Take(T& out) = 0;
   /// The same, and who wrote the sample.
-  virtual bool Take(T& out, SampleInfo& info) = 0;
+  [[nodiscard]] virtual bool Take(T& out, SampleInfo& info) = 0;
   /// Blocks until an unread sample is available (true) or `timeout` passes (false).
-  virtual bool Wait(std::chrono::nanoseconds timeout) = 0;
+  [[nodiscard]] virtual bool Wait(std::chrono::nanoseconds timeout) = 0;
   virtual ReaderStatus Status() = 0;
 };
 

@@ -31,7 +31,7 @@ class ControllerInterface {
   /// **Runs in the real-time loop**, once per state: no allocation, no locks, no I/O, no
   /// exceptions. Returns false (and leaves `out` at zero torque) when it has nothing to
   /// control with yet.
-  virtual bool Update(const ControlInput& in, ControlOutput& out) noexcept = 0;
+  [[nodiscard]] virtual bool Update(const ControlInput& in, ControlOutput& out) noexcept = 0;
 };
 
 }  // namespace riderless::controller

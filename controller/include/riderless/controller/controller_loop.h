@@ -30,9 +30,9 @@ class LoopInputs {
  public:
   virtual ~LoopInputs() = default;
   /// Blocks until a state may be ready (true) or `timeout` passes (false).
-  virtual bool WaitForState(std::chrono::nanoseconds timeout) = 0;
+  [[nodiscard]] virtual bool WaitForState(std::chrono::nanoseconds timeout) = 0;
   /// Takes the oldest unread state into `out`; false when none is left. Does not block.
-  virtual bool TakeState(bus::State& out) = 0;
+  [[nodiscard]] virtual bool TakeState(bus::State& out) = 0;
   /// CLOCK_MONOTONIC, ns (the clock of every *_time_ns field).
   virtual std::int64_t NowNs() = 0;
 };

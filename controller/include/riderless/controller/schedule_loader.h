@@ -40,7 +40,7 @@ class ScheduleLoader {
   /// limit differs from the plant's (when `plant` is known); the plant reports another
   /// model; or the closed-loop check fails anywhere inside the schedule's certified range.
   /// Never throws for bad input.
-  LoadResult Load(std::string_view document, const std::string& source,
+  [[nodiscard]] LoadResult Load(std::string_view document, const std::string& source,
                   const std::optional<PlantFacts>& plant) const;
 
   const model::LpvModel& model() const { return model_; }

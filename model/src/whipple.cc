@@ -6,15 +6,13 @@
 #include <stdexcept>
 #include <utility>
 
+#include "riderless/model/require.h"
+
 namespace riderless::model {
 namespace {
 
 void Require(bool ok, const char* name, double value, const char* expected) {
-  if (!ok) {
-    std::ostringstream os;
-    os << "Whipple parameter '" << name << "' = " << value << "; expected " << expected;
-    throw std::invalid_argument(os.str());
-  }
+  model::Require(ok, "Whipple parameter ", name, value, expected);
 }
 
 // A planar (x–z) inertia tensor [[Ixx, Ixz], [Ixz, Izz]] with Iyy must be positive definite.

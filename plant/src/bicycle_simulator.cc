@@ -6,15 +6,13 @@
 #include <stdexcept>
 #include <utility>
 
+#include "riderless/model/require.h"
+
 namespace riderless::plant {
 namespace {
 
-void Require(bool ok, const char* what, double value, const char* expected) {
-  if (!ok) {
-    std::ostringstream os;
-    os << "BicycleSimulator: " << what << " = " << value << "; expected " << expected;
-    throw std::invalid_argument(os.str());
-  }
+void Require(bool ok, const char* name, double value, const char* expected) {
+  model::Require(ok, "BicycleSimulator: ", name, value, expected);
 }
 
 }  // namespace

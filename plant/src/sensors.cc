@@ -5,15 +5,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "riderless/model/require.h"
+
 namespace riderless::plant {
 namespace {
 
-void Require(bool ok, const char* field, double value, const char* expected) {
-  if (!ok) {
-    std::ostringstream os;
-    os << "SensorConfig." << field << " = " << value << "; expected " << expected;
-    throw std::invalid_argument(os.str());
-  }
+void Require(bool ok, const char* name, double value, const char* expected) {
+  model::Require(ok, "SensorConfig.", name, value, expected);
 }
 
 }  // namespace

@@ -102,7 +102,7 @@ void ControllerNode::Acknowledge(LoadResult r, const std::string& source,
     spdlog::error("gain schedule from {} rejected, '{}' stays active: {}", source,
                   ack.active_schedule_id.str(), r.reason);
   }
-  (void)from_bus;  // file loads are acknowledged too, with request_id 0
+  // File loads are acknowledged too, with request_id 0.
   if (!acks_->Write(ack)) {
     std::lock_guard lock(loader_mutex_);
     ++acks_dropped_;

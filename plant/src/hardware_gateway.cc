@@ -96,11 +96,17 @@ void HardwareGateway::TakeFrame(const board::SensorFrame& f, std::int64_t now) {
     run_start_period_ = s.period;
     run_start_t_ = s.t;
   }
-  s.period -= std::min(s.period, run_start_period_);
+  s.period = s.period - std::min(s.period, run_start_period_) + period_offset_;
   s.t -= run_start_t_;
   if (was_lost) {
     ++n_.reconnects;
-    s.period = std::max(s.period, previous_period + 1);  // the State's sequence never goes back
+    // The State's sequence never goes back, on this frame or the ones after it: a controller
+    // takes a lower sequence number for an old sample and answers none of them (a link lost
+    // right after READY, on a noisy line, left the run without a command for good).
+    if (s.period <= previous_period) {
+      period_offset_ += previous_period + 1 - s.period;
+      s.period = previous_period + 1;
+    }
   }
   if (c_.speed_profile != nullptr) s.v = c_.speed_profile->At(std::max(0.0, s.t));
   s.fallen = std::abs(s.phi) >= c_.fall_angle;
@@ -268,7 +274,12 @@ void HardwareGateway::Drain() {
   last_arrival_ns_ = MonotonicNs();
 }
 
-void HardwareGateway::StartRun() { start_pending_ = true; }
+void HardwareGateway::StartRun() {
+  start_pending_ = true;
+  // The run counts its periods from 0, lost ones too (before its first frame, if need be).
+  state_.period = 0;
+  period_offset_ = 0;
+}
 
 nlohmann::json HardwareGateway::ToJson() const {
   nlohmann::json errors;

@@ -125,6 +125,10 @@ class HardwareGateway final : public Plant {
   std::int64_t period_start_ns_ = 0, last_arrival_ns_ = 0, next_reopen_ns_ = 0;
   bool have_frame_ = false, new_frame_ = false, frames_this_read_ = false;
   std::uint64_t run_start_period_ = 0;
+  // Added to the board's period count from the first reconnect on: the periods counted on
+  // this host's clock while the link was down stay counted, so the State's sequence goes on
+  // from them rather than back to the board's count.
+  std::uint64_t period_offset_ = 0;
   double run_start_t_ = 0;
   std::uint16_t host_seq_ = 0, last_command_seq_ = 0, last_host_delay_us_ = 0;
   bool rtt_pending_ = false, start_pending_ = false, drained_ = false;

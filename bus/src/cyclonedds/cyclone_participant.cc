@@ -7,6 +7,7 @@
 #include <array>
 #include <atomic>
 #include <cstring>
+#include <cstdlib>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -410,6 +411,16 @@ class CycloneParticipant final : public Participant {
 
 }  // namespace
 
+namespace {
+// A domain made by dds_create_domain outlives its participants: its receive threads go on
+// taking (and, secured, decrypting) packets until the process exits. Left to run then, they
+// met OpenSSL's own clean-up at exit (libcrypto's destructor frees its tables while a thread
+// is in EVP_CipherInit_ex): a secure controller died of SIGSEGV or heap corruption in about
+// one exit in four while its plant still sent. Handlers registered with atexit run before the
+// libraries' destructors, so Cyclone is shut down first.
+void ShutDownCycloneAtExit() { dds_delete(DDS_CYCLONEDDS_HANDLE); }
+}  // namespace
+
 // Cyclone reads a domain's configuration once per process, when the domain is created; a
 // process may hold several participants on one domain (tests do), so create it once.
 std::int32_t EnsureCycloneDomain(const BusOptions& o) {
@@ -417,6 +428,8 @@ std::int32_t EnsureCycloneDomain(const BusOptions& o) {
   static std::unordered_map<std::int32_t, dds_entity_t> domains;
   std::lock_guard lock(mutex);
   if (auto it = domains.find(o.domain_id); it != domains.end()) return it->second;
+  static const bool registered = std::atexit(ShutDownCycloneAtExit) == 0;
+  (void)registered;
   dds_entity_t d = 0;
   if (o.network == Network::kConfigured) {
     const std::string xml = CycloneConfigXml(o);

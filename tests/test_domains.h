@@ -50,6 +50,7 @@ enum TestDomain : int {
   // From here on each engineer's tests take explicit ids in their own range (issue 10: 70–84).
   kDomainGainsCliForcePush = 70,  // gains/tools/cli_test.sh: push --force, nobody listening
   kDomainHostileGains = 71,       // +vendor (2)
+  kDomainGainSampleCap = 73,      // +pairing (4): 73..76
 
 
   // Issue 13 (the hardware gateway through the board emulator): explicit ids in 125–139.

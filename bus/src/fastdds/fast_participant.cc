@@ -109,6 +109,11 @@ void ApplyCommon(const TopicQos& q, Qos& qos) {
   qos.data_sharing().off();
 }
 
+// A bounded topic's reader keeps this many samples at most (ReaderQos): the gains topic's
+// keep-last 1 for a few bicycles; a hostile writer of many bicycles' instances is refused
+// slots beyond them rather than given memory.
+constexpr std::int32_t kBoundedReaderSamples = 8;
+
 dds::DataWriterQos WriterQos(const TopicQos& q, const WriterOptions& o) {
   dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;
   ApplyCommon(q, qos);
@@ -121,6 +126,11 @@ dds::DataWriterQos WriterQos(const TopicQos& q, const WriterOptions& o) {
     qos.reliable_writer_qos().times.heartbeatPeriod = ToDuration(q.heartbeat_period);
   }
   qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  // A bounded topic's type size is its largest sample (TopicFor): allocated per sample as
+  // written, not preallocated at that size for every slot of the history.
+  if (q.max_sample_bytes > 0) {
+    qos.endpoint().history_memory_policy = rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  }
   // Plain CDR (XCDR1), as Cyclone is told too.
   qos.representation().m_value.assign({dds::XCDR_DATA_REPRESENTATION});
   return qos;
@@ -133,6 +143,18 @@ dds::DataReaderQos ReaderQos(const TopicQos& q) {
   if (q.writer_liveliness_lease.count() > 0) {
     qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     qos.liveliness().lease_duration = ToDuration(q.writer_liveliness_lease);
+  }
+  if (q.max_sample_bytes > 0) {
+    // Fast DDS 2.9 takes no size limit for a reader, but a preallocated payload pool gives
+    // every sample exactly the type's size (TopicFor sets it to the limit), and a DATA or
+    // DATA_FRAG announcing more is released on receipt (StatefulReader: max_size <
+    // sampleSize). So a reader holds at most max_samples payloads of the limit, one
+    // allocated up front: without this it reassembles whatever size a peer announces.
+    qos.endpoint().history_memory_policy = rtps::PREALLOCATED_MEMORY_MODE;
+    qos.resource_limits().allocated_samples = 1;
+    qos.resource_limits().max_samples = kBoundedReaderSamples;
+    qos.resource_limits().max_instances = kBoundedReaderSamples;
+    qos.resource_limits().max_samples_per_instance = q.history_depth;
   }
   return qos;
 }
@@ -372,6 +394,11 @@ class FastParticipant final : public Participant {
     const std::string name(Topic<T>::kSpec.name);
     if (auto it = topics_.find(name); it != topics_.end()) return it->second;
     dds::TypeSupport type(new typename Fast<T>::PubSub());
+    if (const std::size_t max = Topic<T>::kSpec.qos.max_sample_bytes; max > 0) {
+      // The size Fast DDS sizes payload pools by (ReaderQos): fastddsgen assumes 255 characters
+      // for an unbounded string.
+      type->m_typeSize = static_cast<std::uint32_t>(max);
+    }
     // The IDL scoped name, as Cyclone's idlc also names it.
     if (type.get_type_name() != Topic<T>::kSpec.type_name) {
       throw BusError("Fast DDS: generated type name " + type.get_type_name() +

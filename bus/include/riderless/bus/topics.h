@@ -36,6 +36,12 @@ struct TopicQos {
   /// writer by the lease the writer offers and requests the default; a Fast DDS 2.9 reader
   /// tracks writers only by the lease it requests, so it requests the same one.
   std::chrono::nanoseconds writer_liveliness_lease{0};
+  /// The largest serialized sample a reader of this topic accepts; larger ones are dropped on
+  /// receipt, before any allocation of their size. Zero: the vendor's default (unbounded for
+  /// unbounded strings). Cyclone DDS sets it once per domain (Internal/MaxSampleSize, from
+  /// kMaxGainDocumentBytes); Fast DDS 2.9 per reader, as the type's size with preallocated
+  /// payloads (a bigger DATA or DATA_FRAG finds no room and is released).
+  std::size_t max_sample_bytes = 0;
 };
 
 struct TopicSpec {
@@ -49,6 +55,8 @@ struct TopicSpec {
 /// gains/README.md "Limits"), so that a document over that limit still reaches the
 /// controller and is refused with an acknowledgement that names the limit.
 inline constexpr std::size_t kMaxGainDocumentBytes = 4 << 20;
+/// A GainSchedule sample's serialized size at most: the document and room for the rest.
+inline constexpr std::size_t kMaxGainSampleBytes = kMaxGainDocumentBytes + 1024;
 
 /// The control period the whole system is built around (the paper's 10 ms).
 inline constexpr std::chrono::nanoseconds kControlPeriod = std::chrono::milliseconds(10);
@@ -110,7 +118,8 @@ template <>
 struct Topic<GainSchedule> {
   static constexpr TopicSpec kSpec{"riderless/gains", Fields<GainSchedule>::kTypeName,
                                    {Reliability::kReliable, Durability::kTransientLocal, 1,
-                                    std::chrono::nanoseconds(0), std::chrono::milliseconds(50)}};
+                                    std::chrono::nanoseconds(0), std::chrono::milliseconds(50),
+                                    false, std::chrono::nanoseconds(0), kMaxGainSampleBytes}};
 };
 template <>
 struct Topic<GainScheduleAck> {

@@ -3,7 +3,7 @@
 # library, so that a full-loop mode (the real plant and controller) can reuse them.
 
 riderless_library(riderless_bench
-  SOURCES src/distribution.cc src/measurement.cc src/baselines.cc src/report.cc src/ping_pong.cc
+  SOURCES src/distribution.cc src/measurement.cc src/baselines.cc src/baseline_parsers.cc src/report.cc src/ping_pong.cc
     src/loop_bench.cc
   DEPS riderless_bus riderless_process riderless_plant_sim nlohmann_json::nlohmann_json
     Threads::Threads

@@ -57,8 +57,8 @@ riderless_fuzz_target(board_link SOURCE board_link_fuzz.cc DEPS riderless_plant_
 # The baseline parsers without the rest of riderless_bench (which links the bus): a fuzz build
 # then compiles no vendor code at all.
 riderless_fuzz_target(baselines SOURCE baselines_fuzz.cc
-  EXTRA_SOURCES ${CMAKE_SOURCE_DIR}/bench/src/baselines.cc
-  DEPS riderless_process riderless_input nlohmann_json::nlohmann_json)
+  EXTRA_SOURCES ${CMAKE_SOURCE_DIR}/bench/src/baseline_parsers.cc
+  DEPS riderless_input nlohmann_json::nlohmann_json)
 if(TARGET baselines_fuzz)
   target_include_directories(baselines_fuzz PRIVATE ${CMAKE_SOURCE_DIR}/bench/include)
 endif()

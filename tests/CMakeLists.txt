@@ -110,6 +110,13 @@ riderless_test(bus_filter_test
   DEPS riderless_test_support riderless_bus
   LABELS dds TIMEOUT 90)
 
+# The gains topic's sample size limit, both vendors' readers against both vendors' writers
+# (issue 10).
+riderless_test(gain_sample_cap_test
+  SOURCES gain_sample_cap_test.cc
+  DEPS riderless_test_support riderless_bus
+  LABELS dds TIMEOUT 120)
+
 # DDS Security (issue 12): secure closed loop on two hosts, attackers, refusals at start, the
 # mixed-vendor handshake order.
 riderless_test(security_test
@@ -151,6 +158,14 @@ if(RIDERLESS_BUILD_TESTS)
       set_tests_properties(readme_${group} PROPERTIES LABELS readme TIMEOUT 300)
     endif()
   endforeach()
+endif()
+
+# The house's shape (issue 17): no file over 600 lines, no function outside tests over 100
+# (deploy/shape.py); and the checker finds both in a tree made to break them.
+if(RIDERLESS_BUILD_TESTS)
+  add_test(NAME shape COMMAND python3 ${CMAKE_SOURCE_DIR}/deploy/shape.py ${CMAKE_SOURCE_DIR})
+  add_test(NAME shape_self_test COMMAND python3 ${CMAKE_SOURCE_DIR}/deploy/shape.py --self-test)
+  set_tests_properties(shape shape_self_test PROPERTIES LABELS unit TIMEOUT 60)
 endif()
 
 # riderless report opened in headless Chromium: self-contained, and the screenshot shows the

@@ -237,7 +237,9 @@ int RunPongRole(const Options& o) {
   return bench::RunPong(*p, o.duration_s);
 }
 
-int RunPingRole(const Options& o) {
+// The vendor pairings a run measures, from --all-pairings, --pairing or --middleware.
+// Checked up front, so a wrong combination fails before anything is set up.
+std::vector<Pairing> ChoosePairings(const Options& o) {
   std::vector<Pairing> pairings;
   if (o.all_pairings) {
     using M = bus::Middleware;
@@ -251,11 +253,15 @@ int RunPingRole(const Options& o) {
     pairings = {{o.bus.middleware, o.bus.middleware}};
   }
   if (o.pong == "external" && pairings.size() > 1) {
-    throw std::invalid_argument("--pong external measures one pairing: give --pairing, not --all-pairings");
+    throw std::invalid_argument(
+        "--pong external measures one pairing: give --pairing, not --all-pairings");
   }
-  process::InstallShutdownHandlers();
+  return pairings;
+}
 
-  // Real-time setup of the measuring thread, as far as permitted (reported either way).
+// Real-time setup of the measuring thread, as far as permitted (reported either way).
+// Returns the report's "setup" object, so a reader sees what the figures were measured under.
+ordered_json SetUpMeasuringThread(const Options& o) {
   ordered_json setup;
   setup["host"] = [] {
     char h[256] = {};
@@ -283,37 +289,50 @@ int RunPingRole(const Options& o) {
     }
   }
   setup["policy"] = policy;
+  return setup;
+}
 
-  const std::int64_t period_ns = static_cast<std::int64_t>(o.period_ms * 1e6);
+// The ping loop's options, taken from the command line; the same for every pairing.
+bench::PingOptions MakePingOptions(const Options& o) {
   bench::PingOptions po;
   po.cycles = o.cycles;
   po.warmup = o.warmup;
-  po.period_ns = period_ns;
+  po.period_ns = static_cast<std::int64_t>(o.period_ms * 1e6);
   po.budget_ns = static_cast<std::int64_t>(o.budget_ms * 1e6);
   po.bicycle_id = o.bicycle_id;
   po.discovery_timeout_s = o.discovery_timeout_s;
+  return po;
+}
 
-  // The machine's own stalls, seen from outside the loop: each miss is then either in a
-  // period where a CPU stood still for half of it, or the services'.
-  std::optional<process::StallWitness> witness;
-  if (o.stall_witness) witness.emplace();
-  setup["stall_witness"] = !witness ? "off" : witness->realtime() ? "SCHED_FIFO 90, every CPU"
-                                                                 : "not real-time (not permitted)";
-
-  std::vector<bench::Measurement> runs;
+// What the ping-pong and loop runs gather for the report: the measured runs and, for the
+// pairings that failed to run, why.
+struct Runs {
+  std::vector<bench::Measurement> measured;
   ordered_json failed = ordered_json::array();
+};
+
+// The command line of a spawned pong for the pong side's vendor, alive long enough for
+// discovery and every cycle (it also dies with this process).
+std::vector<std::string> PongArgv(const Options& o, const std::string& self, bus::Middleware pong) {
+  std::vector<std::string> argv = {self, "--role", "pong", "--die-with-parent", "--duration",
+                                   std::to_string(o.discovery_timeout_s + 60 +
+                                                  (o.cycles + o.warmup) * o.period_ms / 1e3)};
+  for (auto& a : BusArgs(o.bus, pong)) argv.push_back(a);
+  return argv;
+}
+
+// The state/command ping-pong on each pairing, a pong spawned per pairing unless it is
+// external. A pairing that fails is reported and the next one still runs.
+void RunPingPongs(const Options& o, const std::vector<Pairing>& pairings,
+                  const bench::PingOptions& po, Runs* runs) {
   const std::string self = o.pong == "spawn" ? SelfPath() : "";
   for (const auto& pr : pairings) {
     if (process::ShutdownRequested()) break;
     std::optional<process::ChildProcess> pong;
     try {
       if (o.pong == "spawn") {
-        std::vector<std::string> argv = {self, "--role", "pong", "--die-with-parent", "--duration",
-                                         std::to_string(o.discovery_timeout_s + 60 +
-                                                        (o.cycles + o.warmup) * o.period_ms / 1e3)};
-        for (auto& a : BusArgs(o.bus, pr.pong)) argv.push_back(a);
         // The pong's policy follows the ping's (best effort: it falls back like the ping).
-        pong.emplace(argv);
+        pong.emplace(PongArgv(o, self, pr.pong));
       }
       bus::BusOptions b = o.bus;
       b.middleware = pr.ping;
@@ -326,81 +345,93 @@ int RunPingRole(const Options& o) {
       }
       m.pairing = pr.Name();
       m.pong_middleware = std::string(bus::ToString(pr.pong));
-      runs.push_back(std::move(m));
+      runs->measured.push_back(std::move(m));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "riderless-bench: %s: %s\n", pr.Name().c_str(), e.what());
       if (pong && !pong->Running()) std::fprintf(stderr, "%s\n", pong->Describe().c_str());
-      failed.push_back({{"pairing", pr.Name()}, {"error", e.what()}});
+      runs->failed.push_back({{"pairing", pr.Name()}, {"error", e.what()}});
     }
     if (pong) pong->Stop(SIGTERM, 5s);
   }
+}
 
-  if (o.loop) {
-    // The whole loop per pairing (plant on the ping's vendor, controller on the pong's):
-    // lockstep as fast as it goes, then real time at 10 ms.
-    bench::LoopOptions lo;
-    lo.bin_dir = process::ExecutableDir();
-    lo.bus = o.bus;
-    lo.cycles = o.cycles;
-    lo.warmup = o.warmup;
-    lo.rt = o.rt_priority > 0;
-    for (const auto& pr : pairings) {
-      for (const bool lockstep : {true, false}) {
-        if (process::ShutdownRequested()) break;
-        lo.lockstep = lockstep;
-        const std::string name = std::string(lockstep ? "loop-lockstep " : "loop-realtime ") + pr.Name();
-        if (!o.quiet) std::fprintf(stderr, "[%s] %d periods of the real plant and controller...\n",
-                                   name.c_str(), o.cycles);
-        try {
-          runs.push_back(bench::RunLoop(lo, pr.ping, pr.pong));
-        } catch (const std::exception& e) {
-          std::fprintf(stderr, "riderless-bench: %s: %s\n", name.c_str(), e.what());
-          failed.push_back({{"pairing", name}, {"error", e.what()}});
-        }
-      }
-    }
-  }
-
-  if (witness) {
-    const std::vector<process::Stall> stalls = witness->Stop();
-    for (auto& m : runs) {
-      std::vector<process::MissedPeriod> misses;
-      for (const std::int64_t start : bench::MissedPeriodStarts(m)) misses.push_back({start, ""});
-      m.misses_in_machine_stall = static_cast<std::int64_t>(
-          process::ExplainMisses(misses, stalls, m.period_ns).explained.size());
-    }
-  }
-
-  bench::Baselines baselines;
-  if (o.baselines && !process::ShutdownRequested()) {
-    baselines.ran = true;
-    bench::BaselineOptions bo;
-    bo.domain_id = o.bus.domain_id;
-    bo.period_ns = period_ns;
-    bo.seconds = o.baseline_seconds > 0
-                     ? o.baseline_seconds
-                     : std::clamp(o.cycles * o.period_ms / 1e3, 3.0, 10.0);
-    bo.rt_priority = o.rt_priority;
-    bo.mlock = o.mlock;
-    if (!o.quiet) std::fprintf(stderr, "[baseline] cyclictest for %.0f s...\n", bo.seconds);
-    baselines.cyclictest = bench::RunCyclictest(bo);
-    if (!o.quiet) std::fprintf(stderr, "[baseline] ddsperf ping-pong for %.0f s...\n", bo.seconds);
-    baselines.ddsperf = bench::RunDdsperf(bo);
-    const std::string self_path = SelfPath();
-    const std::string bin_dir = self_path.substr(0, self_path.rfind('/'));
-    for (const auto& pr : pairings) {
+// The whole loop per pairing (plant on the ping's vendor, controller on the pong's):
+// lockstep as fast as it goes, then real time at 10 ms.
+void RunWholeLoops(const Options& o, const std::vector<Pairing>& pairings, Runs* runs) {
+  bench::LoopOptions lo;
+  lo.bin_dir = process::ExecutableDir();
+  lo.bus = o.bus;
+  lo.cycles = o.cycles;
+  lo.warmup = o.warmup;
+  lo.rt = o.rt_priority > 0;
+  for (const auto& pr : pairings) {
+    for (const bool lockstep : {true, false}) {
       if (process::ShutdownRequested()) break;
-      if (!o.quiet) {
-        std::fprintf(stderr, "[baseline] raw-API ping-pong %s for %.0f s...\n", pr.Name().c_str(),
-                     bo.seconds);
+      lo.lockstep = lockstep;
+      const std::string name =
+          std::string(lockstep ? "loop-lockstep " : "loop-realtime ") + pr.Name();
+      if (!o.quiet) std::fprintf(stderr, "[%s] %d periods of the real plant and controller...\n",
+                                 name.c_str(), o.cycles);
+      try {
+        runs->measured.push_back(bench::RunLoop(lo, pr.ping, pr.pong));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "riderless-bench: %s: %s\n", name.c_str(), e.what());
+        runs->failed.push_back({{"pairing", name}, {"error", e.what()}});
       }
-      baselines.raw[pr.Name()] = bench::RunRawPingPong(bo, bin_dir, std::string(bus::ToString(pr.ping)),
-                                                       std::string(bus::ToString(pr.pong)));
     }
   }
+}
 
-  ordered_json report = bench::MakeReport(runs, baselines, setup);
-  if (!failed.empty()) report["failed"] = failed;
+// Counts each run's misses that fell in a machine stall, which tells the machine's misses
+// from the services'.
+void CountMissesInStalls(const std::vector<process::Stall>& stalls,
+                         std::vector<bench::Measurement>* runs) {
+  for (auto& m : *runs) {
+    std::vector<process::MissedPeriod> misses;
+    for (const std::int64_t start : bench::MissedPeriodStarts(m)) misses.push_back({start, ""});
+    m.misses_in_machine_stall = static_cast<std::int64_t>(
+        process::ExplainMisses(misses, stalls, m.period_ns).explained.size());
+  }
+}
+
+// cyclictest, ddsperf and the raw-API ping-pong per pairing, run now on this machine: the
+// floor the ratios in the report are taken against.
+bench::Baselines RunBaselines(const Options& o, const std::vector<Pairing>& pairings,
+                              std::int64_t period_ns) {
+  bench::Baselines baselines;
+  if (!o.baselines || process::ShutdownRequested()) return baselines;
+  baselines.ran = true;
+  bench::BaselineOptions bo;
+  bo.domain_id = o.bus.domain_id;
+  bo.period_ns = period_ns;
+  bo.seconds = o.baseline_seconds > 0
+                   ? o.baseline_seconds
+                   : std::clamp(o.cycles * o.period_ms / 1e3, 3.0, 10.0);
+  bo.rt_priority = o.rt_priority;
+  bo.mlock = o.mlock;
+  if (!o.quiet) std::fprintf(stderr, "[baseline] cyclictest for %.0f s...\n", bo.seconds);
+  baselines.cyclictest = bench::RunCyclictest(bo);
+  if (!o.quiet) std::fprintf(stderr, "[baseline] ddsperf ping-pong for %.0f s...\n", bo.seconds);
+  baselines.ddsperf = bench::RunDdsperf(bo);
+  const std::string self_path = SelfPath();
+  const std::string bin_dir = self_path.substr(0, self_path.rfind('/'));
+  for (const auto& pr : pairings) {
+    if (process::ShutdownRequested()) break;
+    if (!o.quiet) {
+      std::fprintf(stderr, "[baseline] raw-API ping-pong %s for %.0f s...\n", pr.Name().c_str(),
+                   bo.seconds);
+    }
+    baselines.raw[pr.Name()] =
+        bench::RunRawPingPong(bo, bin_dir, std::string(bus::ToString(pr.ping)),
+                              std::string(bus::ToString(pr.pong)));
+  }
+  return baselines;
+}
+
+// Writes the CSV and the plot if asked, and returns the report's "outputs" object naming the
+// files written, so the report says where its figures went.
+ordered_json WriteOutputs(const Options& o, const std::vector<bench::Measurement>& runs,
+                          const ordered_json& report) {
   ordered_json outputs;
   if (!o.csv.empty()) {
     bench::WriteCsv(o.csv, runs);
@@ -415,7 +446,12 @@ int RunPingRole(const Options& o) {
     }
   }
   if (!o.out.empty()) outputs["json"] = o.out;
-  report["outputs"] = outputs;
+  return outputs;
+}
+
+// Hands the finished report to each place asked for: the --out file, the table on stderr,
+// the JSON line on stdout.
+void EmitReport(const Options& o, const ordered_json& report) {
   if (!o.out.empty()) {
     std::ofstream f(o.out);
     f << report.dump(2) << "\n";
@@ -423,7 +459,33 @@ int RunPingRole(const Options& o) {
   }
   if (!o.quiet) PrintHuman(report);
   if (o.json) std::cout << report.dump() << std::endl;
-  return failed.empty() && !runs.empty() ? 0 : 1;
+}
+
+int RunPingRole(const Options& o) {
+  const std::vector<Pairing> pairings = ChoosePairings(o);
+  process::InstallShutdownHandlers();
+  ordered_json setup = SetUpMeasuringThread(o);
+  const bench::PingOptions po = MakePingOptions(o);
+
+  // The machine's own stalls, seen from outside the loop: each miss is then either in a
+  // period where a CPU stood still for half of it, or the services'.
+  std::optional<process::StallWitness> witness;
+  if (o.stall_witness) witness.emplace();
+  setup["stall_witness"] = !witness ? "off" : witness->realtime() ? "SCHED_FIFO 90, every CPU"
+                                                                 : "not real-time (not permitted)";
+
+  Runs runs;
+  RunPingPongs(o, pairings, po, &runs);
+  if (o.loop) RunWholeLoops(o, pairings, &runs);
+  if (witness) CountMissesInStalls(witness->Stop(), &runs.measured);
+  const bench::Baselines baselines = RunBaselines(o, pairings, po.period_ns);
+
+  ordered_json report = bench::MakeReport(runs.measured, baselines, setup);
+  if (!runs.failed.empty()) report["failed"] = runs.failed;
+  const ordered_json outputs = WriteOutputs(o, runs.measured, report);
+  report["outputs"] = outputs;
+  EmitReport(o, report);
+  return runs.failed.empty() && !runs.measured.empty() ? 0 : 1;
 }
 
 }  // namespace

@@ -3,9 +3,11 @@
 #include <time.h>
 
 #include <iostream>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "riderless/process/shutdown.h"
 
@@ -19,41 +21,30 @@ void SleepUntil(std::int64_t t_ns) {
   }
 }
 
-Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progress) {
-  auto states = p.CreateWriter<bus::State>();
-  auto commands = p.CreateReader<bus::Command>();
-  const std::int64_t budget = o.budget_ns > 0 ? o.budget_ns : o.period_ns;
+namespace {
 
-  // Sequence numbers of this run start at a random point, so an answer meant for another run
-  // (a pong of an earlier pairing still winding down) is never taken for one of ours.
-  std::mt19937_64 rng(std::random_device{}());
-  const std::uint64_t first_probe = (rng() & 0xffff'ffffULL) << 24;
-  std::uint64_t base = 0;  // the first measured cycle's sequence number, set after discovery
-  const std::uint64_t total = static_cast<std::uint64_t>(o.warmup + o.cycles);
+// What discovery, the measured loop and the tail of one ping run share, so that each can be
+// a function of its own: the endpoints, the cycles being filled and the samples reused.
+struct PingRun {
+  PingRun(bus::Participant& p, const PingOptions& opts)
+      : o(opts),
+        states(p.CreateWriter<bus::State>()),
+        commands(p.CreateReader<bus::Command>()),
+        budget(opts.budget_ns > 0 ? opts.budget_ns : opts.period_ns) {}
 
-  Measurement m;
-  m.ping_middleware = std::string(bus::ToString(p.middleware()));
-  m.period_ns = o.period_ns;
-  m.budget_ns = budget;
-  m.cycles.resize(static_cast<std::size_t>(o.cycles));
-  std::vector<Cycle> warm(static_cast<std::size_t>(o.warmup));
-  auto cycle_of = [&](std::uint64_t seq) -> Cycle* {
+  // The cycle an answer's sequence number belongs to; nullptr for another run's answers.
+  Cycle* CycleOf(std::uint64_t seq) {
     if (seq < base || seq >= base + total) return nullptr;
     const auto i = static_cast<std::size_t>(seq - base);
     return i < warm.size() ? &warm[i] : &m.cycles[i - warm.size()];
-  };
+  }
 
-  bus::State s;
-  s.bicycle_id = o.bicycle_id;
-  s.source_id = static_cast<std::uint32_t>(rng());
-  s.model_name = "bench";
-  s.speed = 1.7;
-  bus::Command c;
-  auto take_answers = [&](std::uint64_t* answered_now) {
+  // Stamps every answer that has come with its arrival time, so late ones still count.
+  void TakeAnswers(std::uint64_t* answered_now) {
     while (commands->Take(c)) {
       const std::int64_t now = bus::MonotonicNowNs();
       if (c.bicycle_id != o.bicycle_id) continue;
-      Cycle* cy = cycle_of(c.state_sequence_number);
+      Cycle* cy = CycleOf(c.state_sequence_number);
       if (cy == nullptr) continue;
       if (cy->answered_ns >= 0) {
         ++m.duplicates;
@@ -62,22 +53,37 @@ Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progres
       cy->answered_ns = now;
       if (answered_now != nullptr) *answered_now = c.state_sequence_number;
     }
-  };
+  }
 
-  // Discovery: probe every 10 ms until one comes back. Probes count up to the base (like a
-  // plant's sequence, so a monitor listening sees no restart), and are never measured.
+  const PingOptions& o;
+  std::unique_ptr<bus::Writer<bus::State>> states;
+  std::unique_ptr<bus::Reader<bus::Command>> commands;
+  const std::int64_t budget;
+  std::uint64_t base = 0;  // the first measured cycle's sequence number, set after discovery
+  std::uint64_t total = 0;
+  Measurement m;
+  std::vector<Cycle> warm;
+  bus::State s;
+  bus::Command c;
+};
+
+// Discovery: probe every 10 ms until one comes back. Probes count up to the base (like a
+// plant's sequence, so a monitor listening sees no restart), and are never measured.
+// Returns the next sequence number; throws when no pong answers within the timeout.
+std::uint64_t Discover(PingRun& r, const bus::Participant& p, std::uint64_t first_probe) {
+  const PingOptions& o = r.o;
   const std::int64_t t0 = bus::MonotonicNowNs();
   const std::int64_t give_up = t0 + static_cast<std::int64_t>(o.discovery_timeout_s * 1e9);
   bool found = false;
   std::uint64_t probe = first_probe;
   for (; !found && bus::MonotonicNowNs() < give_up; ++probe) {
-    s.sequence_number = probe;
-    s.sample_time_ns = bus::MonotonicNowNs();
-    if (!states->Write(s)) ++m.writes_dropped;
-    if (commands->Wait(std::chrono::milliseconds(10))) {
-      while (commands->Take(c)) {
-        if (c.bicycle_id == o.bicycle_id && c.state_sequence_number >= first_probe &&
-            c.state_sequence_number <= probe) {
+    r.s.sequence_number = probe;
+    r.s.sample_time_ns = bus::MonotonicNowNs();
+    if (!r.states->Write(r.s)) ++r.m.writes_dropped;
+    if (r.commands->Wait(std::chrono::milliseconds(10))) {
+      while (r.commands->Take(r.c)) {
+        if (r.c.bicycle_id == o.bicycle_id && r.c.state_sequence_number >= first_probe &&
+            r.c.state_sequence_number <= probe) {
           found = true;
         }
       }
@@ -88,66 +94,115 @@ Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progres
                              " s on domain " + std::to_string(p.options().domain_id) +
                              " (is a pong running on the same domain and network?)");
   }
+  r.m.discovery_s = static_cast<double>(bus::MonotonicNowNs() - t0) / 1e9;
+  return probe;
+}
+
+// Sends cycle k's state at its wake time and waits for the answer until the next wake, which
+// is all the time an answer has before it counts as missing.
+void SendAndAwaitAnswer(PingRun& r, std::uint64_t k, Cycle* cy) {
+  SleepUntil(cy->scheduled_ns);
+  cy->woke_ns = bus::MonotonicNowNs();
+  r.s.sequence_number = r.base + k;
+  r.s.sample_time_ns = bus::MonotonicNowNs();
+  cy->sent_ns = r.s.sample_time_ns;
+  if (!r.states->Write(r.s)) ++r.m.writes_dropped;  // and the cycle is lost: no answer comes
+  const std::int64_t next = cy->scheduled_ns + r.o.period_ns;
+  std::uint64_t answered = 0;
+  while (cy->answered_ns < 0) {
+    const std::int64_t left = next - bus::MonotonicNowNs();
+    if (left <= 0) break;
+    if (r.commands->Wait(std::chrono::nanoseconds(left))) r.TakeAnswers(&answered);
+  }
+}
+
+// Shows a measured cycle (the `done`-th) on the progress line while the run is still going.
+void ShowOnProgress(Progress* progress, const Cycle& cy, int done, std::int64_t budget) {
+  progress->done.store(done, std::memory_order_relaxed);
+  if (cy.answered_ns >= 0) {
+    const std::int64_t lat = cy.answered_ns - cy.sent_ns;
+    progress->last_latency_ns.store(lat, std::memory_order_relaxed);
+    if (lat > progress->max_latency_ns.load(std::memory_order_relaxed)) {
+      progress->max_latency_ns.store(lat, std::memory_order_relaxed);
+    }
+    if (lat > budget) progress->misses.fetch_add(1, std::memory_order_relaxed);
+  } else {
+    progress->misses.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+// The loop: wake at start + k·period, send, wait for the answer until the next wake.
+// Kept apart from discovery so that the periodic part reads on its own.
+void RunCycles(PingRun& r, Progress* progress) {
+  const std::int64_t period_ns = r.o.period_ns;
+  const std::int64_t start = bus::MonotonicNowNs() + period_ns;
+  for (std::uint64_t k = 0; k < r.total; ++k) {
+    Cycle* cy = r.CycleOf(r.base + k);
+    cy->scheduled_ns = start + static_cast<std::int64_t>(k) * period_ns;
+    if (bus::MonotonicNowNs() >= cy->scheduled_ns + period_ns) {
+      // A stall made the loop overrun this whole period: skip it (a miss) instead of
+      // sending a burst of states to catch up.
+      cy->skipped = true;
+      if (progress != nullptr && k >= r.warm.size()) {
+        progress->done.store(static_cast<int>(k - r.warm.size() + 1), std::memory_order_relaxed);
+        progress->misses.fetch_add(1, std::memory_order_relaxed);
+      }
+      continue;
+    }
+    SendAndAwaitAnswer(r, k, cy);
+    if (progress != nullptr && k >= r.warm.size()) {
+      ShowOnProgress(progress, *cy, static_cast<int>(k - r.warm.size() + 1), r.budget);
+    }
+    if (process::ShutdownRequested()) {
+      r.m.cycles.resize(k >= r.warm.size() ? k - r.warm.size() + 1 : 0);
+      break;
+    }
+  }
+}
+
+// Late answers to the last cycles: one more period to arrive.
+// So that an answer later than its period is recorded as late, not as lost.
+void TakeLateAnswers(PingRun& r) {
+  const std::int64_t tail = bus::MonotonicNowNs() + r.o.period_ns;
+  while (bus::MonotonicNowNs() < tail) {
+    if (r.commands->Wait(std::chrono::nanoseconds(tail - bus::MonotonicNowNs()))) {
+      r.TakeAnswers(nullptr);
+    }
+  }
+}
+
+}  // namespace
+
+Measurement RunPing(bus::Participant& p, const PingOptions& o, Progress* progress) {
+  PingRun r(p, o);
+
+  // Sequence numbers of this run start at a random point, so an answer meant for another run
+  // (a pong of an earlier pairing still winding down) is never taken for one of ours.
+  std::mt19937_64 rng(std::random_device{}());
+  const std::uint64_t first_probe = (rng() & 0xffff'ffffULL) << 24;
+  r.total = static_cast<std::uint64_t>(o.warmup + o.cycles);
+
+  r.m.ping_middleware = std::string(bus::ToString(p.middleware()));
+  r.m.period_ns = o.period_ns;
+  r.m.budget_ns = r.budget;
+  r.m.cycles.resize(static_cast<std::size_t>(o.cycles));
+  r.warm.resize(static_cast<std::size_t>(o.warmup));
+
+  r.s.bicycle_id = o.bicycle_id;
+  r.s.source_id = static_cast<std::uint32_t>(rng());
+  r.s.model_name = "bench";
+  r.s.speed = 1.7;
+
   // The measured cycles continue the probes' sequence (no gap for a listening monitor).
-  base = probe;
-  m.discovery_s = static_cast<double>(bus::MonotonicNowNs() - t0) / 1e9;
+  r.base = Discover(r, p, first_probe);
   if (progress != nullptr) {
     progress->total = o.cycles;
     progress->discovering = false;
   }
 
-  // The loop: wake at start + k·period, send, wait for the answer until the next wake.
-  const std::int64_t start = bus::MonotonicNowNs() + o.period_ns;
-  for (std::uint64_t k = 0; k < total; ++k) {
-    Cycle* cy = cycle_of(base + k);
-    cy->scheduled_ns = start + static_cast<std::int64_t>(k) * o.period_ns;
-    if (bus::MonotonicNowNs() >= cy->scheduled_ns + o.period_ns) {
-      // A stall made the loop overrun this whole period: skip it (a miss) instead of
-      // sending a burst of states to catch up.
-      cy->skipped = true;
-      if (progress != nullptr && k >= warm.size()) {
-        progress->done.store(static_cast<int>(k - warm.size() + 1), std::memory_order_relaxed);
-        progress->misses.fetch_add(1, std::memory_order_relaxed);
-      }
-      continue;
-    }
-    SleepUntil(cy->scheduled_ns);
-    cy->woke_ns = bus::MonotonicNowNs();
-    s.sequence_number = base + k;
-    s.sample_time_ns = bus::MonotonicNowNs();
-    cy->sent_ns = s.sample_time_ns;
-    if (!states->Write(s)) ++m.writes_dropped;  // and the cycle is lost: no answer comes
-    const std::int64_t next = cy->scheduled_ns + o.period_ns;
-    std::uint64_t answered = 0;
-    while (cy->answered_ns < 0) {
-      const std::int64_t left = next - bus::MonotonicNowNs();
-      if (left <= 0) break;
-      if (commands->Wait(std::chrono::nanoseconds(left))) take_answers(&answered);
-    }
-    if (progress != nullptr && k >= warm.size()) {
-      progress->done.store(static_cast<int>(k - warm.size() + 1), std::memory_order_relaxed);
-      if (cy->answered_ns >= 0) {
-        const std::int64_t lat = cy->answered_ns - cy->sent_ns;
-        progress->last_latency_ns.store(lat, std::memory_order_relaxed);
-        if (lat > progress->max_latency_ns.load(std::memory_order_relaxed)) {
-          progress->max_latency_ns.store(lat, std::memory_order_relaxed);
-        }
-        if (lat > budget) progress->misses.fetch_add(1, std::memory_order_relaxed);
-      } else {
-        progress->misses.fetch_add(1, std::memory_order_relaxed);
-      }
-    }
-    if (process::ShutdownRequested()) {
-      m.cycles.resize(k >= warm.size() ? k - warm.size() + 1 : 0);
-      break;
-    }
-  }
-  // Late answers to the last cycles: one more period to arrive.
-  const std::int64_t tail = bus::MonotonicNowNs() + o.period_ns;
-  while (bus::MonotonicNowNs() < tail) {
-    if (commands->Wait(std::chrono::nanoseconds(tail - bus::MonotonicNowNs()))) take_answers(nullptr);
-  }
-  return m;
+  RunCycles(r, progress);
+  TakeLateAnswers(r);
+  return std::move(r.m);
 }
 
 int RunPong(bus::Participant& p, double duration_s) {

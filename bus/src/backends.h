@@ -37,9 +37,6 @@ std::int32_t FindFreeParticipantIndex(const std::string& address, std::int32_t d
 // plain. Throws security::SecurityError.
 std::optional<security::IdentityFiles> CheckedSecurityFiles(const BusOptions& options);
 
-// Cyclone's XML for Network::kConfigured.
-std::string CycloneConfigXml(const BusOptions& options);
-
 // Cyclone reads a domain's configuration once per process: creates it on first use.
 std::int32_t EnsureCycloneDomain(const BusOptions& options);
 // A Cyclone participant entity (dds_entity_t) named for this process, secured with

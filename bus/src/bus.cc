@@ -102,6 +102,8 @@ std::int32_t FindFreeParticipantIndex(const std::string& address, std::int32_t d
   return -1;
 }
 
+}  // namespace internal
+
 std::string CycloneConfigXml(const BusOptions& o) {
   std::ostringstream x;
   // Multicast off and unicast peers: discovery goes only where we say. Without peers on a
@@ -115,10 +117,8 @@ std::string CycloneConfigXml(const BusOptions& o) {
   for (const auto& p : o.peers) x << "<Peer address=\"" << p << "\"/>";
   // No sample bigger than a gain document may be (plus its header) is ever deserialized:
   // without this Cyclone reassembles and allocates whatever a peer announces (up to 2 GiB).
-  x << "</Peers></Discovery><Internal><MaxSampleSize>" << kMaxGainDocumentBytes + 1024
+  x << "</Peers></Discovery><Internal><MaxSampleSize>" << kMaxGainSampleBytes
     << "B</MaxSampleSize></Internal></Domain></CycloneDDS>";
   return x.str();
 }
-
-}  // namespace internal
 }  // namespace riderless::bus

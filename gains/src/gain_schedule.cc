@@ -327,13 +327,9 @@ std::uint64_t Fnv1a(std::uint64_t h, const void* data, std::size_t size) {
   return h;
 }
 
-}  // namespace
-
-const char* ToString(Interpolation interpolation) {
-  return interpolation == Interpolation::kPaper ? "paper" : "linear-K";
-}
-
-GainSchedule ParseGainSchedule(std::string_view text, const std::string& source) {
+// Turns the text into a DOM only once it is known to be within the limits, so that hostile
+// input fails with a message naming where, not with a crash or an unbounded allocation.
+Json ParseDocument(std::string_view text, const std::string& source) {
   // Shape first, without a DOM: what passes cannot make nlohmann recurse or allocate without
   // bound (issue 10: a deeply nested document crashed the controller in an error message).
   input::CheckJsonLimits(text, kLimits, source, Expected());
@@ -351,20 +347,14 @@ GainSchedule ParseGainSchedule(std::string_view text, const std::string& source)
                std::string(kGainScheduleFormat) + ")");
     }
   }
-  const Reader r{source};
-  if (!root.is_object()) Fail(source, "(document)", "found " + Describe(root), "a JSON object");
-  const std::string format = r.String(r.Member(root, "", "format"), "format");
-  if (format != kGainScheduleFormat) {
-    Fail(source, "format", "found \"" + format + "\"", "\"" + std::string(kGainScheduleFormat) + "\"");
-  }
+  return root;
+}
 
-  GainSchedule s;
-  s.schedule_id = r.String(r.Member(root, "", "schedule_id"), "schedule_id");
-  if (s.schedule_id.empty()) Fail(source, "schedule_id", "found an empty string", "a non-empty id");
-  if (root.contains("label")) s.label = r.String(root["label"], "label");
-
-  const Json& d = r.Member(root, "", "design");
-  DesignParameters& p = s.design;
+// The design block is the schedule's provenance (how it was made); every field is required
+// and range-checked, so a hand-edited file cannot claim a design that was never possible.
+DesignParameters ReadDesign(const Reader& r, const Json& d) {
+  const std::string& source = r.source;
+  DesignParameters p;
   p.v_min = r.Number(r.Member(d, "design", "v_min"), "design.v_min");
   p.v_max = r.Number(r.Member(d, "design", "v_max"), "design.v_max");
   if (!(p.v_max > p.v_min)) Fail(source, "design.v_max", "not above design.v_min", "v_max > v_min");
@@ -397,17 +387,71 @@ GainSchedule ParseGainSchedule(std::string_view text, const std::string& source)
   p.iterations = r.Integer(r.Member(d, "design", "iterations"), "design.iterations");
   p.solve_time_s = r.Number(r.Member(d, "design", "solve_time_s"), "design.solve_time_s");
   p.refinements = r.Integer(r.Member(d, "design", "refinements"), "design.refinements");
+  return p;
+}
 
-  const Json& m = r.Member(root, "", "model");
+// The model the schedule was designed for, kept so that a loader can refuse the schedule for
+// a different bicycle (RequireSameModel).
+model::LpvModel ReadModel(const Reader& r, const Json& m) {
   const std::string model_name = r.String(r.Member(m, "model", "name"), "model.name");
   const std::string model_source =
       m.contains("source") ? r.String(m["source"], "model.source") : std::string();
-  s.model = model::LpvModel(model_name, r.Mat4(r.Member(m, "model", "A0"), "model.A0"),
-                            r.Mat4(r.Member(m, "model", "A1"), "model.A1"),
-                            r.Mat4(r.Member(m, "model", "A2"), "model.A2"),
-                            r.Row4(r.Member(m, "model", "B"), "model.B").transpose(),
-                            r.Row4(r.Member(m, "model", "E"), "model.E").transpose(),
-                            model_source);
+  return model::LpvModel(model_name, r.Mat4(r.Member(m, "model", "A0"), "model.A0"),
+                         r.Mat4(r.Member(m, "model", "A1"), "model.A1"),
+                         r.Mat4(r.Member(m, "model", "A2"), "model.A2"),
+                         r.Row4(r.Member(m, "model", "B"), "model.B").transpose(),
+                         r.Row4(r.Member(m, "model", "E"), "model.E").transpose(),
+                         model_source);
+}
+
+// The gains themselves: the speed grid, one K, Y and Kbar per speed (the array lengths are
+// checked before any element is read) and the range the check certified.
+void ReadGrid(const Reader& r, const Json& root, GainSchedule* s) {
+  const Json& speeds = r.Array(r.Member(root, "", "speeds"), "speeds", 0, "speeds in m/s");
+  for (std::size_t i = 0; i < speeds.size(); ++i) {
+    s->speeds.push_back(r.Number(speeds[i], "speeds[" + std::to_string(i) + "]"));
+  }
+  const std::size_t n = s->speeds.size();
+  const Json& k = r.Member(root, "", "K");
+  const Json& y = r.Member(root, "", "Y");
+  const Json& kbar = r.Member(root, "", "Kbar");
+  r.Array(k, "K", n, "gain rows [k_phi, k_delta, k_phi_dot, k_delta_dot] (one per speed)");
+  r.Array(y, "Y", n, "4x4 matrices (one per speed)");
+  r.Array(kbar, "Kbar", n, "rows of 4 numbers (one per speed)");
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string idx = "[" + std::to_string(i) + "]";
+    s->K.push_back(r.Row4(k[i], "K" + idx));
+    s->Y.push_back(r.Mat4(y[i], "Y" + idx));
+    s->Kbar.push_back(r.Row4(kbar[i], "Kbar" + idx));
+  }
+  const Json& range = r.Array(r.Member(root, "", "certified_range"), "certified_range", 2,
+                              "speeds [lo, hi] in m/s");
+  s->certified_range = {r.Number(range[0], "certified_range[0]"),
+                        r.Number(range[1], "certified_range[1]")};
+}
+
+}  // namespace
+
+const char* ToString(Interpolation interpolation) {
+  return interpolation == Interpolation::kPaper ? "paper" : "linear-K";
+}
+
+GainSchedule ParseGainSchedule(std::string_view text, const std::string& source) {
+  Json root = ParseDocument(text, source);
+  const Reader r{source};
+  if (!root.is_object()) Fail(source, "(document)", "found " + Describe(root), "a JSON object");
+  const std::string format = r.String(r.Member(root, "", "format"), "format");
+  if (format != kGainScheduleFormat) {
+    Fail(source, "format", "found \"" + format + "\"", "\"" + std::string(kGainScheduleFormat) + "\"");
+  }
+
+  GainSchedule s;
+  s.schedule_id = r.String(r.Member(root, "", "schedule_id"), "schedule_id");
+  if (s.schedule_id.empty()) Fail(source, "schedule_id", "found an empty string", "a non-empty id");
+  if (root.contains("label")) s.label = r.String(root["label"], "label");
+
+  s.design = ReadDesign(r, r.Member(root, "", "design"));
+  s.model = ReadModel(r, r.Member(root, "", "model"));
 
   const std::string interp = r.String(r.Member(root, "", "interpolation"), "interpolation");
   if (interp == "paper") {
@@ -418,27 +462,7 @@ GainSchedule ParseGainSchedule(std::string_view text, const std::string& source)
     Fail(source, "interpolation", "found \"" + interp + "\"", "\"paper\" or \"linear-K\"");
   }
 
-  const Json& speeds = r.Array(r.Member(root, "", "speeds"), "speeds", 0, "speeds in m/s");
-  for (std::size_t i = 0; i < speeds.size(); ++i) {
-    s.speeds.push_back(r.Number(speeds[i], "speeds[" + std::to_string(i) + "]"));
-  }
-  const std::size_t n = s.speeds.size();
-  const Json& k = r.Member(root, "", "K");
-  const Json& y = r.Member(root, "", "Y");
-  const Json& kbar = r.Member(root, "", "Kbar");
-  r.Array(k, "K", n, "gain rows [k_phi, k_delta, k_phi_dot, k_delta_dot] (one per speed)");
-  r.Array(y, "Y", n, "4x4 matrices (one per speed)");
-  r.Array(kbar, "Kbar", n, "rows of 4 numbers (one per speed)");
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::string idx = "[" + std::to_string(i) + "]";
-    s.K.push_back(r.Row4(k[i], "K" + idx));
-    s.Y.push_back(r.Mat4(y[i], "Y" + idx));
-    s.Kbar.push_back(r.Row4(kbar[i], "Kbar" + idx));
-  }
-  const Json& range = r.Array(r.Member(root, "", "certified_range"), "certified_range", 2,
-                              "speeds [lo, hi] in m/s");
-  s.certified_range = {r.Number(range[0], "certified_range[0]"),
-                       r.Number(range[1], "certified_range[1]")};
+  ReadGrid(r, root, &s);
   Validate(s, source);
   return s;
 }

@@ -314,39 +314,124 @@ void ExtractSolution(const LmiProblem& p, const std::vector<double>& x, std::vec
   }
 }
 
-SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions& o) {
-  ValidateOptions(o);
-  const auto solver = MakeSdpSolver(o.solver);
-  const double radius = o.disk_radius.value_or(PaperDiskRadius(o.omega_n, o.zeta));
+namespace {
 
+// The first round's grid: grid_intervals equal steps, ending exactly on v_max so that rounding
+// cannot leave the top of the range outside the certified grid.
+std::vector<double> UniformGrid(const SynthesisOptions& o) {
   std::vector<double> speeds;
   for (int j = 0; j <= o.grid_intervals; ++j) {
     speeds.push_back(j == o.grid_intervals
                          ? o.v_max
                          : o.v_min + (o.v_max - o.v_min) * j / o.grid_intervals);
   }
+  return speeds;
+}
+
+// Builds one round's LMIs, timing the build and telling the user how large the SDP came out
+// before the (possibly long) solve starts.
+LmiProblem BuildRound(const model::LpvModel& model, const std::vector<double>& speeds,
+                      const SynthesisOptions& o, const SdpSolver& solver, int round,
+                      StepTime* build) {
+  std::ostringstream head;
+  head << "round " << round << ": building the LMIs on " << speeds.size() << " grid speeds";
+  Progress(o, head.str());
+  const Stopwatch build_time;
+  LmiProblem p = BuildLmiProblem(model, speeds, o);
+  *build = build_time.Elapsed();
+  std::ostringstream what;
+  what << "  " << p.sdp.num_variables() << " unknowns, " << p.sdp.num_blocks()
+       << " LMI blocks; solving with " << solver.name();
+  Progress(o, what.str());
+  return p;
+}
+
+// One progress line per solve, so that a slow or marginal round shows in the log.
+void ReportSolve(const SynthesisOptions& o, const SdpSolver& solver, const SolveRecord& rec) {
+  std::ostringstream done;
+  done << "  " << solver.name() << ": " << ToString(rec.solution.status) << " ("
+       << rec.solution.native_status << "), " << rec.solution.iterations << " iterations, "
+       << rec.solution.seconds << " s, worst LMI violation " << rec.worst_block_violation;
+  Progress(o, done.str());
+}
+
+// Turns the solver's x into a fresh schedule on this round's grid: Y (symmetrised against
+// round-off), K̄ and the gains K = K̄·Y⁻¹ the controller uses.
+void ExtractSchedule(const model::LpvModel& model, const std::vector<double>& speeds,
+                     const SynthesisOptions& o, const LmiProblem& p, const std::vector<double>& x,
+                     GainSchedule* s) {
+  *s = GainSchedule{};
+  s->label = o.label;
+  s->model = model;
+  s->speeds = speeds;
+  s->interpolation = Interpolation::kPaper;
+  ExtractSolution(p, x, &s->Y, &s->Kbar);
+  for (size_t j = 0; j < speeds.size(); ++j) {
+    s->Y[j] = 0.5 * (s->Y[j] + s->Y[j].transpose());
+    s->K.push_back(s->Y[j].llt().solve(s->Kbar[j].transpose()).transpose());
+  }
+}
+
+// Records in the schedule how it was designed, so that the file says what it was made with.
+void RecordDesign(const SynthesisOptions& o, double radius, const SdpSolver& solver,
+                  const SolveRecord& rec, double total_seconds, int round, DesignParameters* d) {
+  d->v_min = o.v_min;
+  d->v_max = o.v_max;
+  d->grid_intervals = o.grid_intervals;
+  d->rho = o.rho;
+  d->zeta = o.zeta;
+  d->omega_n = o.omega_n;
+  d->disk_radius = radius;
+  d->actuator_limit = o.actuator_limit;
+  d->margin = o.margin;
+  d->y_max = o.y_max;
+  d->state_scale = o.state_scale;
+  d->trace_weight = o.trace_weight;
+  d->decay_rate = o.decay_rate;
+  d->two_sided_rate = o.two_sided_rate;
+  d->objective =
+      "minimise the speed-average of t + trace_weight * tr(Y~), t >= K Y K^T, Y~ >= I "
+      "(Y~: Y of the scaled state)";
+  d->solver = solver.name();
+  d->status = std::string(ToString(rec.solution.status)) + " (" + rec.solution.native_status +
+              "; every LMI verified to hold)";
+  d->iterations = rec.solution.iterations;
+  d->solve_time_s = total_seconds;
+  d->refinements = round;
+}
+
+// The next round's grid: refine only where the fine check failed, so the SDP grows no more
+// than it must.
+std::vector<double> HalveFailingSegments(const std::vector<double>& speeds,
+                                         const std::vector<int>& failing_segments) {
+  // Halve every failing segment.
+  std::vector<double> refined;
+  std::set<int> halve(failing_segments.begin(), failing_segments.end());
+  for (size_t j = 0; j + 1 < speeds.size(); ++j) {
+    refined.push_back(speeds[j]);
+    if (halve.count(static_cast<int>(j))) refined.push_back(0.5 * (speeds[j] + speeds[j + 1]));
+  }
+  refined.push_back(speeds.back());
+  return refined;
+}
+
+}  // namespace
+
+SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions& o) {
+  ValidateOptions(o);
+  const auto solver = MakeSdpSolver(o.solver);
+  const double radius = o.disk_radius.value_or(PaperDiskRadius(o.omega_n, o.zeta));
+  std::vector<double> speeds = UniformGrid(o);
 
   SynthesisResult result;
   double total_seconds = 0.0;
   for (int round = 0;; ++round) {
-    std::ostringstream head;
-    head << "round " << round << ": building the LMIs on " << speeds.size() << " grid speeds";
-    Progress(o, head.str());
-    const Stopwatch build_time;
-    const LmiProblem p = BuildLmiProblem(model, speeds, o);
-    const StepTime build = build_time.Elapsed();
-    std::ostringstream what;
-    what << "  " << p.sdp.num_variables() << " unknowns, " << p.sdp.num_blocks()
-         << " LMI blocks; solving with " << solver->name();
-    Progress(o, what.str());
+    StepTime build;
+    const LmiProblem p = BuildRound(model, speeds, o, *solver, round, &build);
     std::vector<double> x;
     SolveRecord rec = SolveOnce(p, *solver, o, build, &x);
     total_seconds += rec.solution.seconds;
-    std::ostringstream done;
-    done << "  " << solver->name() << ": " << ToString(rec.solution.status) << " ("
-         << rec.solution.native_status << "), " << rec.solution.iterations << " iterations, "
-         << rec.solution.seconds << " s, worst LMI violation " << rec.worst_block_violation;
-    Progress(o, done.str());
+    ReportSolve(o, *solver, rec);
     if (!Usable(rec, o.margin)) {
       // Proven infeasible, or stopped at a point that violates an LMI (DSDP even reports
       // "optimal" with its infeasibility variable r > 0): find the family to blame.
@@ -355,42 +440,10 @@ SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions&
 
     const Stopwatch extract;
     GainSchedule& s = result.schedule;
-    s = GainSchedule{};
-    s.label = o.label;
-    s.model = model;
-    s.speeds = speeds;
-    s.interpolation = Interpolation::kPaper;
-    ExtractSolution(p, x, &s.Y, &s.Kbar);
-    for (size_t j = 0; j < speeds.size(); ++j) {
-      s.Y[j] = 0.5 * (s.Y[j] + s.Y[j].transpose());
-      s.K.push_back(s.Y[j].llt().solve(s.Kbar[j].transpose()).transpose());
-    }
+    ExtractSchedule(model, speeds, o, p, x, &s);
     rec.extract = extract.Elapsed();
     s.certified_range = {speeds.front(), speeds.back()};
-    DesignParameters& d = s.design;
-    d.v_min = o.v_min;
-    d.v_max = o.v_max;
-    d.grid_intervals = o.grid_intervals;
-    d.rho = o.rho;
-    d.zeta = o.zeta;
-    d.omega_n = o.omega_n;
-    d.disk_radius = radius;
-    d.actuator_limit = o.actuator_limit;
-    d.margin = o.margin;
-    d.y_max = o.y_max;
-    d.state_scale = o.state_scale;
-    d.trace_weight = o.trace_weight;
-    d.decay_rate = o.decay_rate;
-    d.two_sided_rate = o.two_sided_rate;
-    d.objective =
-        "minimise the speed-average of t + trace_weight * tr(Y~), t >= K Y K^T, Y~ >= I "
-        "(Y~: Y of the scaled state)";
-    d.solver = solver->name();
-    d.status = std::string(ToString(rec.solution.status)) + " (" + rec.solution.native_status +
-               "; every LMI verified to hold)";
-    d.iterations = rec.solution.iterations;
-    d.solve_time_s = total_seconds;
-    d.refinements = round;
+    RecordDesign(o, radius, *solver, rec, total_seconds, round, &s.design);
 
     Progress(o, "  checking the closed loop on a grid " +
                     std::to_string(o.check.points_per_interval) + "x finer");
@@ -407,15 +460,7 @@ SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions&
       Progress(o, "  no refinement rounds left");
       break;
     }
-    // Halve every failing segment.
-    std::vector<double> refined;
-    std::set<int> halve(result.check.failing_segments.begin(), result.check.failing_segments.end());
-    for (size_t j = 0; j + 1 < speeds.size(); ++j) {
-      refined.push_back(speeds[j]);
-      if (halve.count(static_cast<int>(j))) refined.push_back(0.5 * (speeds[j] + speeds[j + 1]));
-    }
-    refined.push_back(speeds.back());
-    speeds = std::move(refined);
+    speeds = HalveFailingSegments(speeds, result.check.failing_segments);
   }
   GainSchedule& s = result.schedule;
   if (!std::isnan(result.check.certified.first)) {

@@ -62,161 +62,230 @@ std::vector<SpeedRange> Merge(const std::vector<SpeedSample>& samples, bool (*pi
   return out;
 }
 
-}  // namespace
-
-CheckReport CheckSchedule(const GainSchedule& schedule, const model::LpvModel& model,
-                          const CheckOptions& o) {
+// Throws std::invalid_argument for options the check cannot be run with.
+void ValidateOptions(const CheckOptions& o) {
   if (o.points_per_interval < 10) {
     throw std::invalid_argument("CheckSchedule: points_per_interval must be >= 10");
   }
   if (!std::isfinite(o.phi0_deg) || !(o.sim_duration_s >= 0) || !(o.sim_step_s > 0)) {
     throw std::invalid_argument("CheckSchedule: phi0, simulation duration and step must be finite");
   }
-  const GainScheduleEvaluator eval(schedule);
-  const auto& grid = schedule.speeds;
-  const int n = static_cast<int>(grid.size());
-  const double zeta = schedule.design.zeta;
-  const double radius = schedule.design.disk_radius;
-  const double rho = schedule.design.rho;
-  const Vector4 b = model.B();
+}
 
+// What every stage of one check reads: the schedule, the bicycle, K(v) as the controller
+// evaluates it, the options, B and the initial state x0 = [φ0, 0, 0, 0].
+struct CheckContext {
+  const GainSchedule& schedule;
+  const model::LpvModel& model;
+  const GainScheduleEvaluator& eval;
+  const CheckOptions& o;
+  Vector4 b;
+  Vector4 x0;
+};
+
+// Maxima over the fine grid of x0ᵀY(v)⁻¹x0 and K(v)Y(v)K(v)ᵀ: the Lyapunov torque bound's factors.
+struct LyapunovMaxima {
+  double max_v0 = 0.0;
+  double max_kyk = 0.0;
+};
+
+// An empty report naming what is checked against, its extremes primed for the sweep.
+CheckReport StartReport(const GainSchedule& schedule, const CheckOptions& o) {
   CheckReport rep;
-  rep.zeta = zeta;
-  rep.disk_radius = radius;
-  rep.rho = rho;
+  rep.zeta = schedule.design.zeta;
+  rep.disk_radius = schedule.design.disk_radius;
+  rep.rho = schedule.design.rho;
   rep.phi0_deg = o.phi0_deg;
   rep.actuator_limit = schedule.design.actuator_limit;
   rep.worst_damping = std::numeric_limits<double>::infinity();
   rep.max_rate_eig = -std::numeric_limits<double>::infinity();
   rep.min_unstable_pbh = std::numeric_limits<double>::infinity();
-  const Vector4 x0(o.phi0_deg * kPi / 180.0, 0.0, 0.0, 0.0);
-  double max_v0 = 0.0, max_kyk = 0.0;
+  return rep;
+}
 
-  // Fine grid: points_per_interval points in every design interval, plus the last speed.
+// Fine grid: points_per_interval points in every design interval, plus the last speed.
+std::vector<std::pair<double, int>> FineGrid(const std::vector<double>& grid,
+                                             int points_per_interval) {
+  const int n = static_cast<int>(grid.size());
   std::vector<std::pair<double, int>> fine;  // (v, segment; −1 marks an interior grid point)
   for (int j = 0; j + 1 < n; ++j) {
-    for (int k = 0; k < o.points_per_interval; ++k) {
-      const double t = static_cast<double>(k) / o.points_per_interval;
+    for (int k = 0; k < points_per_interval; ++k) {
+      const double t = static_cast<double>(k) / points_per_interval;
       fine.push_back({grid[j] + t * (grid[j + 1] - grid[j]), k == 0 && j > 0 ? -1 : j});
     }
   }
   fine.push_back({grid.back(), n - 2});
+  return fine;
+}
 
+// The design segments whose dY/dv applies at fine speed v: `seg`, or both neighbours of an
+// interior grid point (`grid_index` advances along the grid as v increases).
+std::vector<int> SegmentsAt(const std::vector<double>& grid, double v, int seg, int* grid_index) {
+  const int n = static_cast<int>(grid.size());
+  std::vector<int> segments;
+  if (seg >= 0) {
+    segments.push_back(seg);
+  } else {
+    while (*grid_index + 1 < n && grid[*grid_index + 1] <= v) ++*grid_index;
+    segments = {*grid_index - 1, *grid_index};
+  }
+  return segments;
+}
+
+// The poles of the closed loop `acl` against the design region (damping sector ∩ disk): sets
+// the damping, modulus, real-part and in_region figures of `s`.
+void CheckPoles(const Matrix4& acl, double zeta, double radius, const CheckOptions& o,
+                SpeedSample* s) {
+  Eigen::EigenSolver<Matrix4> es(acl, false);
+  s->min_damping = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 4; ++i) {
+    const std::complex<double> l = es.eigenvalues()(i);
+    const double mag = std::abs(l);
+    s->max_abs_lambda = std::max(s->max_abs_lambda, mag);
+    s->max_real_part = i == 0 ? l.real() : std::max(s->max_real_part, l.real());
+    s->min_damping = std::min(s->min_damping, mag > 0 ? -l.real() / mag : 0.0);
+  }
+  s->in_region = s->min_damping >= zeta - o.damping_tolerance &&
+                 s->max_abs_lambda <= radius * (1.0 + o.radius_tolerance);
+}
+
+// The largest eigenvalue, relative to Y(v) (`llt`), of `l` = A·Y + B·K̄ + (·)ᵀ ± ρ·dY/dv over
+// both signs and the slopes of `segments`: < 0 where the rate condition (8) holds.
+double RateMaxEig(const GainSchedule& schedule, const Matrix4& l, const Eigen::LLT<Matrix4>& llt,
+                  const std::vector<int>& segments) {
+  const auto& grid = schedule.speeds;
+  const double rho = schedule.design.rho;
+  double rate_max_eig = -std::numeric_limits<double>::infinity();
+  for (int sg : segments) {
+    const Matrix4 slope = (schedule.Y[sg + 1] - schedule.Y[sg]) / (grid[sg + 1] - grid[sg]);
+    rate_max_eig = std::max({rate_max_eig, MaxEigRelative(l + rho * slope, llt),
+                             MaxEigRelative(l - rho * slope, llt)});
+  }
+  return rate_max_eig;
+}
+
+// The closed loop at fine speed v (poles, rate condition (8) over `segments`, controllability,
+// |K·x0|); folds x0ᵀY⁻¹x0 and K·Y·Kᵀ at v into `maxima`.
+SpeedSample SampleAt(const CheckContext& c, double v, const std::vector<int>& segments,
+                     LyapunovMaxima* maxima) {
+  SpeedSample s;
+  s.v = v;
+  const GainAt g = c.eval.EvaluateOnGrid(v);
+  s.K = g.K;
+  const Matrix4 a = c.model.A(v);
+  const Matrix4 acl = a + c.b * s.K;
+  CheckPoles(acl, c.schedule.design.zeta, c.schedule.design.disk_radius, c.o, &s);
+
+  // Rate condition (8) with the interpolated Y(v), K̄(v).
+  Matrix4 y;
+  RowVector4 kbar;
+  c.eval.Interpolants(v, &y, &kbar);
+  const Matrix4 m = a * y + c.b * kbar;
+  const Matrix4 l = m + m.transpose();
+  const Eigen::LLT<Matrix4> llt(y);
+  s.rate_max_eig = RateMaxEig(c.schedule, l, llt, segments);
+  s.rate_ok = s.rate_max_eig < 0.0;
+
+  const model::ControllabilityReport ctrl = model::Controllability(c.model, v);
+  s.worst_unstable_pbh = ctrl.worst_unstable_pbh;
+
+  // Torque figures.
+  s.initial_torque = std::abs(s.K * c.x0);
+  maxima->max_v0 = std::max(maxima->max_v0, c.x0.dot(llt.solve(c.x0)));
+  maxima->max_kyk = std::max(maxima->max_kyk, (s.K * y * s.K.transpose())(0, 0));
+  return s;
+}
+
+// Folds one fine speed into the report's extremes and where they occur; call it before `s`
+// is appended to rep->samples.
+void RecordExtremes(const SpeedSample& s, CheckReport* rep) {
+  if (s.initial_torque > rep->initial_torque) {
+    rep->initial_torque = s.initial_torque;
+    rep->initial_torque_v = s.v;
+  }
+  if (s.min_damping < rep->worst_damping) {
+    rep->worst_damping = s.min_damping;
+    rep->worst_damping_v = s.v;
+  }
+  if (s.max_abs_lambda > rep->max_abs_lambda) {
+    rep->max_abs_lambda = s.max_abs_lambda;
+    rep->max_abs_lambda_v = s.v;
+  }
+  if (rep->samples.empty() || s.max_real_part > rep->max_real_part) {
+    rep->max_real_part = s.max_real_part;
+    rep->max_real_part_v = s.v;
+  }
+  if (s.rate_max_eig > rep->max_rate_eig) {
+    rep->max_rate_eig = s.rate_max_eig;
+    rep->max_rate_eig_v = s.v;
+  }
+  if (s.worst_unstable_pbh < rep->min_unstable_pbh) {
+    rep->min_unstable_pbh = s.worst_unstable_pbh;
+    rep->min_unstable_pbh_v = s.v;
+  }
+}
+
+// The dense-grid sweep: samples every fine speed into `rep` (samples, extremes, failing
+// segments) and returns the maxima behind the Lyapunov torque bound.
+LyapunovMaxima SweepFineGrid(const CheckContext& c, CheckReport* rep) {
+  const std::vector<std::pair<double, int>> fine =
+      FineGrid(c.schedule.speeds, c.o.points_per_interval);
+  LyapunovMaxima maxima;
   int grid_index = 0;
   for (const auto& [v, seg] : fine) {
-    SpeedSample s;
-    s.v = v;
-    const GainAt g = eval.EvaluateOnGrid(v);
-    s.K = g.K;
-    const Matrix4 a = model.A(v);
-    const Matrix4 acl = a + b * s.K;
-    Eigen::EigenSolver<Matrix4> es(acl, false);
-    s.min_damping = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < 4; ++i) {
-      const std::complex<double> l = es.eigenvalues()(i);
-      const double mag = std::abs(l);
-      s.max_abs_lambda = std::max(s.max_abs_lambda, mag);
-      s.max_real_part = i == 0 ? l.real() : std::max(s.max_real_part, l.real());
-      s.min_damping = std::min(s.min_damping, mag > 0 ? -l.real() / mag : 0.0);
-    }
-    s.in_region = s.min_damping >= zeta - o.damping_tolerance &&
-                  s.max_abs_lambda <= radius * (1.0 + o.radius_tolerance);
-
-    // Rate condition (8) with the interpolated Y(v), K̄(v).
-    Matrix4 y;
-    RowVector4 kbar;
-    eval.Interpolants(v, &y, &kbar);
-    const Matrix4 m = a * y + b * kbar;
-    const Matrix4 l = m + m.transpose();
-    std::vector<int> segments;
-    if (seg >= 0) {
-      segments.push_back(seg);
-    } else {
-      while (grid_index + 1 < n && grid[grid_index + 1] <= v) ++grid_index;
-      segments = {grid_index - 1, grid_index};
-    }
-    s.rate_max_eig = -std::numeric_limits<double>::infinity();
-    const Eigen::LLT<Matrix4> llt(y);
-    for (int sg : segments) {
-      const Matrix4 slope = (schedule.Y[sg + 1] - schedule.Y[sg]) / (grid[sg + 1] - grid[sg]);
-      s.rate_max_eig = std::max({s.rate_max_eig, MaxEigRelative(l + rho * slope, llt),
-                                 MaxEigRelative(l - rho * slope, llt)});
-    }
-    s.rate_ok = s.rate_max_eig < 0.0;
-
-    const model::ControllabilityReport c = model::Controllability(model, v);
-    s.worst_unstable_pbh = c.worst_unstable_pbh;
-
-    // Torque figures.
-    const double u0 = std::abs(s.K * x0);
-    s.initial_torque = u0;
-    if (u0 > rep.initial_torque) {
-      rep.initial_torque = u0;
-      rep.initial_torque_v = v;
-    }
-    max_v0 = std::max(max_v0, x0.dot(llt.solve(x0)));
-    max_kyk = std::max(max_kyk, (s.K * y * s.K.transpose())(0, 0));
-
-    if (s.min_damping < rep.worst_damping) {
-      rep.worst_damping = s.min_damping;
-      rep.worst_damping_v = v;
-    }
-    if (s.max_abs_lambda > rep.max_abs_lambda) {
-      rep.max_abs_lambda = s.max_abs_lambda;
-      rep.max_abs_lambda_v = v;
-    }
-    if (rep.samples.empty() || s.max_real_part > rep.max_real_part) {
-      rep.max_real_part = s.max_real_part;
-      rep.max_real_part_v = v;
-    }
-    if (s.rate_max_eig > rep.max_rate_eig) {
-      rep.max_rate_eig = s.rate_max_eig;
-      rep.max_rate_eig_v = v;
-    }
-    if (s.worst_unstable_pbh < rep.min_unstable_pbh) {
-      rep.min_unstable_pbh = s.worst_unstable_pbh;
-      rep.min_unstable_pbh_v = v;
-    }
+    const std::vector<int> segments = SegmentsAt(c.schedule.speeds, v, seg, &grid_index);
+    const SpeedSample s = SampleAt(c, v, segments, &maxima);
+    RecordExtremes(s, rep);
     if (!s.passed()) {
       if (seg >= 0) {
-        rep.failing_segments.push_back(seg);
+        rep->failing_segments.push_back(seg);
       } else {
-        rep.failing_segments.push_back(segments[0]);
-        rep.failing_segments.push_back(segments[1]);
+        rep->failing_segments.push_back(segments[0]);
+        rep->failing_segments.push_back(segments[1]);
       }
     }
-    rep.samples.push_back(s);
+    rep->samples.push_back(s);
   }
-  std::sort(rep.failing_segments.begin(), rep.failing_segments.end());
-  rep.failing_segments.erase(std::unique(rep.failing_segments.begin(), rep.failing_segments.end()),
-                             rep.failing_segments.end());
-  rep.rate_ok = rep.max_rate_eig < 0.0;
-  rep.failing = Merge(rep.samples, [](const SpeedSample& s, double) { return !s.passed(); }, 0.0);
-  rep.passed = rep.failing.empty();
-  rep.torque_within_limit = Merge(
-      rep.samples, [](const SpeedSample& s, double t) { return s.initial_torque <= t; },
-      rep.actuator_limit);
-  rep.weak_control = Merge(
-      rep.samples, [](const SpeedSample& s, double t) { return s.worst_unstable_pbh < t; },
+  return maxima;
+}
+
+// The verdict from the sampled fine grid: failing segments and speeds, passed, the torque and
+// controllability ranges, the certified range and the Lyapunov torque bound.
+void AssembleVerdict(const CheckOptions& o, const LyapunovMaxima& maxima, CheckReport* rep) {
+  std::sort(rep->failing_segments.begin(), rep->failing_segments.end());
+  rep->failing_segments.erase(
+      std::unique(rep->failing_segments.begin(), rep->failing_segments.end()),
+      rep->failing_segments.end());
+  rep->rate_ok = rep->max_rate_eig < 0.0;
+  rep->failing = Merge(rep->samples, [](const SpeedSample& s, double) { return !s.passed(); }, 0.0);
+  rep->passed = rep->failing.empty();
+  rep->torque_within_limit = Merge(
+      rep->samples, [](const SpeedSample& s, double t) { return s.initial_torque <= t; },
+      rep->actuator_limit);
+  rep->weak_control = Merge(
+      rep->samples, [](const SpeedSample& s, double t) { return s.worst_unstable_pbh < t; },
       o.pbh_threshold);
-  const auto passing = Merge(rep.samples, [](const SpeedSample& s, double) { return s.passed(); }, 0.0);
-  rep.certified = {kNaN, kNaN};
+  const auto passing =
+      Merge(rep->samples, [](const SpeedSample& s, double) { return s.passed(); }, 0.0);
+  rep->certified = {kNaN, kNaN};
   double best = -1.0;
   for (const SpeedRange& r : passing) {
     if (r.second - r.first > best) {
       best = r.second - r.first;
-      rep.certified = r;
+      rep->certified = r;
     }
   }
-  rep.lyapunov_torque_bound = std::sqrt(max_v0 * max_kyk);
+  rep->lyapunov_torque_bound = std::sqrt(maxima.max_v0 * maxima.max_kyk);
+}
 
-  // Locate the weakest controllability more precisely than the fine grid: golden-section
-  // search for the minimum of the PBH measure between the neighbours of the worst sample.
-  if (std::isfinite(rep.min_unstable_pbh)) {
+// Locate the weakest controllability more precisely than the fine grid: golden-section
+// search for the minimum of the PBH measure between the neighbours of the worst sample.
+void RefineWeakestControl(const model::LpvModel& model, const CheckOptions& o, CheckReport* rep) {
+  if (std::isfinite(rep->min_unstable_pbh)) {
     size_t k = 0;
-    while (k + 1 < rep.samples.size() && rep.samples[k].v != rep.min_unstable_pbh_v) ++k;
-    double a = rep.samples[k > 0 ? k - 1 : k].v;
-    double c = rep.samples[k + 1 < rep.samples.size() ? k + 1 : k].v;
+    while (k + 1 < rep->samples.size() && rep->samples[k].v != rep->min_unstable_pbh_v) ++k;
+    double a = rep->samples[k > 0 ? k - 1 : k].v;
+    double c = rep->samples[k + 1 < rep->samples.size() ? k + 1 : k].v;
     auto pbh = [&](double v) { return model::Controllability(model, v).worst_unstable_pbh; };
     const double g = 0.5 * (std::sqrt(5.0) - 1.0);
     for (int it = 0; it < 60 && c - a > 1e-9; ++it) {
@@ -228,24 +297,43 @@ CheckReport CheckSchedule(const GainSchedule& schedule, const model::LpvModel& m
       }
     }
     const double v = 0.5 * (a + c);
-    if (const double p = pbh(v); p < rep.min_unstable_pbh) {
-      rep.min_unstable_pbh = p;
-      rep.min_unstable_pbh_v = v;
-      if (p < o.pbh_threshold && rep.weak_control.empty()) rep.weak_control.push_back({v, v});
+    if (const double p = pbh(v); p < rep->min_unstable_pbh) {
+      rep->min_unstable_pbh = p;
+      rep->min_unstable_pbh_v = v;
+      if (p < o.pbh_threshold && rep->weak_control.empty()) rep->weak_control.push_back({v, v});
     }
   }
+}
 
-  // Frozen-speed runs from x0 at every design grid speed (at most ~200 of them).
+// Frozen-speed runs from x0 at every design grid speed (at most ~200 of them).
+void SimulateFrozenSpeeds(const CheckContext& c, CheckReport* rep) {
+  const auto& grid = c.schedule.speeds;
+  const int n = static_cast<int>(grid.size());
   const int stride = std::max(1, n / 200);
   for (int j = 0; j < n; j += stride) {
-    const GainAt g = eval.EvaluateOnGrid(grid[j]);
-    const double peak = SimulatePeakTorque(model.A(grid[j]) + b * g.K, g.K, x0, o.sim_duration_s,
-                                           o.sim_step_s);
-    if (peak > rep.simulated_peak_torque) {
-      rep.simulated_peak_torque = peak;
-      rep.simulated_peak_v = grid[j];
+    const GainAt g = c.eval.EvaluateOnGrid(grid[j]);
+    const double peak = SimulatePeakTorque(c.model.A(grid[j]) + c.b * g.K, g.K, c.x0,
+                                           c.o.sim_duration_s, c.o.sim_step_s);
+    if (peak > rep->simulated_peak_torque) {
+      rep->simulated_peak_torque = peak;
+      rep->simulated_peak_v = grid[j];
     }
   }
+}
+
+}  // namespace
+
+CheckReport CheckSchedule(const GainSchedule& schedule, const model::LpvModel& model,
+                          const CheckOptions& o) {
+  ValidateOptions(o);
+  const GainScheduleEvaluator eval(schedule);
+  const CheckContext c{schedule, model, eval, o, model.B(),
+                       Vector4(o.phi0_deg * kPi / 180.0, 0.0, 0.0, 0.0)};
+  CheckReport rep = StartReport(schedule, o);
+  const LyapunovMaxima maxima = SweepFineGrid(c, &rep);
+  AssembleVerdict(o, maxima, &rep);
+  RefineWeakestControl(model, o, &rep);
+  SimulateFrozenSpeeds(c, &rep);
   return rep;
 }
 

@@ -83,21 +83,26 @@ nlohmann::ordered_json JsonReport(const gains::SynthesisResult& r, const std::st
             {"total", Ms(total)}}}};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  const gains::Stopwatch since_start;  // the process's own start-up is not in it
-  CLI::App app{"riderless-synth: LPV gain-schedule design (Cerone et al. 2010, eqs. 7-10)", "riderless-synth"};
-  app.footer("Exit status: 0 written and certified on the whole range; 3 written, but certified "
-             "only on part of it (the check names the rest); 1 infeasible or the solver failed "
-             "(nothing written); 2 usage.");
+// What the command line sets: the synthesis options and what the tool does around them.
+struct CommandLine {
   gains::SynthesisOptions o;
   std::string model_spec = "paper";
   std::string out;
   std::string write_sdpa;
   double disk_radius = 0.0;
   bool quiet = false;
-  app.add_option("--model", model_spec, "paper | benchmark | bicycle parameter FILE")
+  bool one_sided = false;
+  bool json = false;
+};
+
+// Declares every option on `app`, bound to the fields of `c` (which must outlive the parse);
+// the defaults shown by --help are those of CommandLine and SynthesisOptions.
+void DeclareOptions(CLI::App& app, CommandLine* c) {
+  app.footer("Exit status: 0 written and certified on the whole range; 3 written, but certified "
+             "only on part of it (the check names the rest); 1 infeasible or the solver failed "
+             "(nothing written); 2 usage.");
+  gains::SynthesisOptions& o = c->o;
+  app.add_option("--model", c->model_spec, "paper | benchmark | bicycle parameter FILE")
       ->capture_default_str();
   app.add_option("--v-min", o.v_min, "lowest design speed, m/s")->capture_default_str();
   app.add_option("--v-max", o.v_max, "highest design speed (the paper's gamma), m/s")
@@ -108,7 +113,7 @@ int main(int argc, char** argv) {
   app.add_option("--omega-n", o.omega_n,
                  "the paper's omega_n, rad/s; disk radius = omega_n/sqrt(1-zeta^2)")
       ->capture_default_str();
-  app.add_option("--disk-radius", disk_radius,
+  app.add_option("--disk-radius", c->disk_radius,
                  "override the pole-disk radius, rad/s (default: from --omega-n and --zeta)");
   app.add_option("--actuator-limit", o.actuator_limit, "steering torque limit, N·m")
       ->capture_default_str();
@@ -124,8 +129,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--trace-weight", o.trace_weight, "mu of the objective's trace term")
       ->capture_default_str();
-  bool one_sided = false;
-  app.add_flag("--one-sided-rate", one_sided,
+  app.add_flag("--one-sided-rate", c->one_sided,
                "impose (8) with forward differences only, as the paper (cheaper)");
   app.add_option("--state-scale", o.state_scale,
                  "s of the scaled state [phi, delta, phidot/s, deltadot/s] of the LMIs, 1/s")
@@ -135,65 +139,95 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--phi0-deg", o.check.phi0_deg, "initial roll for the torque figures, deg")
       ->capture_default_str();
-  app.add_option("--out", out, "where to write the schedule (atomically)")->required();
+  app.add_option("--out", c->out, "where to write the schedule (atomically)")->required();
   app.add_option("--label", o.label, "label, the prefix of the schedule id")->capture_default_str();
-  app.add_option("--write-sdpa", write_sdpa,
+  app.add_option("--write-sdpa", c->write_sdpa,
                  "also write the first round's SDP in SDPA sparse format (.dat-s) to this file");
   app.add_flag("--verbose-solver", o.verbose_solver, "show the solver's iteration log on stderr");
-  app.add_flag("--quiet", quiet, "no progress lines");
-  bool json = false;
-  app.add_flag("--json", json,
+  app.add_flag("--quiet", c->quiet, "no progress lines");
+  app.add_flag("--json", c->json,
                "print one JSON object on stdout instead of the two result lines: the schedule "
                "written, and the time of each step (ms) per round and in all");
+}
+
+// --write-sdpa: the first round's SDP, for running it through another solver by hand.
+// Returns 0, or the exit status when the file cannot be written.
+int WriteFirstRoundSdpa(const model::LpvModel& bicycle, const gains::SynthesisOptions& o,
+                        const std::string& path) {
+  std::vector<double> speeds;
+  for (int j = 0; j <= o.grid_intervals; ++j) {
+    speeds.push_back(o.v_min + (o.v_max - o.v_min) * j / o.grid_intervals);
+  }
+  const gains::LmiProblem p = gains::BuildLmiProblem(bicycle, speeds, o);
+  std::ofstream f(path);
+  p.sdp.WriteSdpaSparse(f);
+  if (!f) return Usage("--write-sdpa: cannot write " + path);
+  return 0;
+}
+
+// The two result lines (and the warning) a person reads; returns the exit status, 3 when the
+// schedule is certified on part of the range only.
+int PrintResult(const gains::SynthesisResult& r, const std::string& out) {
+  const auto& last = r.solves.back();
+  double total = 0.0;
+  for (const auto& s : r.solves) total += s.solution.seconds;
+  std::cout << "solver " << last.solver << ": " << gains::ToString(last.solution.status) << " ("
+            << last.solution.native_status << "), " << last.solution.iterations
+            << " iterations, " << last.solution.seconds << " s on " << last.grid_points
+            << " grid speeds (" << r.solves.size() << " solve" << (r.solves.size() > 1 ? "s" : "")
+            << ", " << total << " s in all)\n";
+  std::cout << "wrote " << out << " (schedule_id " << r.schedule.schedule_id
+            << "), certified on " << gains::FormatRanges({r.check.certified}) << "\n";
+  if (!r.check.passed) {
+    std::cout << "WARNING: the fine check fails at " << gains::FormatRanges(r.check.failing)
+              << "; the schedule is certified only on the range above\n";
+    return 3;
+  }
+  return 0;
+}
+
+// Everything after the model is loaded: design, write and report. Throws what Synthesize and
+// the writer throw; main turns that into a message and an exit status.
+int SynthesizeAndWrite(const CommandLine& c, const model::LpvModel& bicycle,
+                       const gains::StepTime& load, const gains::Stopwatch& since_start) {
+  if (!c.write_sdpa.empty()) {
+    const int status = WriteFirstRoundSdpa(bicycle, c.o, c.write_sdpa);
+    if (status != 0) return status;
+  }
+  const gains::SynthesisResult r = gains::Synthesize(bicycle, c.o);
+  const gains::Stopwatch write_time;
+  gains::WriteGainScheduleFile(r.schedule, c.out);
+  const gains::StepTime write = write_time.Elapsed();
+  std::cerr << gains::FormatCheckReport(r.check);
+  if (c.json) {
+    std::cout << JsonReport(r, c.out, load, write, since_start.Elapsed()).dump() << std::endl;
+    return r.check.passed ? 0 : 3;
+  }
+  return PrintResult(r, c.out);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const gains::Stopwatch since_start;  // the process's own start-up is not in it
+  CLI::App app{"riderless-synth: LPV gain-schedule design (Cerone et al. 2010, eqs. 7-10)", "riderless-synth"};
+  CommandLine c;
+  DeclareOptions(app, &c);
   riderless::process::ParseOrExit(app, argc, argv);
-  if (app.count("--disk-radius")) o.disk_radius = disk_radius;
-  o.two_sided_rate = !one_sided;
-  if (!quiet) o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
+  if (app.count("--disk-radius")) c.o.disk_radius = c.disk_radius;
+  c.o.two_sided_rate = !c.one_sided;
+  if (!c.quiet) c.o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
 
   std::optional<model::LpvModel> bicycle;
   const gains::Stopwatch load_time;
   try {
-    bicycle = model::LoadModel(model_spec);
+    bicycle = model::LoadModel(c.model_spec);
   } catch (const std::exception& e) {
     return Usage(std::string("--model: ") + e.what());
   }
   const gains::StepTime load = load_time.Elapsed();
   try {
-    if (!write_sdpa.empty()) {
-      std::vector<double> speeds;
-      for (int j = 0; j <= o.grid_intervals; ++j) {
-        speeds.push_back(o.v_min + (o.v_max - o.v_min) * j / o.grid_intervals);
-      }
-      const gains::LmiProblem p = gains::BuildLmiProblem(*bicycle, speeds, o);
-      std::ofstream f(write_sdpa);
-      p.sdp.WriteSdpaSparse(f);
-      if (!f) return Usage("--write-sdpa: cannot write " + write_sdpa);
-    }
-    const gains::SynthesisResult r = gains::Synthesize(*bicycle, o);
-    const gains::Stopwatch write_time;
-    gains::WriteGainScheduleFile(r.schedule, out);
-    const gains::StepTime write = write_time.Elapsed();
-    const auto& last = r.solves.back();
-    std::cerr << gains::FormatCheckReport(r.check);
-    if (json) {
-      std::cout << JsonReport(r, out, load, write, since_start.Elapsed()).dump() << std::endl;
-      return r.check.passed ? 0 : 3;
-    }
-    double total = 0.0;
-    for (const auto& s : r.solves) total += s.solution.seconds;
-    std::cout << "solver " << last.solver << ": " << gains::ToString(last.solution.status) << " ("
-              << last.solution.native_status << "), " << last.solution.iterations
-              << " iterations, " << last.solution.seconds << " s on " << last.grid_points
-              << " grid speeds (" << r.solves.size() << " solve" << (r.solves.size() > 1 ? "s" : "")
-              << ", " << total << " s in all)\n";
-    std::cout << "wrote " << out << " (schedule_id " << r.schedule.schedule_id
-              << "), certified on " << gains::FormatRanges({r.check.certified}) << "\n";
-    if (!r.check.passed) {
-      std::cout << "WARNING: the fine check fails at " << gains::FormatRanges(r.check.failing)
-                << "; the schedule is certified only on the range above\n";
-      return 3;
-    }
-    return 0;
+    return SynthesizeAndWrite(c, *bicycle, load, since_start);
   } catch (const gains::InfeasibleDesign& e) {
     std::cerr << "riderless-synth: infeasible: " << e.what() << "\n"
               << "riderless-synth: no file written\n";

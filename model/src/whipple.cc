@@ -4,6 +4,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "riderless/model/require.h"
@@ -12,7 +13,8 @@ namespace riderless::model {
 namespace {
 
 void Require(bool ok, const char* name, double value, const char* expected) {
-  model::Require(ok, "Whipple parameter ", name, value, expected);
+  // Quoted: a parameter file's key, as the loader's other messages name keys.
+  if (!ok) model::Require(ok, "Whipple parameter ", "'" + std::string(name) + "'", value, expected);
 }
 
 // A planar (x–z) inertia tensor [[Ixx, Ixz], [Ixz, Izz]] with Iyy must be positive definite.

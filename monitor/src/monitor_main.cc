@@ -104,7 +104,9 @@ struct Options {
   std::string http;  ///< --http ADDR:PORT: /metrics and the live page; empty: off
 };
 
-int Run(const Options& o) {
+// The rules' configuration: the file's (or the defaults), the period, and what the run's
+// options turn off.
+monitor::MonitorConfig ConfigFor(const Options& o) {
   monitor::MonitorConfig config;
   if (!o.config_path.empty()) config = monitor::LoadConfig(o.config_path);
   config.period_ns = static_cast<std::int64_t>(o.period_ms * 1e6);
@@ -121,6 +123,75 @@ int Run(const Options& o) {
     config.deadline.bus_warn_misses = 1 << 30;
   }
   monitor::Validate(config, o.config_path.empty() ? "--period-ms" : o.config_path);
+  return config;
+}
+
+// The next period's start on the monotonic clock, slept to (absolute, so lateness does not
+// accumulate).
+void SleepToNextPeriod(timespec& next, std::int64_t period_ns) {
+  next.tv_nsec += period_ns % 1'000'000'000;
+  next.tv_sec += period_ns / 1'000'000'000;
+  if (next.tv_nsec >= 1'000'000'000) {
+    next.tv_nsec -= 1'000'000'000;
+    ++next.tv_sec;
+  }
+  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+}
+
+// A period's samples of the three topics, fed to the engine in arrival order across them.
+template <class S, class C, class A>
+void FeedInArrivalOrder(Engine& engine, const S& s, const C& c, const A& a) {
+  std::size_t i = 0, j = 0, k = 0;
+  while (i < s.size() || j < c.size() || k < a.size()) {
+    const std::int64_t ts_s = i < s.size() ? s[i].t : INT64_MAX;
+    const std::int64_t ts_c = j < c.size() ? c[j].t : INT64_MAX;
+    const std::int64_t ts_a = k < a.size() ? a[k].t : INT64_MAX;
+    if (ts_s <= ts_c && ts_s <= ts_a) {
+      engine.OnState(s[i].sample, ts_s), ++i;
+    } else if (ts_c <= ts_a) {
+      engine.OnCommand(c[j].sample, ts_c), ++j;
+    } else {
+      engine.OnAck(a[k].sample, ts_a), ++k;
+    }
+  }
+}
+
+// The live view (--http): metrics and the page, read by the HTTP threads lock-free.
+struct LiveServer {
+  std::unique_ptr<live::Registry> registry;
+  std::unique_ptr<monitor::LiveView> view;
+  std::unique_ptr<live::HttpServer> http;
+};
+
+// Throws std::runtime_error when the address is bad or taken.
+LiveServer StartLiveView(const std::string& address, std::int64_t period_ns) {
+  LiveServer l;
+  l.registry = std::make_unique<live::Registry>();
+  live::AddProcessMetrics(*l.registry);
+  l.view = std::make_unique<monitor::LiveView>(*l.registry, period_ns);
+  l.http = monitor::ServeLiveView(live::ParseListenAddress(address), *l.registry, *l.view);
+  return l;
+}
+
+int Finish(const Options& o, const monitor::Summary& sum, std::int64_t start,
+           std::uint64_t health_dropped);
+
+// A period's level changes: to stdout (--json) or stderr, and as Health samples.
+void Report(const std::vector<monitor::Event>& events, bool json, std::int64_t start,
+            bus::Writer<bus::Health>* health, std::uint32_t source_id, std::uint64_t& dropped) {
+  for (const auto& e : events) {
+    if (json) {
+      std::cout << monitor::EventJson(e, start).dump() << "\n";
+    } else {
+      std::cerr << monitor::HumanLine(e, start) << "\n";
+    }
+    if (health && !health->Write(ToHealth(e, source_id))) ++dropped;
+  }
+  if (!events.empty()) std::cout.flush();
+}
+
+int Run(const Options& o) {
+  const monitor::MonitorConfig config = ConfigFor(o);
   if (o.print_config) {
     std::cout << monitor::ToJson(config) << "\n";
     return 0;
@@ -147,16 +218,10 @@ int Run(const Options& o) {
 
   Engine engine(config, start,
                 o.bicycle_id == 0 ? std::nullopt : std::optional<std::uint32_t>(o.bicycle_id));
-  // The live view (--http): metrics and the page, read by the HTTP threads lock-free.
-  std::unique_ptr<live::Registry> registry;
-  std::unique_ptr<monitor::LiveView> view;
-  std::unique_ptr<live::HttpServer> http;
+  LiveServer live_server;
   if (!o.http.empty()) {
-    registry = std::make_unique<live::Registry>();
-    live::AddProcessMetrics(*registry);
-    view = std::make_unique<monitor::LiveView>(*registry, config.period_ns);
     try {
-      http = monitor::ServeLiveView(live::ParseListenAddress(o.http), *registry, *view);
+      live_server = StartLiveView(o.http, config.period_ns);
     } catch (const std::runtime_error& e) {
       std::cerr << "riderless-monitor: error: " << e.what() << " (--http)\n";
       return kExitMonitorFailed;
@@ -164,6 +229,7 @@ int Run(const Options& o) {
     std::fprintf(stderr, "riderless-monitor: live page and /metrics on http://%s\n",
                  o.http.c_str());
   }
+  monitor::LiveView* const view = live_server.view.get();
   Inbox<bus::State> state_in;
   Inbox<bus::Command> command_in;
   Inbox<bus::GainScheduleAck> ack_in;
@@ -189,31 +255,13 @@ int Run(const Options& o) {
   clock_gettime(CLOCK_MONOTONIC, &next);
   while (!process::ShutdownRequested()) {
     watchdog.Beat();
-    next.tv_nsec += config.period_ns % 1'000'000'000;
-    next.tv_sec += config.period_ns / 1'000'000'000;
-    if (next.tv_nsec >= 1'000'000'000) {
-      next.tv_nsec -= 1'000'000'000;
-      ++next.tv_sec;
-    }
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    SleepToNextPeriod(next, config.period_ns);
 
     // Feed in arrival order across the three topics.
     auto& s = state_in.Drain();
     auto& c = command_in.Drain();
     auto& a = ack_in.Drain();
-    std::size_t i = 0, j = 0, k = 0;
-    while (i < s.size() || j < c.size() || k < a.size()) {
-      const std::int64_t ts_s = i < s.size() ? s[i].t : INT64_MAX;
-      const std::int64_t ts_c = j < c.size() ? c[j].t : INT64_MAX;
-      const std::int64_t ts_a = k < a.size() ? a[k].t : INT64_MAX;
-      if (ts_s <= ts_c && ts_s <= ts_a) {
-        engine.OnState(s[i].sample, ts_s), ++i;
-      } else if (ts_c <= ts_a) {
-        engine.OnCommand(c[j].sample, ts_c), ++j;
-      } else {
-        engine.OnAck(a[k].sample, ts_a), ++k;
-      }
-    }
+    FeedInArrivalOrder(engine, s, c, a);
     if (view) {
       for (const auto& x : s) view->OnState(x.sample);
       for (const auto& x : c) view->OnCommand(x.sample);
@@ -228,32 +276,29 @@ int Run(const Options& o) {
       for (const auto& e : events) view->OnEvent(e);
       view->OnTick(engine.summary(), engine.CurrentWorst());
     }
-    for (const auto& e : events) {
-      if (o.json) {
-        std::cout << monitor::EventJson(e, start).dump() << "\n";
-      } else {
-        std::cerr << monitor::HumanLine(e, start) << "\n";
-      }
-      if (health && !health->Write(ToHealth(e, source_id))) ++health_dropped;
-    }
-    if (!events.empty()) std::cout.flush();
+    Report(events, o.json, start, health.get(), source_id, health_dropped);
     events.clear();
     if (now >= end) break;
   }
 
   stop = true;
-  if (http) http->Stop();
+  if (live_server.http) live_server.http->Stop();
   ts.join();
   tc.join();
   ta.join();
+  return Finish(o, engine.summary(), start, health_dropped);
+}
+
+// The run's summary: a human line (unless --json), then the JSON summary, always the last
+// line of stdout (riderless run --json reads it); the exit code from the worst level.
+int Finish(const Options& o, const monitor::Summary& sum, std::int64_t start,
+           std::uint64_t health_dropped) {
   const double duration = static_cast<double>(bus::MonotonicNowNs() - start) / 1e9;
-  const auto& sum = engine.summary();
   if (!o.json) {
     std::cerr << "riderless-monitor: " << sum.states << " states, " << sum.commands
               << " commands, " << sum.acks << " acks in " << duration << " s; worst level "
               << monitor::LevelName(sum.worst) << "\n";
   }
-  // The summary is always the last line of stdout (riderless run --json reads it).
   auto summary = monitor::SummaryJson(sum, duration);
   summary["health_dropped"] = health_dropped;  // level changes the bus refused to publish
   std::cout << summary.dump() << std::endl;

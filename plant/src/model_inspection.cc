@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "riderless/input/environment.h"
 #include "riderless/model/analysis.h"
 
 namespace riderless::plant {
@@ -27,18 +28,6 @@ bool ParseNumber(const std::string& s, double* out) {
     return false;
   }
   return used == s.size() && std::isfinite(*out);
-}
-
-std::string FindOnPath(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "");
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    if (dir.empty()) dir = ".";
-    const std::string candidate = dir + "/" + program;
-    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
-  return {};
 }
 
 std::string Quote(const std::string& s) {  // for a gnuplot string literal
@@ -94,7 +83,7 @@ nlohmann::json EigenvalueReport(const model::LpvModel& m, const SpeedRange& spee
 }
 
 void PlotEigenvalues(const nlohmann::json& report, const std::string& png_path) {
-  const std::string gnuplot = FindOnPath("gnuplot");
+  const std::string gnuplot = input::FindOnPath("gnuplot");
   if (gnuplot.empty()) {
     throw std::runtime_error("--plot " + png_path + ": gnuplot not found on PATH; install the "
                              "Debian package gnuplot-nox (apt-get install gnuplot-nox)");

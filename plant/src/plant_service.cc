@@ -100,6 +100,80 @@ nlohmann::json OwnershipSummary(const BusCommandSource& source) {
           {"takeovers", takeovers}};
 }
 
+// What is said off the loop's thread, every 50 ms: changes of the controller in charge and
+// of held writers, and the bursts of rejected commands the loop counts.
+class SideReporter {
+ public:
+  SideReporter(const BusCommandSource& source, double plausible_torque)
+      : thread_([this, &source, plausible_torque] { Run(source, plausible_torque); }) {}
+  ~SideReporter() { Stop(); }
+  void CountBurst() { bursts_.fetch_add(1); }
+  void Stop() {
+    finished_.store(true);
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  void Run(const BusCommandSource& source, double plausible_torque) {
+    std::uint64_t said = 0;
+    OwnershipReporter ownership(source);
+    while (!finished_.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      ownership.Report();
+      if (const auto b = bursts_.load(); b != said) {
+        spdlog::warn("{} burst(s) of rejected steering commands (non-finite or |u| > {} N·m): "
+                     "the last valid torque was held",
+                     b - said, plausible_torque);
+        said = b;
+      }
+    }
+  }
+  std::atomic<std::uint64_t> bursts_{0};
+  std::atomic<bool> finished_{false};
+  std::thread thread_;  // last: starts once the counters exist
+};
+
+// Before the run: the handshake (BusCommandSource::Handshake); throws when no controller
+// answers in time.
+void WaitForController(BusCommandSource& source, const PlantState& initial, const BusRunOptions& o) {
+  if (o.bus.middleware == bus::Middleware::kFastDds) {
+    spdlog::info("Fast DDS 2.9 cannot hold a command writer back before its ownership "
+                 "arbitration: a participant declaring a higher OWNERSHIP_STRENGTH than the "
+                 "controller can starve this plant of commands (it cannot steer it); a Cyclone "
+                 "DDS plant holds such writers back (README, \"Failover\")");
+  }
+  spdlog::info("waiting up to {:.0f} s for a controller on domain {} ({})", o.wait_for_controller_s,
+               o.bus.domain_id, bus::ToString(o.bus.middleware));
+  if (!source.Handshake(initial, static_cast<std::int64_t>(o.wait_for_controller_s * 1e9))) {
+    throw std::runtime_error("no controller answered within " +
+                             std::to_string(o.wait_for_controller_s) +
+                             " s: is riderless-controller running on domain " +
+                             std::to_string(o.bus.domain_id) + " with a matching --bicycle-id?");
+  }
+  const CommandAcceptance& a = source.acceptance();
+  spdlog::info("controller {} (source_id {}, strength {}) answered; starting the run",
+               a.commander().ToString(), a.commander_source_id(), a.commander_strength());
+}
+
+// Real time: the start of the period after `next`, slept to. A period that ran past the
+// start of the next skips ahead rather than running a burst of catch-up periods, and is
+// counted.
+std::int64_t SleepToNextPeriod(std::int64_t next, std::int64_t period_ns, std::uint64_t& overruns,
+                               PlantMetrics* metrics) {
+  next += period_ns;
+  const std::int64_t now = bus::MonotonicNowNs();
+  if (now > next) {
+    ++overruns;
+    if (metrics) metrics->OnOverrun();
+    next += ((now - next) / period_ns + 1) * period_ns;
+  }
+  const timespec ts = ToTimespec(next);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    if (process::ShutdownRequested()) break;
+  }
+  return next;
+}
+
 }  // namespace
 
 nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
@@ -116,25 +190,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   process::Watchdog watchdog;
   watchdog.Ready(o.controlled ? "on the bus, waiting for a controller" : "on the bus");
 
-  if (o.controlled && o.bus.middleware == bus::Middleware::kFastDds) {
-    spdlog::info("Fast DDS 2.9 cannot hold a command writer back before its ownership "
-                 "arbitration: a participant declaring a higher OWNERSHIP_STRENGTH than the "
-                 "controller can starve this plant of commands (it cannot steer it); a Cyclone "
-                 "DDS plant holds such writers back (README, \"Failover\")");
-  }
-  if (o.controlled) {
-    spdlog::info("waiting up to {:.0f} s for a controller on domain {} ({})",
-                 o.wait_for_controller_s, o.bus.domain_id, bus::ToString(o.bus.middleware));
-    if (!source.Handshake(sim.read(), static_cast<std::int64_t>(o.wait_for_controller_s * 1e9))) {
-      throw std::runtime_error("no controller answered within " +
-                               std::to_string(o.wait_for_controller_s) +
-                               " s: is riderless-controller running on domain " +
-                               std::to_string(o.bus.domain_id) + " with a matching --bicycle-id?");
-    }
-    const CommandAcceptance& a = source.acceptance();
-    spdlog::info("controller {} (source_id {}, strength {}) answered; starting the run",
-                 a.commander().ToString(), a.commander_source_id(), a.commander_strength());
-  }
+  if (o.controlled) WaitForController(source, sim.read(), o);
 
   std::unique_ptr<Recorder> recorder;
   if (!o.record_path.empty()) {
@@ -150,23 +206,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   RunSummary summary(sim.period());
   PlantLoop loop(sim, source, summary, recorder.get(), o.duration_s);
 
-  // Said by this thread, not the loop: rejected-command bursts, counted by the loop.
-  std::atomic<std::uint64_t> bursts{0};
-  std::atomic<bool> finished{false};
-  std::thread reporter([&] {
-    std::uint64_t said = 0;
-    OwnershipReporter ownership(source);
-    while (!finished.load()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      ownership.Report();
-      if (const auto b = bursts.load(); b != said) {
-        spdlog::warn("{} burst(s) of rejected steering commands (non-finite or |u| > {} N·m): "
-                     "the last valid torque was held",
-                     b - said, sim.config().plausible_torque);
-        said = b;
-      }
-    }
-  });
+  SideReporter reporter(source, sim.config().plausible_torque);
 
   const nlohmann::json rt =
       process::EnterRealtime(o.rt);
@@ -188,34 +228,19 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
         sim.last_period().status == CommandStatus::kRejected) {
       source.CountRejected();
     }
-    if (r.rejected_burst_started) bursts.fetch_add(1);
+    if (r.rejected_burst_started) reporter.CountBurst();
     if (metrics) {
       metrics->OnPeriod(r.command, sim.last_period(), wake_late);
       metrics->OnOwnership(source.acceptance());
     }
-    if (!o.lockstep) {
-      next += period_ns;
-      const std::int64_t now = bus::MonotonicNowNs();
-      if (now > next) {
-        // This period ran past the start of the next: skip ahead rather than run a burst
-        // of catch-up periods, and count it.
-        ++overruns;
-        if (metrics) metrics->OnOverrun();
-        next += ((now - next) / period_ns + 1) * period_ns;
-      }
-      const timespec ts = ToTimespec(next);
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-        if (process::ShutdownRequested()) break;
-      }
-    }
+    if (!o.lockstep) next = SleepToNextPeriod(next, period_ns, overruns, metrics.get());
   }
   const double wall_s = static_cast<double>(bus::MonotonicNowNs() - run_start) / 1e9;
   // Real time: the state the loop stopped at is the state at `next` (the period it did not
   // run, or the one a shutdown interrupted the sleep for). Before the reporter's join, which
   // can take its 50 ms sleep: a late final state reads as jitter to the monitor.
   source.PublishFinal(sim.read(), o.lockstep ? bus::MonotonicNowNs() : next);
-  finished.store(true);
-  reporter.join();
+  reporter.Stop();
   loop.Finish();
   if (recorder) {
     recorder->Stop();

@@ -2,8 +2,8 @@
 
 // The bus's messages as JSON objects, one key per IDL field with the IDL's name, in the
 // IDL's order and units (SI, ns); the health level as its name; NaN (a gateway's state while
-// its link is lost) as null. For `riderless echo`. message_json_test checks the keys against
-// idl/riderless.idl, so a field added there and not here fails the build's tests.
+// its link is lost) as null. For `riderless echo`. The keys come from the messages' field
+// lists, generated from idl/riderless.idl; message_json_test checks them against the IDL.
 
 #include <nlohmann/json.hpp>
 

@@ -45,9 +45,10 @@ double WeavePairForms(const nlohmann::json& report) {
   return NAN;
 }
 
-std::vector<Claim> PaperClaims(const PaperEvidence& e) {
-  std::vector<Claim> out;
-  // The open loop (Figs. 3, 4): the paper's A(v) as printed.
+namespace {
+
+// The open loop (Figs. 3, 4): the paper's A(v) as printed.
+void OpenLoopClaims(const PaperEvidence& e, std::vector<Claim>& out) {
   const auto& v0 = e.eigenvalues.at("speeds").at(0).at("eigenvalues");
   double re[4];
   for (int i = 0; i < 4; ++i) re[i] = v0.at(i).at(0).get<double>();
@@ -77,7 +78,10 @@ std::vector<Claim> PaperClaims(const PaperEvidence& e) {
             "slightly different model (model/README.md)";
     out.push_back(c);
   }
-  // The design (eqs. 7–10, Fig. 5).
+}
+
+// The design (eqs. 7–10, Fig. 5) and its gains (Fig. 16).
+void DesignClaims(const PaperEvidence& e, std::vector<Claim>& out) {
   const auto& d = e.schedule.design;
   {
     Claim c{"eqs. (9)–(10), Fig. 5", "design region", "ζ ≥ 0.6, ω_n = 20 rad/s",
@@ -110,6 +114,10 @@ std::vector<Claim> PaperClaims(const PaperEvidence& e) {
     c.agrees = std::abs(-k21 - (-25)) < 2.5 && std::abs(-k16 - (-35)) < 3.5;
     out.push_back(c);
   }
+}
+
+// The uncontrolled (Fig. 8) and controlled (Figs. 9–11) runs.
+void UnslappedRunClaims(const PaperEvidence& e, std::vector<Claim>& out) {
   // The uncontrolled run (Fig. 8).
   if (!e.uncontrolled.rows.empty()) {
     const double phi35 = RowAt(e.uncontrolled, 3.5).phi / kDeg;
@@ -144,7 +152,10 @@ std::vector<Claim> PaperClaims(const PaperEvidence& e) {
     v.agrees = std::abs(e.controlled.rows.front().v - 1.7) < 0.05 && std::abs(e.controlled.rows.back().v - 1.0) < 0.05;
     out.push_back(v);
   }
-  // The slap (Figs. 13–15).
+}
+
+// The slap (Figs. 13–15) and the sampling period.
+void SlapClaims(const PaperEvidence& e, std::vector<Claim>& out) {
   if (!e.slap.rows.empty()) {
     const auto peak = PeakRoll(e.slap);
     const auto settled = SettledBelow(e.slap, 0.75 * kDeg);
@@ -178,6 +189,16 @@ std::vector<Claim> PaperClaims(const PaperEvidence& e) {
             "percent of it (riderless-bench for real-time figures)", true};
     out.push_back(c);
   }
+}
+
+}  // namespace
+
+std::vector<Claim> PaperClaims(const PaperEvidence& e) {
+  std::vector<Claim> out;
+  OpenLoopClaims(e, out);
+  DesignClaims(e, out);
+  UnslappedRunClaims(e, out);
+  SlapClaims(e, out);
   return out;
 }
 

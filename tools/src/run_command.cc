@@ -129,6 +129,98 @@ bool DrawRun(const nlohmann::json& summary, const std::string& record, const std
   }
 }
 
+std::unique_ptr<ChildProcess> Start(const std::vector<std::string>& argv,
+                                    enum ChildProcess::Stderr err) {
+  return std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{}, err);
+}
+
+// --hardware-emulator: the board first (it makes the pty at `link`), the plant its gateway.
+std::unique_ptr<ChildProcess> StartBoard(const RunOptions& o, const std::string& dir,
+                                         const std::string& link) {
+  std::vector<std::string> argv = {dir + "/riderless-board-emulator", "--pty", link, "--scenario",
+                                   o.scenario, "--baud", std::to_string(o.baud)};
+  if (o.duration) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration)});
+  if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
+  if (o.rt) argv.push_back("--rt");
+  argv.insert(argv.end(), o.board_args.begin(), o.board_args.end());
+  auto board = Start(argv, ChildProcess::Stderr::kCapture);
+  for (int i = 0; i < 250 && ::access(link.c_str(), F_OK) != 0 && board->Running(); ++i) {
+    std::this_thread::sleep_for(20ms);
+  }
+  return board;
+}
+
+std::unique_ptr<ChildProcess> StartMonitor(const RunOptions& o, const std::string& dir,
+                                           const std::string& monitor_mw, bool controlled) {
+  auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain, o.security);
+  argv.push_back("--json");
+  if (!controlled) argv.push_back("--no-controller");
+  if (o.mode == "lockstep") argv.push_back("--lockstep");
+  argv.insert(argv.end(), o.monitor_args.begin(), o.monitor_args.end());
+  return Start(argv, ChildProcess::Stderr::kCapture);
+}
+
+// The controller, and with --standby its hot standby.
+void StartControllers(const RunOptions& o, const std::string& dir, const std::string& controller_mw,
+                      std::unique_ptr<ChildProcess>& controller,
+                      std::unique_ptr<ChildProcess>& standby) {
+  auto argv = Common(dir + "/riderless-controller", controller_mw, o.domain, o.security);
+  argv.push_back("--json");
+  if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
+  if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
+  if (o.rt) argv.push_back("--rt");
+  argv.insert(argv.end(), o.controller_args.begin(), o.controller_args.end());
+  controller = Start(argv, ChildProcess::Stderr::kInherit);
+  if (o.standby) {
+    // The same controller with a lower OWNERSHIP_STRENGTH: it computes every period and
+    // the plant takes its commands when the primary stops (README, "Failover").
+    argv.push_back("--standby");
+    if (!o.security.empty()) argv.insert(argv.end(), {"--identity", "standby"});
+    standby = Start(argv, ChildProcess::Stderr::kInherit);
+  }
+}
+
+// The plant: the board's gateway on `link` (the board's clock paces the run and its scenario
+// says when it is over), else the scenario simulated.
+std::unique_ptr<ChildProcess> StartPlant(const RunOptions& o, const std::string& dir,
+                                         const std::string& plant_mw, bool controlled,
+                                         const std::string& record, const std::string& link) {
+  auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain, o.security);
+  if (!link.empty()) {
+    argv.insert(argv.end(), {"--hardware", link, "--baud", std::to_string(o.baud), "--json"});
+  } else {
+    argv.insert(argv.end(), {"--scenario", o.scenario, "--mode", o.mode, "--json"});
+    if (o.duration) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration)});
+  }
+  if (!controlled) argv.push_back("--no-controller");
+  if (!record.empty()) argv.insert(argv.end(), {"--record", record});
+  if (o.record_legs) argv.push_back("--record-legs");
+  if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
+  if (o.rt) argv.push_back("--rt");
+  argv.insert(argv.end(), o.plant_args.begin(), o.plant_args.end());
+  return Start(argv, ChildProcess::Stderr::kInherit);
+}
+
+// The plant ends the run (duration reached, or fallen); Ctrl-C ends it early, and so does the
+// controller's exit when no standby is left to steer. Returns the plant's exit code.
+int WaitForPlant(ChildProcess& plant, ChildProcess* controller, ChildProcess* standby,
+                 bool& interrupted) {
+  int plant_rc = -1;
+  while ((plant_rc = plant.Wait(20ms)) == -1) {
+    if (riderless::process::ShutdownRequested()) {
+      interrupted = true;
+      return plant.Stop(SIGINT, 5s);
+    }
+    // With a standby, one controller may stop: the other steers (that is the point).
+    if (controller && !controller->Running() && !(standby && standby->Running())) {
+      std::cerr << "riderless run: the controller exited early (code " << controller->Wait(0ms)
+                << ")\n";
+      return plant.Stop(SIGINT, 5s);
+    }
+  }
+  return plant_rc;
+}
+
 int Run(const RunOptions& o) {
   const std::string dir = riderless::process::ExecutableDir();
   const std::string default_mw(riderless::bus::ToString(riderless::bus::DefaultMiddleware()));
@@ -148,84 +240,13 @@ int Run(const RunOptions& o) {
   riderless::process::InstallShutdownHandlers();
 
   std::unique_ptr<ChildProcess> monitor, controller, standby, plant, board;
-  // --hardware-emulator: the board first (it makes the pty), the plant as its gateway.
   const std::string link = "/tmp/riderless-board-" + std::to_string(::getpid());
-  if (o.hardware_emulator) {
-    std::vector<std::string> argv = {dir + "/riderless-board-emulator", "--pty", link, "--scenario",
-                                     o.scenario, "--baud", std::to_string(o.baud)};
-    if (o.duration) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration)});
-    if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
-    if (o.rt) argv.push_back("--rt");
-    argv.insert(argv.end(), o.board_args.begin(), o.board_args.end());
-    board = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
-                                           ChildProcess::Stderr::kCapture);
-    for (int i = 0; i < 250 && ::access(link.c_str(), F_OK) != 0 && board->Running(); ++i) {
-      std::this_thread::sleep_for(20ms);
-    }
-  }
-  if (!o.no_monitor) {
-    auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain, o.security);
-    argv.push_back("--json");
-    if (!controlled) argv.push_back("--no-controller");
-    if (o.mode == "lockstep") argv.push_back("--lockstep");
-    argv.insert(argv.end(), o.monitor_args.begin(), o.monitor_args.end());
-    monitor = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
-                                             ChildProcess::Stderr::kCapture);
-  }
-  if (controlled) {
-    auto argv = Common(dir + "/riderless-controller", controller_mw, o.domain, o.security);
-    argv.push_back("--json");
-    if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
-    if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
-    if (o.rt) argv.push_back("--rt");
-    argv.insert(argv.end(), o.controller_args.begin(), o.controller_args.end());
-    controller = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
-                                                ChildProcess::Stderr::kInherit);
-    if (o.standby) {
-      // The same controller with a lower OWNERSHIP_STRENGTH: it computes every period and
-      // the plant takes its commands when the primary stops (README, "Failover").
-      argv.push_back("--standby");
-      if (!o.security.empty()) argv.insert(argv.end(), {"--identity", "standby"});
-      standby = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
-                                               ChildProcess::Stderr::kInherit);
-    }
-  }
-  {
-    auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain, o.security);
-    if (board) {
-      // The board's clock paces the run and its scenario says when it is over.
-      argv.insert(argv.end(), {"--hardware", link, "--baud", std::to_string(o.baud), "--json"});
-    } else {
-      argv.insert(argv.end(), {"--scenario", o.scenario, "--mode", o.mode, "--json"});
-      if (o.duration) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration)});
-    }
-    if (!controlled) argv.push_back("--no-controller");
-    if (!record.empty()) argv.insert(argv.end(), {"--record", record});
-    if (o.record_legs) argv.push_back("--record-legs");
-    if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
-    if (o.rt) argv.push_back("--rt");
-    argv.insert(argv.end(), o.plant_args.begin(), o.plant_args.end());
-    plant = std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
-                                           ChildProcess::Stderr::kInherit);
-  }
-
-  // The plant ends the run (duration reached, or fallen); Ctrl-C ends it early.
-  int plant_rc = -1;
+  if (o.hardware_emulator) board = StartBoard(o, dir, link);
+  if (!o.no_monitor) monitor = StartMonitor(o, dir, monitor_mw, controlled);
+  if (controlled) StartControllers(o, dir, controller_mw, controller, standby);
+  plant = StartPlant(o, dir, plant_mw, controlled, record, board ? link : "");
   bool interrupted = false;
-  while ((plant_rc = plant->Wait(20ms)) == -1) {
-    if (riderless::process::ShutdownRequested()) {
-      interrupted = true;
-      plant_rc = plant->Stop(SIGINT, 5s);
-      break;
-    }
-    // With a standby, one controller may stop: the other steers (that is the point).
-    if (controller && !controller->Running() && !(standby && standby->Running())) {
-      std::cerr << "riderless run: the controller exited early (code " << controller->Wait(0ms)
-                << ")\n";
-      plant_rc = plant->Stop(SIGINT, 5s);
-      break;
-    }
-  }
+  const int plant_rc = WaitForPlant(*plant, controller.get(), standby.get(), interrupted);
   // Both at once, right after the plant: the plant's last state told them the run ended, and
   // neither has anything left to do (the monitor would report a controller left running
   // and then stopped as a loss).

@@ -29,13 +29,22 @@ TEST(MonitorSaturation, SaturationWarnsOnTheFirstAndAlarmsOnTheFractionOfTheLast
   EXPECT_EQ(sim.engine().summary().saturated_commands, 61u);
 }
 
-TEST(MonitorSaturation, OnItsOwnCountsSaturatedCommands) {
+// The rule alone, for bicycle 1 whose controller liveness knows as source 22.
+struct LoneRule {
   MonitorConfig c;
   BicycleFacts facts{.bicycle_id = 1, .controller_source = 22};
   Recorder out;
-  SaturationRule rule(c, facts, out);
-  bus::Command cmd;
-  cmd.saturated = true;
+  SaturationRule rule{c, facts, out};
+  bus::Command cmd = [] {
+    bus::Command saturated;
+    saturated.saturated = true;
+    return saturated;
+  }();
+};
+
+TEST(MonitorSaturation, OnItsOwnCountsSaturatedCommands) {
+  LoneRule t;
+  auto& [c, facts, out, rule, cmd] = t;
   cmd.torque_unsaturated = 3.0;
   rule.OnCommand(cmd, 0);
   ASSERT_EQ(out.events.size(), 1u);
@@ -48,12 +57,8 @@ TEST(MonitorSaturation, OnItsOwnCountsSaturatedCommands) {
 // The plant's handshake repeats state 0 for half a second; fifty saturated answers to it are
 // one period at the limit, not half of the window.
 TEST(MonitorSaturation, RepeatedAnswersToOneStateCountOnce) {
-  MonitorConfig c;
-  BicycleFacts facts{.bicycle_id = 1, .controller_source = 22};
-  Recorder out;
-  SaturationRule rule(c, facts, out);
-  bus::Command cmd;
-  cmd.saturated = true;
+  LoneRule t;
+  auto& [c, facts, out, rule, cmd] = t;
   cmd.state_sequence_number = 0;
   for (int i = 0; i < 50; ++i) rule.OnCommand(cmd, i * c.period_ns);
   EXPECT_EQ(rule.Worst(), L::kWarn);

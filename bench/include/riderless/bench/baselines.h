@@ -10,6 +10,7 @@
 /// machine's real interface. It prints HALF the round trip; the figures here are doubled
 /// to the real round trip.
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -30,6 +31,10 @@ struct BaselineResult {
   std::string command;                     ///< what ran
   std::string note;                        ///< how to read the figures
 };
+
+/// The largest cyclictest --json result read (bench/README.md, "Limits"): one of 100 000 bins
+/// is about 2 MB.
+inline constexpr std::size_t kMaxCyclictestBytes = 16 << 20;
 
 /// ddsperf's per-second "ping" report lines ("... min 12.2us 50% 18.1us 90% 34.5us 99%
 /// 51.8us max 494.9us cnt 997"), aggregated: the quantiles of the count-weighted mixture of
@@ -72,8 +77,5 @@ BaselineResult RunRawPingPong(const BaselineOptions& o, const std::string& bin_d
 
 /// {"p50", "p90", "p99", "max", "samples"} or null.
 nlohmann::ordered_json ToJson(const std::optional<BaselineFigures>& f);
-
-/// The absolute path of `program` found on $PATH, or "".
-std::string FindOnPath(const std::string& program);
 
 }  // namespace riderless::bench

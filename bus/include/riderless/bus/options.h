@@ -82,4 +82,9 @@ void CheckSecurity(const BusOptions& options);
 /// Checks ranges and addresses; throws std::invalid_argument with what and what is accepted.
 void Validate(const BusOptions& options);
 
+/// Cyclone DDS's XML for Network::kConfigured (bind to the interface, multicast off, unicast
+/// peers, the sample size limit): what the bus gives Cyclone, and what a tool gives Cyclone's
+/// own programs (ddsperf) so that they discover the same way.
+std::string CycloneConfigXml(const BusOptions& options);
+
 }  // namespace riderless::bus

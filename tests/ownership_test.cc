@@ -35,7 +35,10 @@ using process::Stall;
 using process::StallWitness;
 
 constexpr std::int64_t kPeriodNs = 10'000'000;
-constexpr auto kControllersUp = std::chrono::milliseconds(1500);
+// How long the controllers get to be found before the plant starts (see where it is used):
+// 1.5 s was once 50 ms short, a Fast DDS primary found by a Cyclone DDS plant just after its
+// handshake had settled on the standby.
+constexpr auto kControllersUp = std::chrono::milliseconds(3000);
 
 struct Pairing {
   const char* plant;
@@ -208,7 +211,7 @@ FailoverRun RunWithFault(const Pairing& pairing, const std::string& domain, bool
   Process standby(Controller(domain, pairing.controllers, {"--standby"}));
   // Both up and found before the plant's handshake settles (0.5 s after the first answer): a
   // stronger controller found after it is taken for an intruder (README, "Failover"), and a
-  // Fast DDS controller took 1–1.5 s from its start to answering a plant on this machine.
+  // Fast DDS controller took 1–2 s from its start to answering a plant on this machine.
   std::this_thread::sleep_for(kControllersUp);
   Process plant(Plant(domain, pairing.plant, "9", record));
   StateWatch watch(domain);

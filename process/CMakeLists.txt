@@ -8,7 +8,7 @@ riderless_library(riderless_process
   SOURCES src/cli.cc src/shutdown.cc src/child_process.cc src/realtime.cc src/stall_witness.cc
     src/data_dir.cc src/gnuplot.cc src/watchdog.cc
   DEPS CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
-  PRIVATE_DEPS PkgConfig::libsystemd)
+  PRIVATE_DEPS PkgConfig::libsystemd riderless_input)
 # The version every --version prints; the source tree, where a build tree finds the shipped
 # data (process/data_dir.h; an installed tree finds it beside its executables).
 target_compile_definitions(riderless_process PRIVATE RIDERLESS_VERSION="${PROJECT_VERSION}"

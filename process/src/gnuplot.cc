@@ -9,21 +9,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "riderless/input/environment.h"
 #include "riderless/process/child_process.h"
 
 namespace riderless::process {
 
-std::string FindGnuplot() {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "");
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    if (dir.empty()) dir = ".";
-    const std::string candidate = dir + "/gnuplot";
-    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
-  return {};
-}
+std::string FindGnuplot() { return input::FindOnPath("gnuplot"); }
 
 std::string GnuplotQuote(const std::string& s) {
   std::string out = "'";

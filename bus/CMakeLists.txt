@@ -31,6 +31,7 @@ riderless_library(riderless_bus
     src/fastdds/fast_discovery.cc
     src/cyclonedds/cyclone_participant.cc
     src/cyclonedds/cyclone_plugin_dir.cc
+    src/cyclonedds/cyclone_pooled_type.cc
     src/cyclonedds/cyclone_discovery.cc
     src/security_properties.cc
   DEPS riderless_messages CLI11::CLI11 Threads::Threads riderless_security

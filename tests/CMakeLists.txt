@@ -110,6 +110,16 @@ riderless_test(bus_filter_test
   DEPS riderless_test_support riderless_bus
   LABELS dds TIMEOUT 90)
 
+# The loop's bus calls allocate nothing in steady state, on either vendor (a counting malloc),
+# against a peer in another process (issue 16).
+riderless_test(bus_allocation_test
+  SOURCES bus_allocation_test.cc
+  DEPS riderless_test_support riderless_bus
+  LABELS dds TIMEOUT 90)
+if(TARGET bus_allocation_test)
+  add_dependencies(bus_allocation_test riderless-bench)
+endif()
+
 # The gains topic's sample size limit, both vendors' readers against both vendors' writers
 # (issue 10).
 riderless_test(gain_sample_cap_test

@@ -47,6 +47,7 @@ enum TestDomain : int {
   kDomainReadme = 148,          // ..154: tests/readme_test.sh's groups (tests/CMakeLists.txt)
   // Issue 16's (explicit, inside its range 170-184 while engineers work at once).
   kDomainBenchLoop = 170,
+  kDomainBusAllocation = 173,  // +2 x side (plant, controller) + vendor: 173..176
   // From here on each engineer's tests take explicit ids in their own range (issue 10: 70–84).
   kDomainGainsCliForcePush = 70,  // gains/tools/cli_test.sh: push --force, nobody listening
   kDomainHostileGains = 71,       // +vendor (2)

@@ -8,14 +8,17 @@
 #include <atomic>
 #include <cstring>
 #include <cstdlib>
+#include <initializer_list>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <type_traits>
+#include <utility>
 #include <unordered_map>
 
 #include "../backends.h"
 #include "cyclone_plugin_dir.h"
+#include "cyclone_pooled_type.h"
 #include "../security_properties.h"
 #include "cyclonedds/riderless.h"
 
@@ -50,15 +53,40 @@ void Convert(const A& from, B& to) {
   to = static_cast<B>(from);
 }
 
+// An upper bound of a member's CDR bytes, its alignment padding included; 0: unbounded.
+template <typename F>
+struct CdrBound {
+  static constexpr std::uint32_t kBytes =
+      std::is_arithmetic_v<F> || std::is_enum_v<F> ? 2 * sizeof(F) : 0;
+};
+template <std::size_t N>
+struct CdrBound<BoundedString<N>> {
+  static constexpr std::uint32_t kBytes = 3 + 4 + N + 1;  // padding, length, chars, NUL
+};
+// The largest CDR payload of a message; 0 when a member is unbounded.
+template <typename T>
+constexpr std::uint32_t MaxCdrBytes(std::initializer_list<std::uint32_t> members) {
+  std::uint32_t sum = 0;
+  for (std::uint32_t b : members) {
+    if (b == 0) return 0;
+    sum += b;
+  }
+  return sum;
+}
+
 template <typename T>
 struct Cyclone;
 
 #define RIDERLESS_CYCLONE_TO(f) Convert(m.f, v.f);
 #define RIDERLESS_CYCLONE_FROM(f) Convert(v.f, m.f);
+#define RIDERLESS_CYCLONE_BOUND(f) CdrBound<decltype(std::declval<Message>().f)>::kBytes,
 #define RIDERLESS_CYCLONE_TYPE(T)                                                                 \
   template <>                                                                                     \
   struct Cyclone<T> {                                                                             \
+    using Message = T;                                                                            \
     using Vendor = riderless_msg_##T;                                                             \
+    static constexpr std::uint32_t kMaxCdrBytes =                                                 \
+        MaxCdrBytes<T>({RIDERLESS_BUS_FIELDS_##T(RIDERLESS_CYCLONE_BOUND)});                      \
     static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_##T##_desc; }       \
     static void ToVendor(const T& m, Vendor& v) { RIDERLESS_BUS_FIELDS_##T(RIDERLESS_CYCLONE_TO) } \
     static void FromVendor(const Vendor& v, T& m) {                                               \
@@ -67,6 +95,7 @@ struct Cyclone;
   };
 RIDERLESS_BUS_MESSAGES(RIDERLESS_CYCLONE_TYPE)
 #undef RIDERLESS_CYCLONE_TYPE
+#undef RIDERLESS_CYCLONE_BOUND
 #undef RIDERLESS_CYCLONE_FROM
 #undef RIDERLESS_CYCLONE_TO
 
@@ -384,7 +413,7 @@ class CycloneParticipant final : public Participant {
  protected:
 #define RIDERLESS_CYCLONE_DEFINE(T)                                                   \
   std::unique_ptr<Writer<T>> DoCreateWriter(const T*, const WriterOptions& o) override { \
-    return std::make_unique<CycloneWriter<T>>(participant_.get(), TopicFor<T>(), o);  \
+    return std::make_unique<CycloneWriter<T>>(participant_.get(), WriterTopicFor<T>(), o); \
   }                                                                                   \
   std::unique_ptr<Reader<T>> DoCreateReader(const T*, const ReaderFilter& f) override { \
     return std::make_unique<CycloneReader<T>>(participant_.get(), TopicFor<T>(), f);   \
@@ -405,8 +434,27 @@ class CycloneParticipant final : public Participant {
     return t;
   }
 
+  // Writers of a bounded message write through a topic entity of the pooled type
+  // (cyclone_pooled_type.h), so that a write allocates nothing.
+  template <typename T>
+  dds_entity_t WriterTopicFor() {
+    if constexpr (Cyclone<T>::kMaxCdrBytes == 0) {
+      return TopicFor<T>();
+    } else {
+      const std::string name(Topic<T>::kSpec.name);
+      if (auto it = writer_topics_.find(name); it != writer_topics_.end()) return it->second;
+      dds_entity_t t = CreatePooledWriterTopic(participant_.get(), Cyclone<T>::Descriptor(),
+                                               name.c_str(), Cyclone<T>::kMaxCdrBytes);
+      if (t == 0) return TopicFor<T>();
+      Check(t, "creating the writers' topic " + name);
+      writer_topics_.emplace(name, t);
+      return t;
+    }
+  }
+
   Entity participant_;
-  std::unordered_map<std::string, dds_entity_t> topics_;  // children of participant_
+  std::unordered_map<std::string, dds_entity_t> topics_;         // children of participant_
+  std::unordered_map<std::string, dds_entity_t> writer_topics_;  // likewise
 };
 
 }  // namespace

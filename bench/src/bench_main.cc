@@ -323,8 +323,11 @@ std::vector<std::string> PongArgv(const Options& o, const std::string& self, bus
 
 // The state/command ping-pong on each pairing, a pong spawned per pairing unless it is
 // external. A pairing that fails is reported and the next one still runs.
+void RunRawFloor(const Options& o, const Pairing& pr, std::int64_t period_ns,
+                 bench::Baselines* baselines);
+
 void RunPingPongs(const Options& o, const std::vector<Pairing>& pairings,
-                  const bench::PingOptions& po, Runs* runs) {
+                  const bench::PingOptions& po, Runs* runs, bench::Baselines* baselines) {
   const std::string self = o.pong == "spawn" ? SelfPath() : "";
   for (const auto& pr : pairings) {
     if (process::ShutdownRequested()) break;
@@ -352,6 +355,7 @@ void RunPingPongs(const Options& o, const std::vector<Pairing>& pairings,
       runs->failed.push_back({{"pairing", pr.Name()}, {"error", e.what()}});
     }
     if (pong) pong->Stop(SIGTERM, 5s);
+    RunRawFloor(o, pr, po.period_ns, baselines);
   }
 }
 
@@ -394,13 +398,7 @@ void CountMissesInStalls(const std::vector<process::Stall>& stalls,
   }
 }
 
-// cyclictest, ddsperf and the raw-API ping-pong per pairing, run now on this machine: the
-// floor the ratios in the report are taken against.
-bench::Baselines RunBaselines(const Options& o, const std::vector<Pairing>& pairings,
-                              std::int64_t period_ns) {
-  bench::Baselines baselines;
-  if (!o.baselines || process::ShutdownRequested()) return baselines;
-  baselines.ran = true;
+bench::BaselineOptions MakeBaselineOptions(const Options& o, std::int64_t period_ns) {
   bench::BaselineOptions bo;
   bo.domain_id = o.bus.domain_id;
   bo.period_ns = period_ns;
@@ -409,23 +407,39 @@ bench::Baselines RunBaselines(const Options& o, const std::vector<Pairing>& pair
                    : std::clamp(o.cycles * o.period_ms / 1e3, 3.0, 10.0);
   bo.rt_priority = o.rt_priority;
   bo.mlock = o.mlock;
-  if (!o.quiet) std::fprintf(stderr, "[baseline] cyclictest for %.0f s...\n", bo.seconds);
-  baselines.cyclictest = bench::RunCyclictest(bo);
-  if (!o.quiet) std::fprintf(stderr, "[baseline] ddsperf ping-pong for %.0f s...\n", bo.seconds);
-  baselines.ddsperf = bench::RunDdsperf(bo);
+  return bo;
+}
+
+// The raw-API ping-pong of one pairing, the floor its run's ratios are taken against. It
+// runs right after that pairing's ping-pong, not after all of them: on this shared VM the
+// round trip drifts by 20-30 % over minutes, and a floor measured a few minutes later read
+// as a bus overhead (or gain) of that size. The stall witness still runs, as it did for the
+// ping-pong: the same conditions for both.
+void RunRawFloor(const Options& o, const Pairing& pr, std::int64_t period_ns,
+                 bench::Baselines* baselines) {
+  if (!o.baselines || process::ShutdownRequested()) return;
+  baselines->ran = true;
+  const bench::BaselineOptions bo = MakeBaselineOptions(o, period_ns);
+  if (!o.quiet) {
+    std::fprintf(stderr, "[baseline] raw-API ping-pong %s for %.0f s...\n", pr.Name().c_str(),
+                 bo.seconds);
+  }
   const std::string self_path = SelfPath();
   const std::string bin_dir = self_path.substr(0, self_path.rfind('/'));
-  for (const auto& pr : pairings) {
-    if (process::ShutdownRequested()) break;
-    if (!o.quiet) {
-      std::fprintf(stderr, "[baseline] raw-API ping-pong %s for %.0f s...\n", pr.Name().c_str(),
-                   bo.seconds);
-    }
-    baselines.raw[pr.Name()] =
-        bench::RunRawPingPong(bo, bin_dir, std::string(bus::ToString(pr.ping)),
-                              std::string(bus::ToString(pr.pong)));
-  }
-  return baselines;
+  baselines->raw[pr.Name()] = bench::RunRawPingPong(
+      bo, bin_dir, std::string(bus::ToString(pr.ping)), std::string(bus::ToString(pr.pong)));
+}
+
+// cyclictest and ddsperf, run now on this machine: the floors of the kernel and of
+// Cyclone's own tool.
+void RunMachineFloors(const Options& o, std::int64_t period_ns, bench::Baselines* baselines) {
+  if (!o.baselines || process::ShutdownRequested()) return;
+  baselines->ran = true;
+  const bench::BaselineOptions bo = MakeBaselineOptions(o, period_ns);
+  if (!o.quiet) std::fprintf(stderr, "[baseline] cyclictest for %.0f s...\n", bo.seconds);
+  baselines->cyclictest = bench::RunCyclictest(bo);
+  if (!o.quiet) std::fprintf(stderr, "[baseline] ddsperf ping-pong for %.0f s...\n", bo.seconds);
+  baselines->ddsperf = bench::RunDdsperf(bo);
 }
 
 // Writes the CSV and the plot if asked, and returns the report's "outputs" object naming the
@@ -475,10 +489,11 @@ int RunPingRole(const Options& o) {
                                                                  : "not real-time (not permitted)";
 
   Runs runs;
-  RunPingPongs(o, pairings, po, &runs);
+  bench::Baselines baselines;
+  RunPingPongs(o, pairings, po, &runs, &baselines);
   if (o.loop) RunWholeLoops(o, pairings, &runs);
   if (witness) CountMissesInStalls(witness->Stop(), &runs.measured);
-  const bench::Baselines baselines = RunBaselines(o, pairings, po.period_ns);
+  RunMachineFloors(o, po.period_ns, &baselines);
 
   ordered_json report = bench::MakeReport(runs.measured, baselines, setup);
   if (!runs.failed.empty()) report["failed"] = runs.failed;

@@ -68,6 +68,20 @@ ordered_json FiguresWithRatios(const Figures& f, const Baselines& b, bool histog
   return j;
 }
 
+// Pooled runs have no one raw floor (each pairing has its own): a raw-floor target is met
+// when every ping-pong run meets it against its own pairing's floor; null when none was
+// measured.
+void PoolRawTargets(const ordered_json& run_list, ordered_json* meets) {
+  for (const char* key : {"latency_p50_within_1_1x_raw", "latency_p99_within_1_5x_raw"}) {
+    ordered_json all = nullptr;
+    for (const auto& r : run_list) {
+      if (r["kind"] != "ping-pong" || r["meets_targets"][key].is_null()) continue;
+      all = (all.is_null() || all.get<bool>()) && r["meets_targets"][key].get<bool>();
+    }
+    (*meets)[key] = all;
+  }
+}
+
 ordered_json BaselineJson(const Baselines& b) {
   ordered_json j;
   j["ddsperf_rtt_us"] = ToJson(b.ddsperf.figures);
@@ -442,7 +456,12 @@ ordered_json MakeReport(const std::vector<Measurement>& runs, const Baselines& b
     for (const auto& m : runs) names.push_back(m.pairing);
     j["pairings"] = names;
   }
-  j.update(FiguresWithRatios(pooled, b, false));
+  std::optional<BaselineFigures> single_raw;
+  if (runs.size() == 1) {
+    if (const auto raw = b.raw.find(runs[0].pairing); raw != b.raw.end()) single_raw = raw->second.figures;
+  }
+  j.update(FiguresWithRatios(pooled, b, false, single_raw));
+  if (runs.size() > 1) PoolRawTargets(run_list, &j["meets_targets"]);
   j["baseline"] = BaselineJson(b);
   j["clock"] = "CLOCK_MONOTONIC of the pinging process (it stands in for the plant): latency = "
                "command arrival - state sample time, jitter = wake-up - scheduled wake-up";

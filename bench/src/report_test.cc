@@ -170,6 +170,34 @@ TEST(BenchReport, EveryFigureOfTheContract) {
   EXPECT_TRUE(r["runs"][0].contains("histograms"));
 }
 
+// Each run is judged against the raw-API floor of its own pairing; pooled runs meet a raw
+// target when every ping-pong run does, and the whole-loop runs (not a ping-pong) do not count.
+TEST(BenchReport, RawFloorTargetsPerPairingAndPooled) {
+  Measurement even = Synthetic();  // cyclonedds:fastdds
+  Measurement twice = Synthetic();
+  twice.pairing = "fastdds:fastdds";
+  const double p50 = MakeReport({even}, Baselines{}, {})["latency_us"]["p50"].get<double>();
+  Baselines b;
+  b.ran = true;
+  b.raw["cyclonedds:fastdds"].figures = BaselineFigures{p50, p50, 1e6, 1e6, 100};
+  b.raw["fastdds:fastdds"].figures = BaselineFigures{p50 / 2, p50 / 2, 1e6, 1e6, 100};
+
+  const auto one = MakeReport({even}, b, {});
+  EXPECT_DOUBLE_EQ(one["ratios"]["latency_p50_to_raw_rtt_p50"].get<double>(), 1.0);
+  EXPECT_EQ(one["meets_targets"]["latency_p50_within_1_1x_raw"], true);
+
+  const auto both = MakeReport({even, twice}, b, {});
+  EXPECT_DOUBLE_EQ(both["runs"][1]["ratios"]["latency_p50_to_raw_rtt_p50"].get<double>(), 2.0);
+  EXPECT_EQ(both["runs"][1]["meets_targets"]["latency_p50_within_1_1x_raw"], false);
+  EXPECT_EQ(both["meets_targets"]["latency_p50_within_1_1x_raw"], false);
+  EXPECT_EQ(both["meets_targets"]["latency_p99_within_1_5x_raw"], true);
+
+  twice.kind = "loop-lockstep";
+  EXPECT_EQ(MakeReport({even, twice}, b, {})["meets_targets"]["latency_p50_within_1_1x_raw"], true);
+  EXPECT_TRUE(MakeReport({even, twice}, Baselines{}, {})["meets_targets"]
+                  ["latency_p50_within_1_1x_raw"].is_null());
+}
+
 TEST(BenchReport, CsvHasOneLinePerCycle) {
   const std::string path = ::testing::TempDir() + "/bench.csv";
   WriteCsv(path, {Synthetic()});

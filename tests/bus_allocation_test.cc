@@ -183,28 +183,25 @@ class BusAllocation : public ::testing::TestWithParam<bus::Middleware> {
   int Domain(int side) const {
     return kDomainBusAllocation + 2 * side + (GetParam() == bus::Middleware::kCycloneDds ? 0 : 1);
   }
-  void Report(const char* side, const Counts& c) {
+  // Reports the counts, then checks them: the peer answered, nothing dropped, and no
+  // allocation per period on the loop's thread (`path` names the calls counted).
+  void Check(const char* side, const Counts& c, const char* path) {
     RecordProperty(std::string(side) + "_thread_allocations", static_cast<int>(c.loop));
     RecordProperty(std::string(side) + "_process_allocations", static_cast<int>(c.process));
     std::printf("%s %s: %d periods: %ld allocations on the loop's thread, %ld in the process\n",
                 std::string(bus::ToString(GetParam())).c_str(), side, c.periods, c.loop, c.process);
+    ASSERT_GT(c.periods, kPeriods / 2) << "the peer did not answer";
+    EXPECT_EQ(c.dropped, 0);
+    EXPECT_LE(c.loop, kEventAllocations) << path;
   }
 };
 
 TEST_P(BusAllocation, ThePlantsPeriodsAllocateNothing) {
-  const Counts c = PlantPeriods(GetParam(), Domain(0));
-  Report("plant", c);
-  ASSERT_GT(c.periods, kPeriods / 2) << "the pong did not answer";
-  EXPECT_EQ(c.dropped, 0);
-  EXPECT_LE(c.loop, kEventAllocations) << "State write + Command wait/take";
+  Check("plant", PlantPeriods(GetParam(), Domain(0)), "State write + Command wait/take");
 }
 
 TEST_P(BusAllocation, TheControllersPeriodsAllocateNothing) {
-  const Counts c = ControllerPeriods(GetParam(), Domain(1));
-  Report("controller", c);
-  ASSERT_GT(c.periods, kPeriods / 2) << "the ping did not send";
-  EXPECT_EQ(c.dropped, 0);
-  EXPECT_LE(c.loop, kEventAllocations) << "State wait/take + Command write";
+  Check("controller", ControllerPeriods(GetParam(), Domain(1)), "State wait/take + Command write");
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, BusAllocation,

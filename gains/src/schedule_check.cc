@@ -196,33 +196,34 @@ SpeedSample SampleAt(const CheckContext& c, double v, const std::vector<int>& se
   return s;
 }
 
+// The larger (KeepMax) or smaller (KeepMin) of a figure so far, with the speed it came at.
+void KeepMax(double x, double v, double* best, double* best_v) {
+  if (x > *best) {
+    *best = x;
+    *best_v = v;
+  }
+}
+void KeepMin(double x, double v, double* best, double* best_v) {
+  if (x < *best) {
+    *best = x;
+    *best_v = v;
+  }
+}
+
 // Folds one fine speed into the report's extremes and where they occur; call it before `s`
 // is appended to rep->samples.
 void RecordExtremes(const SpeedSample& s, CheckReport* rep) {
-  if (s.initial_torque > rep->initial_torque) {
-    rep->initial_torque = s.initial_torque;
-    rep->initial_torque_v = s.v;
-  }
-  if (s.min_damping < rep->worst_damping) {
-    rep->worst_damping = s.min_damping;
-    rep->worst_damping_v = s.v;
-  }
-  if (s.max_abs_lambda > rep->max_abs_lambda) {
-    rep->max_abs_lambda = s.max_abs_lambda;
-    rep->max_abs_lambda_v = s.v;
-  }
-  if (rep->samples.empty() || s.max_real_part > rep->max_real_part) {
+  KeepMax(s.initial_torque, s.v, &rep->initial_torque, &rep->initial_torque_v);
+  KeepMin(s.min_damping, s.v, &rep->worst_damping, &rep->worst_damping_v);
+  KeepMax(s.max_abs_lambda, s.v, &rep->max_abs_lambda, &rep->max_abs_lambda_v);
+  if (rep->samples.empty()) {  // the real part starts from the first sample, not from 0
     rep->max_real_part = s.max_real_part;
     rep->max_real_part_v = s.v;
+  } else {
+    KeepMax(s.max_real_part, s.v, &rep->max_real_part, &rep->max_real_part_v);
   }
-  if (s.rate_max_eig > rep->max_rate_eig) {
-    rep->max_rate_eig = s.rate_max_eig;
-    rep->max_rate_eig_v = s.v;
-  }
-  if (s.worst_unstable_pbh < rep->min_unstable_pbh) {
-    rep->min_unstable_pbh = s.worst_unstable_pbh;
-    rep->min_unstable_pbh_v = s.v;
-  }
+  KeepMax(s.rate_max_eig, s.v, &rep->max_rate_eig, &rep->max_rate_eig_v);
+  KeepMin(s.worst_unstable_pbh, s.v, &rep->min_unstable_pbh, &rep->min_unstable_pbh_v);
 }
 
 // The dense-grid sweep: samples every fine speed into `rep` (samples, extremes, failing

@@ -22,14 +22,26 @@ LivenessRule::Stream::Stream(std::int64_t since)
       restart_ns(kNever),
       restart_reported_ns(kNever) {}
 
+void LivenessRule::Stream::Heard(std::uint32_t src, bool has_sequence, std::uint64_t seq,
+                                 std::int64_t now) {
+  source = src;
+  last_ns = now;
+  last_seq = seq;
+  has_seq = has_sequence;
+}
+
+void LivenessRule::Stream::Restarted(std::uint32_t from, bool by_sequence, std::int64_t now) {
+  restart_ns = now;
+  restart_from = from;
+  restart_by_sequence = by_sequence;
+  ++restarts;
+}
+
 Arrival LivenessRule::Stream::Observe(std::uint32_t src, bool has_sequence, std::uint64_t seq,
                                       std::int64_t now, std::int64_t second_window_ns) {
   if (!seen) {
     seen = true;
-    source = src;
-    last_ns = now;
-    last_seq = seq;
-    has_seq = has_sequence;
+    Heard(src, has_sequence, seq, now);
     return Arrival::kFirst;
   }
   if (src == source) {
@@ -37,15 +49,10 @@ Arrival LivenessRule::Stream::Observe(std::uint32_t src, bool has_sequence, std:
     // A restarted loop counts from 0 again; one step back is only a reordered sample.
     if (has_sequence && has_seq && seq < last_seq && (seq == 0 || last_seq - seq > 1)) {
       // The same process id counting from the start again: a restarted loop.
-      restart_ns = now;
-      restart_from = src;
-      restart_by_sequence = true;
-      ++restarts;
+      Restarted(src, true, now);
       a = Arrival::kRestart;
     }
-    last_ns = now;
-    last_seq = seq;
-    has_seq = has_sequence;
+    Heard(src, has_sequence, seq, now);
     return a;
   }
   if (now - last_ns <= second_window_ns) {
@@ -55,16 +62,10 @@ Arrival LivenessRule::Stream::Observe(std::uint32_t src, bool has_sequence, std:
     return Arrival::kSecond;
   }
   // The current source fell silent and a new one took over: a restart.
-  restart_ns = now;
-  restart_from = source;
-  restart_by_sequence = false;
-  ++restarts;
+  Restarted(source, false, now);
   other = source;
   other_last_ns = last_ns;
-  source = src;
-  last_ns = now;
-  last_seq = seq;
-  has_seq = has_sequence;
+  Heard(src, has_sequence, seq, now);
   return Arrival::kRestart;
 }
 

@@ -51,6 +51,10 @@ class LivenessRule final : public BicycleRule {
     /// `seq` is only checked for a sequence restart when has_sequence.
     Arrival Observe(std::uint32_t src, bool has_sequence, std::uint64_t seq, std::int64_t now,
                     std::int64_t second_window_ns);
+
+   private:
+    void Heard(std::uint32_t src, bool has_sequence, std::uint64_t seq, std::int64_t now);
+    void Restarted(std::uint32_t from, bool by_sequence, std::int64_t now);
   };
 
  private:

@@ -111,10 +111,12 @@ const PooledSerdata& DataOf(const ddsi_serdata* d) {
   return *reinterpret_cast<const PooledSerdata*>(d);
 }
 
-// A fresh serdata of `type` holding `payload_bytes` of CDR after the header.
+// A serdata of `type` from its pool, empty (a reused one keeps nothing of its last sample).
 PooledSerdata* Begin(const ddsi_sertype* type, ddsi_serdata_kind kind) {
   PooledSerdata* d = TypeOf(type).pool->Take();
   ddsi_serdata_init(&d->c, type, kind);
+  d->size = 0;
+  d->key = 0;
   return d;
 }
 

@@ -321,11 +321,40 @@ std::vector<std::string> PongArgv(const Options& o, const std::string& self, bus
   return argv;
 }
 
-// The state/command ping-pong on each pairing, a pong spawned per pairing unless it is
-// external. A pairing that fails is reported and the next one still runs.
-void RunRawFloor(const Options& o, const Pairing& pr, std::int64_t period_ns,
-                 bench::Baselines* baselines);
+bench::BaselineOptions MakeBaselineOptions(const Options& o, std::int64_t period_ns) {
+  bench::BaselineOptions bo;
+  bo.domain_id = o.bus.domain_id;
+  bo.period_ns = period_ns;
+  bo.seconds = o.baseline_seconds > 0
+                   ? o.baseline_seconds
+                   : std::clamp(o.cycles * o.period_ms / 1e3, 3.0, 10.0);
+  bo.rt_priority = o.rt_priority;
+  bo.mlock = o.mlock;
+  return bo;
+}
 
+// The raw-API ping-pong of one pairing, the floor its run's ratios are taken against. It
+// runs right after that pairing's ping-pong, not after all of them: on this shared VM the
+// round trip drifts by 20-30 % over minutes, and a floor measured a few minutes later read
+// as a bus overhead (or gain) of that size. The stall witness still runs, as it did for the
+// ping-pong: the same conditions for both.
+void RunRawFloor(const Options& o, const Pairing& pr, std::int64_t period_ns,
+                 bench::Baselines* baselines) {
+  if (!o.baselines || process::ShutdownRequested()) return;
+  baselines->ran = true;
+  const bench::BaselineOptions bo = MakeBaselineOptions(o, period_ns);
+  if (!o.quiet) {
+    std::fprintf(stderr, "[baseline] raw-API ping-pong %s for %.0f s...\n", pr.Name().c_str(),
+                 bo.seconds);
+  }
+  baselines->raw[pr.Name()] =
+      bench::RunRawPingPong(bo, process::ExecutableDir(), std::string(bus::ToString(pr.ping)),
+                            std::string(bus::ToString(pr.pong)));
+}
+
+// The state/command ping-pong on each pairing, a pong spawned per pairing unless it is
+// external, each followed by its raw-API floor. A pairing that fails is reported and the next
+// one still runs.
 void RunPingPongs(const Options& o, const std::vector<Pairing>& pairings,
                   const bench::PingOptions& po, Runs* runs, bench::Baselines* baselines) {
   const std::string self = o.pong == "spawn" ? SelfPath() : "";
@@ -396,38 +425,6 @@ void CountMissesInStalls(const std::vector<process::Stall>& stalls,
     m.misses_in_machine_stall = static_cast<std::int64_t>(
         process::ExplainMisses(misses, stalls, m.period_ns).explained.size());
   }
-}
-
-bench::BaselineOptions MakeBaselineOptions(const Options& o, std::int64_t period_ns) {
-  bench::BaselineOptions bo;
-  bo.domain_id = o.bus.domain_id;
-  bo.period_ns = period_ns;
-  bo.seconds = o.baseline_seconds > 0
-                   ? o.baseline_seconds
-                   : std::clamp(o.cycles * o.period_ms / 1e3, 3.0, 10.0);
-  bo.rt_priority = o.rt_priority;
-  bo.mlock = o.mlock;
-  return bo;
-}
-
-// The raw-API ping-pong of one pairing, the floor its run's ratios are taken against. It
-// runs right after that pairing's ping-pong, not after all of them: on this shared VM the
-// round trip drifts by 20-30 % over minutes, and a floor measured a few minutes later read
-// as a bus overhead (or gain) of that size. The stall witness still runs, as it did for the
-// ping-pong: the same conditions for both.
-void RunRawFloor(const Options& o, const Pairing& pr, std::int64_t period_ns,
-                 bench::Baselines* baselines) {
-  if (!o.baselines || process::ShutdownRequested()) return;
-  baselines->ran = true;
-  const bench::BaselineOptions bo = MakeBaselineOptions(o, period_ns);
-  if (!o.quiet) {
-    std::fprintf(stderr, "[baseline] raw-API ping-pong %s for %.0f s...\n", pr.Name().c_str(),
-                 bo.seconds);
-  }
-  const std::string self_path = SelfPath();
-  const std::string bin_dir = self_path.substr(0, self_path.rfind('/'));
-  baselines->raw[pr.Name()] = bench::RunRawPingPong(
-      bo, bin_dir, std::string(bus::ToString(pr.ping)), std::string(bus::ToString(pr.pong)));
 }
 
 // cyclictest and ddsperf, run now on this machine: the floors of the kernel and of

@@ -68,6 +68,12 @@ ordered_json FiguresWithRatios(const Figures& f, const Baselines& b, bool histog
   return j;
 }
 
+// The raw-API floor measured for `pairing`, if any.
+std::optional<BaselineFigures> RawFloorOf(const Baselines& b, const std::string& pairing) {
+  const auto raw = b.raw.find(pairing);
+  return raw != b.raw.end() ? raw->second.figures : std::nullopt;
+}
+
 // Pooled runs have no one raw floor (each pairing has its own): a raw-floor target is met
 // when every ping-pong run meets it against its own pairing's floor; null when none was
 // measured.
@@ -439,9 +445,7 @@ ordered_json MakeReport(const std::vector<Measurement>& runs, const Baselines& b
     r["discovery_s"] = std::round(m.discovery_s * 1000) / 1000;
     r["duplicates"] = m.duplicates;
     r["writes_dropped"] = m.writes_dropped;
-    const auto raw = b.raw.find(m.pairing);
-    r.update(FiguresWithRatios(f, b, true,
-                               raw != b.raw.end() ? raw->second.figures : std::nullopt));
+    r.update(FiguresWithRatios(f, b, true, RawFloorOf(b, m.pairing)));
     r.update(m.extra);
     run_list.push_back(r);
   }
@@ -456,11 +460,8 @@ ordered_json MakeReport(const std::vector<Measurement>& runs, const Baselines& b
     for (const auto& m : runs) names.push_back(m.pairing);
     j["pairings"] = names;
   }
-  std::optional<BaselineFigures> single_raw;
-  if (runs.size() == 1) {
-    if (const auto raw = b.raw.find(runs[0].pairing); raw != b.raw.end()) single_raw = raw->second.figures;
-  }
-  j.update(FiguresWithRatios(pooled, b, false, single_raw));
+  j.update(FiguresWithRatios(pooled, b, false,
+                             runs.size() == 1 ? RawFloorOf(b, runs[0].pairing) : std::nullopt));
   if (runs.size() > 1) PoolRawTargets(run_list, &j["meets_targets"]);
   j["baseline"] = BaselineJson(b);
   j["clock"] = "CLOCK_MONOTONIC of the pinging process (it stands in for the plant): latency = "

@@ -64,7 +64,6 @@ struct CdrBound<BoundedString<N>> {
   static constexpr std::uint32_t kBytes = 3 + 4 + N + 1;  // padding, length, chars, NUL
 };
 // The largest CDR payload of a message; 0 when a member is unbounded.
-template <typename T>
 constexpr std::uint32_t MaxCdrBytes(std::initializer_list<std::uint32_t> members) {
   std::uint32_t sum = 0;
   for (std::uint32_t b : members) {
@@ -86,7 +85,7 @@ struct Cyclone;
     using Message = T;                                                                            \
     using Vendor = riderless_msg_##T;                                                             \
     static constexpr std::uint32_t kMaxCdrBytes =                                                 \
-        MaxCdrBytes<T>({RIDERLESS_BUS_FIELDS_##T(RIDERLESS_CYCLONE_BOUND)});                      \
+        MaxCdrBytes({RIDERLESS_BUS_FIELDS_##T(RIDERLESS_CYCLONE_BOUND)});                         \
     static const dds_topic_descriptor_t* Descriptor() { return &riderless_msg_##T##_desc; }       \
     static void ToVendor(const T& m, Vendor& v) { RIDERLESS_BUS_FIELDS_##T(RIDERLESS_CYCLONE_TO) } \
     static void FromVendor(const Vendor& v, T& m) {                                               \

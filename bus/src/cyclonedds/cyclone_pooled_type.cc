@@ -8,6 +8,7 @@
 #include <dds/ddsrt/md5.h>
 #include <dds/ddsrt/mh3.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <mutex>
@@ -37,6 +38,10 @@ static_assert(sizeof(PooledSerdata) % alignof(std::uint64_t) == 0);
 
 // The serdata of one topic entity's type. A serdata can outlive its type (Cyclone's instance
 // map holds one per instance until it collects it), so the pool goes with the last of both.
+// The mutex is on the write path: the writer's thread takes, whichever thread drops the last
+// reference gives, so it is all but uncontended and never sleeps in practice; it stands where
+// malloc's and free's arena locks stood on the same path, and a lock-free list would have to
+// race the orphaning at the type's end for nothing measurable.
 struct Pool {
   explicit Pool(std::uint32_t cap) : capacity(cap) {
     free.reserve(kMaxFree);
@@ -120,6 +125,11 @@ PooledSerdata* Begin(const ddsi_sertype* type, ddsi_serdata_kind kind) {
   return d;
 }
 
+ddsi_serdata* Hashed(PooledSerdata* d) {
+  d->c.hash = ddsrt_mh3(&d->key, sizeof d->key, d->c.type->serdata_basehash);
+  return &d->c;
+}
+
 // Pads the payload to 4 bytes (DDSI wants it so; the options say how much is padding, as
 // Cyclone's own serdata do), writes the header and hashes the key.
 ddsi_serdata* Finish(PooledSerdata* d, std::uint32_t payload_bytes) {
@@ -130,8 +140,7 @@ ddsi_serdata* Finish(PooledSerdata* d, std::uint32_t payload_bytes) {
   d->cdr()[2] = 0;
   d->cdr()[3] = static_cast<unsigned char>(pad);
   d->size = kHeader + payload_bytes + pad;
-  d->c.hash = ddsrt_mh3(&d->key, sizeof d->key, d->c.type->serdata_basehash);
-  return &d->c;
+  return Hashed(d);
 }
 
 ddsi_serdata* KeyOnly(const ddsi_sertype* type, std::uint32_t key) {
@@ -170,8 +179,7 @@ ddsi_serdata* FromSerIov(const ddsi_sertype* type, ddsi_serdata_kind kind,
   }
   if (kind != SDK_EMPTY) std::memcpy(&d->key, d->cdr() + kHeader, sizeof d->key);
   d->size = static_cast<std::uint32_t>(size);
-  d->c.hash = ddsrt_mh3(&d->key, sizeof d->key, type->serdata_basehash);
-  return &d->c;
+  return Hashed(d);
 }
 
 ddsi_serdata* FromKeyhash(const ddsi_sertype* type, const ddsi_keyhash* kh) {

@@ -433,11 +433,16 @@ class CycloneParticipant final : public Participant {
     return t;
   }
 
-  // Writers of a bounded message write through a topic entity of the pooled type
-  // (cyclone_pooled_type.h), so that a write allocates nothing.
+  // The State's writer writes through a topic entity of the pooled type
+  // (cyclone_pooled_type.h), so that its write allocates nothing. Only the State's: it is the
+  // message over Cyclone's 128-byte start (a Command with the shipped schedule's id is ~104
+  // bytes and allocates nothing on Cyclone's own type), and Commands through the pooled type
+  // broke exclusive ownership now and then: in the freeze test on a Cyclone plant the plant
+  // went back to the thawed primary in 2-4 runs of 10 (0 of 10 on Cyclone's own type), a
+  // cause not yet found.
   template <typename T>
   dds_entity_t WriterTopicFor() {
-    if constexpr (Cyclone<T>::kMaxCdrBytes == 0) {
+    if constexpr (!std::is_same_v<T, State> || Cyclone<T>::kMaxCdrBytes == 0) {
       return TopicFor<T>();
     } else {
       const std::string name(Topic<T>::kSpec.name);

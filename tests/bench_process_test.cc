@@ -4,6 +4,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <sstream>
@@ -154,6 +155,45 @@ TEST(BenchProcess, LoopRunsTheRealServicesWithTheirLegs) {
     EXPECT_TRUE(r["plant_period_jitter_us"].is_object() || i == 1) << r.dump();
     EXPECT_FALSE(r["plant_fallen"].get<bool>());
   }
+}
+
+// --rounds: the pairing and its floors take turns, and the report pools the rounds: every
+// cycle counted once, each round's own p50 ratio listed, the floors pooled over the rounds
+// (ddsperf beside the Cyclone pairing, not after it), and no wake-to-wake interval taken
+// across the pause between two rounds.
+TEST(BenchProcess, RoundsPoolThePingPongAndItsFloors) {
+  Process p({Bench(), "--domain", std::to_string(kDomainBenchRounds), "--pairing",
+             "cyclonedds:cyclonedds", "--rounds", "3", "--cycles", "900", "--warmup", "50",
+             "--period-ms", "2", "--baseline-seconds", "3", "--json", "--quiet"});
+  ASSERT_EQ(p.Wait(120s), 0) << p.Describe();
+  const auto j = nlohmann::json::parse(p.StdoutLines().at(0));
+  ASSERT_EQ(j["runs"].size(), 1u) << j.dump();
+  const auto& run = j["runs"][0];
+  EXPECT_EQ(run["cycles"], 900);
+  ASSERT_TRUE(run["rounds"].is_array()) << run.dump();
+  ASSERT_EQ(run["rounds"].size(), 3u) << run["rounds"].dump();
+  double lo = 1e9, hi = 0;
+  for (const auto& r : run["rounds"]) {
+    ASSERT_TRUE(r["latency_p50_to_raw_rtt_p50"].is_number()) << r.dump();
+    EXPECT_NEAR(r["latency_p50_to_raw_rtt_p50"].get<double>(),
+                r["latency_p50_us"].get<double>() / r["raw_rtt_p50_us"].get<double>(), 1e-9);
+    lo = std::min(lo, r["raw_rtt_p50_us"].get<double>());
+    hi = std::max(hi, r["raw_rtt_p50_us"].get<double>());
+  }
+  // The pooled floor is every round's samples together: 1 s at 2 ms per round, minus the
+  // raw ping's warm-up, and its median lies between the rounds' medians.
+  const auto& raw = j["baseline"]["raw_rtt_us"]["cyclonedds:cyclonedds"];
+  ASSERT_TRUE(raw.is_object()) << j["baseline"].dump();
+  EXPECT_GE(raw["samples"].get<int>(), 3 * 400) << raw.dump();
+  EXPECT_LE(raw["samples"].get<int>(), 3 * 500) << raw.dump();
+  EXPECT_GE(raw["p50"].get<double>(), lo);
+  EXPECT_LE(raw["p50"].get<double>(), hi);
+  EXPECT_NE(j["baseline"]["ddsperf"]["note"].get<std::string>().find("3 rounds pooled"),
+            std::string::npos) << j["baseline"]["ddsperf"].dump();
+  ASSERT_TRUE(j["baseline"]["ddsperf_rtt_us"].is_object()) << j["baseline"].dump();
+  EXPECT_TRUE(run["ratios"]["latency_p50_to_raw_rtt_p50"].is_number());
+  const auto skipped = run["skipped"].get<int>();
+  EXPECT_LE(run["interval_error_us"]["count"].get<int>(), 900 - 3 - skipped) << run.dump();
 }
 
 TEST(BenchProcess, BadPairingIsAOneLineUsageError) {

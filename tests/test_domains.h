@@ -48,6 +48,7 @@ enum TestDomain : int {
   // Issue 16's (explicit, inside its range 170-184 while engineers work at once).
   kDomainBenchLoop = 170,
   kDomainBusAllocation = 173,  // +2 x side (plant, controller) + vendor: 173..176
+  kDomainBenchRounds = 177,
   // From here on each engineer's tests take explicit ids in their own range (issue 10: 70–84).
   kDomainGainsCliForcePush = 70,  // gains/tools/cli_test.sh: push --force, nobody listening
   kDomainHostileGains = 71,       // +vendor (2)

@@ -43,6 +43,15 @@ std::string ReadResultFile(const std::string& path) {
   }
 }
 
+// Nearest-rank percentiles of sorted, non-empty samples.
+BaselineFigures FiguresOfSorted(const std::vector<double>& sorted) {
+  auto q = [&](double f) {
+    const auto rank = static_cast<std::size_t>(std::ceil(f * static_cast<double>(sorted.size())));
+    return sorted[std::min(sorted.size() - 1, rank > 0 ? rank - 1 : 0)];
+  };
+  return BaselineFigures{q(0.5), q(0.9), q(0.99), sorted.back(), sorted.size()};
+}
+
 }  // namespace
 
 std::string LoopbackCycloneConfig() {
@@ -97,6 +106,7 @@ BaselineResult RunDdsperf(const BaselineOptions& o) {
     pong.Stop(SIGINT, 3s);
     const std::string out = ping.Stdout() + "\n" + ping.Stderr();
     r.figures = ParseDdsperfOutput(out);
+    r.printed = out;
     if (!r.figures) {
       r.error = "ddsperf ping printed no round-trip figures (exit " + std::to_string(rc) + "): " + Tail(out);
     }
@@ -218,11 +228,8 @@ BaselineResult RunRawPingPong(const BaselineOptions& o, const std::string& bin_d
         r.error = "the raw ping got no answer in its run";
       } else {
         std::sort(rtt_us.begin(), rtt_us.end());
-        auto q = [&](double f) {
-          const auto rank = static_cast<std::size_t>(std::ceil(f * static_cast<double>(rtt_us.size())));
-          return rtt_us[std::min(rtt_us.size() - 1, rank > 0 ? rank - 1 : 0)];
-        };
-        r.figures = BaselineFigures{q(0.5), q(0.9), q(0.99), rtt_us.back(), rtt_us.size()};
+        r.figures = FiguresOfSorted(rtt_us);
+        r.samples_us = std::move(rtt_us);
         r.note += "; " + std::to_string(lost) + " of " + std::to_string(lost + rtt_us.size()) +
                   " cycles unanswered within their period";
       }
@@ -232,6 +239,34 @@ BaselineResult RunRawPingPong(const BaselineOptions& o, const std::string& bin_d
   }
   ::unlink(config.c_str());
   return r;
+}
+
+BaselineResult PoolRounds(const std::vector<BaselineResult>& rounds) {
+  if (rounds.empty()) return {};
+  BaselineResult pooled;
+  pooled.command = rounds.front().command;
+  pooled.note = rounds.front().note;
+  int with_figures = 0;
+  for (const BaselineResult& r : rounds) {
+    if (!r.figures) continue;
+    ++with_figures;
+    pooled.samples_us.insert(pooled.samples_us.end(), r.samples_us.begin(), r.samples_us.end());
+    pooled.printed += r.printed + "\n";
+  }
+  if (!pooled.samples_us.empty()) {
+    std::sort(pooled.samples_us.begin(), pooled.samples_us.end());
+    pooled.figures = FiguresOfSorted(pooled.samples_us);
+  } else if (!pooled.printed.empty()) {
+    pooled.figures = ParseDdsperfOutput(pooled.printed);
+  }
+  if (!pooled.figures) {
+    pooled.error = rounds.front().error.empty() ? "no round gave figures" : rounds.front().error;
+  } else if (with_figures < static_cast<int>(rounds.size())) {
+    pooled.note += "; " + std::to_string(static_cast<int>(rounds.size()) - with_figures) + " of " +
+                   std::to_string(rounds.size()) + " rounds gave no figures";
+  }
+  if (rounds.size() > 1) pooled.note += "; " + std::to_string(rounds.size()) + " rounds pooled";
+  return pooled;
 }
 
 nlohmann::ordered_json ToJson(const std::optional<BaselineFigures>& f) {

@@ -23,6 +23,7 @@
 #include "riderless/bench/loop_bench.h"
 #include "riderless/bench/ping_pong.h"
 #include "riderless/bench/report.h"
+#include "report_table.h"
 #include "riderless/bus/bus.h"
 #include "riderless/process/child_process.h"
 #include "riderless/process/cli.h"
@@ -39,6 +40,7 @@ struct Options {
   bus::BusOptions bus;
   std::string role = "ping";
   int cycles = 1000;
+  int rounds = 1;
   int warmup = 100;
   double period_ms = 10;
   double budget_ms = 0;
@@ -157,80 +159,6 @@ class ProgressLine {
   std::thread thread_;
 };
 
-std::string Label(const ordered_json& run) {
-  const std::string kind = run.value("kind", std::string("ping-pong"));
-  return (kind == "ping-pong" ? "" : kind.substr(5) + " ") + run["pairing"].get<std::string>();
-}
-
-void PrintHuman(const ordered_json& r) {
-  auto fmt = [](const ordered_json& v, const char* f) {
-    char b[32];
-    if (v.is_number()) {
-      std::snprintf(b, sizeof b, f, v.get<double>());
-      return std::string(b);
-    }
-    return std::string("n/a");
-  };
-  auto num = [&](const ordered_json& v) { return fmt(v, "%.1f"); };
-  auto ratio = [&](const ordered_json& v) { return fmt(v, "%.2f"); };
-  std::fprintf(stderr, "\n%-24s %8s %7s %7s %9s %9s %9s %9s | %9s %9s | %8s %8s %8s %8s\n",
-               "pairing", "cycles", "misses", "stalled", "lat p50", "p99", "p99.9", "max", "jit p99",
-               "max", "p50/raw", "p99/raw", "p99/dds", "jit/ct");
-  for (const auto& x : r["runs"]) {
-    const std::string stalled = x.contains("misses_in_machine_stall")
-                                    ? std::to_string(x["misses_in_machine_stall"].get<long long>())
-                                    : std::string("n/a");
-    std::fprintf(stderr, "%-24s %8llu %7llu %7s %9s %9s %9s %9s | %9s %9s | %8s %8s %8s %8s\n",
-                 Label(x).c_str(), x["cycles"].get<unsigned long long>(),
-                 x["deadline_misses"].get<unsigned long long>(), stalled.c_str(),
-                 num(x["latency_us"]["p50"]).c_str(),
-                 num(x["latency_us"]["p99"]).c_str(), num(x["latency_us"]["p99_9"]).c_str(),
-                 num(x["latency_us"]["max"]).c_str(), num(x["jitter_us"]["p99"]).c_str(),
-                 num(x["jitter_us"]["max"]).c_str(),
-                 ratio(x["ratios"]["latency_p50_to_raw_rtt_p50"]).c_str(),
-                 ratio(x["ratios"]["latency_p99_to_raw_rtt_p99"]).c_str(),
-                 ratio(x["ratios"]["latency_p99_to_ddsperf_rtt_p99"]).c_str(),
-                 ratio(x["ratios"]["jitter_p99_to_cyclictest_p99"]).c_str());
-  }
-  bool legs_header = false;
-  for (const auto& x : r["runs"]) {
-    if (!x.contains("legs_us")) continue;
-    if (!legs_header) {
-      std::fprintf(stderr, "\n%-24s %19s %19s %19s %19s   (p50 / p99, us)\n", "where the latency went",
-                   "state out", "to controller", "compute", "to plant");
-      legs_header = true;
-    }
-    auto leg = [&](const char* k) {
-      return num(x["legs_us"][k]["p50"]) + " / " + num(x["legs_us"][k]["p99"]);
-    };
-    std::fprintf(stderr, "%-24s %19s %19s %19s %19s\n", Label(x).c_str(), leg("state_out").c_str(),
-                 leg("to_controller").c_str(), leg("compute").c_str(), leg("to_plant").c_str());
-  }
-  const auto& b = r["baseline"];
-  if (b["ddsperf_rtt_us"].is_object()) {
-    std::fprintf(stderr, "ddsperf round trip (2 x printed): p50 %s us, p99 %s us\n",
-                 num(b["ddsperf_rtt_us"]["p50"]).c_str(), num(b["ddsperf_rtt_us"]["p99"]).c_str());
-  } else {
-    std::fprintf(stderr, "ddsperf: %s\n", b["ddsperf"]["reason"].dump().c_str());
-  }
-  for (const auto& [pairing, f] : b["raw_rtt_us"].items()) {
-    if (f.is_object()) {
-      std::fprintf(stderr, "raw-API round trip %s: p50 %s us, p99 %s us\n", pairing.c_str(),
-                   num(f["p50"]).c_str(), num(f["p99"]).c_str());
-    } else {
-      std::fprintf(stderr, "raw-API %s: %s\n", pairing.c_str(), b["raw"][pairing]["reason"].dump().c_str());
-    }
-  }
-  if (b["cyclictest_us"].is_object()) {
-    std::fprintf(stderr, "cyclictest: p99 %s us, max %s us\n", num(b["cyclictest_us"]["p99"]).c_str(),
-                 num(b["cyclictest_us"]["max"]).c_str());
-  } else {
-    std::fprintf(stderr, "cyclictest: %s\n", b["cyclictest"]["reason"].dump().c_str());
-  }
-  std::fprintf(stderr, "(latency and jitter in us; ratios to the baselines measured just now; "
-                       "stalled: misses in a period where a CPU stood still for half of it)\n");
-}
-
 int RunPongRole(const Options& o) {
   if (o.die_with_parent) ::prctl(PR_SET_PDEATHSIG, SIGTERM);
   auto p = bus::CreateParticipant(o.bus);
@@ -338,53 +266,119 @@ bench::BaselineOptions MakeBaselineOptions(const Options& o, std::int64_t period
 // round trip drifts by 20-30 % over minutes, and a floor measured a few minutes later read
 // as a bus overhead (or gain) of that size. The stall witness still runs, as it did for the
 // ping-pong: the same conditions for both.
-void RunRawFloor(const Options& o, const Pairing& pr, std::int64_t period_ns,
-                 bench::Baselines* baselines) {
-  if (!o.baselines || process::ShutdownRequested()) return;
-  baselines->ran = true;
-  const bench::BaselineOptions bo = MakeBaselineOptions(o, period_ns);
+bench::BaselineResult RunRawFloor(const Options& o, const Pairing& pr,
+                                  const bench::BaselineOptions& bo) {
   if (!o.quiet) {
-    std::fprintf(stderr, "[baseline] raw-API ping-pong %s for %.0f s...\n", pr.Name().c_str(),
+    std::fprintf(stderr, "[baseline] raw-API ping-pong %s for %.1f s...\n", pr.Name().c_str(),
                  bo.seconds);
   }
-  baselines->raw[pr.Name()] =
-      bench::RunRawPingPong(bo, process::ExecutableDir(), std::string(bus::ToString(pr.ping)),
-                            std::string(bus::ToString(pr.pong)));
+  return bench::RunRawPingPong(bo, process::ExecutableDir(), std::string(bus::ToString(pr.ping)),
+                               std::string(bus::ToString(pr.pong)));
 }
 
-// The state/command ping-pong on each pairing, a pong spawned per pairing unless it is
-// external, each followed by its raw-API floor. A pairing that fails is reported and the next
-// one still runs.
+bool IsCycloneOnly(const Pairing& pr) {
+  return pr.ping == bus::Middleware::kCycloneDds && pr.pong == bus::Middleware::kCycloneDds;
+}
+
+// One pairing's ping-pong over one round: a pong spawned unless external. Throws what
+// stopped it.
+bench::Measurement RunOnePingPong(const Options& o, const Pairing& pr, const bench::PingOptions& po,
+                                  const std::string& self, const std::string& label) {
+  std::optional<process::ChildProcess> pong;
+  // The pong's policy follows the ping's (best effort: it falls back like the ping).
+  if (o.pong == "spawn") pong.emplace(PongArgv(o, self, pr.pong));
+  try {
+    bus::BusOptions b = o.bus;
+    b.middleware = pr.ping;
+    auto participant = bus::CreateParticipant(b);
+    bench::Progress progress;
+    bench::Measurement m;
+    {
+      ProgressLine line(label, progress, o.quiet);
+      m = bench::RunPing(*participant, po, &progress);
+    }
+    m.pairing = pr.Name();
+    m.pong_middleware = std::string(bus::ToString(pr.pong));
+    if (pong) pong->Stop(SIGTERM, 5s);
+    return m;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    if (pong && !pong->Running()) what += "\n" + pong->Describe();
+    if (pong) pong->Stop(SIGTERM, 5s);
+    throw std::runtime_error(what);
+  }
+}
+
+// What the rounds of one pairing gather: its ping-pong pooled, its floors per round.
+struct PairingRounds {
+  std::optional<bench::Measurement> pooled;
+  std::vector<bench::BaselineResult> raw, ddsperf;
+  ordered_json per_round = ordered_json::array();
+  bool failed = false;
+};
+
+// The state/command ping-pong on each pairing, each followed by its raw-API floor (and on
+// Cyclone↔Cyclone by ddsperf, the floor of that pairing). With --rounds K the pairings take
+// turns K times, --cycles/K each: the ping-pong and its floors then see the same minutes of
+// the machine, and the report pools the rounds (each round's p50 ratio in "rounds"). A
+// pairing that fails is reported and not run again; the others still run.
 void RunPingPongs(const Options& o, const std::vector<Pairing>& pairings,
                   const bench::PingOptions& po, Runs* runs, bench::Baselines* baselines) {
   const std::string self = o.pong == "spawn" ? SelfPath() : "";
-  for (const auto& pr : pairings) {
-    if (process::ShutdownRequested()) break;
-    std::optional<process::ChildProcess> pong;
-    try {
-      if (o.pong == "spawn") {
-        // The pong's policy follows the ping's (best effort: it falls back like the ping).
-        pong.emplace(PongArgv(o, self, pr.pong));
+  std::vector<PairingRounds> acc(pairings.size());
+  bench::BaselineOptions bo = MakeBaselineOptions(o, po.period_ns);
+  bo.seconds = std::max(1.0, bo.seconds / o.rounds);
+  for (int round = 0; round < o.rounds; ++round) {
+    for (std::size_t i = 0; i < pairings.size(); ++i) {
+      const Pairing& pr = pairings[i];
+      PairingRounds& a = acc[i];
+      if (process::ShutdownRequested() || a.failed) continue;
+      bench::PingOptions rpo = po;
+      rpo.cycles = po.cycles / o.rounds + (round < po.cycles % o.rounds ? 1 : 0);
+      const std::string label =
+          o.rounds > 1 ? pr.Name() + " round " + std::to_string(round + 1) : pr.Name();
+      try {
+        bench::Measurement m = RunOnePingPong(o, pr, rpo, self, label);
+        ordered_json one = {{"round", round + 1},
+                            {"latency_p50_us", bench::Figures::Of(m).latency_us.Percentile(0.5)}};
+        if (!a.pooled) {
+          a.pooled = std::move(m);
+        } else {
+          bench::AppendRound(&*a.pooled, std::move(m));
+        }
+        a.per_round.push_back(one);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "riderless-bench: %s: %s\n", label.c_str(), e.what());
+        runs->failed.push_back({{"pairing", pr.Name()}, {"error", e.what()}});
+        a.failed = true;
       }
-      bus::BusOptions b = o.bus;
-      b.middleware = pr.ping;
-      auto participant = bus::CreateParticipant(b);
-      bench::Progress progress;
-      bench::Measurement m;
-      {
-        ProgressLine line(pr.Name(), progress, o.quiet);
-        m = bench::RunPing(*participant, po, &progress);
+      if (!o.baselines || process::ShutdownRequested()) continue;
+      a.raw.push_back(RunRawFloor(o, pr, bo));
+      if (!a.failed && a.raw.back().figures) {
+        ordered_json& one = a.per_round.back();
+        one["raw_rtt_p50_us"] = a.raw.back().figures->p50;
+        one["latency_p50_to_raw_rtt_p50"] = one["latency_p50_us"].get<double>() / a.raw.back().figures->p50;
       }
-      m.pairing = pr.Name();
-      m.pong_middleware = std::string(bus::ToString(pr.pong));
-      runs->measured.push_back(std::move(m));
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "riderless-bench: %s: %s\n", pr.Name().c_str(), e.what());
-      if (pong && !pong->Running()) std::fprintf(stderr, "%s\n", pong->Describe().c_str());
-      runs->failed.push_back({{"pairing", pr.Name()}, {"error", e.what()}});
+      if (IsCycloneOnly(pr)) {
+        if (!o.quiet) std::fprintf(stderr, "[baseline] ddsperf ping-pong for %.1f s...\n", bo.seconds);
+        a.ddsperf.push_back(bench::RunDdsperf(bo));
+      }
     }
-    if (pong) pong->Stop(SIGTERM, 5s);
-    RunRawFloor(o, pr, po.period_ns, baselines);
+  }
+  for (std::size_t i = 0; i < pairings.size(); ++i) {
+    PairingRounds& a = acc[i];
+    if (a.pooled) {
+      if (o.rounds > 1) a.pooled->extra["rounds"] = a.per_round;
+      runs->measured.push_back(std::move(*a.pooled));
+    }
+    if (!a.raw.empty()) {
+      baselines->ran = true;
+      baselines->raw[pairings[i].Name()] = bench::PoolRounds(a.raw);
+    }
+    if (!a.ddsperf.empty()) {
+      baselines->ddsperf = bench::PoolRounds(a.ddsperf);
+      baselines->ddsperf_ran = true;
+    }
   }
 }
 
@@ -435,6 +429,7 @@ void RunMachineFloors(const Options& o, std::int64_t period_ns, bench::Baselines
   const bench::BaselineOptions bo = MakeBaselineOptions(o, period_ns);
   if (!o.quiet) std::fprintf(stderr, "[baseline] cyclictest for %.0f s...\n", bo.seconds);
   baselines->cyclictest = bench::RunCyclictest(bo);
+  if (baselines->ddsperf_ran) return;  // beside the Cyclone↔Cyclone ping-pong already
   if (!o.quiet) std::fprintf(stderr, "[baseline] ddsperf ping-pong for %.0f s...\n", bo.seconds);
   baselines->ddsperf = bench::RunDdsperf(bo);
 }
@@ -468,7 +463,7 @@ void EmitReport(const Options& o, const ordered_json& report) {
     f << report.dump(2) << "\n";
     if (!f) throw std::runtime_error("--out " + o.out + ": cannot write the file");
   }
-  if (!o.quiet) PrintHuman(report);
+  if (!o.quiet) bench::PrintReportTable(report);
   if (o.json) std::cout << report.dump() << std::endl;
 }
 
@@ -519,6 +514,11 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--cycles", o.cycles, "measured cycles per pairing")
         ->check(CLI::Range(1, 10'000'000))
+        ->capture_default_str();
+    app.add_option("--rounds", o.rounds,
+                   "pairings take turns this many times, --cycles/ROUNDS each, each round "
+                   "followed by its floors; the report pools the rounds")
+        ->check(CLI::Range(1, 100))
         ->capture_default_str();
     app.add_option("--warmup", o.warmup, "cycles run first and not measured")
         ->check(CLI::Range(0, 1'000'000))

@@ -5,6 +5,14 @@
 
 namespace riderless::bench {
 
+void AppendRound(Measurement* pooled, Measurement round) {
+  if (round.cycles.empty()) return;
+  round.cycles.front().starts_round = !pooled->cycles.empty();
+  pooled->cycles.insert(pooled->cycles.end(), round.cycles.begin(), round.cycles.end());
+  pooled->duplicates += round.duplicates;
+  pooled->writes_dropped += round.writes_dropped;
+}
+
 Figures Figures::Of(const Measurement& m) {
   Figures f;
   f.period_ns = m.period_ns;
@@ -23,7 +31,7 @@ Figures Figures::Of(const Measurement& m) {
     if (!std::isnan(c.compute_us)) f.compute_us.Add(c.compute_us);
     if (!std::isnan(c.to_plant_us)) f.to_plant_us.Add(c.to_plant_us);
     if (m.jitter_measured) f.jitter_us.Add(static_cast<double>(c.woke_ns - c.scheduled_ns) / 1e3);
-    if (m.jitter_measured && i > 0 && !m.cycles[i - 1].skipped) {
+    if (m.jitter_measured && i > 0 && !c.starts_round && !m.cycles[i - 1].skipped) {
       const std::int64_t interval = c.woke_ns - m.cycles[i - 1].woke_ns;
       f.interval_error_us.Add(static_cast<double>(std::llabs(interval - m.period_ns)) / 1e3);
     }

@@ -119,6 +119,36 @@ TEST(BenchBaselines, DdsperfFiguresAreDoubledToTheRealRoundTrip) {
   EXPECT_FALSE(ParseDdsperfOutput("[1] participant gone\n").has_value());
 }
 
+// riderless-bench --rounds: a floor measured in rounds is read as one run of all of them.
+TEST(BenchBaselines, RoundsPoolIntoOneFloor) {
+  BaselineResult a, b, failed;
+  a.samples_us = {100, 110, 120};
+  a.figures = BaselineFigures{110, 120, 120, 120, 3};
+  b.samples_us = {200, 210};
+  b.figures = BaselineFigures{200, 210, 210, 210, 2};
+  failed.error = "raw ping exited 1";
+  const BaselineResult raw = PoolRounds({a, failed, b});
+  ASSERT_TRUE(raw.figures.has_value()) << raw.error;
+  EXPECT_EQ(raw.figures->samples, 5u);
+  EXPECT_DOUBLE_EQ(raw.figures->p50, 120);  // nearest rank 3 of 100 110 120 200 210
+  EXPECT_DOUBLE_EQ(raw.figures->max, 210);
+  EXPECT_NE(raw.note.find("1 of 3 rounds gave no figures"), std::string::npos) << raw.note;
+  // ddsperf's rounds: their per-second reports together, as if printed by one run.
+  BaselineResult d1, d2;
+  d1.printed = kDdsperfOutput;
+  d1.figures = ParseDdsperfOutput(d1.printed);
+  d2.printed = kDdsperfOutput;
+  d2.figures = d1.figures;
+  const BaselineResult dds = PoolRounds({d1, d2});
+  ASSERT_TRUE(dds.figures.has_value());
+  EXPECT_EQ(dds.figures->samples, 4000u);
+  EXPECT_DOUBLE_EQ(dds.figures->p50, d1.figures->p50);
+  // No round with figures: no figures, and the first round's reason.
+  const BaselineResult none = PoolRounds({failed, failed});
+  EXPECT_FALSE(none.figures.has_value());
+  EXPECT_EQ(none.error, "raw ping exited 1");
+}
+
 TEST(BenchBaselines, DdsperfAtAControlRateIsNotTheMeanOfPerSecondMaxima) {
   // Ten seconds of 100 samples at 100 Hz; one second has a 5 ms spike, which is also its
   // "99%". The run's p99 (about the 10th largest of 1000) is ~35 us one way, whereas the

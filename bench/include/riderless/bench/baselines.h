@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -30,7 +31,16 @@ struct BaselineResult {
   std::string error;                       ///< why not, when not
   std::string command;                     ///< what ran
   std::string note;                        ///< how to read the figures
+  /// What the figures came from, kept so that rounds can be pooled (PoolRounds): the raw
+  /// ping-pong's answered round trips (µs, sorted), ddsperf's printed report.
+  std::vector<double> samples_us;
+  std::string printed;
 };
+
+/// One result from several rounds of the same baseline (riderless-bench --rounds): the raw
+/// ping-pong's round trips pooled, ddsperf's per-second reports read together; the command,
+/// note and error of the first round (an error only when no round gave figures).
+BaselineResult PoolRounds(const std::vector<BaselineResult>& rounds);
 
 /// The largest cyclictest --json result read (bench/README.md, "Limits"): one of 100 000 bins
 /// is about 2 MB.

@@ -28,6 +28,9 @@ struct Cycle {
   /// The loop was already a whole period late for this cycle (after a stall): it was skipped
   /// rather than sent in a burst, as cyclictest and a real-time loop do; a deadline miss.
   bool skipped = false;
+  /// The first cycle of a later round (riderless-bench --rounds): the loop stopped before
+  /// it, so its wake-up is no interval from the cycle before.
+  bool starts_round = false;
   /// Where the latency went (the full loop's record has them; NaN when not known): the
   /// state's write, to the controller, its computation, back to the plant, µs.
   double state_out_us = kNoLeg, to_controller_us = kNoLeg, compute_us = kNoLeg,
@@ -58,6 +61,10 @@ struct Measurement {
   /// summary), copied into the run's JSON.
   nlohmann::ordered_json extra = nlohmann::ordered_json::object();
 };
+
+/// Adds a later round of the same pairing to `pooled` (riderless-bench --rounds): its cycles
+/// after pooled's, its counters added, the first round's discovery time kept.
+void AppendRound(Measurement* pooled, Measurement round);
 
 /// The cycles that missed their deadline (late, lost or skipped), as the periods they began.
 std::vector<std::int64_t> MissedPeriodStarts(const Measurement& m);

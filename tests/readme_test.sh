@@ -97,6 +97,7 @@ EOF
     bench) cat <<'EOF'
 riderless-bench --all-pairings --cycles 500 --period-ms 10 --json --plot out.png
 riderless-bench-swaps --swaps 20 --rt
+riderless-bench --pairing cyclonedds:cyclonedds --rounds 3 --cycles 900 --period-ms 2 --out rounds.json
 EOF
     ;;
     security) cat <<'EOF'
@@ -191,6 +192,9 @@ case $group in
   bench)
     while IFS= read -r cmd; do run 0 "$cmd"; done < <(commands bench)
     expect_file out.png
+    expect_file rounds.json
+    expect_in rounds.json '"latency_p50_to_raw_rtt_p50"'
+    expect_in rounds.json '"round": 3'
     ;;
   security)
     # The README's path, as it shows it; this test owns it for its run.

@@ -45,7 +45,7 @@ Packing PackBlocks(const SdpProblem& problem) {
   // iterations; 12: 0.93 s; 16: 1.22 s in 46; 40: 0.98–1.04 s in 45. Small blocks keep
   // SDPA's dense per-block work (factorisations, step length) small; 8 still joins the ±ρ
   // pair of each rate LMI.
-  static const int kMaxRows = getenv("RL_MAXROWS") ? atoi(getenv("RL_MAXROWS")) : 8;
+  constexpr int kMaxRows = 8;
   const int nb = problem.num_blocks();
   std::vector<std::vector<int>> vars(static_cast<std::size_t>(nb));
   for (const SdpEntry& e : problem.entries()) {  // sorted by var: each list comes out sorted

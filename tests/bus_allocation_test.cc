@@ -5,7 +5,11 @@
 // thread, which is not the path the loop takes). Counted by a malloc of this binary's own
 // that counts every heap allocation per thread — the vendors' C and C++ allocations alike
 // (operator new ends in malloc). The middleware's own threads (receive, events) are counted
-// apart and reported, not asserted: they are not the loop's.
+// apart and reported, not asserted: they are not the loop's. Each allocates once per sample
+// received, inside the vendor (backtraces taken in this test, December 2026): Fast DDS 2.9 in
+// DataReaderHistory::add_to_instance (operator new, on its UDP receive thread), Cyclone 0.10
+// in a dds_realloc under its receive path's delivery to the reader — neither reachable from
+// the bus's settings.
 //
 // "Nothing" per period, not nothing at all: Cyclone DDS 0.10 allocates now and then on the
 // caller's thread for an event, not a sample — a deferred-free request queued from dds_write

@@ -8,8 +8,9 @@
 // apart and reported, not asserted: they are not the loop's. Each allocates once per sample
 // received, inside the vendor (backtraces taken in this test, December 2026): Fast DDS 2.9 in
 // DataReaderHistory::add_to_instance (operator new, on its UDP receive thread), Cyclone 0.10
-// in a dds_realloc under its receive path's delivery to the reader — neither reachable from
-// the bus's settings.
+// in a dds_realloc under its receive path's delivery to the reader (a reader of the bus's
+// pooled type, cyclone_pooled_type.h, would take that one away; not done) — neither
+// reachable from QoS or configuration.
 //
 // "Nothing" per period, not nothing at all: Cyclone DDS 0.10 allocates now and then on the
 // caller's thread for an event, not a sample — a deferred-free request queued from dds_write

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -162,9 +163,10 @@ TEST(BenchProcess, LoopRunsTheRealServicesWithTheirLegs) {
 // (ddsperf beside the Cyclone pairing, not after it), and no wake-to-wake interval taken
 // across the pause between two rounds.
 TEST(BenchProcess, RoundsPoolThePingPongAndItsFloors) {
+  const std::string svg = ::testing::TempDir() + "/bench-rounds.svg";
   Process p({Bench(), "--domain", std::to_string(kDomainBenchRounds), "--pairing",
              "cyclonedds:cyclonedds", "--rounds", "3", "--cycles", "900", "--warmup", "50",
-             "--period-ms", "2", "--baseline-seconds", "3", "--json", "--quiet"});
+             "--period-ms", "2", "--baseline-seconds", "3", "--json", "--quiet", "--plot", svg});
   ASSERT_EQ(p.Wait(120s), 0) << p.Describe();
   const auto j = nlohmann::json::parse(p.StdoutLines().at(0));
   ASSERT_EQ(j["runs"].size(), 1u) << j.dump();
@@ -194,6 +196,12 @@ TEST(BenchProcess, RoundsPoolThePingPongAndItsFloors) {
   EXPECT_TRUE(run["ratios"]["latency_p50_to_raw_rtt_p50"].is_number());
   const auto skipped = run["skipped"].get<int>();
   EXPECT_LE(run["interval_error_us"]["count"].get<int>(), 900 - 3 - skipped) << run.dump();
+  // The picture marks where rounds 2 and 3 began and the pairing's raw floor.
+  std::ifstream in(svg);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* label : {"round 2", "round 3", "raw-API RTT p50"}) {
+    EXPECT_NE(text.find(label), std::string::npos) << label << " not in " << svg;
+  }
 }
 
 TEST(BenchProcess, BadPairingIsAOneLineUsageError) {

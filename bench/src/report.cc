@@ -279,6 +279,18 @@ void PlotLatencyHistograms(std::ostream& g, const std::vector<Measurement>& runs
     Mark(g, base["ddsperf_rtt_us"]["p50"], "ddsperf RTT p50", "#555555", true);
     Mark(g, base["ddsperf_rtt_us"]["p99"], "ddsperf RTT p99", "#000000", true);
   }
+  // The raw-API floor of the one pairing measured (with several, each has its own: the
+  // report's table gives them).
+  const auto ping_pongs = std::count_if(runs.begin(), runs.end(),
+                                        [](const Measurement& m) { return m.kind == "ping-pong"; });
+  if (ping_pongs == 1 && base.contains("raw_rtt_us")) {
+    for (const auto& m : runs) {
+      if (m.kind == "ping-pong" && base["raw_rtt_us"].contains(m.pairing) &&
+          base["raw_rtt_us"][m.pairing].is_object()) {
+        Mark(g, base["raw_rtt_us"][m.pairing]["p50"], "raw-API RTT p50", "#1a7f37", true);
+      }
+    }
+  }
   Mark(g, ordered_json(axes.period_us), "deadline", "#cc0000", true);
   PlotRuns(g, runs, "$h0_", "steps lw 2");
   g << "unset arrow\nunset label\n";
@@ -320,7 +332,18 @@ void PlotLatencyOverRun(std::ostream& g, const std::vector<Measurement>& runs,
        "set ylabel 'latency (µs)'\nset logscale y\nset yrange "
     << axes.lat_range << "\nset xrange [*:*]\n";
   Mark(g, ordered_json(axes.period_us), "deadline", "#cc0000", false);
+  // --rounds: where each later round began (the same cycle in every pairing), so a shift in
+  // the latency can be told from a change of round.
+  if (!runs.empty()) {
+    int round = 1;
+    for (std::size_t i = 0; i < runs[0].cycles.size(); ++i) {
+      if (!runs[0].cycles[i].starts_round) continue;
+      const std::string label = "round " + std::to_string(++round);
+      Mark(g, ordered_json(static_cast<double>(i)), label.c_str(), "#777777", true);
+    }
+  }
   PlotRuns(g, runs, "$t_", "points pt 7 ps 0.3");
+  g << "unset arrow\nunset label\n";
 }
 
 // The whole gnuplot script drawing to `image`: the terminal, the data blocks and the four

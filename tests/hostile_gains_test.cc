@@ -169,9 +169,16 @@ void RunHostilePushes(bus::Middleware middleware, int domain_id) {
   const plant::Record rec = plant::ReadRecordFile(record);
   std::vector<MissedPeriod> misses;
   for (const plant::RecordedMiss& m : plant::MissedPeriods(rec, kPeriodNs)) {
-    char what[160];
-    std::snprintf(what, sizeof what, "t = %.2f s: %s", rec.rows[m.row].t,
-                  m.skipped ? "overran" : "command late or missing");
+    // With the legs of the period and the next one, so that a miss names the side that was
+    // late (state out, to controller, compute, to plant; µs, nan: no command that period).
+    const plant::RecordRow& r = rec.rows[m.row];
+    const plant::RecordRow& n = rec.rows[std::min(m.row + 1, rec.rows.size() - 1)];
+    char what[320];
+    std::snprintf(what, sizeof what,
+                  "t = %.2f s: %s; legs %.0f/%.0f/%.0f/%.0f us, next period's %.0f/%.0f/%.0f/%.0f",
+                  r.t, m.skipped ? "overran" : "command late or missing", r.state_out_us,
+                  r.to_controller_us, r.compute_us, r.to_plant_us, n.state_out_us,
+                  n.to_controller_us, n.compute_us, n.to_plant_us);
     misses.push_back({m.start_ns, what});
   }
   const MissVerdict verdict = ExplainMisses(misses, stalls, kPeriodNs);

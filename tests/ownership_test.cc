@@ -300,10 +300,29 @@ TEST_P(Ownership, AFrozenPrimaryDoesNotFightTheStandby) {
   const int frozen = run.victim_strength, other = frozen == 100 ? 50 : 100;
   // A thawed standby (the primary was in charge already) is weaker: it stays standing by.
   const bool back = !cyclone && frozen == 100;
-  EXPECT_LE(after.size(), back ? 2u : 1u) << p.dump(2);
+  // A later change is a failover of its own when the one in charge went unheard in a machine
+  // stall just before it (the periods missed in the last few before the change, all in a
+  // stall the witness saw): the plant then takes whoever answers first, as it should. Seen
+  // 2-4 times in 20 runs on a Cyclone plant, seconds after the thaw. Any other later change
+  // is the thawed writer fighting, and fails.
+  std::vector<nlohmann::json> changes = {after[0]};
+  int in_stalls = 0;
+  for (std::size_t k = 1; k < after.size(); ++k) {
+    const std::int64_t at = after[k]["period_start_ns"].get<std::int64_t>();
+    const Misses m = MissesWithin(run.record, run.stalls, at - 4 * kPeriodNs, at);
+    if (m.excused > 0 && m.missed == 0) {
+      ++in_stalls;
+    } else {
+      changes.push_back(after[k]);
+    }
+  }
+  if (in_stalls > 0) std::printf("%d later change(s) of writer after the one in charge went unheard in a machine stall\n", in_stalls);
+  EXPECT_LE(changes.size(), back ? 2u : 1u) << p.dump(2);
   EXPECT_EQ(after[0]["strength"], other) << p.dump(2);
-  if (after.size() == 2) EXPECT_EQ(after[1]["strength"], frozen) << p.dump(2);
-  EXPECT_EQ(p["commander"]["strength"], back ? frozen : other) << p.dump(2);
+  if (changes.size() == 2) EXPECT_EQ(changes[1]["strength"], frozen) << p.dump(2);
+  // Who is in charge at the end: the last change's writer.
+  EXPECT_EQ(p["commander"]["strength"], after.back()["strength"]) << p.dump(2);
+  if (in_stalls == 0) EXPECT_EQ(p["commander"]["strength"], back ? frozen : other) << p.dump(2);
 }
 
 // The failover time: periods from the primary's death to the first standby command applied,

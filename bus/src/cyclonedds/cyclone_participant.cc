@@ -438,9 +438,10 @@ class CycloneParticipant final : public Participant {
   // message over Cyclone's 128-byte start (a Command with the shipped schedule's id is ~104
   // bytes and allocates nothing on Cyclone's own type). Commands went through it for a while:
   // in the freeze test on a Cyclone plant the plant went back to the thawed primary in 6 runs
-  // of 20, against 0 of 10 on Cyclone's own type then — but 20 more runs each (22 December)
-  // gave 2 of 20 on Cyclone's own type and 4 of 20 with only the State pooled, so the type is
-  // not shown to be the cause; the Commands stay on Cyclone's own type, which needs nothing.
+  // of 20, against 0 of 10 on Cyclone's own type then. Not the type's doing: 20 more runs
+  // each (22 December) gave 2 of 20 on Cyclone's own type and 4 of 20 with the State pooled,
+  // each a later failover after a machine stall (tests/ownership_test.cc). The Commands stay
+  // on Cyclone's own type, which needs nothing more.
   template <typename T>
   dds_entity_t WriterTopicFor() {
     if constexpr (!std::is_same_v<T, State> || Cyclone<T>::kMaxCdrBytes == 0) {

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <fstream>
 #include <iterator>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -190,6 +191,13 @@ TEST(BenchProcess, RoundsPoolThePingPongAndItsFloors) {
   EXPECT_LE(raw["samples"].get<int>(), 3 * 500) << raw.dump();
   EXPECT_GE(raw["p50"].get<double>(), lo);
   EXPECT_LE(raw["p50"].get<double>(), hi);
+  // The floor's note counts a round's cycles: answered and not, out of all it ran.
+  const std::string raw_note = j["baseline"]["raw"]["cyclonedds:cyclonedds"]["note"].get<std::string>();
+  std::smatch counted;
+  ASSERT_TRUE(std::regex_search(raw_note, counted, std::regex("([0-9]+) of ([0-9]+) cycles unanswered")))
+      << raw_note;
+  EXPECT_GE(std::stoi(counted[2]), 400) << raw_note;
+  EXPECT_LE(std::stoi(counted[1]), std::stoi(counted[2])) << raw_note;
   EXPECT_NE(j["baseline"]["ddsperf"]["note"].get<std::string>().find("3 rounds pooled"),
             std::string::npos) << j["baseline"]["ddsperf"].dump();
   ASSERT_TRUE(j["baseline"]["ddsperf_rtt_us"].is_object()) << j["baseline"].dump();

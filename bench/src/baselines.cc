@@ -229,9 +229,9 @@ BaselineResult RunRawPingPong(const BaselineOptions& o, const std::string& bin_d
       } else {
         std::sort(rtt_us.begin(), rtt_us.end());
         r.figures = FiguresOfSorted(rtt_us);
-        r.samples_us = std::move(rtt_us);
         r.note += "; " + std::to_string(lost) + " of " + std::to_string(lost + rtt_us.size()) +
                   " cycles unanswered within their period";
+        r.samples_us = std::move(rtt_us);
       }
     }
   } catch (const std::exception& e) {

@@ -7,6 +7,7 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -375,10 +376,7 @@ void RunPingPongs(const Options& o, const std::vector<Pairing>& pairings,
       baselines->ran = true;
       baselines->raw[pairings[i].Name()] = bench::PoolRounds(a.raw);
     }
-    if (!a.ddsperf.empty()) {
-      baselines->ddsperf = bench::PoolRounds(a.ddsperf);
-      baselines->ddsperf_ran = true;
-    }
+    if (!a.ddsperf.empty()) baselines->ddsperf = bench::PoolRounds(a.ddsperf);
   }
 }
 
@@ -422,14 +420,15 @@ void CountMissesInStalls(const std::vector<process::Stall>& stalls,
 }
 
 // cyclictest and ddsperf, run now on this machine: the floors of the kernel and of
-// Cyclone's own tool.
-void RunMachineFloors(const Options& o, std::int64_t period_ns, bench::Baselines* baselines) {
+// Cyclone's own tool (ddsperf only when no Cyclone↔Cyclone pairing ran: it ran beside that).
+void RunMachineFloors(const Options& o, const std::vector<Pairing>& pairings,
+                      std::int64_t period_ns, bench::Baselines* baselines) {
   if (!o.baselines || process::ShutdownRequested()) return;
   baselines->ran = true;
   const bench::BaselineOptions bo = MakeBaselineOptions(o, period_ns);
   if (!o.quiet) std::fprintf(stderr, "[baseline] cyclictest for %.0f s...\n", bo.seconds);
   baselines->cyclictest = bench::RunCyclictest(bo);
-  if (baselines->ddsperf_ran) return;  // beside the Cyclone↔Cyclone ping-pong already
+  if (std::any_of(pairings.begin(), pairings.end(), IsCycloneOnly)) return;
   if (!o.quiet) std::fprintf(stderr, "[baseline] ddsperf ping-pong for %.0f s...\n", bo.seconds);
   baselines->ddsperf = bench::RunDdsperf(bo);
 }
@@ -485,7 +484,7 @@ int RunPingRole(const Options& o) {
   RunPingPongs(o, pairings, po, &runs, &baselines);
   if (o.loop) RunWholeLoops(o, pairings, &runs);
   if (witness) CountMissesInStalls(witness->Stop(), &runs.measured);
-  RunMachineFloors(o, po.period_ns, &baselines);
+  RunMachineFloors(o, pairings, po.period_ns, &baselines);
 
   ordered_json report = bench::MakeReport(runs.measured, baselines, setup);
   if (!runs.failed.empty()) report["failed"] = runs.failed;

@@ -281,15 +281,11 @@ void PlotLatencyHistograms(std::ostream& g, const std::vector<Measurement>& runs
   }
   // The raw-API floor of the one pairing measured (with several, each has its own: the
   // report's table gives them).
-  const auto ping_pongs = std::count_if(runs.begin(), runs.end(),
-                                        [](const Measurement& m) { return m.kind == "ping-pong"; });
-  if (ping_pongs == 1 && base.contains("raw_rtt_us")) {
-    for (const auto& m : runs) {
-      if (m.kind == "ping-pong" && base["raw_rtt_us"].contains(m.pairing) &&
-          base["raw_rtt_us"][m.pairing].is_object()) {
-        Mark(g, base["raw_rtt_us"][m.pairing]["p50"], "raw-API RTT p50", "#1a7f37", true);
-      }
-    }
+  const auto is_ping_pong = [](const Measurement& m) { return m.kind == "ping-pong"; };
+  const auto one = std::find_if(runs.begin(), runs.end(), is_ping_pong);
+  if (std::count_if(runs.begin(), runs.end(), is_ping_pong) == 1 && base.contains("raw_rtt_us") &&
+      base["raw_rtt_us"].contains(one->pairing) && base["raw_rtt_us"][one->pairing].is_object()) {
+    Mark(g, base["raw_rtt_us"][one->pairing]["p50"], "raw-API RTT p50", "#1a7f37", true);
   }
   Mark(g, ordered_json(axes.period_us), "deadline", "#cc0000", true);
   PlotRuns(g, runs, "$h0_", "steps lw 2");

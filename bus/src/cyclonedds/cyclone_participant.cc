@@ -436,12 +436,12 @@ class CycloneParticipant final : public Participant {
   // The State's writer writes through a topic entity of the pooled type
   // (cyclone_pooled_type.h), so that its write allocates nothing. Only the State's: it is the
   // message over Cyclone's 128-byte start (a Command with the shipped schedule's id is ~104
-  // bytes and allocates nothing on Cyclone's own type). Commands went through it for a while:
-  // in the freeze test on a Cyclone plant the plant went back to the thawed primary in 6 runs
-  // of 20, against 0 of 10 on Cyclone's own type then. Not the type's doing: 20 more runs
-  // each (22 December) gave 2 of 20 on Cyclone's own type and 4 of 20 with the State pooled,
-  // each a later failover after a machine stall (tests/ownership_test.cc). The Commands stay
-  // on Cyclone's own type, which needs nothing more.
+  // bytes and allocates nothing on Cyclone's own type). Commands through it are not shown
+  // safe: with the freeze test counting a failover after a machine stall as one
+  // (tests/ownership_test.cc), 20 of 20 runs passed with only the State pooled, but with the
+  // Commands pooled too one Cyclone plant of 15 switched writers outside a stall and one Fast
+  // DDS plant of 15 took the primary for a foreign writer and fell (22 December). Cause not
+  // found; the Commands stay on Cyclone's own type.
   template <typename T>
   dds_entity_t WriterTopicFor() {
     if constexpr (!std::is_same_v<T, State> || Cyclone<T>::kMaxCdrBytes == 0) {

@@ -18,7 +18,6 @@ namespace riderless::bench {
 struct Baselines {
   bool ran = false;  ///< false: --no-baselines
   BaselineResult ddsperf;
-  bool ddsperf_ran = false;  ///< beside the Cyclone↔Cyclone ping-pong (not with the others)
   BaselineResult cyclictest;
   /// The raw-API round trip (bench/raw/) per pairing ("fastdds:cyclonedds", ...).
   std::map<std::string, BaselineResult> raw;

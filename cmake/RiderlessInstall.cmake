@@ -6,7 +6,8 @@
 include(GNUInstallDirs)
 
 set(RIDERLESS_DATA_DESTINATION ${CMAKE_INSTALL_DATADIR}/riderless)
-install(FILES gains/schedules/paper-prototype.json DESTINATION ${RIDERLESS_DATA_DESTINATION}/gains/schedules)
+install(FILES gains/schedules/paper-prototype.json gains/schedules/paper-gain-size.json
+  DESTINATION ${RIDERLESS_DATA_DESTINATION}/gains/schedules)
 install(FILES model/data/benchmark.json DESTINATION ${RIDERLESS_DATA_DESTINATION}/model/data)
 install(FILES plant/data/slap-gust.json plant/data/coast-2.1-1.6.csv
   DESTINATION ${RIDERLESS_DATA_DESTINATION}/plant/data)

@@ -18,6 +18,8 @@ riderless_library(riderless_gains
   SOURCES
     src/gain_schedule.cc
     src/gain_schedule_evaluator.cc
+    src/bounded_matrix.cc
+    src/segment_proof.cc
     src/schedule_check.cc
   DEPS riderless_model Eigen3::Eigen
   PRIVATE_DEPS riderless_input nlohmann_json::nlohmann_json)
@@ -68,6 +70,8 @@ riderless_test(riderless_gains_test
     src/sdp_solver_test.cc
     src/lmi_synthesis_test.cc
     src/schedule_check_test.cc
+    src/bounded_matrix_test.cc
+    src/segment_proof_test.cc
     src/paper_schedule_test.cc
   DEPS riderless_gains_synth nlohmann_json::nlohmann_json
   LABELS gains)

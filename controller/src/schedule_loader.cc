@@ -58,6 +58,15 @@ LoadResult ScheduleLoader::Load(std::string_view document, const std::string& so
                     " (run riderless-gains check)");
     }
   }
+  // ... and every segment inside it must be proved, not only sampled (issue 30).
+  for (const auto& sp : check.proof.segments) {
+    if (!sp.proved && sp.v_hi > lo && sp.v_lo < hi) {
+      return reject("design conditions not proved between the grid points on segment " +
+                    std::to_string(sp.segment) + " " + gains::FormatRanges({{sp.v_lo, sp.v_hi}}) +
+                    " (" + sp.failed + "), inside its certified range " +
+                    gains::FormatRanges({{lo, hi}}) + " (run riderless-gains check)");
+    }
+  }
   try {
     r.schedule = std::make_unique<ActiveSchedule>(s, s.design.actuator_limit);
   } catch (const std::exception& e) {

@@ -39,7 +39,7 @@ using Json = nlohmann::ordered_json;
 std::string Describe(const Json& j) { return input::Describe(j); }
 
 // The shape a schedule may have (gains/README.md, "Limits"). The format itself needs depth 4
-// (document → Y → a matrix → a row) and 20 design keys; the paper's grid is 101 speeds in
+// (document → Y → a matrix → a row) and 21 design keys; the paper's grid is 101 speeds in
 // 66 KB, so 1024 speeds (about 680 KB) fit in 1 MiB with room for indentation and words.
 constexpr input::JsonLimits kLimits{.max_bytes = kMaxGainScheduleBytes,
                                     .max_depth = 8,
@@ -233,6 +233,7 @@ Json ToJsonUnchecked(const GainSchedule& s) {
                  {"y_max", d.y_max},
                  {"trace_weight", d.trace_weight},
                  {"two_sided_rate", d.two_sided_rate},
+                 {"segment_conditions", d.segment_conditions},
                  {"decay_rate", d.decay_rate},
                  {"state_scale", d.state_scale},
                  {"objective", d.objective},
@@ -375,6 +376,11 @@ DesignParameters ReadDesign(const Reader& r, const Json& d) {
     const Json& t = r.Member(d, "design", "two_sided_rate");
     if (!t.is_boolean()) Fail(source, "design.two_sided_rate", "found " + Describe(t), "true or false");
     p.two_sided_rate = t.get<bool>();
+  }
+  if (d.contains("segment_conditions")) {  // written since issue 30; absent: grid points only
+    const Json& t = d["segment_conditions"];
+    if (!t.is_boolean()) Fail(source, "design.segment_conditions", "found " + Describe(t), "true or false");
+    p.segment_conditions = t.get<bool>();
   }
   p.decay_rate = r.Number(r.Member(d, "design", "decay_rate"), "design.decay_rate");
   if (p.decay_rate < 0) Fail(source, "design.decay_rate", "found a negative number", "a number >= 0");

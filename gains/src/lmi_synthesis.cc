@@ -184,6 +184,57 @@ std::pair<double, double> WeakestControl(const model::LpvModel& model, double lo
   throw SolverFailure(os.str());
 }
 
+// The objective: the speed-average (trapezoid weights) of t_j + μ·tr(Ỹ_j).
+void SetObjective(const std::vector<double>& speeds, const SynthesisOptions& o, LmiProblem* p) {
+  const int n = static_cast<int>(speeds.size());
+  const double span = speeds.back() - speeds.front();
+  for (int j = 0; j < n; ++j) {
+    const double left = j > 0 ? speeds[j] - speeds[j - 1] : 0.0;
+    const double right = j + 1 < n ? speeds[j + 1] - speeds[j] : 0.0;
+    const double w = 0.5 * (left + right) / span;
+    p->sdp.SetObjective(p->t_var[j], w);
+    if (o.trace_weight > 0) {
+      for (int d : {0, 4, 7, 9}) p->sdp.SetObjective(p->y_first[j] + d, w * o.trace_weight);
+    }
+  }
+}
+
+// The blossom of A(v) = A0 + A1 v + A2 v² at (a, b): the middle Bernstein coefficient of A
+// on [a, b].
+MatrixXd BlossomA(const model::LpvModel& model, double a, double b) {
+  return model.A0() + model.A1() * (0.5 * (a + b)) + model.A2() * (a * b);
+}
+
+// One segment's data for its interior Bernstein coefficients: Ã at both ends and its
+// blossom, B̃, and the unknowns Ỹ, K̃̄ at both ends with the segment's slope of Ỹ.
+struct SegmentLmi {
+  MatrixXd a0, am, a1, b;
+  const AffineMatrix &y0, &y1, &k0, &k1, &slope;
+};
+
+// (8), (9), (10) for the coefficients k = 1, 2 of the segment's cubic (lmi_synthesis.h).
+template <typename Add>
+void AddInteriorCoefficients(const SegmentLmi& g, const SynthesisOptions& o, double r, Add add) {
+  const double s = std::sqrt(1.0 - o.zeta * o.zeta), c = o.zeta, third = 1.0 / 3.0;
+  const MatrixXd i4 = MatrixXd::Identity(4, 4), i8 = MatrixXd::Identity(8, 8);
+  const AffineMatrix m1 = (g.am * g.y0 * 2.0 + g.a0 * g.y1 + g.b * (g.k0 * 2.0 + g.k1)) * third;
+  const AffineMatrix m2 = (g.a1 * g.y0 + g.am * g.y1 * 2.0 + g.b * (g.k0 + g.k1 * 2.0)) * third;
+  const AffineMatrix y1 = (g.y0 * 2.0 + g.y1) * third;
+  const AffineMatrix y2 = (g.y0 + g.y1 * 2.0) * third;
+  for (const auto& [m, y] : {std::pair{m1, y1}, std::pair{m2, y2}}) {
+    const AffineMatrix mt = m.transpose();
+    const AffineMatrix l = m + mt;
+    const AffineMatrix decay = y * (2.0 * o.decay_rate) + AffineMatrix::Constant(o.margin * i4);
+    add(l + g.slope * o.rho + decay, -1, LmiFamily::kRate);
+    if (o.rho > 0) add(l - g.slope * o.rho + decay, -1, LmiFamily::kRate);
+    add(AffineMatrix::Blocks(y * -r, m, mt, y * -r) + AffineMatrix::Constant(o.margin * i8), -1,
+        LmiFamily::kDisk);
+    add(AffineMatrix::Blocks(l * s, (m - mt) * c, (mt - m) * c, l * s) +
+            AffineMatrix::Constant(o.margin * i8),
+        -1, LmiFamily::kSector);
+  }
+}
+
 }  // namespace
 
 double PaperDiskRadius(double omega_n, double zeta) { return omega_n / std::sqrt(1.0 - zeta * zeta); }
@@ -238,16 +289,7 @@ LmiProblem BuildLmiProblem(const model::LpvModel& model, const std::vector<doubl
     y.push_back(SymmetricVariable(p.y_first.back()));
     kbar.push_back(RowVariable(p.kbar_first.back()));
   }
-  const double span = speeds.back() - speeds.front();
-  for (int j = 0; j < n; ++j) {
-    const double left = j > 0 ? speeds[j] - speeds[j - 1] : 0.0;
-    const double right = j + 1 < n ? speeds[j + 1] - speeds[j] : 0.0;
-    const double w = 0.5 * (left + right) / span;
-    p.sdp.SetObjective(p.t_var[j], w);
-    if (o.trace_weight > 0) {
-      for (int d : {0, 4, 7, 9}) p.sdp.SetObjective(p.y_first[j] + d, w * o.trace_weight);
-    }
-  }
+  SetObjective(speeds, o, &p);
 
   const MatrixXd i4 = MatrixXd::Identity(4, 4);
   const MatrixXd i8 = MatrixXd::Identity(8, 8);
@@ -291,6 +333,13 @@ LmiProblem BuildLmiProblem(const model::LpvModel& model, const std::vector<doubl
       const AffineMatrix decay = y[j] * (2.0 * o.decay_rate) + margin4;
       add(l_of[j] + slope * o.rho + decay, -1, LmiFamily::kRate);
       if (o.rho > 0) add(l_of[j] - slope * o.rho + decay, -1, LmiFamily::kRate);
+    }
+    if (o.segment_conditions) {
+      AddInteriorCoefficients(SegmentLmi{t_inv * model.A(speeds[seg]) * t_mat,
+                                         t_inv * BlossomA(model, speeds[seg], speeds[seg + 1]) * t_mat,
+                                         t_inv * model.A(speeds[seg + 1]) * t_mat, b, y[seg],
+                                         y[seg + 1], kbar[seg], kbar[seg + 1], slope},
+                              o, r, add);
     }
   }
   return p;
@@ -389,6 +438,7 @@ void RecordDesign(const SynthesisOptions& o, double radius, const SdpSolver& sol
   d->trace_weight = o.trace_weight;
   d->decay_rate = o.decay_rate;
   d->two_sided_rate = o.two_sided_rate;
+  d->segment_conditions = o.segment_conditions;
   d->objective =
       "minimise the speed-average of t + trace_weight * tr(Y~), t >= K Y K^T, Y~ >= I "
       "(Y~: Y of the scaled state)";

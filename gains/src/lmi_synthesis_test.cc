@@ -23,7 +23,9 @@ TEST(LmiSynthesisTest, PaperDiskRadius) {
 
 TEST(LmiSynthesisTest, ProblemSize) {
   const std::vector<double> speeds{1.0, 1.5, 2.0};
-  const LmiProblem p = BuildLmiProblem(model::PaperPrototype(), speeds, SmallDesign());
+  SynthesisOptions grid_only = SmallDesign();
+  grid_only.segment_conditions = false;
+  const LmiProblem p = BuildLmiProblem(model::PaperPrototype(), speeds, grid_only);
   EXPECT_EQ(p.sdp.num_variables(), 3 * 15);
   // Per point: positivity, disk, sector, objective (no y-bound by default), and 2 rate
   // blocks per adjacent segment (2 at the ends, 4 inside).
@@ -31,7 +33,15 @@ TEST(LmiSynthesisTest, ProblemSize) {
   int rate = 0;
   for (LmiFamily f : p.block_family) rate += f == LmiFamily::kRate;
   EXPECT_EQ(rate, 8);
-  SynthesisOptions o = SmallDesign();
+  // With the segment conditions (the default), per segment and interior Bernstein
+  // coefficient (2 of them): rate ±, disk, sector.
+  const LmiProblem whole = BuildLmiProblem(model::PaperPrototype(), speeds, SmallDesign());
+  EXPECT_EQ(whole.sdp.num_variables(), 3 * 15);
+  EXPECT_EQ(whole.sdp.num_blocks(), p.sdp.num_blocks() + 2 * 2 * 4);
+  int sector = 0;
+  for (LmiFamily f : whole.block_family) sector += f == LmiFamily::kSector;
+  EXPECT_EQ(sector, 3 + 2 * 2);
+  SynthesisOptions o = grid_only;
   o.y_max = 1e4;
   o.two_sided_rate = false;  // the paper's forward differences (+ backward at the last point)
   const LmiProblem q = BuildLmiProblem(model::PaperPrototype(), speeds, o);
@@ -49,11 +59,33 @@ TEST(LmiSynthesisTest, SmallGridIsFeasibleAndTheCheckPasses) {
   EXPECT_LE(r.check.max_abs_lambda, 25.0 * (1 + 1e-6));
   EXPECT_LT(r.check.max_real_part, 0.0);
   EXPECT_TRUE(r.check.rate_ok);
+  EXPECT_TRUE(r.check.proof.proved);  // the segment conditions make it provable
+  EXPECT_TRUE(s.design.segment_conditions);
   EXPECT_EQ(s.design.disk_radius, 25.0);
   EXPECT_EQ(s.schedule_id, ComputeScheduleId(s));
   // The schedule survives its own file format.
   const GainSchedule back = ParseGainSchedule(SerializeGainSchedule(s), "mem");
   EXPECT_EQ(back.K.size(), s.K.size());
+}
+
+TEST(LmiSynthesisTest, RefinesTheSegmentsTheProofCannotProve) {
+  // With the LMIs at the grid points only, the first round's check passes on the fine grid
+  // but the proof fails between the grid points: those segments are halved for the next.
+  SynthesisOptions o = SmallDesign();
+  o.segment_conditions = false;
+  o.max_refinements = 1;
+  const SynthesisResult r = Synthesize(model::PaperPrototype(), o);
+  ASSERT_EQ(r.solves.size(), 2u);
+  EXPECT_EQ(r.solves[0].grid_points, 11);
+  EXPECT_GT(r.solves[1].grid_points, 11);
+  EXPECT_FALSE(r.schedule.design.segment_conditions);
+  // What is certified is what is proved.
+  for (const SegmentProof& sp : r.check.proof.segments) {
+    if (!sp.proved) {
+      EXPECT_TRUE(sp.v_hi <= r.schedule.certified_range[0] || sp.v_lo >= r.schedule.certified_range[1])
+          << sp.segment;
+    }
+  }
 }
 
 TEST(LmiSynthesisTest, InfeasibleSettingsNameTheConstraintFamily) {

@@ -81,6 +81,7 @@ struct CheckContext {
   const CheckOptions& o;
   Vector4 b;
   Vector4 x0;
+  const ProofReport& proof;  // no segments when the check runs without the proof
 };
 
 // Maxima over the fine grid of x0ᵀY(v)⁻¹x0 and K(v)Y(v)K(v)ᵀ: the Lyapunov torque bound's factors.
@@ -186,6 +187,11 @@ SpeedSample SampleAt(const CheckContext& c, double v, const std::vector<int>& se
   s.rate_max_eig = RateMaxEig(c.schedule, l, llt, segments);
   s.rate_ok = s.rate_max_eig < 0.0;
 
+  if (!c.proof.segments.empty()) {
+    s.proved = std::any_of(segments.begin(), segments.end(),
+                           [&](int j) { return c.proof.segments[j].proved; });
+  }
+
   const model::ControllabilityReport ctrl = model::Controllability(c.model, v);
   s.worst_unstable_pbh = ctrl.worst_unstable_pbh;
 
@@ -266,8 +272,23 @@ void AssembleVerdict(const CheckOptions& o, const LyapunovMaxima& maxima, CheckR
   rep->weak_control = Merge(
       rep->samples, [](const SpeedSample& s, double t) { return s.worst_unstable_pbh < t; },
       o.pbh_threshold);
-  const auto passing =
-      Merge(rep->samples, [](const SpeedSample& s, double) { return s.passed(); }, 0.0);
+  // Unproved segments: failing, and outside the certified range.
+  for (const SegmentProof& sp : rep->proof.segments) {
+    if (sp.proved) continue;
+    rep->failing_segments.push_back(sp.segment);
+    if (!rep->unproved.empty() && rep->unproved.back().second == sp.v_lo) {
+      rep->unproved.back().second = sp.v_hi;
+    } else {
+      rep->unproved.push_back({sp.v_lo, sp.v_hi});
+    }
+  }
+  std::sort(rep->failing_segments.begin(), rep->failing_segments.end());
+  rep->failing_segments.erase(
+      std::unique(rep->failing_segments.begin(), rep->failing_segments.end()),
+      rep->failing_segments.end());
+  rep->passed = rep->passed && (!o.prove || rep->proof.proved);
+  const auto passing = Merge(
+      rep->samples, [](const SpeedSample& s, double) { return s.passed() && s.proved; }, 0.0);
   rep->certified = {kNaN, kNaN};
   double best = -1.0;
   for (const SpeedRange& r : passing) {
@@ -328,9 +349,10 @@ CheckReport CheckSchedule(const GainSchedule& schedule, const model::LpvModel& m
                           const CheckOptions& o) {
   ValidateOptions(o);
   const GainScheduleEvaluator eval(schedule);
-  const CheckContext c{schedule, model, eval, o, model.B(),
-                       Vector4(o.phi0_deg * kPi / 180.0, 0.0, 0.0, 0.0)};
   CheckReport rep = StartReport(schedule, o);
+  if (o.prove) rep.proof = ProveSchedule(schedule, model, o.proof);
+  const CheckContext c{schedule, model, eval, o, model.B(),
+                       Vector4(o.phi0_deg * kPi / 180.0, 0.0, 0.0, 0.0), rep.proof};
   const LyapunovMaxima maxima = SweepFineGrid(c, &rep);
   AssembleVerdict(o, maxima, &rep);
   RefineWeakestControl(model, o, &rep);
@@ -348,6 +370,44 @@ std::string FormatRanges(const std::vector<SpeedRange>& ranges) {
   os << " m/s";
   return os.str();
 }
+
+namespace {
+
+// The proof's lines of the summary: how many segments, the worst margin of each condition,
+// the time, and each unproved segment with the condition that failed and where.
+void FormatProof(const CheckReport& r, std::ostream& os) {
+  const ProofReport& p = r.proof;
+  if (p.segments.empty()) {
+    os << "  proof between grid points  not run\n";
+    return;
+  }
+  os << "  proof between grid points  " << p.segments.size() - p.unproved_segments << " of "
+     << p.segments.size() << " segments proved for every v (Bernstein coefficients, "
+     << p.refined_segments << " needing halving; " << std::setprecision(3)
+     << p.time.wall_s * 1e3 << " ms)\n";
+  if (p.unproved_segments < static_cast<int>(p.segments.size())) {
+    os << "                        worst proved margins (1/s, < 0 holds):";
+    for (int c = 1; c < kProofConditions; ++c) {
+      os << (c > 1 ? "," : "") << " " << ToString(static_cast<ProofCondition>(c)) << " "
+         << std::setprecision(4) << p.worst_margins[c];
+    }
+    os << " (decay rate " << p.decay_rate << " 1/s in (8))\n";
+  }
+  int shown = 0;
+  for (const SegmentProof& sp : p.segments) {
+    if (sp.proved) continue;
+    if (++shown > 5) {
+      os << "                        ... " << p.unproved_segments - 5 << " more unproved\n";
+      break;
+    }
+    os << "  NOT PROVED            segment " << sp.segment << " " << FormatRanges({{sp.v_lo, sp.v_hi}})
+       << ": " << sp.failed << " not proved on [" << std::setprecision(6) << sp.failed_lo << ", "
+       << sp.failed_hi << "] m/s (largest eigenvalue there " << std::setprecision(3)
+       << sp.failed_estimate << " 1/s)\n";
+  }
+}
+
+}  // namespace
 
 std::string FormatCheckReport(const CheckReport& r, bool per_speed) {
   std::ostringstream os;
@@ -376,7 +436,9 @@ std::string FormatCheckReport(const CheckReport& r, bool per_speed) {
      << r.min_unstable_pbh << " at v = " << r.min_unstable_pbh_v
      << " m/s; steering loses control of an unstable mode at: " << FormatRanges(r.weak_control)
      << "\n";
-  os << "  inside design region  " << (r.passed ? "yes, at every checked speed" : "NO")
+  FormatProof(r, os);
+  os << std::setprecision(4);
+  os << "  inside design region  " << (r.failing.empty() ? "yes, at every checked speed" : "NO")
      << "\n  failing speeds        " << FormatRanges(r.failing) << "\n";
   if (std::isnan(r.certified.first)) {
     os << "  certified range       none\n";

@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include "riderless/gains/gain_schedule_evaluator.h"
 #include "riderless/gains/lmi_synthesis.h"
 #include "test_schedules.h"
+
+#include <Eigen/Eigenvalues>
 
 namespace riderless::gains {
 namespace {
@@ -71,6 +74,68 @@ TEST(ScheduleCheckTest, ReportsWhereSteeringLosesControl) {
   EXPECT_LT(r.min_unstable_pbh, 1e-3);
   EXPECT_NEAR(r.min_unstable_pbh_v, 0.034, 0.001);
   EXPECT_LT(r.min_unstable_pbh, 1e-5);
+}
+
+// The worst damping of A(v) + B·K(v) over v.
+double MinDamping(const GainSchedule& s, double v) {
+  const GainScheduleEvaluator e(s);
+  const Eigen::EigenSolver<Matrix4> es(s.model.A(v) + s.model.B() * e.Evaluate(v).K, false);
+  double z = 1.0;
+  for (int i = 0; i < 4; ++i) z = std::min(z, -es.eigenvalues()(i).real() / std::abs(es.eigenvalues()(i)));
+  return z;
+}
+
+TEST(ScheduleCheckTest, RefusesAScheduleThatPassesTheFineGridButFailsBetweenItsSamples) {
+  // Through the file format, as `riderless-gains check` and the controller would see it.
+  const GainSchedule s = ParseGainSchedule(SerializeGainSchedule(testing::BetweenSamplesTrap()), "trap");
+  // The fine grid sees nothing wrong: every sample inside the region, (8) everywhere.
+  CheckOptions sampled_only;
+  sampled_only.prove = false;
+  const CheckReport sampled = CheckSchedule(s, s.model, sampled_only);
+  EXPECT_TRUE(sampled.passed) << FormatCheckReport(sampled, true);
+  EXPECT_GE(sampled.worst_damping, 0.64);
+  // Yet between its first two samples (2.000 and 2.005 m/s) the poles leave the sector.
+  double worst = 1.0;
+  for (int k = 0; k <= 120; ++k) worst = std::min(worst, MinDamping(s, 2.0 + 0.005 * std::pow(10.0, -k / 20.0)));
+  EXPECT_LT(worst, 0.3);
+  // The proof refuses it and names the segment and the condition.
+  const CheckReport r = CheckSchedule(s, s.model);
+  EXPECT_FALSE(r.passed);
+  EXPECT_TRUE(r.failing.empty());  // the samples still pass
+  ASSERT_EQ(r.proof.segments.size(), 1u);
+  EXPECT_FALSE(r.proof.proved);
+  EXPECT_EQ(r.proof.segments[0].failed, "sector (10)");
+  // Its Y fails (10) on the segment: Y_A and Y_B are Lyapunov matrices of their closed loops
+  // but not sector certificates (were both, every mixture of the two would be one too, and
+  // the poles could not leave the sector). The fine check looks at poles, not at Y.
+  EXPECT_GE(r.proof.segments[0].failed_lo, 2.0);
+  EXPECT_LE(r.proof.segments[0].failed_hi, 2.05);
+  EXPECT_GT(r.proof.segments[0].failed_estimate, 0.0);
+  ASSERT_EQ(r.unproved.size(), 1u);
+  EXPECT_EQ(r.unproved[0], SpeedRange(2.0, 2.05));
+  EXPECT_EQ(r.failing_segments, std::vector<int>{0});
+  EXPECT_TRUE(std::isnan(r.certified.first));
+  const std::string text = FormatCheckReport(r);
+  EXPECT_NE(text.find("NOT PROVED            segment 0 [2.000, 2.050] m/s: sector (10)"), std::string::npos)
+      << text;
+}
+
+TEST(ScheduleCheckTest, CertifiesOnlyTheProvedSegments) {
+  // A designed schedule with one segment's end replaced by the trap's: the segments either
+  // side of it lose their proof, the certified range stops before them.
+  GainSchedule s = Designed().schedule;
+  const CheckReport good = CheckSchedule(s, s.model);
+  ASSERT_TRUE(good.passed) << FormatCheckReport(good);
+  EXPECT_TRUE(good.proof.proved);
+  EXPECT_EQ(good.proof.segments.size(), s.speeds.size() - 1);
+  s.Y.back() *= 1e-6;  // K unchanged, but Y falls a millionfold across the last segment
+  s.Kbar.back() *= 1e-6;
+  const CheckReport r = CheckSchedule(s, s.model);
+  EXPECT_FALSE(r.passed);
+  ASSERT_FALSE(r.unproved.empty());
+  EXPECT_EQ(r.unproved.back().second, s.speeds.back());
+  EXPECT_EQ(r.certified.first, s.speeds.front());
+  EXPECT_LE(r.certified.second, r.unproved.front().first);
 }
 
 TEST(ScheduleCheckTest, RejectsACoarseCheck) {

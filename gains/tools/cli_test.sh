@@ -39,6 +39,16 @@ done
 expect 0 "check the small design" -- "$bin/riderless-gains" check "$tmp/ok.json"
 expect 0 "show" -- "$bin/riderless-gains" show "$tmp/ok.json"
 expect 0 "check the shipped schedule" -- "$bin/riderless-gains" check "$schedules/paper-prototype.json"
+expect 0 "check the shipped paper-sized schedule" -- "$bin/riderless-gains" check "$schedules/paper-gain-size.json"
+# Issue 30: the proof between the grid points, in --json; a design with its LMIs at the grid
+# points only is written (exit 3: certified on part of the range) and refused by the check,
+# the unproved segments named.
+expect 0 "check --json with the proof" -- "$bin/riderless-gains" check "$schedules/paper-prototype.json" --json
+grep -q '"proof":{"proved":true' "$tmp/out" || { echo "FAIL: check --json has no proved proof"; fail=1; }
+expect 3 "a grid-points-only design" -- "$bin/riderless-synth" --v-min 1.5 --v-max 2.5 --grid 10 \
+  --grid-points-only --max-refinements 0 --quiet --out "$tmp/grid.json"
+expect 1 "check the grid-points-only design" -- "$bin/riderless-gains" check "$tmp/grid.json"
+grep -q "NOT PROVED            segment" "$tmp/out" || { echo "FAIL: no unproved segment named"; cat "$tmp/out"; fail=1; }
 head -c 300 "$tmp/ok.json" >"$tmp/truncated.json"
 expect 2 "check a truncated file" -- "$bin/riderless-gains" check "$tmp/truncated.json"
 grep -q "truncated" "$tmp/err" || { echo "FAIL: truncation not reported"; fail=1; }

@@ -1,6 +1,6 @@
 // riderless-gains: look at, check and push gain schedule files.
 //   riderless-gains push FILE [bus options] [--bicycle-id N]    send it to the controllers (gains_push.cc)
-//   riderless-gains check FILE [--model SPEC] [--phi0-deg D] [--json]   exit 0 only if certified everywhere
+//   riderless-gains check FILE [--model SPEC] [--phi0-deg D] [--json]   exit 0 only if certified and proved everywhere
 //   riderless-gains show FILE [--plot FILE.png|svg] [--json]            a readable table, a picture
 // Each subcommand is one Add*Command function below, so more (e.g. `push`) slot in the same
 // way. Exit codes: 0 ok; 1 the check fails; 2 bad options or a rejected file.
@@ -41,6 +41,40 @@ ordered_json Ranges(const std::vector<gains::SpeedRange>& ranges) {
 
 ordered_json Gains(const gains::RowVector4& k) { return {k(0), k(1), k(2), k(3)}; }
 
+// check --json's "proof": what was proved between the grid points, segment by segment.
+ordered_json ProofJson(const gains::CheckReport& r) {
+  const gains::ProofReport& p = r.proof;
+  auto margins = [](const std::array<double, gains::kProofConditions>& m) {
+    ordered_json out = ordered_json::object();
+    for (int c = 0; c < gains::kProofConditions; ++c) {
+      out[gains::Key(static_cast<gains::ProofCondition>(c))] = m[c];  // NaN: null
+    }
+    return out;
+  };
+  ordered_json segments = ordered_json::array();
+  for (const auto& sp : p.segments) {
+    ordered_json j = {{"segment", sp.segment}, {"v", {sp.v_lo, sp.v_hi}}, {"proved", sp.proved},
+                      {"margin", sp.margin}, {"margins", margins(sp.margins)}, {"pieces", sp.pieces}};
+    if (!sp.proved) {
+      j["failed"] = sp.failed;
+      j["failed_on"] = {sp.failed_lo, sp.failed_hi};
+      j["failed_estimate"] = sp.failed_estimate;
+    }
+    segments.push_back(std::move(j));
+  }
+  return {{"proved", p.proved},
+          {"method", p.method},
+          {"against", {{"rho", p.rho}, {"decay_rate", p.decay_rate}, {"zeta", p.zeta},
+                       {"disk_radius", p.disk_radius}}},
+          {"segments_proved", static_cast<int>(p.segments.size()) - p.unproved_segments},
+          {"segments_refined", p.refined_segments},
+          {"unproved", Ranges(r.unproved)},
+          {"worst_margin", {{"value", p.worst_margin}, {"segment", p.worst_segment}}},
+          {"worst_margins", margins(p.worst_margins)},
+          {"time_ms", {{"wall", p.time.wall_s * 1e3}, {"cpu", p.time.cpu_s * 1e3}}},
+          {"segments", segments}};
+}
+
 // check --json: the report's figures (the per-speed samples only where they fail).
 ordered_json CheckJson(const std::string& file, const gains::GainSchedule& s, const gains::CheckReport& r) {
   ordered_json failing = ordered_json::array();
@@ -67,11 +101,13 @@ ordered_json CheckJson(const std::string& file, const gains::GainSchedule& s, co
             {"lyapunov_bound", r.lyapunov_torque_bound}, {"actuator_limit", r.actuator_limit},
             {"within_limit", Ranges(r.torque_within_limit)}}},
           {"weak_control", Ranges(r.weak_control)},
-          {"failing_samples", failing}};
+          {"failing_samples", failing},
+          {"proof", ProofJson(r)}};
 }
 
 void AddCheckCommand(CLI::App& app, Action* action) {
-  auto* cmd = app.add_subcommand("check", "check a schedule's closed loop on a 10x finer grid");
+  auto* cmd = app.add_subcommand(
+      "check", "check a schedule's closed loop on a 10x finer grid, and prove its design conditions between the grid points");
   struct Args {
     std::string file, model;
     gains::CheckOptions options;
@@ -90,7 +126,7 @@ void AddCheckCommand(CLI::App& app, Action* action) {
       ->capture_default_str();
   cmd->add_flag("--per-speed", args->per_speed, "list every failing fine speed");
   cmd->add_flag("--json", args->json, "print the check as one JSON object instead of text");
-  cmd->footer("Exit status: 0 certified on the whole range; 1 the check fails somewhere; 2 usage or a rejected file.");
+  cmd->footer("Exit status: 0 inside the region at every fine speed and proved on every segment; 1 the check or the proof fails somewhere; 2 usage or a rejected file.");
   cmd->callback([args, action] {
     *action = [args]() -> int {
       gains::GainSchedule s;
@@ -126,10 +162,16 @@ void AddCheckCommand(CLI::App& app, Action* action) {
                 << s.certified_range[0] << ", " << s.certified_range[1] << "] m/s\n";
       std::cout << gains::FormatCheckReport(r, args->per_speed);
       if (r.passed) {
-        std::cout << "PASS: the whole range is inside the design region\n";
+        std::cout << "PASS: the whole range is inside the design region, proved on every segment\n";
         return 0;
       }
-      std::cout << "FAIL: outside the design region at " << gains::FormatRanges(r.failing) << "\n";
+      if (!r.failing.empty()) {
+        std::cout << "FAIL: outside the design region at " << gains::FormatRanges(r.failing) << "\n";
+      }
+      if (!r.unproved.empty()) {
+        std::cout << "FAIL: not proved between the grid points on " << gains::FormatRanges(r.unproved)
+                  << " (the NOT PROVED lines name each segment and the condition)\n";
+      }
       return 1;
     };
   });

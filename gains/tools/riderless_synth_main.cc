@@ -92,6 +92,7 @@ struct CommandLine {
   double disk_radius = 0.0;
   bool quiet = false;
   bool one_sided = false;
+  bool grid_points_only = false;
   bool json = false;
 };
 
@@ -131,6 +132,9 @@ void DeclareOptions(CLI::App& app, CommandLine* c) {
       ->capture_default_str();
   app.add_flag("--one-sided-rate", c->one_sided,
                "impose (8) with forward differences only, as the paper (cheaper)");
+  app.add_flag("--grid-points-only", c->grid_points_only,
+               "impose (8)-(10) at the grid points only, as the paper (not on each segment's "
+               "Bernstein coefficients; the segment proof then usually fails between them)");
   app.add_option("--state-scale", o.state_scale,
                  "s of the scaled state [phi, delta, phidot/s, deltadot/s] of the LMIs, 1/s")
       ->capture_default_str();
@@ -216,6 +220,7 @@ int main(int argc, char** argv) {
   riderless::process::ParseOrExit(app, argc, argv);
   if (app.count("--disk-radius")) c.o.disk_radius = c.disk_radius;
   c.o.two_sided_rate = !c.one_sided;
+  c.o.segment_conditions = !c.grid_points_only;
   if (!c.quiet) c.o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
 
   std::optional<model::LpvModel> bicycle;

@@ -51,6 +51,9 @@ struct DesignParameters {
   double actuator_limit = 1.5;   ///< steering-torque limit, N·m
   double decay_rate = 0.3;       ///< α of the rate family (… + 2αY ⪯ …), 1/s
   bool two_sided_rate = true;    ///< (8) imposed with backward differences too
+  /// (8)–(10) imposed on every Bernstein coefficient of each segment, not only at the grid
+  /// points, so that they hold at every speed between them (key absent in older files: false)
+  bool segment_conditions = false;
   double margin = 1e-3;          ///< ε of the strict inequalities (… ⪯ −ε·I), with Ỹ ⪰ I
   double y_max = 0.0;            ///< Ỹ ⪯ y_max·I (so cond(Ỹ) ≤ y_max); 0: no such bound
   double trace_weight = 1.0;     ///< μ of the objective's trace term

@@ -20,6 +20,13 @@
 ///   sector (10)      [[sL_j, c(M_j − M_jᵀ)], [c(M_jᵀ − M_j), sL_j]] ⪯ −εI,
 ///                    s = √(1 − ζ²), c = ζ                    (damping ≥ ζ)
 ///   objective        [[t_j, K̄_j], [K̄_jᵀ, Y_j]] ⪰ 0  ⇔  K_j Y_j K_jᵀ ≤ t_j
+/// and, with segment_conditions, per segment [v_j, v_j+1]: (8), (9), (10) for the interior
+/// Bernstein coefficients k = 1, 2 of the cubic M(t) = A(v(t))Y(t) + B K̄(t), t ∈ [0, 1]:
+///   M_1 = (2 A_m Y_j + A_j Y_j+1)/3 + B (2K̄_j + K̄_j+1)/3, Y_1 = (2Y_j + Y_j+1)/3,
+///   M_2 = (A_j+1 Y_j + 2 A_m Y_j+1)/3 + B (K̄_j + 2K̄_j+1)/3, Y_2 = (Y_j + 2Y_j+1)/3,
+/// A_m = A0 + A1 (v_j + v_j+1)/2 + A2 v_j v_j+1 (the blossom of A). With the grid-point
+/// LMIs (k = 0, 3) every coefficient of each condition is ⪯ −εI, which makes the condition
+/// hold on the whole segment (the Bernstein basis is non-negative and sums to one).
 /// Objective: minimise the speed-average of t_j (trapezoid weights). K Y Kᵀ is the largest
 /// u² over the ellipsoid {x: xᵀY⁻¹x ≤ 1}, which contains the unit ball since Y ⪰ I; so this
 /// minimises a bound on |K|² and on the torque, and keeps Y small: gains no larger than
@@ -66,6 +73,10 @@ struct SynthesisOptions {
   double y_max = 0.0;  ///< 0: no y-bound block
   /// Impose (8) with the backward difference too at interior points (see the file comment).
   bool two_sided_rate = true;
+  /// Impose (8)–(10) on the two interior Bernstein coefficients of every segment too (the
+  /// end coefficients are the grid-point LMIs), so that they hold at every speed between
+  /// the grid points and the segment proof (segment_proof.h) can show it.
+  bool segment_conditions = true;
   /// μ: the objective is the speed-average of t_j + μ·tr(Ỹ_j). The trace term keeps the
   /// optimal set bounded (Y directions K does not see would otherwise be free), which the
   /// interior-point solvers need to converge.

@@ -3,8 +3,10 @@
 /// @file
 /// The closed-loop check of a gain schedule: A(v) + B·K(v) on a grid at least ten times
 /// finer than the design grid, with K(v) from the same GainScheduleEvaluator the controller
-/// uses. riderless-gains check, riderless-synth (to refine the grid) and the controller
-/// (before accepting a new schedule) all call CheckSchedule. Not for the real-time path.
+/// uses, and the proof that the design conditions hold between those samples, on every
+/// segment (segment_proof.h). riderless-gains check, riderless-synth (to refine the grid) and
+/// the controller (before accepting a new schedule) all call CheckSchedule. Not for the
+/// real-time path.
 
 #include <array>
 #include <string>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "riderless/gains/gain_schedule.h"
+#include "riderless/gains/segment_proof.h"
 #include "riderless/model/lpv_model.h"
 
 namespace riderless::gains {
@@ -32,6 +35,11 @@ struct CheckOptions {
   /// A mode is reported as losing steering control where the scaled PBH measure of an
   /// unstable open-loop mode (model::ModeControllability::pbh) falls below this.
   double pbh_threshold = 1e-3;
+  /// Prove the design conditions on every segment (segment_proof.h). Off: the sampled
+  /// check alone, as before issue 30 (for comparisons; nothing that accepts a schedule
+  /// turns it off).
+  bool prove = true;
+  ProofOptions proof;
 };
 
 /// The closed loop at one fine speed.
@@ -49,6 +57,9 @@ struct SpeedSample {
   double initial_torque = 0.0;      ///< |K(v)·x0|, N·m
   bool in_region = false;           ///< poles inside the disk ∩ sector
   bool rate_ok = false;             ///< the rate condition (8) holds here
+  /// The segment holding v is proved (at a grid point: one of the two); true when the
+  /// check runs without the proof.
+  bool proved = true;
   bool passed() const { return in_region && rate_ok; }
 };
 
@@ -56,7 +67,8 @@ struct SpeedSample {
 using SpeedRange = std::pair<double, double>;
 
 struct CheckReport {
-  /// The whole grid range is inside the design region and the rate condition holds.
+  /// The whole grid range is inside the design region and the rate condition holds at
+  /// every fine speed, and (unless CheckOptions::prove is off) every segment is proved.
   bool passed = false;
   double zeta = 0.0, disk_radius = 0.0, rho = 0.0;  ///< what was checked against
 
@@ -68,11 +80,16 @@ struct CheckReport {
 
   /// Fine speeds where the check fails, merged into ranges (empty when passed).
   std::vector<SpeedRange> failing;
-  /// Design-grid segments (index j: [v_j, v_j+1]) that contain a failing fine speed.
+  /// Design-grid segments (index j: [v_j, v_j+1]) that contain a failing fine speed, or
+  /// whose proof failed.
   std::vector<int> failing_segments;
-  /// The longest run of passing fine speeds: what the schedule may claim as certified.
-  /// {NaN, NaN} if no fine speed passes.
+  /// The longest run of passing fine speeds whose segments are proved: what the schedule
+  /// may claim as certified. {NaN, NaN} if there is none.
   SpeedRange certified{0.0, 0.0};
+  /// The proof between the grid points (empty segments when CheckOptions::prove is off),
+  /// and the segments it could not prove, merged into speed ranges.
+  ProofReport proof;
+  std::vector<SpeedRange> unproved;
 
   /// Torque for x0 = [φ0, 0, 0, 0]:
   double phi0_deg = 0.0;

@@ -6,6 +6,7 @@
 
 riderless_library(riderless_tools
   SOURCES src/verdict.cc src/run_plot.cc src/record_figures.cc src/paper_claims.cc src/report_html.cc
+    src/slap_account.cc
   DEPS riderless_plant_sim riderless_gains riderless_process nlohmann_json::nlohmann_json)
 
 file(GLOB riderless_subcommand_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_command.cc)
@@ -15,7 +16,12 @@ riderless_executable(riderless
   DEPS riderless_tools riderless_gains_plot riderless_model riderless_bus riderless_process riderless_security
     nlohmann_json::nlohmann_json CLI11::CLI11)
 
-riderless_test(riderless_tools_test SOURCES src/verdict_test.cc DEPS riderless_tools LABELS tools)
+riderless_test(riderless_tools_test SOURCES src/verdict_test.cc src/slap_account_test.cc
+  DEPS riderless_tools LABELS tools)
+if(TARGET riderless_tools_test)
+  target_compile_definitions(riderless_tools_test PRIVATE
+    RIDERLESS_GAINS_SCHEDULES="${CMAKE_SOURCE_DIR}/gains/schedules")
+endif()
 # riderless echo's JSON: every IDL field (read from idl/riderless.idl), hostile text.
 riderless_test(message_json_test SOURCES src/message_json_test.cc src/message_json.cc
   DEPS riderless_bus nlohmann_json::nlohmann_json LABELS tools)

@@ -274,14 +274,9 @@ void AssembleVerdict(const CheckOptions& o, const LyapunovMaxima& maxima, CheckR
       o.pbh_threshold);
   // Unproved segments: failing, and outside the certified range.
   for (const SegmentProof& sp : rep->proof.segments) {
-    if (sp.proved) continue;
-    rep->failing_segments.push_back(sp.segment);
-    if (!rep->unproved.empty() && rep->unproved.back().second == sp.v_lo) {
-      rep->unproved.back().second = sp.v_hi;
-    } else {
-      rep->unproved.push_back({sp.v_lo, sp.v_hi});
-    }
+    if (!sp.proved) rep->failing_segments.push_back(sp.segment);
   }
+  rep->unproved = UnprovedRanges(rep->proof);
   std::sort(rep->failing_segments.begin(), rep->failing_segments.end());
   rep->failing_segments.erase(
       std::unique(rep->failing_segments.begin(), rep->failing_segments.end()),
@@ -371,44 +366,6 @@ std::string FormatRanges(const std::vector<SpeedRange>& ranges) {
   return os.str();
 }
 
-namespace {
-
-// The proof's lines of the summary: how many segments, the worst margin of each condition,
-// the time, and each unproved segment with the condition that failed and where.
-void FormatProof(const CheckReport& r, std::ostream& os) {
-  const ProofReport& p = r.proof;
-  if (p.segments.empty()) {
-    os << "  proof between grid points  not run\n";
-    return;
-  }
-  os << "  proof between grid points  " << p.segments.size() - p.unproved_segments << " of "
-     << p.segments.size() << " segments proved for every v (Bernstein coefficients, "
-     << p.refined_segments << " needing halving; " << std::setprecision(3)
-     << p.time.wall_s * 1e3 << " ms)\n";
-  if (p.unproved_segments < static_cast<int>(p.segments.size())) {
-    os << "                        worst proved margins (1/s, < 0 holds):";
-    for (int c = 1; c < kProofConditions; ++c) {
-      os << (c > 1 ? "," : "") << " " << ToString(static_cast<ProofCondition>(c)) << " "
-         << std::setprecision(4) << p.worst_margins[c];
-    }
-    os << " (decay rate " << p.decay_rate << " 1/s in (8))\n";
-  }
-  int shown = 0;
-  for (const SegmentProof& sp : p.segments) {
-    if (sp.proved) continue;
-    if (++shown > 5) {
-      os << "                        ... " << p.unproved_segments - 5 << " more unproved\n";
-      break;
-    }
-    os << "  NOT PROVED            segment " << sp.segment << " " << FormatRanges({{sp.v_lo, sp.v_hi}})
-       << ": " << sp.failed << " not proved on [" << std::setprecision(6) << sp.failed_lo << ", "
-       << sp.failed_hi << "] m/s (largest eigenvalue there " << std::setprecision(3)
-       << sp.failed_estimate << " 1/s)\n";
-  }
-}
-
-}  // namespace
-
 std::string FormatCheckReport(const CheckReport& r, bool per_speed) {
   std::ostringstream os;
   os << std::setprecision(4);
@@ -436,7 +393,11 @@ std::string FormatCheckReport(const CheckReport& r, bool per_speed) {
      << r.min_unstable_pbh << " at v = " << r.min_unstable_pbh_v
      << " m/s; steering loses control of an unstable mode at: " << FormatRanges(r.weak_control)
      << "\n";
-  FormatProof(r, os);
+  if (r.proof.segments.empty()) {
+    os << "  proof between grid points  not run\n";
+  } else {
+    os << FormatProofReport(r.proof);
+  }
   os << std::setprecision(4);
   os << "  inside design region  " << (r.failing.empty() ? "yes, at every checked speed" : "NO")
      << "\n  failing speeds        " << FormatRanges(r.failing) << "\n";

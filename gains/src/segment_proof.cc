@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
+#include <sstream>
 #include <optional>
 #include <stdexcept>
 
@@ -391,6 +393,49 @@ ProofReport ProveSchedule(const GainSchedule& s, const model::LpvModel& model,
       "any speed history in the proved range with |dv/dt| <= rho.";
   rep.time = time.Elapsed();
   return rep;
+}
+
+std::vector<std::pair<double, double>> UnprovedRanges(const ProofReport& p) {
+  std::vector<std::pair<double, double>> out;
+  for (const SegmentProof& sp : p.segments) {
+    if (sp.proved) continue;
+    if (!out.empty() && out.back().second == sp.v_lo) {
+      out.back().second = sp.v_hi;
+    } else {
+      out.push_back({sp.v_lo, sp.v_hi});
+    }
+  }
+  return out;
+}
+
+std::string FormatProofReport(const ProofReport& p) {
+  std::ostringstream os;
+  os << "  proof between grid points  " << p.segments.size() - p.unproved_segments << " of "
+     << p.segments.size() << " segments proved for every v (Bernstein coefficients, "
+     << p.refined_segments << " needing halving; " << std::setprecision(3) << p.time.wall_s * 1e3
+     << " ms)\n";
+  if (p.unproved_segments < static_cast<int>(p.segments.size())) {
+    os << "                        worst proved margins (1/s, < 0 holds):";
+    for (int c = 1; c < kProofConditions; ++c) {
+      os << (c > 1 ? "," : "") << " " << ToString(static_cast<ProofCondition>(c)) << " "
+         << std::setprecision(4) << p.worst_margins[c];
+    }
+    os << " (decay rate " << p.decay_rate << " 1/s in (8))\n";
+  }
+  int shown = 0;
+  for (const SegmentProof& sp : p.segments) {
+    if (sp.proved) continue;
+    if (++shown > 5) {
+      os << "                        ... " << p.unproved_segments - 5 << " more unproved\n";
+      break;
+    }
+    os << std::fixed << std::setprecision(3) << "  NOT PROVED            segment " << sp.segment << " ["
+       << sp.v_lo << ", " << sp.v_hi << "] m/s: " << sp.failed << " not proved on ["
+       << std::setprecision(6) << sp.failed_lo << ", " << sp.failed_hi
+       << "] m/s (largest eigenvalue there " << std::defaultfloat << std::setprecision(3)
+       << sp.failed_estimate << " 1/s)\n";
+  }
+  return os.str();
 }
 
 }  // namespace riderless::gains

@@ -42,8 +42,7 @@ ordered_json Ranges(const std::vector<gains::SpeedRange>& ranges) {
 ordered_json Gains(const gains::RowVector4& k) { return {k(0), k(1), k(2), k(3)}; }
 
 // check --json's "proof": what was proved between the grid points, segment by segment.
-ordered_json ProofJson(const gains::CheckReport& r) {
-  const gains::ProofReport& p = r.proof;
+ordered_json ProofJson(const gains::ProofReport& p) {
   auto margins = [](const std::array<double, gains::kProofConditions>& m) {
     ordered_json out = ordered_json::object();
     for (int c = 0; c < gains::kProofConditions; ++c) {
@@ -68,7 +67,7 @@ ordered_json ProofJson(const gains::CheckReport& r) {
                        {"disk_radius", p.disk_radius}}},
           {"segments_proved", static_cast<int>(p.segments.size()) - p.unproved_segments},
           {"segments_refined", p.refined_segments},
-          {"unproved", Ranges(r.unproved)},
+          {"unproved", Ranges(gains::UnprovedRanges(p))},
           {"worst_margin", {{"value", p.worst_margin}, {"segment", p.worst_segment}}},
           {"worst_margins", margins(p.worst_margins)},
           {"time_ms", {{"wall", p.time.wall_s * 1e3}, {"cpu", p.time.cpu_s * 1e3}}},
@@ -102,7 +101,22 @@ ordered_json CheckJson(const std::string& file, const gains::GainSchedule& s, co
             {"within_limit", Ranges(r.torque_within_limit)}}},
           {"weak_control", Ranges(r.weak_control)},
           {"failing_samples", failing},
-          {"proof", ProofJson(r)}};
+          {"proof", ProofJson(r.proof)}};
+}
+
+// check --proof-only: the proof alone, as text or {"file", "schedule_id", "proof"}.
+int ProofOnly(const std::string& file, const gains::GainSchedule& s, const model::LpvModel& bicycle,
+              const gains::ProofOptions& options, bool json) {
+  const gains::ProofReport p = gains::ProveSchedule(s, bicycle, options);
+  if (json) {
+    const ordered_json j = {{"file", file}, {"schedule_id", s.schedule_id}, {"proof", ProofJson(p)}};
+    std::cout << j.dump() << std::endl;
+  } else {
+    std::cout << file << ": schedule " << s.schedule_id << ", " << s.speeds.size() - 1 << " segments\n"
+              << gains::FormatProofReport(p)
+              << (p.proved ? "PROVED on every segment\n" : "NOT PROVED on every segment\n");
+  }
+  return p.proved ? 0 : 1;
 }
 
 void AddCheckCommand(CLI::App& app, Action* action) {
@@ -113,9 +127,13 @@ void AddCheckCommand(CLI::App& app, Action* action) {
     gains::CheckOptions options;
     bool per_speed = false;
     bool json = false;
+    bool proof_only = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("FILE", args->file, "gain schedule file")->required();
+  cmd->add_flag("--proof-only", args->proof_only,
+                "only the proof between the grid points (no fine grid, no simulations): to time "
+                "it, or to check a large schedule quickly; exit 0 if every segment is proved");
   cmd->add_option("--model", args->model,
                   "check on this bicycle (paper | benchmark | FILE); default: the schedule's own");
   cmd->add_option("--phi0-deg", args->options.phi0_deg, "initial roll for the torque figures, deg")
@@ -149,6 +167,7 @@ void AddCheckCommand(CLI::App& app, Action* action) {
                     << "'; checking it on '" << bicycle.name() << "', which differs\n";
         }
       }
+      if (args->proof_only) return ProofOnly(args->file, s, bicycle, args->options.proof, args->json);
       const gains::CheckReport r = gains::CheckSchedule(s, bicycle, args->options);
       if (args->json) {
         auto j = CheckJson(args->file, s, r);

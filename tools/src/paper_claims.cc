@@ -5,6 +5,7 @@
 #include <string>
 
 #include "record_figures.h"
+#include "riderless/plant/scenario.h"
 #include "riderless/gains/gain_schedule_evaluator.h"
 
 namespace riderless::tools {
@@ -92,26 +93,41 @@ void DesignClaims(const PaperEvidence& e, std::vector<Claim>& out) {
     out.push_back(c);
   }
   {
+    const auto proved = [](const gains::CheckReport& r) {
+      return std::to_string(r.proof.segments.size() - r.proof.unproved_segments) + " of " +
+             std::to_string(r.proof.segments.size());
+    };
     Claim c{"Fig. 5, text", "the LMIs (7)–(10) are solved on the whole range, closed-loop poles in the region",
             "v ∈ [0, 5] m/s",
-            F("certified on [%.2f, %.2f] m/s; worst damping %.3f, largest |λ| %.1f rad/s", e.schedule.certified_range[0],
-              e.schedule.certified_range[1], e.check.worst_damping, e.check.max_abs_lambda),
+            F("certified on [%.2f, %.2f] m/s; worst damping %.3f, largest |λ| %.1f rad/s (least gain), ",
+              e.schedule.certified_range[0], e.schedule.certified_range[1], e.check.worst_damping,
+              e.check.max_abs_lambda) +
+                F("%.3f, %.1f rad/s (paper-sized); ", e.paper_gain_check.worst_damping,
+                  e.paper_gain_check.max_abs_lambda) +
+                "proved between the grid points on " + proved(e.check) + " and " + proved(e.paper_gain_check) +
+                " segments",
             "they cannot be solved with v = 0 in the grid: at v ≈ 0.034 m/s the steering torque "
             "loses control of the unstable capsize mode (scaled PBH measure ~1e-6), so every "
-            "solver fails; the schedule is designed and certified from 0.2 m/s, and below it "
-            "the controller clamps the speed and flags it (gains/README.md)", false};
+            "solver fails; the schedules are designed and certified from 0.2 m/s, and below it "
+            "the controller clamps the speed and flags it (gains/README.md). Between the grid "
+            "points (where the paper, and gridded LMI tools, prove nothing) the design's "
+            "conditions are proved for every speed (docs/paper-claims-proof.md)", false};
     c.agrees = e.check.passed && e.schedule.certified_range[0] <= 0.0;
     out.push_back(c);
   }
   {
-    gains::GainScheduleEvaluator k(e.schedule);
+    gains::GainScheduleEvaluator k(e.schedule), p(e.paper_gain_schedule);
     const double k21 = k.Evaluate(2.1).K(0), k16 = k.Evaluate(1.6).K(0);
+    const double p21 = p.Evaluate(2.1).K(0), p16 = p.Evaluate(1.6).K(0);
     Claim c{"Fig. 16", "k_φ over the slap run's speeds (2.1 → 1.6 m/s)", "−25 … −35 N·m/rad",
-            F("%+.1f … %+.1f N·m/rad (u = K·x)", k21, k16),
+            F("in the paper's sign (u = −K·x): least gain %.1f … %.1f, paper-sized %.1f … %.1f N·m/rad",
+              -k21, -k16, -p21, -p16),
             "sign: the paper plots u = −K·x, so all four gains flip; magnitude: the LMIs have a "
-            "large solution set and our objective picks the least-gain point (weighting tr Y "
-            "gives the paper's 26–38 N·m/rad at twice the torque)", false};
-    c.agrees = std::abs(-k21 - (-25)) < 2.5 && std::abs(-k16 - (-35)) < 3.5;
+            "large solution set; the least-gain schedule is its least-gain point, the paper-sized "
+            "one the same LMIs with the objective weighted to tr Y (trace weight 100), which "
+            "lands inside the paper's band (its k_φ rises 1.13× from 2.1 to 1.6 m/s, the "
+            "paper's 1.4×)", false};
+    c.agrees = -p21 <= -25 && -p21 >= -35 && -p16 <= -25 && -p16 >= -35;
     out.push_back(c);
   }
 }
@@ -129,21 +145,27 @@ void UnslappedRunClaims(const PaperEvidence& e, std::vector<Claim>& out) {
     c.agrees = std::abs(std::abs(phi35) - 20) < 3 && Fell(e.uncontrolled_summary);
     out.push_back(c);
   }
-  // The controlled run (Figs. 9–11).
+  // The controlled run (Figs. 9–11), under both schedules.
   if (!e.controlled.rows.empty()) {
     const double phi0 = e.controlled.rows.front().phi / kDeg;
     const double phi10 = RowAt(e.controlled, 10.0).phi / kDeg;
+    const bool both = !e.controlled_paper_gain.rows.empty();
+    const double phi10p = both ? RowAt(e.controlled_paper_gain, 10.0).phi / kDeg : NAN;
     Claim c{"Fig. 9", "controlled: roll from φ(0) to 10 s", "−2.25° → about 0.1° after 10 s",
-            F("%.2f° → %.1e° at 10 s", phi0, std::abs(phi10)),
+            F("%.2f° → %.1e° at 10 s (least gain), ", phi0, std::abs(phi10)) +
+                F("%.1e° (paper-sized)", std::abs(phi10p)),
             "our plant has no sensor noise, friction, backlash or actuator lag, so the roll goes to "
             "zero; with the prototype's sensor chain (riderless-plant --sensors) the gyro bias "
-            "leaves a steady lean of about −1.3°", false};
+            "leaves a steady lean of about −1.3°; the tail's decay is compared in its own row", false};
     c.agrees = std::abs(phi10) <= 0.15;
     out.push_back(c);
     const auto peak = PeakTorque(e.controlled);
+    const auto peakp = both ? PeakTorque(e.controlled_paper_gain) : Peak{NAN, NAN};
     Claim t{"Fig. 10", "controlled: steering torque", "|T_δ| < 1.5 N·m",
-            F("peak |T_δ| %.2f N·m at %.2f s", std::abs(peak.value), peak.t),
-            "agrees: the law never saturates on this run", std::abs(peak.value) < 1.5};
+            F("peak |T_δ| %.2f N·m at %.2f s (least gain), ", std::abs(peak.value), peak.t) +
+                F("%.2f N·m at %.2f s (paper-sized)", std::abs(peakp.value), peakp.t),
+            "agrees: neither law saturates on this run; the paper-sized one uses about twice the torque",
+            std::abs(peak.value) < 1.5 && (!both || std::abs(peakp.value) < 1.5)};
     out.push_back(t);
     Claim v{"Fig. 11", "controlled: speed", "1.7 m/s, coasting to 1.0 m/s at 10.5 s",
             F("%.2f → %.2f m/s at %.2f s", e.controlled.rows.front().v, e.controlled.rows.back().v,
@@ -154,25 +176,50 @@ void UnslappedRunClaims(const PaperEvidence& e, std::vector<Claim>& out) {
   }
 }
 
-// The slap (Figs. 13–15) and the sampling period.
+// The slap (Figs. 13–15): with the scenario's pulse under both schedules, the pulse fitted
+// to the paper's peak, and the tail's decay.
 void SlapClaims(const PaperEvidence& e, std::vector<Claim>& out) {
   if (!e.slap.rows.empty()) {
-    const auto peak = PeakRoll(e.slap);
-    const auto settled = SettledBelow(e.slap, 0.75 * kDeg);
+    const SlapResponse& a = e.slap_shipped;
+    const SlapResponse& b = e.slap_shipped_paper_gain;
+    const SlapResponse& fa = e.slap_fit;
+    const SlapResponse& fb = e.slap_fit_paper_gain;
     Claim c{"Fig. 13", "slap of about 26 N·m: roll peak, and when it is back below 0.75°",
             "−2.75° at t ≈ 0.6 s; below 0.75° around 5.6 s",
-            F("%.2f° at %.2f s; ", peak.value / kDeg, peak.t) +
-                (settled ? F("below 0.75° from %.2f s", *settled) : std::string("not back below 0.75°")),
-            "the slap is −26 N·m for 0.082 s; the peak comes when the paper's does, but the shipped "
-            "schedule's k_φ is about half the paper's (the least-gain point of the LMIs, see the k_φ "
-            "row), so the same slap tips it further; it recovers sooner, as the model lacks the "
-            "prototype's lags (sensor filtering, servo, frame flex)", false};
-    c.agrees = std::abs(peak.value / kDeg + 2.75) < 0.1 && std::abs(peak.t - 0.6) < 0.1;
+            F("−26 N·m for %.0f ms: %.2f° at %.2f s (least gain), ", a.pulse_s * 1e3, a.peak_deg, a.peak_t) +
+                F("%.2f° at %.2f s (paper-sized). Pulse fitted to −2.75°: %.0f ms, ", b.peak_deg, b.peak_t,
+                  fa.pulse_s * 1e3) +
+                F("peak at %.2f s, below 0.75° from %.2f s (least gain); ", fa.peak_t, fa.below_075_t) +
+                F("%.0f ms, peak at %.2f s, below 0.75° from %.2f s (paper-sized)", fb.pulse_s * 1e3, fb.peak_t,
+                  fb.below_075_t),
+            "the paper gives the slap's torque, not its duration: that is the one unknown, and "
+            "fitted openly to the peak it puts the peak at the paper's time (within 0.1 s); the "
+            "scenario keeps its 82 ms (chosen under an earlier test gain, plant/README.md). What "
+            "remains is the tail: ours is back below 0.75° 2–3 s sooner (next rows)", false};
+    c.agrees = std::abs(a.peak_deg + 2.75) < 0.1 && std::abs(a.peak_t - 0.6) < 0.1;
     out.push_back(c);
-    const auto tq = PeakTorque(e.slap);
+    Claim d{"Figs. 9, 13", "how fast the roll tail decays",
+            "0.26 1/s (Fig. 13: 2.75° at 0.6 s → 0.75° at 5.6 s); 0.31 1/s (Fig. 9: 2.25° → 0.1° in 10 s)",
+            F("fitted slap's tail %.2f 1/s (least gain), %.2f 1/s (paper-sized); ", fa.tail_decay, fb.tail_decay) +
+                F("slowest closed-loop pole at 1.6–2.1 m/s %.2f and %.2f 1/s", e.slowest_pole,
+                  e.slowest_pole_paper_gain),
+            F("the tails decay %.1f× and %.1f× as fast as the paper's. ", fa.tail_decay / 0.26, fb.tail_decay / 0.26) +
+            "Not in our model: the servo (a "
+            "position servo modified for torque: its lag and bandwidth), friction and backlash in "
+            "the steering head and lever (a dead band that lets small rolls linger), and the "
+            "paper's roll is an estimate (a rate gyro integrated from a pendulum's start), whose "
+            "drift and filtering set their own tail",
+            false};
+    d.agrees = std::abs(fb.tail_decay - 0.26) < 0.05;
+    out.push_back(d);
     Claim t{"Fig. 14", "slap: steering torque", "|T_δ| < 1.5 N·m",
-            F("peak |T_δ| %.2f N·m at %.2f s", std::abs(tq.value), tq.t), "", std::abs(tq.value) <= 1.5};
-    t.why = t.agrees ? "agrees (the limit may be touched: the actuator saturates at exactly 1.5 N·m)"
+            F("peak |T_δ| %.2f N·m at %.2f s (least gain), %.2f N·m (paper-sized); ", a.torque_max,
+              PeakTorque(e.slap).t, b.torque_max) +
+                F("with the fitted pulses %.2f and %.2f N·m, steer up to %.1f° and %.1f°", fa.torque_max,
+                  fb.torque_max, fa.steer_max_deg, fb.steer_max_deg),
+            "", a.torque_max <= 1.5 && b.torque_max <= 1.5};
+    t.why = t.agrees ? "agrees (the limit may be touched: the actuator saturates at exactly 1.5 N·m); "
+                       "the paper prints no steer angle for the slap"
                      : "the commanded torque exceeds the limit";
     out.push_back(t);
     Claim v{"Fig. 15", "slap: speed", "2.1 m/s, coasting to about 1.6 m/s",
@@ -200,6 +247,59 @@ std::vector<Claim> PaperClaims(const PaperEvidence& e) {
   UnslappedRunClaims(e, out);
   SlapClaims(e, out);
   return out;
+}
+
+void AccountForTheSlap(PaperEvidence& e) {
+  const plant::RollTorquePulse pulse = plant::NamedScenario("paper-slap").disturbances.at(0);
+  e.slap_shipped = MeasureSlap(e.slap, pulse.duration, pulse.torque);
+  e.slap_shipped_paper_gain = MeasureSlap(e.slap_paper_gain, pulse.duration, pulse.torque);
+  e.slap_fit = FitSlapPulse(e.schedule);
+  e.slap_fit_paper_gain = FitSlapPulse(e.paper_gain_schedule);
+  e.slowest_pole = SlowestPole(e.schedule, 1.6, 2.1);
+  e.slowest_pole_paper_gain = SlowestPole(e.paper_gain_schedule, 1.6, 2.1);
+}
+
+std::vector<std::string> SlapHeader(const PaperEvidence& e) {
+  const std::string a = e.schedule.label, b = e.paper_gain_schedule.label;
+  return {"observable", "the paper (Figs. 13–14)", a + ", scenario's pulse (through the services)",
+          a + ", pulse fitted to the peak", b + ", scenario's pulse (through the services)",
+          b + ", pulse fitted to the peak"};
+}
+
+std::vector<std::vector<std::string>> SlapRows(const PaperEvidence& e) {
+  const SlapResponse* r[4] = {&e.slap_shipped, &e.slap_fit, &e.slap_shipped_paper_gain, &e.slap_fit_paper_gain};
+  auto row = [&](const std::string& what, const std::string& paper, const char* format,
+                 double SlapResponse::*field, double scale = 1.0) {
+    std::vector<std::string> out{what, paper};
+    for (const SlapResponse* x : r) out.push_back(F(format, x->*field * scale));
+    return out;
+  };
+  return {row("pulse at −26 N·m (the one unknown)", "“about 26 N·m”, “impulsive”", "%.1f ms", &SlapResponse::pulse_s, 1e3),
+          row("angular impulse", "—", "%.2f N·m·s", &SlapResponse::impulse_Nms),
+          row("roll peak (fitted)", "−2.75°", "%.2f°", &SlapResponse::peak_deg),
+          row("time of the peak", "≈ 0.6 s", "%.2f s", &SlapResponse::peak_t),
+          row("|φ| below 0.75° from", "≈ 5.6 s", "%.2f s", &SlapResponse::below_075_t),
+          row("tail decay ln(|peak|/0.75°)/Δt", "0.26 1/s", "%.2f 1/s", &SlapResponse::tail_decay),
+          row("largest steer angle", "not printed (≤ 15° expected, Prototype Description)", "%.1f°",
+              &SlapResponse::steer_max_deg),
+          row("largest steering torque", "< 1.5 N·m", "%.2f N·m", &SlapResponse::torque_max),
+          row("time at the 1.5 N·m limit", "—", "%.2f s", &SlapResponse::saturated_s)};
+}
+
+nlohmann::json SlapAccountJson(const PaperEvidence& e) {
+  auto j = [](const SlapResponse& r) {
+    return nlohmann::json{{"pulse_s", r.pulse_s},         {"impulse_Nms", r.impulse_Nms},
+                          {"peak_deg", r.peak_deg},       {"peak_t", r.peak_t},
+                          {"below_075_t", r.below_075_t}, {"tail_decay", r.tail_decay},
+                          {"steer_max_deg", r.steer_max_deg}, {"torque_max", r.torque_max},
+                          {"saturated_s", r.saturated_s}};
+  };
+  return {{e.schedule.label, {{"scenario_pulse", j(e.slap_shipped)}, {"fitted_pulse", j(e.slap_fit)},
+                              {"slowest_pole", e.slowest_pole}}},
+          {e.paper_gain_schedule.label,
+           {{"scenario_pulse", j(e.slap_shipped_paper_gain)}, {"fitted_pulse", j(e.slap_fit_paper_gain)},
+            {"slowest_pole", e.slowest_pole_paper_gain}}},
+          {"account", SlapAccountText(e.slap_fit, e.slap_fit_paper_gain, e.slowest_pole, e.slowest_pole_paper_gain)}};
 }
 
 }  // namespace riderless::tools

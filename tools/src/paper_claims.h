@@ -13,6 +13,7 @@
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/gains/schedule_check.h"
 #include "riderless/plant/recorder.h"
+#include "slap_account.h"
 
 namespace riderless::tools {
 
@@ -29,15 +30,34 @@ struct Claim {
 };
 
 /// What the report measured: the paper's three experiments (records and `riderless run`
-/// summaries), the open-loop eigen-analysis of the paper's model and the check of the
-/// schedule the runs used.
+/// summaries) under the least-gain schedule, the controlled and slapped ones again under the
+/// paper-sized schedule, the open-loop eigen-analysis of the paper's model, the check (with
+/// the proof) of both schedules, and the slap accounted for (AccountForTheSlap).
 struct PaperEvidence {
   plant::Record uncontrolled, controlled, slap;
   nlohmann::json uncontrolled_summary, controlled_summary, slap_summary;
   nlohmann::json eigenvalues;  ///< plant::EigenvalueReport of the paper's model, v in [0, 10]
-  gains::GainSchedule schedule;
+  gains::GainSchedule schedule;  ///< the least-gain one
   gains::CheckReport check;
+  plant::Record controlled_paper_gain, slap_paper_gain;
+  nlohmann::json controlled_paper_gain_summary, slap_paper_gain_summary;
+  gains::GainSchedule paper_gain_schedule;  ///< the paper-sized one
+  gains::CheckReport paper_gain_check;
+  /// The slap with the scenario's pulse, measured on the runs through the services, and with
+  /// the pulse fitted to the paper's peak (in-process), per schedule; the slowest pole of
+  /// each loop at 1.6–2.1 m/s.
+  SlapResponse slap_shipped, slap_shipped_paper_gain, slap_fit, slap_fit_paper_gain;
+  double slowest_pole = 0.0, slowest_pole_paper_gain = 0.0;
 };
+
+/// Fills the slap's account in `e` from its records and schedules (slap_account.h).
+void AccountForTheSlap(PaperEvidence& e);
+
+/// The account as a table: observable, the paper's value, then for each schedule the run with
+/// the scenario's pulse and the run with the fitted one.
+std::vector<std::string> SlapHeader(const PaperEvidence& e);
+std::vector<std::vector<std::string>> SlapRows(const PaperEvidence& e);
+nlohmann::json SlapAccountJson(const PaperEvidence& e);
 
 /// The table, in the paper's order.
 std::vector<Claim> PaperClaims(const PaperEvidence& evidence);

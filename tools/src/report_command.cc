@@ -1,7 +1,10 @@
 // riderless report --out DIR: the paper's three experiments (lockstep, through the real
-// services and middleware), the open-loop eigen-analysis and the check of the schedule,
-// written as DIR/index.html: each of the paper's figures beside ours, and every number the
-// paper prints beside ours with the difference explained (paper_claims.h).
+// services and middleware) — the controlled and slapped ones under both shipped schedules,
+// the least-gain one and the paper-sized one, drawn together —, the open-loop
+// eigen-analysis, the check and proof of both schedules and the slap accounted for with its
+// one unknown (slap_account.h), written as DIR/index.html: each of the paper's figures beside
+// ours, and every number the paper prints beside ours with the difference explained
+// (paper_claims.h).
 
 #include <chrono>
 #include <ctime>
@@ -9,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,7 +43,7 @@ using nlohmann::json;
 
 struct ReportOptions {
   std::string out;
-  std::string gains;
+  std::string gains, paper_gains;
   std::string plant_mw, controller_mw;
   int domain = 0;
   bool json = false;
@@ -93,15 +97,18 @@ json LastJson(const process::ChildProcess& p) {
 }
 
 // One experiment through `riderless run` (the real services, lockstep so the physics is the
-// same on any machine): its summary, and its record read back.
-json RunExperiment(const ReportOptions& o, const std::string& scenario, const std::string& record) {
+// same on any machine) with the schedule file `gains` ("": the controller's default): its
+// summary, and its record read back.
+json RunExperiment(const ReportOptions& o, const std::string& scenario, const std::string& record,
+                   const std::string& gains) {
   std::vector<std::string> argv = {process::ExecutableDir() + "/riderless", "run", "--scenario", scenario,
                                    "--mode", "lockstep", "--record", record, "--json",
                                    "--domain", std::to_string(o.domain)};
-  if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
+  if (!gains.empty()) argv.insert(argv.end(), {"--gains", gains});
   if (!o.plant_mw.empty()) argv.insert(argv.end(), {"--plant-middleware", o.plant_mw});
   if (!o.controller_mw.empty()) argv.insert(argv.end(), {"--controller-middleware", o.controller_mw});
-  std::cerr << "riderless report: running " << scenario << " (lockstep)\n";
+  std::cerr << "riderless report: running " << scenario << (gains.empty() ? "" : " with " + gains)
+            << " (lockstep)\n";
   process::ChildProcess run(argv);
   const int rc = run.Wait(std::chrono::minutes(3));
   if (rc == -1) run.Kill();
@@ -118,75 +125,111 @@ std::string Headline(const json& summary) {
   return text.substr(0, text.find('\n'));
 }
 
-int Report(const ReportOptions& o) {
-  fs::create_directories(o.out);
-  const fs::path dir = o.out;
-  PaperEvidence e;
-  ReportPage page;
-  page.heading = "riderless " + std::string(process::Version()) + ": Cerone et al. (2010), redrawn and checked";
-  const auto when = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  char stamp[64];
-  std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M UTC", std::gmtime(&when));
-  page.facts.push_back(std::string("Made ") + stamp + " by riderless report: the paper's three experiments "
-                       "through the real plant, controller and monitor processes on DDS (lockstep: time "
-                       "advances with each command, so the physics does not depend on the machine's load).");
-  bool all_as_expected = true;
+// A run of one experiment under one schedule.
+struct ExperimentRun {
+  json summary;
+  plant::Record record;
+  std::string headline;
+  bool as_expected = false;
+};
+
+ExperimentRun RunOne(const ReportOptions& o, const Experiment& x, const fs::path& dir,
+                     const std::string& gains, const std::string& suffix) {
+  ExperimentRun r;
+  const std::string record = (dir / (x.scenario + suffix + ".csv")).string();
+  r.summary = RunExperiment(o, x.scenario, record, gains);
+  r.as_expected = JudgeRun(r.summary).exit_code == kRunAsExpected;
+  r.headline = Headline(r.summary);
+  r.record = plant::ReadRecordFile(record);
+  return r;
+}
+
+// The two schedules the experiments run under: the shipped least-gain one (or --gains) and
+// the paper-sized one (or --paper-gains).
+struct Schedules {
+  std::string least_path, paper_path;
+  gains::GainSchedule least, paper;
+};
+
+Schedules LoadSchedules(const ReportOptions& o) {
+  Schedules s;
+  s.least_path = o.gains.empty() ? process::DataFile("gains/schedules/paper-prototype.json") : o.gains;
+  s.paper_path = o.paper_gains.empty() ? process::DataFile("gains/schedules/paper-gain-size.json") : o.paper_gains;
+  s.least = gains::ParseGainScheduleFile(s.least_path);
+  s.paper = gains::ParseGainScheduleFile(s.paper_path);
+  return s;
+}
+
+// The experiments, each drawn once with the paper's stated values; those with a controller
+// are run under both schedules and drawn together. Fills the evidence and the page.
+bool RunExperiments(const ReportOptions& o, const fs::path& dir, const Schedules& sch, PaperEvidence& e,
+                    ReportPage& page) {
+  bool all = true;
   for (const auto& x : Experiments()) {
-    const std::string record = (dir / (x.scenario + ".csv")).string();
-    json summary = RunExperiment(o, x.scenario, record);
-    const RunVerdict verdict = JudgeRun(summary);
-    all_as_expected = all_as_expected && verdict.exit_code == kRunAsExpected;
-    page.verdicts.push_back(Headline(summary));
-    plant::Record rec = plant::ReadRecordFile(record);
+    ExperimentRun a = RunOne(o, x, dir, o.gains, "");
+    std::optional<ExperimentRun> b;
+    if (x.scenario != "paper-uncontrolled") b = RunOne(o, x, dir, sch.paper_path, "-paper-gain-size");
+    all = all && a.as_expected && (!b || b->as_expected);
+    page.verdicts.push_back(a.headline + (b ? " [" + sch.least.label + "]" : ""));
+    if (b) page.verdicts.push_back(b->headline + " [" + sch.paper.label + "]");
     RunPlotOptions plot;
-    plot.title = x.title + " — this build (" + x.scenario + ", plant " + summary["middleware"]["plant"].get<std::string>() +
-                 (summary["middleware"]["controller"].is_string()
-                      ? ", controller " + summary["middleware"]["controller"].get<std::string>() : std::string()) + ")";
+    plot.title = x.title + " — this build (" + x.scenario + ", plant " + a.summary["middleware"]["plant"].get<std::string>() +
+                 (a.summary["middleware"]["controller"].is_string()
+                      ? ", controller " + a.summary["middleware"]["controller"].get<std::string>() : std::string()) + ")";
     plot.paper = x.points;
+    if (b) {
+      plot.second = &b->record;
+      plot.first_label = sch.least.label + " (least gain)";
+      plot.second_label = sch.paper.label + " (the paper's gain size)";
+    }
     const std::string png = (dir / (x.id + ".png")).string();
-    PlotRun(rec, png, plot);
-    const std::string head = Headline(summary);
-    page.figures.push_back(FigurePair{x.id, x.title, x.caption, png, head.substr(head.find(':') + 2)});
+    PlotRun(a.record, png, plot);
+    std::string ours = a.headline.substr(a.headline.find(':') + 2);
+    if (b) ours = sch.least.label + ": " + ours + "; " + sch.paper.label + ": " + b->headline.substr(b->headline.find(':') + 2);
+    page.figures.push_back(FigurePair{x.id, x.title, x.caption, png, ours});
     if (x.scenario == "paper-uncontrolled") {
-      e.uncontrolled = std::move(rec);
-      e.uncontrolled_summary = summary;
+      e.uncontrolled = std::move(a.record);
+      e.uncontrolled_summary = a.summary;
     } else if (x.scenario == "paper-controlled") {
-      e.controlled = std::move(rec);
-      e.controlled_summary = summary;
-      if (summary["controller"].is_object()) {
-        page.facts.push_back("Gain schedule: " + summary["controller"].value("active_schedule_id", std::string("?")) +
-                             (o.gains.empty() ? " (the shipped one)" : " from " + o.gains) + ".");
-      }
+      e.controlled = std::move(a.record);
+      e.controlled_summary = a.summary;
+      e.controlled_paper_gain = std::move(b->record);
+      e.controlled_paper_gain_summary = b->summary;
     } else {
-      e.slap = std::move(rec);
-      e.slap_summary = summary;
+      e.slap = std::move(a.record);
+      e.slap_summary = a.summary;
+      e.slap_paper_gain = std::move(b->record);
+      e.slap_paper_gain_summary = b->summary;
     }
   }
-  // The open loop (Figs. 3–4) and the design (Figs. 5, 12, 16).
-  const auto bicycle = model::LoadModel("paper");
-  e.eigenvalues = plant::EigenvalueReport(bicycle, plant::ParseSpeedRange("0:10:0.05"));
-  const std::string eig_png = (dir / "fig3-4.png").string();
-  plant::PlotEigenvalues(e.eigenvalues, eig_png);
-  page.figures.insert(page.figures.begin(),
-                      FigurePair{"fig3", "Figs. 3–4: the open-loop eigenvalues",
-                       "“When the speed v(t) is zero, the system has four real eigenvalues, λ1 = 3.23, λ2 = −3.23, "
-                       "λ3 = 3.74, and λ4 = −3.74 … the eigenvalues λ1 and λ3 meet and become complex conjugate "
-                       "at v(t) ≈ 0.5 m/s … this mode is called the weave mode, which becomes stable at the speed "
-                       "v_w ≈ 3.4 m/s. The eigenvalue λ2 … becomes unstable at the critical speed v_c ≈ 4.1 m/s.”",
-                       eig_png, "the paper's printed A(v), v from 0 to 10 m/s"});
-  const std::string gains_path = o.gains.empty() ? process::DataFile("gains/schedules/paper-prototype.json") : o.gains;
-  e.schedule = gains::ParseGainScheduleFile(gains_path);
-  e.check = gains::CheckSchedule(e.schedule, e.schedule.model);
-  const std::string k_png = (dir / "fig5-12.png").string();
-  gains::PlotSchedule(e.schedule, e.check, k_png);
-  page.figures.insert(page.figures.begin() + 1,
-                      FigurePair{"fig5", "Figs. 5, 12, 16: the gain-scheduled design",
-                       "“The root locus for the closed-loop system lies in the region defined by the damping ratio "
-                       "constraints corresponding to ζ ≥ 0.6.” (Fig. 5, v from 0 to 5 m/s) “The controller gain "
-                       "k_φ takes values between −25 [N·m/rad] and −35 [N·m/rad] when the bicycle speed ranges "
-                       "between 2.1 m/s and 1.6 m/s.” (Fig. 16)",
-                       k_png, "schedule " + e.schedule.schedule_id + ", on the check's fine grid"});
-  page.claims = PaperClaims(e);
+  return all;
+}
+
+// The design figures (Figs. 5, 12, 16), one per schedule, after the open loop's.
+void DesignFigures(const fs::path& dir, PaperEvidence& e, ReportPage& page) {
+  const char* caption =
+      "“The root locus for the closed-loop system lies in the region defined by the damping ratio "
+      "constraints corresponding to ζ ≥ 0.6.” (Fig. 5, v from 0 to 5 m/s) “The controller gain "
+      "k_φ takes values between −25 [N·m/rad] and −35 [N·m/rad] when the bicycle speed ranges "
+      "between 2.1 m/s and 1.6 m/s.” (Fig. 16)";
+  auto figure = [&](const gains::GainSchedule& s, const gains::CheckReport& c, const std::string& id,
+                    const std::string& what) {
+    const std::string png = (dir / (id + ".png")).string();
+    gains::PlotSchedule(s, c, png);
+    return FigurePair{id, "Figs. 5, 12, 16: the gain-scheduled design, " + what, caption, png,
+                      "schedule " + s.schedule_id + ", on the check's fine grid; proved on " +
+                          std::to_string(c.proof.segments.size() - c.proof.unproved_segments) + " of " +
+                          std::to_string(c.proof.segments.size()) + " segments"};
+  };
+  page.figures.insert(page.figures.begin() + 1, figure(e.schedule, e.check, "fig5-12", "least gain"));
+  page.figures.insert(page.figures.begin() + 2,
+                      figure(e.paper_gain_schedule, e.paper_gain_check, "fig5-12-paper-gain-size",
+                             "the paper's gain size"));
+}
+
+// index.html, report.json and the lines on stdout (or the JSON). Returns the exit status.
+int WritePage(const ReportOptions& o, const fs::path& dir, const ReportPage& page, const PaperEvidence& e,
+              bool all_as_expected) {
   {
     std::ofstream html(dir / "index.html");
     html << ReportHtml(page);
@@ -203,7 +246,11 @@ int Report(const ReportOptions& o) {
               {"verdicts", page.verdicts},
               {"claims", claims},
               {"runs", {{"paper-uncontrolled", e.uncontrolled_summary}, {"paper-controlled", e.controlled_summary},
-                        {"paper-slap", e.slap_summary}}}};
+                        {"paper-slap", e.slap_summary}}},
+              {"paper_gain_runs", {{"schedule_id", e.paper_gain_schedule.schedule_id},
+                                   {"paper-controlled", e.controlled_paper_gain_summary},
+                                   {"paper-slap", e.slap_paper_gain_summary}}},
+              {"slap_account", SlapAccountJson(e)}};
   {
     std::ofstream j(dir / "report.json");
     j << out.dump(2) << "\n";
@@ -219,6 +266,54 @@ int Report(const ReportOptions& o) {
   return all_as_expected ? 0 : 1;
 }
 
+// The slap's account as its own table, after the figures.
+ReportTable SlapTable(const PaperEvidence& e) {
+  return {"slap", "The slap, accounted for with its one unknown",
+          SlapAccountText(e.slap_fit, e.slap_fit_paper_gain, e.slowest_pole, e.slowest_pole_paper_gain),
+          SlapHeader(e), SlapRows(e)};
+}
+
+int Report(const ReportOptions& o) {
+  fs::create_directories(o.out);
+  const fs::path dir = o.out;
+  const Schedules sch = LoadSchedules(o);
+  PaperEvidence e;
+  ReportPage page;
+  page.heading = "riderless " + std::string(process::Version()) + ": Cerone et al. (2010), redrawn and checked";
+  const auto when = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char stamp[64];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M UTC", std::gmtime(&when));
+  page.facts.push_back(std::string("Made ") + stamp + " by riderless report: the paper's three experiments "
+                       "through the real plant, controller and monitor processes on DDS (lockstep: time "
+                       "advances with each command, so the physics does not depend on the machine's load).");
+  page.facts.push_back("Gain schedules: " + sch.least.schedule_id + " (least gain" +
+                       (o.gains.empty() ? ", shipped" : ", " + o.gains) + ") and " + sch.paper.schedule_id +
+                       " (the paper's gain size" + (o.paper_gains.empty() ? ", shipped" : ", " + o.paper_gains) +
+                       "): the controlled and slapped runs are made with each and drawn together.");
+  const bool all_as_expected = RunExperiments(o, dir, sch, e, page);
+  // The open loop (Figs. 3–4) and the design (Figs. 5, 12, 16).
+  const auto bicycle = model::LoadModel("paper");
+  e.eigenvalues = plant::EigenvalueReport(bicycle, plant::ParseSpeedRange("0:10:0.05"));
+  const std::string eig_png = (dir / "fig3-4.png").string();
+  plant::PlotEigenvalues(e.eigenvalues, eig_png);
+  page.figures.insert(page.figures.begin(),
+                      FigurePair{"fig3", "Figs. 3–4: the open-loop eigenvalues",
+                       "“When the speed v(t) is zero, the system has four real eigenvalues, λ1 = 3.23, λ2 = −3.23, "
+                       "λ3 = 3.74, and λ4 = −3.74 … the eigenvalues λ1 and λ3 meet and become complex conjugate "
+                       "at v(t) ≈ 0.5 m/s … this mode is called the weave mode, which becomes stable at the speed "
+                       "v_w ≈ 3.4 m/s. The eigenvalue λ2 … becomes unstable at the critical speed v_c ≈ 4.1 m/s.”",
+                       eig_png, "the paper's printed A(v), v from 0 to 10 m/s"});
+  e.schedule = sch.least;
+  e.check = gains::CheckSchedule(e.schedule, e.schedule.model);
+  e.paper_gain_schedule = sch.paper;
+  e.paper_gain_check = gains::CheckSchedule(e.paper_gain_schedule, e.paper_gain_schedule.model);
+  DesignFigures(dir, e, page);
+  AccountForTheSlap(e);
+  page.claims = PaperClaims(e);
+  page.tables.push_back(SlapTable(e));
+  return WritePage(o, dir, page, e, all_as_expected);
+}
+
 }  // namespace
 
 Subcommand AddReport(CLI::App& riderless) {
@@ -228,14 +323,17 @@ Subcommand AddReport(CLI::App& riderless) {
                 "write DIR/index.html: each paper figure beside ours, every number it prints beside ours");
   cmd->add_option("--out", o->out, "the folder to write index.html (and the records, pictures, report.json) to")
       ->required();
-  cmd->add_option("--gains", o->gains, "gain schedule file (default: the shipped schedule)");
+  cmd->add_option("--gains", o->gains, "gain schedule file (default: the shipped least-gain schedule)");
+  cmd->add_option("--paper-gains", o->paper_gains,
+                  "the second schedule the controlled and slapped runs are made with (default: the "
+                  "shipped paper-sized schedule, gains/schedules/paper-gain-size.json)");
   const auto mw = CLI::IsMember({"fastdds", "cyclonedds"});
   cmd->add_option("--plant-middleware", o->plant_mw, "fastdds | cyclonedds")->check(mw);
   cmd->add_option("--controller-middleware", o->controller_mw, "fastdds | cyclonedds")->check(mw);
   cmd->add_option("--domain", o->domain, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
       ->envname("RIDERLESS_DOMAIN")
       ->check(CLI::Range(0, bus::kMaxDomainId));
-  cmd->add_flag("--json", o->json, "print {\"index\", \"as_expected\", \"verdicts\", \"claims\", \"runs\"} as one JSON object");
+  cmd->add_flag("--json", o->json, "print {\"index\", \"as_expected\", \"verdicts\", \"claims\", \"runs\", \"paper_gain_runs\", \"slap_account\"} as one JSON object");
   cmd->footer("Exit status: 0 written, and each experiment did what its scenario expects; 1 an "
               "experiment did not, or a step failed (said on stderr); 2 usage.");
   return {cmd, [o] { return Report(*o); }};

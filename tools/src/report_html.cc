@@ -87,6 +87,18 @@ std::string ReportHtml(const ReportPage& page) {
       << "<img alt=\"" << HtmlEscape(f.title) << "\" src=\"data:image/png;base64," << Base64(ReadBytes(f.image_path))
       << "\"></div>\n</section>\n";
   }
+  for (const auto& t : page.tables) {
+    h << "<h2 id=\"" << HtmlEscape(t.id) << "\">" << HtmlEscape(t.title) << "</h2>\n<p>" << HtmlEscape(t.intro)
+      << "</p>\n<table>\n<tr>";
+    for (const auto& c : t.header) h << "<th>" << HtmlEscape(c) << "</th>";
+    h << "</tr>\n";
+    for (const auto& r : t.rows) {
+      h << "<tr>";
+      for (const auto& c : r) h << "<td>" << HtmlEscape(c) << "</td>";
+      h << "</tr>\n";
+    }
+    h << "</table>\n";
+  }
   h << "<h2 id=\"claims\">Every number the paper prints, checked</h2>\n<table>\n"
        "<tr><th>where</th><th>what</th><th>paper</th><th>this build</th><th></th><th>the difference explained</th></tr>\n";
   for (const auto& c : page.claims) {

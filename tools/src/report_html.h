@@ -23,11 +23,20 @@ struct FigurePair {
   std::string ours;        ///< one sentence: what our run shows
 };
 
+/// A table of its own after the figures (the slap's observables, say), with a paragraph.
+struct ReportTable {
+  std::string id, title;
+  std::string intro;  ///< a paragraph above the table
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+
 struct ReportPage {
   std::string heading;               ///< "riderless 0.1.0: the paper's claims, checked"
   std::vector<std::string> facts;    ///< lines under the heading (when, vendors, schedule)
   std::vector<std::string> verdicts; ///< one line per experiment (riderless run's headline)
   std::vector<FigurePair> figures;
+  std::vector<ReportTable> tables;
   std::vector<Claim> claims;
 };
 

@@ -32,6 +32,31 @@ std::string Paper(const RunPlotOptions& o, PaperPoint::Panel panel) {
          " using 1:2:3 with labels left offset 1.6,0.6 font ',9' tc rgb 'black' notitle";
 }
 
+// A record as a gnuplot data block: t, φ (deg), δ (deg), T_δ commanded, applied, v, T_φ, latency (ms).
+void DataBlock(const plant::Record& record, const std::string& name, std::ostringstream& g) {
+  // At most ~6000 points per curve: a picture of a long run stays small and quick to draw.
+  const std::size_t step = std::max<std::size_t>(1, record.rows.size() / 6000);
+  g << name << " << EOD\n";
+  for (std::size_t i = 0; i < record.rows.size(); i += step) {
+    const auto& r = record.rows[i];
+    g << Cell(r.t) << ' ' << Cell(r.phi * kDeg) << ' ' << Cell(r.delta * kDeg) << ' '
+      << Cell(r.u_cmd) << ' ' << Cell(r.u_applied) << ' ' << Cell(r.v) << ' ' << Cell(r.t_phi)
+      << ' ' << Cell(r.latency_us / 1e3) << '\n';
+  }
+  g << "EOD\n";
+}
+
+// The curve of column `col` of the first run (titled with its label when a second run is
+// drawn) and, if there is one, of the second run, dashed.
+std::string Curves(const RunPlotOptions& o, int col, const char* color, const char* color2) {
+  std::ostringstream c;
+  c << "$run using 1:" << col << " with lines lw 2 lc rgb '" << color << "' ";
+  if (o.second == nullptr) return c.str() + "notitle";
+  c << "title " << process::GnuplotQuote(o.first_label) << ", $run2 using 1:" << col
+    << " with lines lw 2 dt 2 lc rgb '" << color2 << "' title " << process::GnuplotQuote(o.second_label);
+  return c.str();
+}
+
 }  // namespace
 
 std::string RunPlotScript(const plant::Record& record, const std::string& path,
@@ -39,17 +64,13 @@ std::string RunPlotScript(const plant::Record& record, const std::string& path,
   std::ostringstream g;
   g << process::GnuplotTerminal(path, o.width, o.height, "plot " + path);
   if (record.rows.empty()) throw std::invalid_argument("plot " + path + ": the record has no rows");
-  // At most ~6000 points per curve: a picture of a long run stays small and quick to draw,
-  // and a missed period is never thinned away (it is drawn from its own block).
-  const std::size_t step = std::max<std::size_t>(1, record.rows.size() / 6000);
-  g << "$run << EOD\n";
-  for (std::size_t i = 0; i < record.rows.size(); i += step) {
-    const auto& r = record.rows[i];
-    g << Cell(r.t) << ' ' << Cell(r.phi * kDeg) << ' ' << Cell(r.delta * kDeg) << ' '
-      << Cell(r.u_cmd) << ' ' << Cell(r.u_applied) << ' ' << Cell(r.v) << ' ' << Cell(r.t_phi)
-      << ' ' << Cell(r.latency_us / 1e3) << '\n';
+  // A missed period is never thinned away: it is drawn from its own block.
+  DataBlock(record, "$run", g);
+  if (o.second != nullptr) {
+    if (o.second->rows.empty()) throw std::invalid_argument("plot " + path + ": the second record has no rows");
+    DataBlock(*o.second, "$run2", g);
   }
-  g << "EOD\n$missed << EOD\n";
+  g << "$missed << EOD\n";
   std::size_t missed = 0;
   for (const auto& r : record.rows) {
     if (r.command == plant::CommandSample::Status::kFresh) continue;
@@ -78,29 +99,37 @@ std::string RunPlotScript(const plant::Record& record, const std::string& path,
   // Roll and steer, as the paper's Figs. 8–13 (degrees).
   // A key only where a panel has more than one curve (an empty one still draws its box).
   const char* key = "set key top right opaque box\n";
+  // Two runs of a stable experiment: they start from the top left and settle to zero, so
+  // the bottom right is where a key hides nothing.
+  const char* low_key = "set key bottom right opaque box\n";
   const std::string solo = "unset key\n";
   const auto key_if = [&](PaperPoint::Panel panel) {
+    if (o.second != nullptr) return std::string(low_key);
     for (const auto& p : o.paper) {
       if (p.panel == panel) return std::string(key);
     }
     return solo;
   };
   g << key_if(PaperPoint::kRoll) << "set title 'roll angle {/Symbol f}'\nset ylabel '{/Symbol f} (deg)'\n"
-    << "plot $run using 1:2 with lines lw 2 lc rgb '#1f77b4' notitle" << Paper(o, PaperPoint::kRoll) << "\n";
-  g << solo << "set title 'steering angle {/Symbol d}'\nset ylabel '{/Symbol d} (deg)'\n"
-    << "plot $run using 1:3 with lines lw 2 lc rgb '#2ca02c' notitle\n";
+    << "plot " << Curves(o, 2, "#1f77b4", "#ff7f0e") << Paper(o, PaperPoint::kRoll) << "\n";
+  g << (o.second ? low_key : solo.c_str()) << "set title 'steering angle {/Symbol d}'\nset ylabel '{/Symbol d} (deg)'\n"
+    << "plot " << Curves(o, 3, "#2ca02c", "#8c564b") << "\n";
   // The torque against the actuator's limit: how close to saturation the law runs.
   const double lim = o.torque_limit;
-  g << key << "set title 'steering torque T_{/Symbol d} (limit ±" << Cell(lim) << " N·m)'\n"
+  g << (o.second ? low_key : key) << "set title 'steering torque T_{/Symbol d} (limit ±" << Cell(lim) << " N·m)'\n"
     << "set ylabel 'T_{/Symbol d} (N·m)'\n"
     << "set yrange [" << -1.25 * lim << ":" << 1.25 * lim << "]\n"
-    << "plot $run using 1:5 with lines lw 2 lc rgb '#d62728' title 'applied', "
+    << "plot $run using 1:5 with lines lw 2 lc rgb '#d62728' title "
+    << process::GnuplotQuote(o.second ? "applied, " + o.first_label : std::string("applied")) << ", "
+    << (o.second ? "$run2 using 1:5 with lines lw 2 dt 2 lc rgb '#9467bd' title " +
+                       process::GnuplotQuote("applied, " + o.second_label) + ", "
+                 : std::string())
     << "$run using 1:4 with lines lw 1 dt 3 lc rgb '#444444' title 'commanded', "
     << lim << " with lines dt 2 lw 1.5 lc rgb '#ff7f0e' title '±limit', "
     << -lim << " with lines dt 2 lw 1.5 lc rgb '#ff7f0e' notitle" << Paper(o, PaperPoint::kTorque) << "\n"
     << "set yrange [*:*]\n";
-  g << key_if(PaperPoint::kSpeed) << "set title 'speed v'\nset ylabel 'v (m/s)'\n"
-    << "plot $run using 1:6 with lines lw 2 lc rgb '#9467bd' notitle" << Paper(o, PaperPoint::kSpeed) << "\n";
+  g << (o.second ? std::string(key) : key_if(PaperPoint::kSpeed)) << "set title 'speed v'\nset ylabel 'v (m/s)'\n"
+    << "plot " << Curves(o, 6, "#9467bd", "#17becf") << Paper(o, PaperPoint::kSpeed) << "\n";
   g << solo << "set title 'roll disturbance T_{/Symbol f}'\nset ylabel 'T_{/Symbol f} (N·m)'\n"
     << "plot $run using 1:7 with lines lw 2 lc rgb '#8c564b' notitle\n";
   g << key << "set title 'command latency (plant clock; " << missed << " missed of " << record.rows.size()

@@ -27,6 +27,10 @@ struct RunPlotOptions {
   double torque_limit = 1.5;  ///< N·m, drawn as ±limit lines
   double period_ms = 10.0;    ///< drawn on the latency panel: a command later than this is late
   std::vector<PaperPoint> paper;  ///< the paper's stated values, if any
+  /// A second run of the same experiment drawn over the first (roll, steer, torque, speed;
+  /// e.g. the same scenario under another gain schedule), with the names of both in the keys.
+  const plant::Record* second = nullptr;
+  std::string first_label, second_label;
   int width = 1400, height = 1000;
 };
 

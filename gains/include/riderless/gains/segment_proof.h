@@ -30,6 +30,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "riderless/gains/gain_schedule.h"
@@ -93,5 +94,13 @@ struct ProofReport {
 /// `model` (normally the schedule's own). Throws std::invalid_argument for bad options.
 ProofReport ProveSchedule(const GainSchedule& schedule, const model::LpvModel& model,
                           const ProofOptions& options = {});
+
+/// The unproved segments merged into speed ranges [lo, hi] (m/s), in order.
+std::vector<std::pair<double, double>> UnprovedRanges(const ProofReport& proof);
+
+/// The proof's lines of a check summary (each starts with two spaces and ends with a
+/// newline): how many segments, the worst margins, the time, each unproved segment (at most
+/// five) with the condition and the piece where it failed.
+std::string FormatProofReport(const ProofReport& proof);
 
 }  // namespace riderless::gains

@@ -48,10 +48,10 @@ grep -q '"proof":{"proved":true' "$tmp/out" || { echo "FAIL: check --json has no
 expect 3 "a grid-points-only design" -- "$bin/riderless-synth" --v-min 1.5 --v-max 2.5 --grid 10 \
   --grid-points-only --max-refinements 0 --quiet --out "$tmp/grid.json"
 expect 1 "check the grid-points-only design" -- "$bin/riderless-gains" check "$tmp/grid.json"
+grep -q "NOT PROVED            segment" "$tmp/out" || { echo "FAIL: no unproved segment named"; cat "$tmp/out"; fail=1; }
 expect 1 "the proof alone of the grid-points-only design" -- "$bin/riderless-gains" check --proof-only "$tmp/grid.json"
 expect 0 "the proof alone of the shipped schedule" -- "$bin/riderless-gains" check --proof-only "$schedules/paper-prototype.json"
 grep -q "PROVED on every segment" "$tmp/out" || { echo "FAIL: --proof-only does not say PROVED"; fail=1; }
-grep -q "NOT PROVED            segment" "$tmp/out" || { echo "FAIL: no unproved segment named"; cat "$tmp/out"; fail=1; }
 head -c 300 "$tmp/ok.json" >"$tmp/truncated.json"
 expect 2 "check a truncated file" -- "$bin/riderless-gains" check "$tmp/truncated.json"
 grep -q "truncated" "$tmp/err" || { echo "FAIL: truncation not reported"; fail=1; }

@@ -240,7 +240,7 @@ struct Recursion {
   const SegmentInputs& in;
   const DesignInputs& d;
   double v_lo, v_hi;
-  int max_halvings;
+  int min_halvings, max_halvings;
   SegmentProof* out;
 };
 
@@ -250,6 +250,11 @@ void ProvePiece(const Recursion& rec, double t0, double t1, int depth,
                 std::array<bool, kProofConditions> open) {
   SegmentProof& out = *rec.out;
   if (!out.failed.empty()) return;  // the segment is already unproved
+  if (depth < rec.min_halvings) {
+    ProvePiece(rec, t0, 0.5 * (t0 + t1), depth + 1, open);
+    ProvePiece(rec, 0.5 * (t0 + t1), t1, depth + 1, open);
+    return;
+  }
   const auto conditions = Conditions(BuildPiece(rec.in, rec.d, t0, t1), rec.d);
   const double t_mid = 0.5 * (t0 + t1);
   const MatrixXd w = Normaliser(rec.in, t_mid);
@@ -281,7 +286,7 @@ void ProvePiece(const Recursion& rec, double t0, double t1, int depth,
   ProvePiece(rec, t_mid, t1, depth + 1, halve);
 }
 
-SegmentProof ProveSegment(const GainSchedule& s, const DesignInputs& d, int j, int max_halvings) {
+SegmentProof ProveSegment(const GainSchedule& s, const DesignInputs& d, int j, const ProofOptions& o) {
   const bool linear_k = s.interpolation == Interpolation::kLinearK;
   const auto& ka = linear_k ? s.K : s.Kbar;
   const SegmentInputs in{BoundedMatrix::Scalar(s.speeds[j]),     BoundedMatrix::Scalar(s.speeds[j + 1]),
@@ -298,7 +303,8 @@ SegmentProof ProveSegment(const GainSchedule& s, const DesignInputs& d, int j, i
   out.pieces = 0;
   std::array<bool, kProofConditions> all;
   all.fill(true);
-  ProvePiece(Recursion{in, d, out.v_lo, out.v_hi, max_halvings, &out}, 0.0, 1.0, 0, all);
+  ProvePiece(Recursion{in, d, out.v_lo, out.v_hi, o.min_halvings, std::max(o.max_halvings, o.min_halvings), &out},
+             0.0, 1.0, 0, all);
   out.proved = out.failed.empty();
   if (!out.proved) {
     out.margins.fill(kNaN);
@@ -335,8 +341,9 @@ const char* Key(ProofCondition condition) {
 
 ProofReport ProveSchedule(const GainSchedule& s, const model::LpvModel& model,
                           const ProofOptions& o) {
-  if (o.max_halvings < 0 || o.max_halvings > 20) {
-    throw std::invalid_argument("ProveSchedule: max_halvings must be in [0, 20]");
+  if (o.max_halvings < 0 || o.max_halvings > 20 || o.min_halvings < 0 || o.min_halvings > 10) {
+    throw std::invalid_argument(
+        "ProveSchedule: max_halvings must be in [0, 20] and min_halvings in [0, 10]");
   }
   const Stopwatch time;
   const DesignParameters& dp = s.design;
@@ -357,7 +364,7 @@ ProofReport ProveSchedule(const GainSchedule& s, const model::LpvModel& model,
   rep.worst_margins.fill(-std::numeric_limits<double>::infinity());
   rep.worst_margin = -std::numeric_limits<double>::infinity();
   for (int j = 0; j + 1 < static_cast<int>(s.speeds.size()); ++j) {
-    SegmentProof sp = ProveSegment(s, d, j, o.max_halvings);
+    SegmentProof sp = ProveSegment(s, d, j, o);
     if (sp.proved) {
       for (int c = 0; c < kProofConditions; ++c) {
         rep.worst_margins[c] = std::max(rep.worst_margins[c], sp.margins[c]);
@@ -366,7 +373,7 @@ ProofReport ProveSchedule(const GainSchedule& s, const model::LpvModel& model,
         rep.worst_margin = sp.margin;
         rep.worst_segment = j;
       }
-      if (sp.pieces > 1) ++rep.refined_segments;
+      if (sp.pieces > (1 << o.min_halvings)) ++rep.refined_segments;
     } else {
       ++rep.unproved_segments;
     }

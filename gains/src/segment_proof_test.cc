@@ -151,9 +151,27 @@ TEST(SegmentProofTest, HalvingProvesWhatTheWholeSegmentCannot) {
   }
 }
 
+TEST(SegmentProofTest, ShorterPiecesGiveTighterMargins) {
+  // The design makes the whole segment's interior coefficients its active constraints, so
+  // their margin is about ε; on quarter segments the coefficients are nearer the values.
+  const ProofReport once = ProveSchedule(Designed(), Designed().model);
+  ProofOptions quarters;
+  quarters.min_halvings = 2;
+  const ProofReport fine = ProveSchedule(Designed(), Designed().model, quarters);
+  EXPECT_TRUE(fine.proved);
+  EXPECT_EQ(fine.refined_segments, 0);  // the minimum halvings are not "needed" ones
+  for (const SegmentProof& sp : fine.segments) EXPECT_EQ(sp.pieces, 4);
+  for (int c : {static_cast<int>(ProofCondition::kRatePlus), static_cast<int>(ProofCondition::kSector)}) {
+    EXPECT_LT(fine.worst_margins[c], once.worst_margins[c]) << ToString(static_cast<ProofCondition>(c));
+  }
+}
+
 TEST(SegmentProofTest, RejectsBadOptions) {
   ProofOptions o;
   o.max_halvings = -1;
+  EXPECT_THROW(ProveSchedule(Designed(), Designed().model, o), std::invalid_argument);
+  o = ProofOptions{};
+  o.min_halvings = 11;
   EXPECT_THROW(ProveSchedule(Designed(), Designed().model, o), std::invalid_argument);
 }
 

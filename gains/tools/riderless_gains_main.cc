@@ -142,6 +142,10 @@ void AddCheckCommand(CLI::App& app, Action* action) {
                   "fine points per design interval (>= 10)")
       ->check(CLI::Range(10, 10000))
       ->capture_default_str();
+  cmd->add_option("--min-halvings", args->options.proof.min_halvings,
+                  "halve every segment at least this often in the proof: tighter margins, 2^k the time")
+      ->check(CLI::Range(0, 10))
+      ->capture_default_str();
   cmd->add_flag("--per-speed", args->per_speed, "list every failing fine speed");
   cmd->add_flag("--json", args->json, "print the check as one JSON object instead of text");
   cmd->footer("Exit status: 0 inside the region at every fine speed and proved on every segment; 1 the check or the proof fails somewhere; 2 usage or a rejected file.");

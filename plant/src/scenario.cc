@@ -23,7 +23,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kRoomTime = 10.5;                 // s, release to the end of the room
 constexpr double kUncontrolledPhi0Deg = 1.0;       // tuned: |φ| = 20° at 3.5 s (Fig. 8)
 constexpr double kSlapTorque = -26.0;              // N·m ("about 26 N·m"; Fig. 13 rolls to −)
-constexpr double kSlapDuration = 0.082;            // s, tuned against Fig. 13 (README)
+constexpr double kSlapDuration = 0.082;            // s, the one unknown: set under the tests' gain (plant/README.md)
 
 class Json {
  public:

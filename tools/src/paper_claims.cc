@@ -194,7 +194,7 @@ void SlapClaims(const PaperEvidence& e, std::vector<Claim>& out) {
                   fb.below_075_t),
             "the paper gives the slap's torque, not its duration: that is the one unknown, and "
             "fitted openly to the peak it puts the peak at the paper's time (within 0.1 s); the "
-            "scenario keeps its 82 ms (chosen under an earlier test gain, plant/README.md). What "
+            "scenario keeps its 82 ms (chosen under the tests' fixed gain, plant/README.md). What "
             "remains is the tail: ours is back below 0.75° 2–3 s sooner (next rows)", false};
     c.agrees = std::abs(a.peak_deg + 2.75) < 0.1 && std::abs(a.peak_t - 0.6) < 0.1;
     out.push_back(c);
@@ -276,7 +276,7 @@ std::vector<std::vector<std::string>> SlapRows(const PaperEvidence& e) {
   };
   return {row("pulse at −26 N·m (the one unknown)", "“about 26 N·m”, “impulsive”", "%.1f ms", &SlapResponse::pulse_s, 1e3),
           row("angular impulse", "—", "%.2f N·m·s", &SlapResponse::impulse_Nms),
-          row("roll peak (fitted)", "−2.75°", "%.2f°", &SlapResponse::peak_deg),
+          row("roll peak", "−2.75°", "%.2f°", &SlapResponse::peak_deg),
           row("time of the peak", "≈ 0.6 s", "%.2f s", &SlapResponse::peak_t),
           row("|φ| below 0.75° from", "≈ 5.6 s", "%.2f s", &SlapResponse::below_075_t),
           row("tail decay ln(|peak|/0.75°)/Δt", "0.26 1/s", "%.2f 1/s", &SlapResponse::tail_decay),

@@ -6,7 +6,9 @@
 // ours, and every number the paper prints beside ours with the difference explained
 // (paper_claims.h).
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -28,10 +30,12 @@
 #include "riderless/model/model_loader.h"
 #include "riderless/plant/model_inspection.h"
 #include "riderless/plant/recorder.h"
+#include "riderless/plant/scenario.h"
 #include "riderless/process/child_process.h"
 #include "riderless/process/cli.h"
 #include "riderless/process/data_dir.h"
 #include "run_plot.h"
+#include "slap_account.h"
 #include "subcommand.h"
 #include "verdict.h"
 
@@ -266,6 +270,39 @@ int WritePage(const ReportOptions& o, const fs::path& dir, const ReportPage& pag
   return all_as_expected ? 0 : 1;
 }
 
+// The slap with the pulse fitted to the paper's peak for each schedule (in-process, the
+// lockstep simulator), drawn together after the slap's own figure.
+void FittedSlapFigure(const fs::path& dir, const PaperEvidence& e, ReportPage& page) {
+  auto run = [](const gains::GainSchedule& s, double pulse) {
+    plant::Scenario sc = plant::NamedScenario("paper-slap");
+    sc.disturbances.at(0).duration = pulse;
+    return SimulateScenario(sc, s);
+  };
+  const plant::Record a = run(e.schedule, e.slap_fit.pulse_s);
+  const plant::Record b = run(e.paper_gain_schedule, e.slap_fit_paper_gain.pulse_s);
+  RunPlotOptions plot;
+  plot.title = "Figs. 13–15 with the slap's one unknown fitted: the pulse that gives the paper's −2.75° (in-process)";
+  for (const auto& x : Experiments()) {
+    if (x.scenario == "paper-slap") plot.paper = x.points;
+  }
+  plot.second = &b;
+  char la[96], lb[96];
+  std::snprintf(la, sizeof la, "%s, %.0f ms", e.schedule.label.c_str(), e.slap_fit.pulse_s * 1e3);
+  std::snprintf(lb, sizeof lb, "%s, %.0f ms", e.paper_gain_schedule.label.c_str(), e.slap_fit_paper_gain.pulse_s * 1e3);
+  plot.first_label = la;
+  plot.second_label = lb;
+  const std::string png = (dir / "fig13-fitted.png").string();
+  PlotRun(a, png, plot);
+  auto at = std::find_if(page.figures.begin(), page.figures.end(), [](const FigurePair& f) { return f.id == "fig13"; });
+  page.figures.insert(at == page.figures.end() ? at : at + 1,
+                      FigurePair{"fig13-fitted", "Fig. 13, the slap fitted to its peak",
+                                 "The paper states the slap's torque (“about 26 N·m”, “impulsive”), not its "
+                                 "duration: the one unknown. Fitted here to the peak (−2.75°), the rest is a "
+                                 "prediction: “the roll angle reaches about −2.75° at t ≈ 0.6 s … decreasing to "
+                                 "less than 0.75° around t ≈ 5.6 s.”",
+                                 png, "the pulse fitted per schedule; the table below compares what the fit did not use"});
+}
+
 // The slap's account as its own table, after the figures.
 ReportTable SlapTable(const PaperEvidence& e) {
   return {"slap", "The slap, accounted for with its one unknown",
@@ -309,6 +346,7 @@ int Report(const ReportOptions& o) {
   e.paper_gain_check = gains::CheckSchedule(e.paper_gain_schedule, e.paper_gain_schedule.model);
   DesignFigures(dir, e, page);
   AccountForTheSlap(e);
+  FittedSlapFigure(dir, e, page);
   page.claims = PaperClaims(e);
   page.tables.push_back(SlapTable(e));
   return WritePage(o, dir, page, e, all_as_expected);

@@ -51,6 +51,10 @@ struct ProofOptions {
   /// A segment whose Bernstein coefficients are not all negative definite is halved, and
   /// the halves again, at most this many times (2⁶ = 64 pieces).
   int max_halvings = 6;
+  /// Halve every segment at least this many times before testing its coefficients: the
+  /// pieces' coefficients are nearer the polynomial's values, so the margins come out
+  /// tighter (closer to the conditions' true worst values), at 2^k times the cost.
+  int min_halvings = 0;
 };
 
 /// One segment's proof.

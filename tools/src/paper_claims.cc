@@ -195,7 +195,10 @@ void SlapClaims(const PaperEvidence& e, std::vector<Claim>& out) {
             "the paper gives the slap's torque, not its duration: that is the one unknown, and "
             "fitted openly to the peak it puts the peak at the paper's time (within 0.1 s); the "
             "scenario keeps its 82 ms (chosen under the tests' fixed gain, plant/README.md). What "
-            "remains is the tail: ours is back below 0.75° 2–3 s sooner (next rows)", false};
+            "remains is the tail: " +
+                F("ours is back below 0.75° %.1f and %.1f s sooner (next rows)", 5.6 - fa.below_075_t,
+                  5.6 - fb.below_075_t),
+            false};
     c.agrees = std::abs(a.peak_deg + 2.75) < 0.1 && std::abs(a.peak_t - 0.6) < 0.1;
     out.push_back(c);
     Claim d{"Figs. 9, 13", "how fast the roll tail decays",

@@ -12,6 +12,9 @@ riderless_library(riderless_plant_sim
     src/run_summary.cc
     src/scenario.cc
     src/sensors.cc
+    src/imu_kinematics.cc
+    src/inertial_sensors.cc
+    src/state_estimator.cc
     src/speed_profile.cc
     src/board_estimator.cc
     src/hardware_gateway.cc
@@ -64,6 +67,9 @@ riderless_test(riderless_plant_sim_test
     src/run_summary_test.cc
     src/scenario_test.cc
     src/sensors_test.cc
+    src/imu_kinematics_test.cc
+    src/inertial_sensors_test.cc
+    src/state_estimator_test.cc
     src/speed_profile_test.cc
     src/test_gains.cc
     src/alloc_counter.cc
@@ -81,3 +87,14 @@ endif()
 riderless_benchmark(riderless_plant_simulator_benchmark
   SOURCES simulator_benchmark.cc
   DEPS riderless_plant_sim)
+
+# Issue 29's "Done when" in-process: the sensor chain and estimator closed through the shipped
+# schedule by the controller's own class, an hour of simulated time per case.
+riderless_test(sensor_closed_loop_test
+  SOURCES src/sensor_closed_loop_test.cc src/sensor_run.cc
+  DEPS riderless_plant_sim riderless_controller riderless_gains
+  LABELS plant TIMEOUT 300)
+if(TARGET sensor_closed_loop_test)
+  target_compile_definitions(sensor_closed_loop_test PRIVATE
+    RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")
+endif()

@@ -45,9 +45,13 @@ class Reader {
   std::size_t n_ = 0;
 };
 
-std::size_t PayloadSize(FrameType t) {
+bool Speaks(std::uint8_t version) {
+  return version >= kOldestProtocolVersion && version <= kProtocolVersion;
+}
+
+std::size_t PayloadSize(FrameType t, std::uint8_t version) {
   switch (t) {
-    case FrameType::kSensor: return kSensorPayload;
+    case FrameType::kSensor: return version >= 2 ? kSensorPayload : kSensorPayloadV1;
     case FrameType::kCommand: return kCommandPayload;
     case FrameType::kHeartbeat: return kHeartbeatPayload;
   }
@@ -60,7 +64,7 @@ FrameType TypeOf(const Message& m) {
   return FrameType::kHeartbeat;
 }
 
-void WritePayload(const Message& m, Writer& w) {
+void WritePayload(const Message& m, std::uint8_t version, Writer& w) {
   if (const auto* s = std::get_if<SensorFrame>(&m)) {
     w.U32(s->board_time_us);
     w.I16(s->gyro);
@@ -74,6 +78,7 @@ void WritePayload(const Message& m, Writer& w) {
     w.U16(s->last_command_sequence);
     w.U16(s->command_delay_us);
     w.U16(s->rx_errors);
+    if (version >= 2) w.I16(s->accel_lat);
   } else if (const auto* c = std::get_if<CommandFrame>(&m)) {
     w.U16(c->answers_sequence);
     w.I16(c->motor_current_ma);
@@ -87,6 +92,11 @@ void WritePayload(const Message& m, Writer& w) {
 
 std::uint16_t SequenceOf(const Message& m) {
   return std::visit([](const auto& f) { return f.sequence; }, m);
+}
+
+std::uint8_t VersionOf(const Message& m) {
+  const std::uint8_t v = std::visit([](const auto& f) { return f.version; }, m);
+  return Speaks(v) ? v : kProtocolVersion;
 }
 
 }  // namespace
@@ -139,18 +149,19 @@ long CobsDecode(std::span<const std::uint8_t> in, std::span<std::uint8_t> out) {
   return static_cast<long>(n);
 }
 
-std::size_t WireSize(FrameType type) {
-  const std::size_t decoded = kHeaderSize + PayloadSize(type) + kCrcSize;
+std::size_t WireSize(FrameType type, std::uint8_t version) {
+  const std::size_t decoded = kHeaderSize + PayloadSize(type, Speaks(version) ? version : kProtocolVersion) + kCrcSize;
   return decoded + decoded / 254 + 2;
 }
 
 std::size_t Encode(const Message& m, std::span<std::uint8_t, kMaxEncoded> out) {
   std::array<std::uint8_t, kMaxDecoded> raw{};
   Writer w(raw.data());
-  w.U8(kProtocolVersion);
+  const std::uint8_t version = VersionOf(m);
+  w.U8(version);
   w.U8(static_cast<std::uint8_t>(TypeOf(m)));
   w.U16(SequenceOf(m));
-  WritePayload(m, w);
+  WritePayload(m, version, w);
   const std::uint16_t crc = Crc16(std::span<const std::uint8_t>(raw.data(), w.size()));
   w.U16(crc);
   const std::size_t n = CobsEncode(std::span<const std::uint8_t>(raw.data(), w.size()), out);
@@ -182,7 +193,8 @@ Decoded DecodeFrame(std::span<const std::uint8_t> encoded) {
     return d;
   }
   Reader r(raw.data());
-  if (r.U8() != kProtocolVersion) {
+  const std::uint8_t version = r.U8();
+  if (!Speaks(version)) {
     d.error = DecodeError::kVersion;
     return d;
   }
@@ -191,8 +203,9 @@ Decoded DecodeFrame(std::span<const std::uint8_t> encoded) {
   const auto expect = [&](std::size_t payload) { return size == kHeaderSize + payload + kCrcSize; };
   switch (static_cast<FrameType>(type)) {
     case FrameType::kSensor: {
-      if (!expect(kSensorPayload)) break;
+      if (!expect(PayloadSize(FrameType::kSensor, version))) break;
       SensorFrame s;
+      s.version = version;
       s.sequence = seq;
       s.board_time_us = r.U32();
       s.gyro = r.I16();
@@ -206,8 +219,10 @@ Decoded DecodeFrame(std::span<const std::uint8_t> encoded) {
       s.last_command_sequence = r.U16();
       s.command_delay_us = r.U16();
       s.rx_errors = r.U16();
+      if (version >= 2) s.accel_lat = r.I16();
+      const std::uint16_t known = version >= 2 ? status::kKnown : status::kKnownV1;
       const bool ok = s.steer_adc <= 4095 && s.pendulum_adc <= 4095 &&
-                      (s.status & ~status::kKnown) == 0 &&
+                      (s.status & ~known) == 0 &&
                       s.motor_current_ma >= -kMaxMotorCurrentMa &&
                       s.motor_current_ma <= kMaxMotorCurrentMa;
       d.error = ok ? DecodeError::kNone : DecodeError::kRange;
@@ -217,6 +232,7 @@ Decoded DecodeFrame(std::span<const std::uint8_t> encoded) {
     case FrameType::kCommand: {
       if (!expect(kCommandPayload)) break;
       CommandFrame c;
+      c.version = version;
       c.sequence = seq;
       c.answers_sequence = r.U16();
       c.motor_current_ma = r.I16();
@@ -230,6 +246,7 @@ Decoded DecodeFrame(std::span<const std::uint8_t> encoded) {
     case FrameType::kHeartbeat: {
       if (!expect(kHeartbeatPayload)) break;
       HeartbeatFrame h;
+      h.version = version;
       h.sequence = seq;
       h.flags = r.U8();
       const std::uint8_t reserved = r.U8();

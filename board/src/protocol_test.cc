@@ -35,6 +35,7 @@ SensorFrame SampleSensor() {
   s.last_command_sequence = 77;
   s.command_delay_us = 1300;
   s.rx_errors = 3;
+  s.accel_lat = -1234;  // -1.234 m/s²
   return s;
 }
 
@@ -103,6 +104,8 @@ TEST(ProtocolTest, EveryFrameTypeRoundTrips) {
   EXPECT_EQ(r.last_command_sequence, s.last_command_sequence);
   EXPECT_EQ(r.command_delay_us, s.command_delay_us);
   EXPECT_EQ(r.rx_errors, s.rx_errors);
+  EXPECT_EQ(r.accel_lat, s.accel_lat);
+  EXPECT_EQ(r.version, 2);
 
   const CommandFrame c{9, 0xFFFE, 1234, 456};
   w = Wire(c);
@@ -122,17 +125,48 @@ TEST(ProtocolTest, EveryFrameTypeRoundTrips) {
   EXPECT_EQ(std::get<HeartbeatFrame>(d.message).flags, heartbeat::kReady);
 }
 
-// PROTOCOL.md's worked example, byte for byte.
+// PROTOCOL.md's worked examples, byte for byte (version 1, and the same frame in version 2).
 TEST(ProtocolTest, TheSpecificationsExample) {
-  EXPECT_EQ(Wire(HeartbeatFrame{1, heartbeat::kReady}),
+  EXPECT_EQ(Wire(HeartbeatFrame{1, heartbeat::kReady, 1}),
             Bytes({0x04, 0x01, 0x03, 0x01, 0x02, 0x01, 0x03, 0xE7, 0xE0, 0x00}));
+  const auto v2 = Wire(HeartbeatFrame{1, heartbeat::kReady, 2});
+  const std::uint16_t crc = Crc16(Bytes({0x02, 0x03, 0x01, 0x00, 0x01, 0x00}));
+  EXPECT_EQ(v2, Bytes({0x04, 0x02, 0x03, 0x01, 0x02, 0x01, 0x03, crc & 0xFF, crc >> 8, 0x00}));
 }
 
 // The sizes docs/board-link.md's serial budget is computed from.
 TEST(ProtocolTest, WireSizes) {
-  EXPECT_EQ(WireSize(FrameType::kSensor), 40u);
+  EXPECT_EQ(WireSize(FrameType::kSensor, 1), 40u);
+  EXPECT_EQ(WireSize(FrameType::kSensor, 2), 42u);
+  EXPECT_EQ(WireSize(FrameType::kSensor), 42u);
   EXPECT_EQ(WireSize(FrameType::kCommand), 14u);
   EXPECT_EQ(WireSize(FrameType::kHeartbeat), 10u);
+  EXPECT_EQ(WireSize(FrameType::kCommand, 1), 14u);
+  EXPECT_EQ(WireSize(FrameType::kHeartbeat, 1), 10u);
+}
+
+// A version-1 board's frames still decode, say so, and carry no accelerometer; encoded
+// again they are the same bytes (what the gateway answers such a board in).
+TEST(ProtocolTest, VersionOneFramesDecodeAsVersionOne) {
+  SensorFrame s = SampleSensor();
+  s.version = 1;
+  const auto w = Wire(s);
+  EXPECT_EQ(w.size(), 40u);
+  EXPECT_EQ(w[1], 1);  // the version byte (COBS leaves a non-zero first byte in place)
+  const Decoded d = DecodeFrame(std::span(w).first(w.size() - 1));
+  ASSERT_EQ(d.error, DecodeError::kNone);
+  const auto& r = std::get<SensorFrame>(d.message);
+  EXPECT_EQ(r.version, 1);
+  EXPECT_EQ(r.accel_lat, 0);
+  EXPECT_EQ(r.rx_errors, s.rx_errors);
+  EXPECT_EQ(Wire(r), w);
+  // ACCEL_FAULT is a version-2 bit: unknown to version 1, so refused there.
+  s.status |= status::kAccelFault;
+  const auto w1 = Wire(s);
+  EXPECT_EQ(DecodeFrame(std::span(w1).first(w1.size() - 1)).error, DecodeError::kRange);
+  s.version = 2;
+  const auto w2 = Wire(s);
+  EXPECT_EQ(DecodeFrame(std::span(w2).first(w2.size() - 1)).error, DecodeError::kNone);
 }
 
 TEST(ProtocolTest, EverySingleBitFlipIsRefused) {
@@ -151,7 +185,7 @@ TEST(ProtocolTest, EverySingleBitFlipIsRefused) {
 TEST(ProtocolTest, RefusalsSayWhy) {
   auto w = Wire(CommandFrame{1, 2, 3, 4});
   EXPECT_EQ(DecodeFrame(std::span(w).first(3)).error, DecodeError::kCobs);  // torn mid-block
-  // Out-of-range current, version 2, unknown type: each with a correct CRC.
+  // Out-of-range current, version 3, unknown type: each with a correct CRC.
   auto raw_frame = [](std::vector<std::uint8_t> raw) {
     const std::uint16_t crc = Crc16(raw);
     raw.push_back(static_cast<std::uint8_t>(crc));
@@ -163,8 +197,12 @@ TEST(ProtocolTest, RefusalsSayWhy) {
             DecodeError::kRange);
   EXPECT_EQ(DecodeFrame(raw_frame(Bytes({1, 2, 0, 0, 0, 0, 0xC4, 0x09, 0, 0}))).error,
             DecodeError::kNone);
-  EXPECT_EQ(DecodeFrame(raw_frame(Bytes({2, 2, 0, 0, 0, 0, 0, 0, 0, 0}))).error,
+  EXPECT_EQ(DecodeFrame(raw_frame(Bytes({3, 2, 0, 0, 0, 0, 0, 0, 0, 0}))).error,
             DecodeError::kVersion);
+  EXPECT_EQ(DecodeFrame(raw_frame(Bytes({0, 2, 0, 0, 0, 0, 0, 0, 0, 0}))).error,
+            DecodeError::kVersion);
+  EXPECT_EQ(DecodeFrame(raw_frame(Bytes({2, 2, 0, 0, 0, 0, 0, 0, 0, 0}))).error,
+            DecodeError::kNone);
   EXPECT_EQ(DecodeFrame(raw_frame(Bytes({1, 9, 0, 0, 0, 0, 0, 0, 0, 0}))).error,
             DecodeError::kType);
   EXPECT_EQ(DecodeFrame(raw_frame(Bytes({1, 2, 0, 0, 0, 0, 0, 0}))).error, DecodeError::kLength);

@@ -95,9 +95,23 @@ void BicycleSimulator::advance() {
   UpdateMeasurement();
 }
 
+TrueMotion BicycleSimulator::motion() const {
+  // The accelerations at the sampling instant: a sample comes before the new command, so
+  // under the torques held over the period just ended (none before the first).
+  TrueMotion m;
+  m.x = x_;
+  m.v = speed_.At(t_);
+  m.v_dot = speed_.SlopeAt(t_);
+  m.distance = distance_;
+  const double u = k_ > 0 ? last_.u_applied : 0.0;
+  const double t_phi = k_ > 0 ? last_.t_phi : 0.0;
+  m.x_dot = model_.A(m.v) * x_ + model_.B() * u + model_.E() * t_phi;
+  return m;
+}
+
 void BicycleSimulator::UpdateMeasurement() {
   if (sensors_) {
-    measured_ = sensors_->Measure(k_, t_, x_, distance_, speed_.At(t_));
+    measured_ = sensors_->Measure(k_, t_, motion());
   } else {
     measured_.t = t_;
     measured_.period = k_;

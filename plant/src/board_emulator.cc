@@ -166,7 +166,11 @@ struct BoardEmulator::Impl {
     splitter.Feed(std::span<const std::uint8_t>(buf.data(), n), [&](std::span<const std::uint8_t> f) {
       // The frame's last byte is in once its bytes have crossed the wire.
       const auto wire = static_cast<std::int64_t>(static_cast<double>(f.size() + 1) * byte_ns);
-      if (rx.size() < rx.capacity()) rx.push_back({now + wire, board::DecodeFrame(f)});
+      board::Decoded d = board::DecodeFrame(f);
+      // A board speaks one version: a host frame of another is refused as the rule says.
+      const int version = std::visit([](const auto& m) { return static_cast<int>(m.version); }, d.message);
+      if (d.error == board::DecodeError::kNone && version != opt.protocol) d.error = board::DecodeError::kVersion;
+      if (rx.size() < rx.capacity()) rx.push_back({now + wire, d});
     });
   }
 
@@ -206,11 +210,14 @@ void BoardEmulator::Impl::Step(std::int64_t now) {
 void BoardEmulator::Impl::Sample(std::int64_t now) {
   const double board_t = static_cast<double>(now - boot_ns) * 1e-9;
   const bool rolling = phase != Phase::kHeld;
-  board::SensorFrame f = sensors.Sample(board_t, rolling ? sim.x() : x0, rolling ? sim.distance() : 0.0);
+  TrueMotion held;
+  held.x = x0;
+  board::SensorFrame f = sensors.Sample(board_t, rolling ? sim.motion() : held,
+                                        static_cast<std::uint8_t>(opt.protocol));
   f.sequence = ++sequence;
   f.board_time_us = static_cast<std::uint32_t>(static_cast<std::uint64_t>(now - boot_ns) / 1000);
   f.motor_current_ma = current_ma;
-  f.status = pending_status | board::status::kEmulated;
+  f.status |= pending_status | board::status::kEmulated;
   if (tripped) f.status |= board::status::kWatchdog;
   if (phase == Phase::kOver) f.status |= board::status::kRunOver;
   f.last_command_sequence = last_command_seq;

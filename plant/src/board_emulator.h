@@ -1,6 +1,6 @@
 #pragma once
 
-// riderless-board-emulator's firmware: a version-1 board (board/PROTOCOL.md) in front of the
+// riderless-board-emulator's firmware: a version-2 (or, --protocol 1, version-1) board (board/PROTOCOL.md) in front of the
 // simulated bicycle. Every period on its own clock it samples the raw sensors, sends the
 // SENSOR frame (after the time its bytes take at the baud rate), applies each valid COMMAND
 // as it arrives (again after its bytes' wire time) and zeroes the motor when no valid host
@@ -32,6 +32,7 @@ struct EmulatorOptions {
   double wait_host_s = 60;    ///< no READY from a host by then: give up
   double linger_s = 0.5;      ///< after the run: frames with RUN_OVER this long, then exit
   std::uint64_t seed = 1;     ///< sensor noise and fault injection
+  int protocol = 2;           ///< the board's protocol version: 2 (with the accelerometer) or 1
 };
 
 class BoardEmulator {

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   std::optional<std::string> model_spec;
   std::optional<double> duration;
   std::uint64_t seed = 1;
+  double speed_scale = 1.0;
   app.add_option("--pty", o.link, "put a symlink to the board's pty here (e.g. /tmp/board)")->required();
   app.add_option("--scenario", scenario_spec,
                  "paper-uncontrolled | paper-controlled | paper-slap | scenario file (JSON)")
@@ -51,6 +52,13 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--wait-host-s", o.wait_host_s, "give up if no host is READY by then, s")
       ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--protocol", o.protocol,
+                 "the board's protocol version: 2 (with the lateral accelerometer) or 1 (without)")
+      ->check(CLI::Range(1, 2))->capture_default_str();
+  app.add_option("--speed-scale", speed_scale,
+                 "the wheel's true radius is the calibration's / this: the host reads the speed "
+                 "this many times too high (1.1: 10 % high)")
+      ->check(CLI::Range(0.5, 2.0))->capture_default_str();
   riderless::process::RealtimeRequest rt;
   riderless::process::AddRealtimeOptions(app, rt, "the board's loop (a board's firmware runs alone)");
   riderless::process::ParseOrExit(app, argc, argv);
@@ -66,6 +74,7 @@ int main(int argc, char** argv) {
     riderless::plant::SensorConfig noise;  // the simulator's sensor chain's noise model
     noise.enabled = true;
     noise.seed = seed;
+    noise.speed_scale = speed_scale;
     riderless::process::InstallShutdownHandlers();
     riderless::plant::BoardEmulator board(sim, noise, o);
     const nlohmann::json granted = riderless::process::EnterRealtime(rt);
@@ -75,6 +84,8 @@ int main(int argc, char** argv) {
     summary["scenario"] = scenario.name;
     summary["model"] = model.name();
     summary["rt"] = granted;
+    summary["protocol"] = o.protocol;
+    summary["speed_scale"] = speed_scale;
     std::cout << summary.dump() << std::endl;
     std::fprintf(stderr,
                  "riderless-board-emulator: %s: %s at t = %.2f s, phi final %.2f deg, frames %llu, "

@@ -2,10 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace riderless::plant {
+namespace {
 
-BoardEstimator::BoardEstimator(const EstimatorConfig& config) : c_(config) {}
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+StateEstimatorConfig StateConfig(const EstimatorConfig& c) {
+  StateEstimatorConfig e = c.estimator;
+  e.period = c.calibration.period_s;
+  e.steer_rate_filter_tau = c.steer_rate_filter_tau;
+  return e;
+}
+
+}  // namespace
+
+BoardEstimator::BoardEstimator(const EstimatorConfig& config)
+    : c_(config), est_(StateConfig(config)) {}
 
 void BoardEstimator::Reset() { *this = BoardEstimator(c_); }
 
@@ -28,6 +42,7 @@ PlantState BoardEstimator::Update(const board::SensorFrame& f) {
   }
   last_time_us_ = f.board_time_us;
   last_seq_ = f.sequence;
+  version_ = f.version;
 
   // Speed from the encoder.
   const double spacing = cal.PlateSpacing();
@@ -37,52 +52,44 @@ PlantState BoardEstimator::Update(const board::SensorFrame& f) {
   const bool still = f.pulse_period_us == 0 ||
                      static_cast<double>(f.since_pulse_us) * 1e-6 >= c_.standstill_after_s;
 
-  const double gyro = cal.GyroFromCounts(f.gyro);
-  const double pendulum = cal.PendulumFromAdc(f.pendulum_adc);
+  // The readings in SI units; what the board flags as broken is not read at all.
+  ImuSample s;
+  s.dt = dt;
+  s.gyro = (f.status & board::status::kGyroFault) != 0 ? kNaN : cal.GyroFromCounts(f.gyro);
+  s.steer = (f.status & board::status::kSteerPotFault) != 0 ? kNaN : cal.SteerFromAdc(f.steer_adc);
+  if (f.version >= 2 && (f.status & board::status::kAccelFault) == 0) s.accel = cal.AccelFromCounts(f.accel_lat);
+  s.v = still ? 0.0 : v;
+  StateEstimate e;
   if (still) {
     if (!standstill_) {  // stopped again: a new standstill, new estimates
       still_n_ = 0;
-      still_gyro_sum_ = still_pendulum_sum_ = 0;
+      still_pendulum_sum_ = 0;
     }
+    const double pendulum = cal.PendulumFromAdc(f.pendulum_adc);
     ++still_n_;
-    still_gyro_sum_ += gyro;
     still_pendulum_sum_ += pendulum;
-    bias_ = still_gyro_sum_ / static_cast<double>(still_n_);
     pendulum_mean_ = still_pendulum_sum_ / static_cast<double>(still_n_);
-    roll_ = pendulum_mean_;  // held still: the pendulum is the roll
-    last_rate_ = 0;
-    v = 0;
+    e = est_.Hold(s, pendulum);  // held still: the pendulum is the roll
   } else {
-    // Moving: bias and start roll frozen at their standstill values; integrate.
-    const double rate = gyro - bias_;
     // Leaving a standstill, the bicycle was held at the last still frame: it can have moved
     // for at most the one period before this frame, however long ago that frame was (the
     // host does not read the line during the bus handshake, so the gap is often 0.5 s; the
     // trapezoid over it multiplied this one noisy rate sample fifty times, a start-roll error
     // of up to 0.1°, seen as a 1° roll left at the end of the slap experiment).
-    const double span = standstill_ ? std::min(dt, cal.period_s) : dt;
-    if (span > 0) roll_ += 0.5 * (rate + last_rate_) * span;
-    last_rate_ = rate;
+    if (standstill_) s.dt = std::min(dt, cal.period_s);
+    e = est_.Update(s);
   }
   standstill_ = still;
 
-  const double delta = cal.SteerFromAdc(f.steer_adc);
-  if (dt > 0) {
-    const double raw = (delta - last_delta_) / dt;
-    const double a = c_.steer_rate_filter_tau > 0 ? std::exp(-dt / c_.steer_rate_filter_tau) : 0.0;
-    steer_rate_ = a * steer_rate_ + (1.0 - a) * raw;
-  }
-  last_delta_ = delta;
-
-  PlantState s;
-  s.t = static_cast<double>(t_us_) * 1e-6;
-  s.period = static_cast<std::uint64_t>(period_);
-  s.phi = roll_;
-  s.delta = delta;
-  s.phi_dot = still ? gyro - bias_ : last_rate_;
-  s.delta_dot = steer_rate_;
-  s.v = v;
-  return s;
+  PlantState out;
+  out.t = static_cast<double>(t_us_) * 1e-6;
+  out.period = static_cast<std::uint64_t>(period_);
+  out.phi = e.phi;
+  out.delta = e.delta;
+  out.phi_dot = e.phi_dot;
+  out.delta_dot = e.delta_dot;
+  out.v = s.v;
+  return out;
 }
 
 }  // namespace riderless::plant

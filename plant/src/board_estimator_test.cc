@@ -10,8 +10,10 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
+// A version-1 frame (no accelerometer), standing still.
 board::SensorFrame Still(std::uint16_t seq, double t, std::int16_t gyro, std::uint16_t pendulum) {
   board::SensorFrame f;
+  f.version = 1;
   f.sequence = seq;
   f.board_time_us = static_cast<std::uint32_t>(t * 1e6);
   f.gyro = gyro;
@@ -58,9 +60,10 @@ TEST(BoardEstimatorTest, MovingItIntegratesTheCorrectedGyroOverTheBoardsTimeStep
   }
   EXPECT_FALSE(e.standstill());
   EXPECT_NEAR(s.v, 2 * M_PI * 0.35 / 36 / 0.036, 1e-9);
-  EXPECT_NEAR(s.phi_dot, 1.0 * kDeg, 1e-12);
-  // From the first moving frame (t = 1.00, half a step) to the last (t = 3.98; 3.99 was lost).
-  EXPECT_NEAR(s.phi - phi0, 1.0 * kDeg * (3.98 - 1.00 + 0.005), 1e-9);
+  EXPECT_NEAR(s.phi_dot, 1.0 * kDeg, 1e-12);  // no accelerometer: the bias stays as found
+  // From the first moving frame (t = 1.00, half a step) to the last (t = 3.98; 3.99 was lost),
+  // less the filter's lag taking up the rate at the start (a few periods).
+  EXPECT_NEAR(s.phi - phi0, 1.0 * kDeg * (3.98 - 1.00 + 0.005), 0.02 * kDeg);
   EXPECT_EQ(s.period, 398u);  // from the sequence: the gaps stay gaps
   EXPECT_NEAR(s.t, 3.98, 1e-9);
 }
@@ -80,8 +83,43 @@ TEST(BoardEstimatorTest, LeavingAStandstillAfterUnreadFramesIntegratesOnePeriodA
   const PlantState s = e.Update(f);
   EXPECT_FALSE(e.standstill());
   EXPECT_NEAR(s.phi_dot, 5.0 * kDeg, 1e-12);
-  EXPECT_NEAR(s.phi - phi0, 0.5 * 5.0 * kDeg * 0.01, 1e-12);
+  EXPECT_GT(s.phi - phi0, 0.0);
+  EXPECT_LE(s.phi - phi0, 5.0 * kDeg * 0.01);  // one period of this rate at most
   EXPECT_NEAR(s.t, 1.49, 1e-9);  // the board's clock still counts the whole gap
+}
+
+// A version-2 board: the accelerometer finds a bias that changed after the standstill (the
+// gyro warming up), where the gyro alone would integrate it into the roll.
+TEST(BoardEstimatorTest, WithTheAccelerometerABiasThatMovesLeavesTheRollAlone) {
+  const board::Calibration cal;
+  for (const int version : {1, 2}) {
+    BoardEstimator e;
+    const double roll = 1.0 * kDeg;  // held, and rolling, at 1°
+    const auto pendulum = static_cast<std::uint16_t>(std::lround(
+        cal.VoltsToAdc(cal.pendulum_v_zero + roll * cal.pendulum_v_per_rad)));
+    const auto accel = static_cast<std::int16_t>(std::lround(-9.81 * std::sin(roll) / 0.001));
+    PlantState s;
+    for (int k = 0; k < 6000; ++k) {
+      board::SensorFrame f = Still(static_cast<std::uint16_t>(k), k * 0.01, 5, pendulum);
+      f.version = static_cast<std::uint8_t>(version);
+      f.accel_lat = accel;
+      if (k >= 100) {  // released at 1 s; from 2 s the bias is 0.5 °/s, not 0.05
+        f.wheel_pulses = static_cast<std::uint32_t>(k);
+        f.pulse_period_us = 61'000;
+        f.since_pulse_us = 10'000;
+        if (k >= 200) f.gyro = 50;
+      }
+      s = e.Update(f);
+    }
+    if (version == 1) {
+      EXPECT_GT(std::abs(s.phi - roll), 20 * kDeg);  // 0.45 °/s for 58 s
+    } else {
+      EXPECT_NEAR(s.phi, roll, 0.05 * kDeg);
+      EXPECT_NEAR(e.gyro_bias(), 0.5 * kDeg, 0.05 * kDeg);
+      EXPECT_GT(e.state_estimator().accel_used(), 5000u);
+    }
+    EXPECT_EQ(e.board_version(), version);
+  }
 }
 
 TEST(BoardEstimatorTest, ClockAndSequenceWrapAndGoingBackIsAFault) {

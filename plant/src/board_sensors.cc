@@ -17,7 +17,7 @@ std::uint32_t Microseconds(double s) {
 }  // namespace
 
 BoardSensors::BoardSensors(const board::Calibration& calibration, const SensorConfig& noise)
-    : cal_(calibration), noise_(noise), rng_(noise.seed) {}
+    : cal_(calibration), noise_(noise), imu_(noise), rng_(noise.seed) {}
 
 void BoardSensors::Release(double t, double v0) {
   released_ = true;
@@ -26,7 +26,7 @@ void BoardSensors::Release(double t, double v0) {
   plates_ = 0;
   ++pulses_;
   pulse_t_ = t;
-  prev_pulse_t_ = v0 > 0 ? t - cal_.PlateSpacing() / v0 : t;
+  prev_pulse_t_ = v0 > 0 ? t - cal_.PlateSpacing() / noise_.speed_scale / v0 : t;
 }
 
 std::uint16_t BoardSensors::Adc(double volts) {
@@ -35,11 +35,15 @@ std::uint16_t BoardSensors::Adc(double volts) {
   return static_cast<std::uint16_t>(counts);
 }
 
-board::SensorFrame BoardSensors::Sample(double t, const model::Vector4& x, double distance) {
+board::SensorFrame BoardSensors::Sample(double t, const TrueMotion& truth, std::uint8_t version) {
   board::SensorFrame f;
+  f.version = version;
+  const model::Vector4& x = truth.x;
+  const double distance = truth.distance;
   // Encoder: the plate boundaries passed since the last sample, their times by linear
-  // interpolation of the distance, counted on the timer grid.
-  const double spacing = cal_.PlateSpacing();
+  // interpolation of the distance, counted on the timer grid. The wheel's true radius is
+  // the calibration's / speed_scale, so the host's speed is speed_scale × the true one.
+  const double spacing = cal_.PlateSpacing() / noise_.speed_scale;
   if (released_) {
     const auto plates = static_cast<std::int64_t>(std::floor(distance / spacing));
     if (plates > plates_ && distance > last_s_) {
@@ -61,10 +65,28 @@ board::SensorFrame BoardSensors::Sample(double t, const model::Vector4& x, doubl
   }
   f.wheel_pulses = pulses_;
 
-  // Gyro: the true roll rate, its bias and white noise, in 0.01 °/s counts (saturating).
-  const double gyro = x(2) + noise_.gyro_bias + noise_.gyro_noise * unit_(rng_);
+  // Gyro: the true roll rate with the part's errors, in 0.01 °/s counts (saturating).
+  const double dt = last_sample_t_ < 0 ? 0.0 : t - last_sample_t_;
+  last_sample_t_ = t;
+  const double gyro = imu_.Gyro(dt, x(2));
   const double counts = std::clamp(std::round(gyro / cal_.gyro_rad_s_per_count), -32767.0, 32767.0);
   f.gyro = static_cast<std::int16_t>(counts);
+  // Accelerometer (version 2), in 1 mm/s² counts (saturating).
+  if (version >= 2 && noise_.accelerometer) {
+    FrameMotion fm;
+    fm.phi = x(0);
+    fm.phi_ddot = truth.x_dot(2);
+    fm.delta = x(1);
+    fm.delta_dot = x(3);
+    fm.delta_ddot = truth.x_dot(3);
+    fm.v = released_ ? truth.v : 0.0;
+    fm.v_dot = released_ ? truth.v_dot : 0.0;
+    const double a = imu_.Accelerometer(fm);
+    f.accel_lat = static_cast<std::int16_t>(
+        std::clamp(std::round(a / cal_.accel_m_s2_per_count), -32767.0, 32767.0));
+  } else if (version >= 2) {
+    f.status |= board::status::kAccelFault;  // fitted but absent: a board says so
+  }
 
   // Steer pot (saturating at its mechanical ends) and the roll pendulum, through the ADC.
   const double lo = std::min(cal_.steer_v_low, cal_.steer_v_high);

@@ -22,6 +22,18 @@ void SleepUntil(std::int64_t ns) {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// What the estimator rests on at the end: its mode, the accelerometer's offset and use,
+// its own uncertainty of the roll and the bias.
+nlohmann::json EstimatorJson(const StateEstimator& e) {
+  const bool kalman = e.config().mode == StateEstimatorConfig::Mode::kKalman;
+  return {{"mode", kalman ? "kalman" : "integrate"},
+          {"accel_offset_m_s2", e.accel_offset()},
+          {"accel_used", e.accel_used()},
+          {"accel_gated", e.accel_gated()},
+          {"phi_sigma_rad", e.estimate().phi_sigma},
+          {"bias_sigma_rad_s", e.estimate().bias_sigma}};
+}
+
 }  // namespace
 
 std::uint64_t LinkCounters::errors() const {
@@ -197,6 +209,7 @@ CommandStatus HardwareGateway::write(double u) {
       std::lround(c_.estimator.calibration.TorqueToCurrentMa(clamped)), -board::kMaxMotorCurrentMa,
       board::kMaxMotorCurrentMa));
   board::CommandFrame cmd;
+  cmd.version = frame_.version;  // a board is answered in its own version
   cmd.sequence = ++host_seq_;
   cmd.answers_sequence = frame_.sequence;
   cmd.motor_current_ma = ma;
@@ -260,6 +273,7 @@ bool HardwareGateway::Connect(std::int64_t timeout_ns) {
 void HardwareGateway::SendHeartbeat(bool ready) {
   if (!port_.is_open()) return;
   board::HeartbeatFrame h;
+  if (have_frame_) h.version = frame_.version;
   h.sequence = ++host_seq_;
   h.flags = ready ? board::heartbeat::kReady : 0;
   if (SendFrame(h)) ++n_.heartbeats;
@@ -307,8 +321,10 @@ nlohmann::json HardwareGateway::ToJson() const {
           {"board_rx_errors", n_.board_rx_errors},
           {"gyro_bias_rad_s", estimator_.gyro_bias()},
           {"pendulum_roll_rad", estimator_.pendulum_roll()},
-          {"wire_us", {{"sensor_frame", byte_us * board::WireSize(board::FrameType::kSensor)},
-                       {"command_frame", byte_us * board::WireSize(board::FrameType::kCommand)}}},
+          {"protocol_version", have_frame_ ? frame_.version : 0},
+          {"estimator", EstimatorJson(estimator_.state_estimator())},
+          {"wire_us", {{"sensor_frame", byte_us * board::WireSize(board::FrameType::kSensor, frame_.version)},
+                       {"command_frame", byte_us * board::WireSize(board::FrameType::kCommand, frame_.version)}}},
           {"serial_round_trip_us", rtt_.ToJson()},
           {"board_loop_us", board_loop_.ToJson()}};
 }

@@ -58,6 +58,7 @@ struct Options {
   bool record_legs = false;
   bool sensors = false;
   std::uint64_t seed = 1;
+  std::optional<double> speed_scale;
   std::optional<double> torque_limit;
   std::optional<double> fall_angle_deg;
   std::string mode;  // "" = offline with --gains-vector, else realtime
@@ -164,6 +165,7 @@ int RunScenario(const Options& o) {
   riderless::plant::SimulatorConfig config;
   config.sensors.enabled = o.sensors;
   config.sensors.seed = o.seed;
+  if (o.speed_scale) config.sensors.speed_scale = *o.speed_scale;
   riderless::plant::BicycleSimulator sim = riderless::plant::MakeSimulator(scenario, model, config);
 
   std::unique_ptr<CommandSource> source;
@@ -316,8 +318,15 @@ int main(int argc, char** argv) {
                "the record also says where each period's latency went (state out, to "
                "controller, compute, to plant; nan offline) and the period's CLOCK_MONOTONIC start")
       ->needs(record);
-  app.add_flag("--sensors", o.sensors, "simulate the prototype's sensor chain (seeded)");
+  auto* sensors = app.add_flag("--sensors", o.sensors,
+                               "simulate a real bicycle's sensors and the host's estimator "
+                               "(seeded; docs/sensors.md)");
   app.add_option("--seed", o.seed, "sensor noise seed")->capture_default_str();
+  auto* speed_scale = app.add_option(
+      "--speed-scale", o.speed_scale,
+      "with --sensors: the wheel's true radius is the assumed one / this, so the measured speed "
+      "is this many times the true one (1.1: read 10 % high)");
+  speed_scale->check(CLI::Range(0.5, 2.0))->needs(sensors);
   app.add_option("--torque-limit", o.torque_limit, "actuator limit, N·m (default 1.5)");
   app.add_option("--fall-angle-deg", o.fall_angle_deg, "fall angle, degrees (default 30)");
   app.add_option("--mode", o.mode,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -14,9 +15,17 @@ void Require(bool ok, const char* name, double value, const char* expected) {
   model::Require(ok, "SensorConfig.", name, value, expected);
 }
 
+StateEstimatorConfig EstimatorFor(const SensorConfig& c, double dt) {
+  StateEstimatorConfig e = c.estimator;
+  e.period = dt;
+  e.steer_rate_filter_tau = c.steer_rate_filter_tau;
+  return e;
+}
+
 }  // namespace
 
-SensorChain::SensorChain(const SensorConfig& c, double dt) : c_(c), dt_(dt), rng_(c.seed) {
+SensorChain::SensorChain(const SensorConfig& c, double dt)
+    : c_(c), dt_(dt), rng_(c.seed), imu_(c), estimator_(EstimatorFor(c, dt > 0 ? dt : 0.01)) {
   Require(c.encoder_plates > 0, "encoder_plates", c.encoder_plates, "a positive count");
   Require(c.wheel_radius > 0, "wheel_radius", c.wheel_radius, "a positive radius in m");
   Require(c.encoder_timer_resolution >= 0, "encoder_timer_resolution",
@@ -28,25 +37,58 @@ SensorChain::SensorChain(const SensorConfig& c, double dt) : c_(c), dt_(dt), rng
   Require(c.adc_noise_counts >= 0, "adc_noise_counts", c.adc_noise_counts, "≥ 0");
   Require(c.gyro_noise >= 0, "gyro_noise", c.gyro_noise, "≥ 0 rad/s");
   Require(std::isfinite(c.gyro_bias), "gyro_bias", c.gyro_bias, "a finite rate in rad/s");
+  Require(c.gyro_bias_walk >= 0, "gyro_bias_walk", c.gyro_bias_walk, "≥ 0 rad/s/√s");
+  Require(std::abs(c.gyro_scale_error) < 0.5, "gyro_scale_error", c.gyro_scale_error,
+          "a fraction in (−0.5, 0.5)");
+  Require(c.accel_noise >= 0, "accel_noise", c.accel_noise, "≥ 0 m/s²");
+  Require(c.accel_vibration >= 0, "accel_vibration", c.accel_vibration, "≥ 0 m/s² per m/s");
+  Require(std::isfinite(c.accel_bias), "accel_bias", c.accel_bias, "a finite offset in m/s²");
+  Require(std::abs(c.accel_mount_tilt) < 0.5, "accel_mount_tilt", c.accel_mount_tilt,
+          "a tilt below 0.5 rad");
+  Require(std::abs(c.accel_scale_error) < 0.5, "accel_scale_error", c.accel_scale_error,
+          "a fraction in (−0.5, 0.5)");
+  Require(c.accel_resolution >= 0, "accel_resolution", c.accel_resolution, "≥ 0 m/s²");
+  Require(c.speed_scale >= 0.5 && c.speed_scale <= 2.0, "speed_scale", c.speed_scale,
+          "a factor in [0.5, 2] (measured / true speed)");
+  Require(c.hold_s >= 0 && c.hold_s <= 600, "hold_s", c.hold_s, "0 to 600 s");
   Require(c.steer_rate_filter_tau >= 0, "steer_rate_filter_tau", c.steer_rate_filter_tau,
           "≥ 0 s");
   Require(dt > 0, "(period)", dt, "> 0 s");
   spacing_ = 2.0 * std::numbers::pi * c.wheel_radius / c.encoder_plates;
+  true_spacing_ = spacing_ / c.speed_scale;
 }
 
 void SensorChain::Reset(const model::Vector4& x0, double v0) {
   rng_.seed(c_.seed);
   unit_normal_.reset();
+  imu_.Reset();
+  estimator_.Reset();
   last_t_ = 0.0;
   last_s_ = 0.0;
   pulses_ = 0;
   // A plate passed the sensor at the release; the one before passed spacing/v0 earlier.
   pulse_t_ = 0.0;
-  prev_pulse_t_ = v0 > 0 ? -spacing_ / v0 : -1e9;
-  roll_ = x0(0) + c_.initial_roll_error;
-  last_gyro_ = 0.0;
-  steer_rate_ = 0.0;
+  prev_pulse_t_ = v0 > 0 ? -true_spacing_ / v0 : -1e9;
   first_ = true;
+  const double pendulum = x0(0) + c_.initial_roll_error;
+  if (c_.estimator.mode == StateEstimatorConfig::Mode::kIntegrate) {
+    estimator_.Start(pendulum);  // the prototype: no standstill, no bias removed
+    return;
+  }
+  // Held still at x0: the wheel does not turn, the gyro and the accelerometer see the lean.
+  FrameMotion still;
+  still.phi = x0(0);
+  still.delta = x0(1);
+  const auto n = static_cast<int>(std::lround(c_.hold_s / dt_));
+  for (int i = 0; i < n; ++i) {
+    ImuSample s;
+    s.dt = i == 0 ? 0.0 : dt_;
+    s.gyro = imu_.Gyro(s.dt, 0.0);
+    if (c_.accelerometer) s.accel = imu_.Accelerometer(still);
+    s.steer = QuantizeSteer(x0(1));
+    estimator_.Hold(s, pendulum);
+  }
+  if (n == 0) estimator_.Start(pendulum);
 }
 
 double SensorChain::QuantizeSteer(double delta) {
@@ -63,14 +105,14 @@ double SensorChain::QuantizeSteer(double delta) {
   return (measured_volts - v_mid) / v_per_rad;
 }
 
-PlantState SensorChain::Measure(std::uint64_t k, double t, const model::Vector4& x,
-                                double distance, double v) {
-  // Encoder: plate boundaries crossed since the last call, pulse times by linear interpolation
-  // of the distance, counted on the timer grid.
-  const auto plates = static_cast<std::int64_t>(std::floor(distance / spacing_));
+// Plate boundaries (on the wheel as it is) crossed since the last call, pulse times by
+// linear interpolation of the distance, counted on the timer grid; the speed as the host
+// computes it (its nominal plate spacing over the pulse period).
+double SensorChain::EncoderSpeed(double t, double distance) {
+  const auto plates = static_cast<std::int64_t>(std::floor(distance / true_spacing_));
   if (plates > pulses_ && distance > last_s_) {
     auto pulse_time = [&](std::int64_t n) {
-      const double s = static_cast<double>(n) * spacing_;
+      const double s = static_cast<double>(n) * true_spacing_;
       const double tp = last_t_ + (s - last_s_) / (distance - last_s_) * (t - last_t_);
       return c_.encoder_timer_resolution > 0
                  ? std::floor(tp / c_.encoder_timer_resolution) * c_.encoder_timer_resolution
@@ -82,35 +124,52 @@ PlantState SensorChain::Measure(std::uint64_t k, double t, const model::Vector4&
   }
   last_t_ = t;
   last_s_ = distance;
-  double v_meas = 0.0;
-  if (pulse_t_ > prev_pulse_t_) v_meas = spacing_ / (pulse_t_ - prev_pulse_t_);
-  if (t > pulse_t_) v_meas = std::min(v_meas, spacing_ / (t - pulse_t_));
+  double v = 0.0;
+  if (pulse_t_ > prev_pulse_t_) v = spacing_ / (pulse_t_ - prev_pulse_t_);
+  if (t > pulse_t_) v = std::min(v, spacing_ / (t - pulse_t_));
+  return v;
+}
 
-  // Gyro and its integral (trapezoidal, as a 10 ms discrete integrator would).
-  const double gyro = x(2) + c_.gyro_bias + c_.gyro_noise * unit_normal_(rng_);
-  if (!first_) roll_ += 0.5 * (gyro + last_gyro_) * dt_;
-  last_gyro_ = gyro;
-
-  // Potentiometer and filtered differentiation.
-  const double delta = QuantizeSteer(x(1));
-  if (!first_) {
-    const double raw = (delta - last_delta_) / dt_;
-    const double a = c_.steer_rate_filter_tau > 0 ? std::exp(-dt_ / c_.steer_rate_filter_tau) : 0.0;
-    steer_rate_ = a * steer_rate_ + (1.0 - a) * raw;
-  }
-  last_delta_ = delta;
+PlantState SensorChain::Measure(std::uint64_t k, double t, const TrueMotion& m) {
+  ImuSample s;
+  s.dt = first_ ? 0.0 : t - last_sample_t_;
   first_ = false;
-  (void)v;
+  last_sample_t_ = t;
+  s.v = EncoderSpeed(t, m.distance);
+  s.gyro = imu_.Gyro(s.dt, m.x(2));
+  if (c_.accelerometer) {
+    FrameMotion fm;
+    fm.phi = m.x(0);
+    fm.phi_ddot = m.x_dot(2);
+    fm.delta = m.x(1);
+    fm.delta_dot = m.x(3);
+    fm.delta_ddot = m.x_dot(3);
+    fm.v = m.v;
+    fm.v_dot = m.v_dot;
+    s.accel = imu_.Accelerometer(fm);
+  }
+  s.steer = QuantizeSteer(m.x(1));
+  const StateEstimate e = estimator_.Update(s);
 
-  PlantState s;
-  s.t = t;
-  s.period = k;
-  s.phi = roll_;
-  s.delta = delta;
-  s.phi_dot = gyro;
-  s.delta_dot = steer_rate_;
-  s.v = v_meas;
-  return s;
+  PlantState out;
+  out.t = t;
+  out.period = k;
+  out.phi = e.phi;
+  out.delta = e.delta;
+  out.phi_dot = e.phi_dot;
+  out.delta_dot = e.delta_dot;
+  out.v = e.v;
+  return out;
+}
+
+PlantState SensorChain::Measure(std::uint64_t k, double t, const model::Vector4& x,
+                                double distance, double v) {
+  TrueMotion m;
+  m.x = x;
+  m.x_dot << x(2), x(3), 0.0, 0.0;
+  m.distance = distance;
+  m.v = v;
+  return Measure(k, t, m);
 }
 
 }  // namespace riderless::plant

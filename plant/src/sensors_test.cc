@@ -17,6 +17,20 @@ SensorConfig Quiet() {
   c.adc_noise_counts = 0;
   c.gyro_noise = 0;
   c.gyro_bias = 0;
+  c.gyro_bias_walk = 0;
+  c.gyro_scale_error = 0;
+  c.accel_noise = 0;
+  c.accel_vibration = 0;
+  c.accel_bias = 0;
+  c.accel_mount_tilt = 0;
+  c.accel_scale_error = 0;
+  return c;
+}
+
+// The prototype's chain: the readings themselves (the estimator adds nothing).
+SensorConfig Prototype() {
+  SensorConfig c = Quiet();
+  c.estimator.mode = StateEstimatorConfig::Mode::kIntegrate;
   return c;
 }
 
@@ -51,7 +65,7 @@ TEST(SensorChainTest, EncoderSpeedLagsAndFallsWhenPulsesStop) {
 }
 
 TEST(SensorChainTest, PotentiometerResolutionAndRange) {
-  SensorConfig c = Quiet();
+  SensorConfig c = Prototype();
   SensorChain s(c, kDt);
   s.Reset(model::Vector4::Zero(), 1.0);
   const double lsb = (c.adc_v_max - c.adc_v_min) / 4095.0 / (0.9 / (60 * kDeg));  // rad per count
@@ -63,8 +77,10 @@ TEST(SensorChainTest, PotentiometerResolutionAndRange) {
   EXPECT_NEAR(end.delta, 30 * kDeg, lsb);  // the pot's range ends at ±30°
 }
 
-TEST(SensorChainTest, GyroBiasMakesTheRollEstimateDrift) {
-  SensorConfig c = Quiet();
+// Issue 29: what the prototype's chain does with a gyro bias (the estimator's answer to it is
+// in state_estimator_test.cc and sensor_closed_loop_test.cc).
+TEST(SensorChainTest, GyroBiasMakesThePrototypesRollEstimateDrift) {
+  SensorConfig c = Prototype();
   c.gyro_bias = 0.05 * kDeg;
   SensorChain s(c, kDt);
   s.Reset(model::Vector4(2 * kDeg, 0, 0, 0), 1.0);
@@ -76,13 +92,53 @@ TEST(SensorChainTest, GyroBiasMakesTheRollEstimateDrift) {
 }
 
 TEST(SensorChainTest, SteerRateByFilteredDifferentiation) {
-  SensorChain s(Quiet(), kDt);
+  SensorChain s(Prototype(), kDt);
   s.Reset(model::Vector4::Zero(), 1.0);
   const double rate = 10 * kDeg;  // rad/s ramp
   PlantState m;
   for (int k = 0; k < 100; ++k)
     m = s.Measure(k, k * kDt, model::Vector4(0, rate * k * kDt, 0, rate), k * kDt, 1.0);
   EXPECT_NEAR(m.delta_dot, rate, 0.03 * rate);  // quantization ripple, after 1 s ≫ τ
+}
+
+// The estimator's chain: held still first (the bias and the accelerometer's offset), then
+// rolling it tracks the same ramp with its observer, and the roll stays where it is though
+// the gyro is biased.
+TEST(SensorChainTest, TheEstimatorsChainHoldsTheRollAndTracksTheSteerRate) {
+  SensorConfig c = Quiet();
+  c.gyro_bias = 0.5 * kDeg;  // ten times the default: 5° in 10 s if integrated
+  c.accel_bias = 0.2;
+  c.accel_mount_tilt = 1 * kDeg;
+  SensorChain s(c, kDt);
+  const model::Vector4 x0(2 * kDeg, 0, 0, 0);
+  s.Reset(x0, 1.0);
+  EXPECT_EQ(s.estimator().hold_samples(), 100u);  // hold_s = 1 s
+  EXPECT_NEAR(s.estimator().estimate().gyro_bias, 0.5 * kDeg, 1e-9);
+  const double rate = 10 * kDeg;  // for 2 s, then held at 20°
+  PlantState m;
+  for (int k = 0; k <= 1000; ++k) {
+    const double t = k * kDt;
+    const bool ramp = t < 2.0;
+    m = s.Measure(k, t, model::Vector4(2 * kDeg, ramp ? rate * t : 2 * rate, 0, ramp ? rate : 0), t, 1.0);
+    if (k == 150) {
+      EXPECT_NEAR(m.delta_dot, rate, 0.02 * rate);
+    }
+  }
+  EXPECT_NEAR(m.delta_dot, 0.0, 0.02 * rate);
+  // The steer turns the bicycle (a_y ≈ 0.33 m/s², as a 2° lean would read), which the
+  // estimator takes out of the accelerometer; the bias found at the hold stays found.
+  EXPECT_NEAR(m.phi, 2 * kDeg, 0.1 * kDeg);
+}
+
+TEST(SensorChainTest, SpeedScaleReadsTheSpeedThatMuchHigh) {
+  SensorConfig c = Quiet();
+  c.speed_scale = 1.1;
+  SensorChain s(c, kDt);
+  const double v = 2.0;
+  s.Reset(model::Vector4::Zero(), v);
+  PlantState m;
+  for (int k = 0; k < 300; ++k) m = s.Measure(k, k * kDt, model::Vector4::Zero(), v * k * kDt, v);
+  EXPECT_NEAR(m.v, 1.1 * v, 1.1 * v * 0.002);  // the 25 µs grid on a 30 ms pulse period
 }
 
 TEST(SensorChainTest, SeededAndReproducible) {
@@ -104,6 +160,12 @@ TEST(SensorChainTest, SeededAndReproducible) {
 TEST(SensorChainTest, RejectsBadConfig) {
   SensorConfig c;
   c.encoder_plates = 0;
+  EXPECT_THROW(SensorChain(c, kDt), std::invalid_argument);
+  c = {};
+  c.adc_v_max = c.adc_v_min;
+  EXPECT_THROW(SensorChain(c, kDt), std::invalid_argument);
+  c = {};
+  c.speed_scale = 0.1;
   EXPECT_THROW(SensorChain(c, kDt), std::invalid_argument);
   c = {};
   c.adc_v_max = c.adc_v_min;

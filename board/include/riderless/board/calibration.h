@@ -15,6 +15,7 @@ struct Calibration {
   double period_s = 0.01;  ///< the board's sampling period (the paper's 10 ms)
 
   double gyro_rad_s_per_count = 0.01 * std::numbers::pi / 180.0;  ///< 0.01 °/s
+  double accel_m_s2_per_count = 0.001;  ///< version 2's lateral accelerometer: 1 mm/s²
 
   // Steer: the servo's potentiometer, 1.1–2.0 V over ±30° (paper), on a 12-bit 0–5 V ADC.
   double steer_range_rad = 30.0 * std::numbers::pi / 180.0;
@@ -49,6 +50,7 @@ struct Calibration {
     return (AdcToVolts(counts) - pendulum_v_zero) / pendulum_v_per_rad;
   }
   double GyroFromCounts(std::int16_t counts) const { return counts * gyro_rad_s_per_count; }
+  double AccelFromCounts(std::int16_t counts) const { return counts * accel_m_s2_per_count; }
   /// Travel per encoder plate, m.
   double PlateSpacing() const { return 2.0 * std::numbers::pi * wheel_radius_m / encoder_plates; }
   double CurrentToTorque(std::int16_t ma) const { return ma * 1e-3 * torque_per_amp; }

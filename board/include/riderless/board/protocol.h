@@ -1,7 +1,10 @@
 #pragma once
 
 /// @file
-/// The board link, version 1 (board/PROTOCOL.md is the specification; this is its codec).
+/// The board link, versions 1 and 2 (board/PROTOCOL.md is the specification; this is its
+/// codec). Version 2 adds the lateral accelerometer to SENSOR; every frame carries its
+/// version, and a message says which version it is encoded in (a host answers each board in
+/// the board's version).
 /// Frames are COBS-encoded (delimiter 0x00) and carry a CRC-16/CCITT-FALSE; every multi-byte
 /// field is little-endian. The codec is pure: Encode() and DecodeFrame() are functions of
 /// their arguments alone, allocate nothing and never read past the span they are given, so
@@ -16,7 +19,10 @@
 
 namespace riderless::board {
 
-inline constexpr std::uint8_t kProtocolVersion = 1;
+/// The newest version (what frames are encoded in unless they say otherwise), and the oldest
+/// this codec still speaks.
+inline constexpr std::uint8_t kProtocolVersion = 2;
+inline constexpr std::uint8_t kOldestProtocolVersion = 1;
 
 enum class FrameType : std::uint8_t {
   kSensor = 0x01,     ///< board → host, once a period
@@ -33,7 +39,9 @@ inline constexpr std::uint16_t kGyroFault = 1u << 3;     ///< the gyro reading i
 inline constexpr std::uint16_t kSteerPotFault = 1u << 4; ///< the steer pot is outside its span
 inline constexpr std::uint16_t kRunOver = 1u << 5;       ///< the board's run is over (stop button, emulator's end)
 inline constexpr std::uint16_t kEmulated = 1u << 6;      ///< frames come from riderless-board-emulator
-inline constexpr std::uint16_t kKnown = (1u << 7) - 1;   ///< bits version 1 defines
+inline constexpr std::uint16_t kAccelFault = 1u << 7;    ///< version 2: the accelerometer reading is not valid
+inline constexpr std::uint16_t kKnownV1 = (1u << 7) - 1; ///< bits version 1 defines
+inline constexpr std::uint16_t kKnown = (1u << 8) - 1;   ///< bits version 2 defines
 }  // namespace status
 
 /// HeartbeatFrame::flags bits.
@@ -56,6 +64,10 @@ struct SensorFrame {
   std::uint16_t last_command_sequence = 0;  ///< sequence of the last command applied
   std::uint16_t command_delay_us = 0;  ///< that command: sampling of its frame → its arrival, µs
   std::uint16_t rx_errors = 0;       ///< host frames rejected since board start, wraps
+  /// Version 2: lateral specific force along the frame's y axis, 0.001 m/s² per count
+  /// (±32.767 m/s², saturating), bias not removed. Not on the wire in version 1.
+  std::int16_t accel_lat = 0;
+  std::uint8_t version = kProtocolVersion;  ///< the version it is (or is to be) encoded in
 };
 
 /// Host → board: the motor current setpoint answering one sensor frame.
@@ -64,12 +76,14 @@ struct CommandFrame {
   std::uint16_t answers_sequence = 0;  ///< the SensorFrame.sequence this answers
   std::int16_t motor_current_ma = 0;   ///< |x| ≤ kMaxMotorCurrentMa, else the frame is rejected
   std::uint16_t host_delay_us = 0;     ///< host: that frame's arrival → this frame's write, µs
+  std::uint8_t version = kProtocolVersion;  ///< the same layout in versions 1 and 2
 };
 
 /// Host → board when it has no torque to give (before the run, no controller).
 struct HeartbeatFrame {
   std::uint16_t sequence = 0;
   std::uint8_t flags = 0;  ///< heartbeat:: bits
+  std::uint8_t version = kProtocolVersion;  ///< the same layout in versions 1 and 2
 };
 
 using Message = std::variant<SensorFrame, CommandFrame, HeartbeatFrame>;
@@ -80,17 +94,19 @@ inline constexpr std::int16_t kMaxMotorCurrentMa = 2500;
 /// Decoded frame sizes: header (version, type, sequence) + payload + CRC.
 inline constexpr std::size_t kHeaderSize = 4;
 inline constexpr std::size_t kCrcSize = 2;
-inline constexpr std::size_t kSensorPayload = 32;
+inline constexpr std::size_t kSensorPayloadV1 = 32;
+inline constexpr std::size_t kSensorPayload = 34;  ///< version 2
 inline constexpr std::size_t kCommandPayload = 6;
 inline constexpr std::size_t kHeartbeatPayload = 2;
-inline constexpr std::size_t kMaxDecoded = kHeaderSize + kSensorPayload + kCrcSize;  // 38
+inline constexpr std::size_t kMaxDecoded = kHeaderSize + kSensorPayload + kCrcSize;  // 40
 /// COBS adds one byte per 254 (and one), plus the 0x00 delimiter.
-inline constexpr std::size_t kMaxEncoded = kMaxDecoded + kMaxDecoded / 254 + 2;  // 40
+inline constexpr std::size_t kMaxEncoded = kMaxDecoded + kMaxDecoded / 254 + 2;  // 42
 
-/// Bytes on the wire for a message of this type (COBS and delimiter included).
-std::size_t WireSize(FrameType type);
+/// Bytes on the wire for a message of this type in `version` (COBS and delimiter included).
+std::size_t WireSize(FrameType type, std::uint8_t version = kProtocolVersion);
 
-/// The frame of `m`, COBS-encoded, with the trailing 0x00. Returns the number of bytes.
+/// The frame of `m` in its version, COBS-encoded, with the trailing 0x00. Returns the number
+/// of bytes. A version this codec does not speak is encoded as the newest.
 std::size_t Encode(const Message& m, std::span<std::uint8_t, kMaxEncoded> out);
 
 /// Why a frame was refused.
@@ -99,7 +115,7 @@ enum class DecodeError : std::uint8_t {
   kCobs,     ///< not valid COBS (a zero inside, or a code past the end)
   kLength,   ///< too short, too long, or not the length its type has
   kCrc,      ///< CRC mismatch
-  kVersion,  ///< another protocol version
+  kVersion,  ///< a protocol version this codec does not speak
   kType,     ///< unknown frame type
   kRange,    ///< a field out of its range (a command beyond the current limit, unknown bits)
 };
@@ -110,7 +126,8 @@ struct Decoded {
   Message message;
 };
 
-/// Decodes one frame: the bytes between two delimiters, without the delimiter. Pure.
+/// Decodes one frame: the bytes between two delimiters, without the delimiter, in any version
+/// from kOldestProtocolVersion to kProtocolVersion (the message records which). Pure.
 Decoded DecodeFrame(std::span<const std::uint8_t> encoded);
 
 /// CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no final xor).

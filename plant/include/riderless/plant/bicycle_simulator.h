@@ -60,6 +60,9 @@ class BicycleSimulator final : public Plant {
   bool fallen() const { return fallen_; }
   /// Distance rolled since t = 0, m (what a wheel encoder counts).
   double distance() const { return distance_; }
+  /// The true motion at t() for sensors: the state, its derivative under the torques of
+  /// the period just ended, the speed and its slope, the distance. Real-time safe.
+  TrueMotion motion() const;
   std::uint64_t periods() const { return k_; }
   const PeriodRecord& last_period() const override { return last_; }
   /// Commands rejected (non-finite or |u| > plausible_torque) and how many bursts of
@@ -74,6 +77,9 @@ class BicycleSimulator final : public Plant {
   const model::LpvModel& model() const { return model_; }
   const SpeedProfile& speed_profile() const { return speed_; }
   const SimulatorConfig& config() const { return config_; }
+  /// The sensor chain (null when the sensors are off): its estimator and parts, for tests
+  /// and diagnostics.
+  const SensorChain* sensors() const { return sensors_ ? &*sensors_ : nullptr; }
 
  private:
   void UpdateMeasurement();

@@ -1,29 +1,36 @@
 #pragma once
 
 /// @file
-/// The host's half of the prototype's sensor chain (Cerone et al. 2010, "Sensors"): from a
-/// board's raw readings (board/PROTOCOL.md) to the state x = [φ, δ, φ̇, δ̇] and the speed, in
-/// SI units, on the board's clock:
+/// The host's half of the sensor chain: from a board's raw readings (board/PROTOCOL.md) to
+/// the state x = [φ, δ, φ̇, δ̇] and the speed, in SI units, on the board's clock:
 ///  * speed from the rear-wheel encoder: plate spacing / time between the last two pulses,
 ///    bounded by plate spacing / time since the last pulse (so it falls when pulses stop);
-///  * roll rate: the gyro less its bias, estimated while the bicycle stands still;
-///  * roll angle: the trapezoidal integral of the corrected gyro over the board's own time
-///    steps (a lost frame widens the step, it does not drop an interval), started from the
-///    mean pendulum reading at standstill (the paper's initial condition);
-///  * steer angle from the potentiometer, its rate by first-order filtered differentiation.
-/// Real-time safe: no allocation.
+///  * standstill (no pulse for standstill_after_s): the gyro's mean is its bias, the
+///    pendulum's mean the roll (the paper's initial condition), the accelerometer's mean
+///    against the pendulum its offset (StateEstimator::Hold);
+///  * rolling: the state estimator (state_estimator.h) over the board's own time steps (a
+///    lost frame widens the step, it does not drop an interval): the roll and the gyro's
+///    bias from the gyro and, from a version-2 board, the accelerometer; the steer rate by
+///    an observer. A version-1 board has no accelerometer: the bias stays as found at
+///    standstill and the roll integrates it (the prototype's way).
+/// A sensor the board flags as faulty is not read. Real-time safe: no allocation.
 
 #include <cstdint>
 
 #include "riderless/board/calibration.h"
 #include "riderless/board/protocol.h"
 #include "riderless/plant/plant_interface.h"
+#include "riderless/plant/state_estimator.h"
 
 namespace riderless::plant {
 
 struct EstimatorConfig {
   board::Calibration calibration;
-  double steer_rate_filter_tau = 0.03;  ///< s (as the simulator's chain)
+  /// The state estimator's settings (its period is the calibration's). Mode kIntegrate is
+  /// the gateway as it was before issue 29: the standstill bias, frozen, and a filtered
+  /// steer difference.
+  StateEstimatorConfig estimator;
+  double steer_rate_filter_tau = 0.03;  ///< s (kIntegrate; as the simulator's chain)
   /// No encoder pulse for this long: the wheel stands still (v = 0), and the gyro reading is
   /// taken as bias. 0.5 s is a pulse every 6 cm at 0.12 m/s, far below any balancing speed.
   double standstill_after_s = 0.5;
@@ -45,9 +52,14 @@ class BoardEstimator {
   bool standstill() const { return standstill_; }
   /// Frames seen standing still since the last motion (what the bias and roll rest on).
   std::uint64_t standstill_frames() const { return still_n_; }
-  /// The gyro bias estimate (rad/s) and the pendulum's mean roll (rad) at standstill.
-  double gyro_bias() const { return bias_; }
+  /// The gyro bias estimate now (rad/s; from the standstill, then tracked rolling if the
+  /// board has an accelerometer) and the pendulum's mean roll (rad) at the last standstill.
+  double gyro_bias() const { return est_.estimate().gyro_bias; }
   double pendulum_roll() const { return pendulum_mean_; }
+  /// The estimator itself (its accelerometer offset, sample counts, uncertainties).
+  const StateEstimator& state_estimator() const { return est_; }
+  /// The protocol version of the last frame (1: no accelerometer).
+  int board_version() const { return version_; }
   /// Frames whose board time did not advance (a board reset or a replayed frame): their
   /// readings update nothing that integrates.
   std::uint64_t time_faults() const { return time_faults_; }
@@ -61,10 +73,9 @@ class BoardEstimator {
   std::int64_t period_ = 0;   // frames since the first, unwrapped from the sequence
   bool standstill_ = true;
   std::uint64_t still_n_ = 0;
-  double still_gyro_sum_ = 0, still_pendulum_sum_ = 0;
-  double bias_ = 0, pendulum_mean_ = 0;
-  double roll_ = 0, last_rate_ = 0;
-  double last_delta_ = 0, steer_rate_ = 0;
+  double still_pendulum_sum_ = 0, pendulum_mean_ = 0;
+  StateEstimator est_;
+  int version_ = 0;
   std::uint64_t time_faults_ = 0;
 };
 

@@ -1,0 +1,194 @@
+// The bicycle on real sensors, closed through the shipped schedule, in-process with the
+// classes riderless-plant and riderless-controller run (BicycleSimulator with its
+// SensorChain and StateEstimator, PlantLoop, GainScheduledController on the shipped
+// schedule file): issue 29's "Done when" on simulated time, fast enough for every test run.
+// tests/sensors_closed_loop_test.cc runs shorter versions through the real services.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "riderless/controller/gain_scheduled_controller.h"
+#include "riderless/gains/gain_schedule.h"
+#include "riderless/model/lpv_model.h"
+#include "riderless/plant/bicycle_simulator.h"
+#include "riderless/plant/plant_loop.h"
+#include "riderless/plant/run_summary.h"
+#include "riderless/plant/scenario.h"
+#include "sensor_run.h"
+
+namespace riderless::plant {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// One hour at walking pace and at 3 m/s, the gyro's bias wandering (0.18 °/s 1σ by the
+// hour's end), the accelerometer vibrating: upright, |φ| < 1° after the first minute.
+TEST(SensorClosedLoop, AnHourAtOneAndThreeMetresPerSecondStaysWithinADegree) {
+  for (const double v : {1.0, 3.0}) {
+    SensorRunSpec spec;
+    spec.v = v;
+    spec.duration_s = 3600;
+    const auto start = std::chrono::steady_clock::now();
+    const SensorRunResult r = RunWithSensors(spec);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("v = %.1f m/s, 1 h: %s, |phi| max after 60 s %.3f deg, at the end %.3f deg, "
+                "phi error rms %.3f deg, max %.3f deg, bias error at the end %.4f deg/s "
+                "(true bias %.4f deg/s), wall %.2f s\n",
+                v, r.fallen ? "FELL" : "upright", r.phi_max_after_settle / kDeg,
+                std::abs(r.phi_final) / kDeg, r.phi_error_rms / kDeg, r.phi_error_max / kDeg,
+                r.bias_error_final / kDeg, r.true_bias_final / kDeg, wall);
+    EXPECT_FALSE(r.fallen) << v;
+    EXPECT_LT(r.phi_max_after_settle, 1.0 * kDeg) << v;
+    EXPECT_EQ(r.periods, 360000u) << v;
+  }
+}
+
+// The prototype's own chain (the gyro integrated, bias not removed): it drifts and falls,
+// what issue 29 saw through the services; the estimator is what keeps it up.
+TEST(SensorClosedLoop, ThePrototypesIntegratingChainFallsOnTheSameSensors) {
+  SensorRunSpec spec;
+  spec.v = 1.0;
+  spec.duration_s = 600;
+  spec.sensors.estimator.mode = StateEstimatorConfig::Mode::kIntegrate;
+  const SensorRunResult r = RunWithSensors(spec);
+  EXPECT_TRUE(r.fallen || r.phi_max_after_settle > 5 * kDeg) << r.phi_max_after_settle / kDeg;
+}
+
+// Diagnostics for tuning (not run by default): prints the error figures at several speeds.
+TEST(SensorClosedLoop, DISABLED_Figures) {
+  const char* env = std::getenv("RIDERLESS_SENSOR_S");
+  const double duration = env != nullptr ? std::atof(env) : 600.0;
+  for (const double v : {0.5, 1.0, 2.0, 3.0, 4.0}) {
+    for (const double scale : {1.0, 1.1, 0.9}) {
+      SensorRunSpec spec;
+      spec.v = v;
+      spec.duration_s = duration;
+      spec.sensors.speed_scale = scale;
+      const SensorRunResult r = RunWithSensors(spec);
+      std::printf("v %.1f scale %.2f: %s t %.1f |phi|max>60s %.3f end %.3f, err rms %.3f max %.3f, "
+                  "ddelta err rms %.3f deg/s, u rms %.3f, delta rms %.2f deg\n",
+                  v, scale, r.fallen ? "FELL" : "up", r.t_end, r.phi_max_after_settle / kDeg,
+                  std::abs(r.phi_final) / kDeg, r.phi_error_rms / kDeg, r.phi_error_max / kDeg,
+                  r.delta_dot_error_rms / kDeg, r.u_rms, r.delta_rms / kDeg);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace riderless::plant
+
+namespace riderless::plant {
+namespace {
+
+TEST(SensorClosedLoop, DISABLED_Sources) {
+  const double v = std::getenv("RIDERLESS_V") ? std::atof(std::getenv("RIDERLESS_V")) : 3.0;
+  auto quiet = [] {
+    SensorConfig c = SensorRunSpec::On();
+    c.adc_noise_counts = 0;
+    c.gyro_noise = 0;
+    c.gyro_bias = 0;
+    c.gyro_bias_walk = 0;
+    c.gyro_scale_error = 0;
+    c.accel_noise = 0;
+    c.accel_vibration = 0;
+    c.accel_bias = 0;
+    c.accel_mount_tilt = 0;
+    c.accel_scale_error = 0;
+    c.accel_resolution = 0;
+    c.encoder_timer_resolution = 0;
+    return c;
+  };
+  struct Case { const char* name; SensorConfig c; };
+  std::vector<Case> cases;
+  SensorConfig off; off.enabled = false;
+  cases.push_back({"no sensors", off});
+  cases.push_back({"quiet", quiet()});
+  { auto c = quiet(); c.adc_noise_counts = 0.5; cases.push_back({"adc noise", c}); }
+  { auto c = quiet(); c.gyro_noise = 0.2 * kDeg; cases.push_back({"gyro noise", c}); }
+  { auto c = quiet(); c.gyro_bias = 0.05 * kDeg; c.gyro_bias_walk = 0.003 * kDeg; cases.push_back({"gyro bias", c}); }
+  { auto c = quiet(); c.accel_vibration = 0.3; c.accel_noise = 0.02; cases.push_back({"accel noise", c}); }
+  { auto c = quiet(); c.accel_bias = 0.2; c.accel_mount_tilt = kDeg; c.accel_scale_error = 0.02; cases.push_back({"accel offsets", c}); }
+  { auto c = quiet(); c.encoder_timer_resolution = 25e-6; cases.push_back({"encoder grid", c}); }
+  cases.push_back({"all", SensorRunSpec::On()});
+  for (const auto& k : cases) {
+    SensorRunSpec spec;
+    spec.v = v;
+    spec.duration_s = 300;
+    spec.sensors = k.c;
+    const SensorRunResult r = RunWithSensors(spec);
+    std::printf("%-14s v %.1f: %s |phi|max>60s %.3f err rms %.3f max %.3f ddelta err %.3f delta rms %.2f\n",
+                k.name, v, r.fallen ? "FELL" : "up", r.phi_max_after_settle / kDeg,
+                r.phi_error_rms / kDeg, r.phi_error_max / kDeg, r.delta_dot_error_rms / kDeg,
+                r.delta_rms / kDeg);
+  }
+}
+
+}  // namespace
+}  // namespace riderless::plant
+
+namespace riderless::plant {
+namespace {
+
+TEST(SensorClosedLoop, DISABLED_Tuning) {
+  const double v = std::getenv("RIDERLESS_V") ? std::atof(std::getenv("RIDERLESS_V")) : 3.0;
+  const double vib = std::getenv("RIDERLESS_VIB") ? std::atof(std::getenv("RIDERLESS_VIB")) : 0.3;
+  double spec_jerk = 100;
+  const double evib = std::getenv("RIDERLESS_EVIB") ? std::atof(std::getenv("RIDERLESS_EVIB")) : 0.3;
+  const double an = std::getenv("RIDERLESS_AN") ? std::atof(std::getenv("RIDERLESS_AN")) : 0.1;
+  for (const double walk : {0.3}) {
+    for (const double jerk : {1.0, 5.0, 20.0, 100.0, 500.0, 3000.0}) {
+      spec_jerk = jerk;
+      SensorRunSpec spec;
+      spec.v = v;
+      spec.duration_s = 600;
+      spec.sensors.accel_vibration = vib;
+      spec.sensors.estimator.gyro_bias_walk = walk * kDeg;
+      spec.sensors.estimator.accel_noise = an;
+      spec.sensors.estimator.roll_jerk = 1000;
+      spec.sensors.estimator.steer_jerk = spec_jerk;
+      spec.sensors.estimator.accel_vibration = evib;
+      const SensorRunResult r = RunWithSensors(spec);
+      const StateEstimator e(spec.sensors.estimator);
+      const auto ss = e.SteadyStateAt(v);
+      std::printf("walk %.3f jerk %.0f: %s |phi|max>60s %.3f err rms %.3f max %.3f delta rms %.2f ddelta %.3f k_phi %.4f k_b %.5f\n",
+                  walk, spec_jerk, r.fallen ? "FELL" : "up", r.phi_max_after_settle / kDeg,
+                  r.phi_error_rms / kDeg, r.phi_error_max / kDeg, r.delta_rms / kDeg, r.delta_dot_error_rms / kDeg, ss.k_phi, ss.k_bias);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace riderless::plant
+
+namespace riderless::plant {
+namespace {
+
+TEST(SensorClosedLoop, DISABLED_Paper) {
+  for (const char* sc : {"paper-controlled", "paper-slap"}) {
+    for (const double jerk : {5.0, 20.0, 100.0}) {
+      for (const double scale : {1.0, 1.1, 0.9}) {
+        SensorRunSpec spec;
+        spec.scenario = sc;
+        spec.duration_s = 10.5;
+        spec.settle_s = 5;
+        spec.sensors.speed_scale = scale;
+        spec.sensors.estimator.steer_jerk = jerk;
+        const SensorRunResult r = RunWithSensors(spec);
+        std::printf("%s jerk %.0f scale %.1f: %s |phi|max>5s %.3f end %.3f err max %.3f ddelta %.3f sat %.2f\n", sc, jerk, scale,
+                    r.fallen ? "FELL" : "up", r.phi_max_after_settle / kDeg, r.phi_final / kDeg,
+                    r.phi_error_max / kDeg, r.delta_dot_error_rms / kDeg, r.saturated_s);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace riderless::plant

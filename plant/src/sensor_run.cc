@@ -1,0 +1,96 @@
+#include "sensor_run.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include "riderless/controller/gain_scheduled_controller.h"
+#include "riderless/gains/gain_schedule.h"
+#include "riderless/plant/bicycle_simulator.h"
+#include "riderless/plant/command_source.h"
+#include "riderless/plant/plant_loop.h"
+#include "riderless/plant/run_summary.h"
+#include "riderless/plant/scenario.h"
+
+namespace riderless::plant {
+namespace {
+
+// u = K(v̂)·x̂ by the controller's own class, and the errors of what it was given.
+class ScheduledSource final : public CommandSource {
+ public:
+  ScheduledSource(const gains::GainSchedule& s, const BicycleSimulator& sim, double settle_s,
+                  SensorRunResult& r)
+      : sim_(sim), settle_s_(settle_s), r_(r), controller_(0) {
+    controller_.Publish(std::make_unique<controller::ActiveSchedule>(s, s.design.actuator_limit));
+  }
+
+  CommandSample Command(const PlantState& s) override {
+    controller::ControlOutput out;
+    if (!controller_.Update({s.phi, s.delta, s.phi_dot, s.delta_dot, s.v}, out)) {
+      return {CommandSample::Status::kFresh, 0.0, 0.0};
+    }
+    if (s.t >= settle_s_) {
+      const model::Vector4& x = sim_.x();
+      const double e = s.phi - x(0), ed = s.delta_dot - x(3);
+      ++n_;
+      sum_e2_ += e * e;
+      sum_ed2_ += ed * ed;
+      sum_u2_ += out.torque * out.torque;
+      sum_d2_ += x(1) * x(1);
+      r_.phi_error_max = std::max(r_.phi_error_max, std::abs(e));
+      r_.phi_max_after_settle = std::max(r_.phi_max_after_settle, std::abs(x(0)));
+      const double n = static_cast<double>(n_);
+      r_.phi_error_rms = std::sqrt(sum_e2_ / n);
+      r_.delta_dot_error_rms = std::sqrt(sum_ed2_ / n);
+      r_.u_rms = std::sqrt(sum_u2_ / n);
+      r_.delta_rms = std::sqrt(sum_d2_ / n);
+    }
+    return {CommandSample::Status::kFresh, out.torque, 0.0};
+  }
+
+ private:
+  const BicycleSimulator& sim_;
+  double settle_s_;
+  SensorRunResult& r_;
+  controller::GainScheduledController controller_;
+  std::uint64_t n_ = 0;
+  double sum_e2_ = 0, sum_ed2_ = 0, sum_u2_ = 0, sum_d2_ = 0;
+};
+
+}  // namespace
+
+std::string ShippedSchedule() { return RIDERLESS_DEFAULT_GAINS; }
+
+SensorRunResult RunWithSensors(const SensorRunSpec& spec) {
+  const gains::GainSchedule schedule =
+      gains::ParseGainScheduleFile(spec.schedule.empty() ? ShippedSchedule() : spec.schedule);
+  Scenario scenario;
+  if (!spec.scenario.empty()) {
+    scenario = LoadScenario(spec.scenario);
+  } else {
+    scenario.name = "constant";
+    scenario.speed = SpeedProfile::Constant(spec.v);
+    scenario.x0 << 1.0 * std::numbers::pi / 180.0, 0, 0, 0;
+  }
+  SimulatorConfig config;
+  config.sensors = spec.sensors;
+  BicycleSimulator sim = MakeSimulator(scenario, schedule.model, config);
+  SensorRunResult r;
+  ScheduledSource source(schedule, sim, spec.settle_s, r);
+  RunSummary summary(sim.period());
+  PlantLoop loop(sim, source, summary, nullptr, spec.duration_s);
+  r.periods = loop.RunToEnd();
+  loop.Finish();
+  r.fallen = sim.fallen();
+  r.t_end = sim.t();
+  r.phi_final = sim.x()(0);
+  r.saturated_s = summary.saturated_s();
+  if (const SensorChain* chain = sim.sensors()) {
+    r.true_bias_final = chain->inertial().gyro_bias();
+    r.bias_error_final = chain->estimator().estimate().gyro_bias - r.true_bias_final;
+  }
+  return r;
+}
+
+}  // namespace riderless::plant

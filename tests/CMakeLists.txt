@@ -247,3 +247,20 @@ riderless_test(stock_tools_test
 if(TARGET stock_tools_test)
   add_dependencies(stock_tools_test stock_cyclone_subscriber riderless riderless-plant riderless-controller)
 endif()
+
+# Issue 29: the sensor chain and the estimator through the real services (lockstep), and
+# behind the hardware gateway with a version-1 board and a wrong wheel radius (real time).
+riderless_test(sensors_services_test
+  SOURCES sensors_services_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS dds TIMEOUT 300)
+if(TARGET sensors_services_test)
+  add_dependencies(sensors_services_test riderless riderless-plant riderless-controller riderless-monitor)
+endif()
+riderless_test(sensors_board_test
+  SOURCES sensors_board_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS realtime TIMEOUT 120 SERIAL)
+if(TARGET sensors_board_test)
+  add_dependencies(sensors_board_test riderless riderless-board-emulator riderless-plant riderless-controller riderless-monitor)
+endif()

@@ -83,6 +83,12 @@ enum TestDomain : int {
   kDomainServiceMetrics = 162,  // HTTP ports of 162..165 too
   kDomainEchoSecure = 167,      // riderless echo and topics with --security
   kDomainReadmeLive = 168,      // tests/readme_test.sh live group (tests/CMakeLists.txt)
+
+  // Issue 29 (sensors and the estimator), explicit ids in its range 210–219.
+  kDomainSensorsPaper = 210,
+  kDomainSensorsSpeedScale = 211,
+  kDomainSensorsBoardV1 = 212,
+  kDomainSensorsBoardSpeed = 213,
 };
 
 }  // namespace riderless::testing

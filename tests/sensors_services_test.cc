@@ -1,0 +1,120 @@
+// Issue 29 through the real services: riderless-plant --sensors (the simulated parts and
+// the host's estimator) in lockstep with the real controller on the shipped schedule, and
+// the same estimator behind the hardware gateway with a version-1 board (no accelerometer).
+// The hour itself runs in-process (plant/src/sensor_closed_loop_test.cc: the same classes,
+// 0.3 s of wall time per simulated hour); here two minutes, which take a few seconds.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "process.h"
+#include "run_helpers.h"
+#include "test_domains.h"
+
+namespace riderless::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string Schedule() { return SourceDir() + "/gains/schedules/paper-prototype.json"; }
+
+struct LockstepRun {
+  nlohmann::json summary;
+  std::vector<RecordRow> rows;
+  double wall_s = 0;
+};
+
+LockstepRun Lockstep(const std::string& scenario, int domain, const std::vector<std::string>& plant_args,
+             double duration) {
+  const std::string record = TempFile("sensors", ".csv");
+  std::vector<std::string> argv = {BinDir() + "/riderless", "run", "--scenario", scenario,
+                                   "--mode", "lockstep", "--domain", std::to_string(domain),
+                                   "--gains", Schedule(), "--record", record, "--json",
+                                   "--duration", std::to_string(duration)};
+  for (const auto& a : plant_args) argv.push_back("--plant-arg=" + a);
+  const auto start = std::chrono::steady_clock::now();
+  Process run(argv);
+  const int rc = run.Wait(120s);
+  LockstepRun r;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto lines = run.StdoutLines();
+  EXPECT_FALSE(lines.empty()) << run.Describe();
+  if (lines.empty()) return r;
+  r.summary = nlohmann::json::parse(lines.back());
+  EXPECT_TRUE(rc == 0 || rc == 1) << run.Describe();
+  r.rows = ReadRecord(record);
+  std::filesystem::remove(record);
+  return r;
+}
+
+double MaxAbsRollAfter(const std::vector<RecordRow>& rows, double t0) {
+  double m = 0;
+  for (const auto& row : rows) {
+    if (row.t >= t0) m = std::max(m, std::abs(row.phi));
+  }
+  return m;
+}
+
+std::string ConstantSpeedScenario(double v, double duration) {
+  const std::string file = TempFile("constant", ".json");
+  std::ofstream f(file);
+  f << R"({"name": "constant", "model": "paper", "duration_s": )" << duration
+    << R"(, "initial_state": {"phi_deg": 1.0}, "speed": {"type": "constant", "v": )" << v << "}}";
+  return file;
+}
+
+// Issue 29's first finding, fixed: the paper's controlled run extended to two minutes on
+// the sensor chain (it fell at 30.3 s on the prototype's chain), speed holding at 1.0 m/s
+// after 10.5 s.
+TEST(SensorsThroughTheServices, PaperControlledRunOnTheSensorChainStaysWithinADegree) {
+  const LockstepRun r = Lockstep("paper-controlled", kDomainSensorsPaper, {"--sensors"}, 120.0);
+  ASSERT_TRUE(r.summary["plant"].is_object()) << r.summary.dump(2);
+  const auto& plant = r.summary["plant"];
+  EXPECT_FALSE(plant["fallen"].get<bool>()) << plant.dump(2);
+  EXPECT_EQ(plant["missing_commands"], 0) << plant.dump(2);
+  ASSERT_GE(r.rows.size(), 11000u);
+  const double after = MaxAbsRollAfter(r.rows, 60.0);
+  std::printf("paper-controlled on the sensor chain, 120 s lockstep: |phi| max after 60 s %.3f deg, "
+              "final %.3f deg; wall %.1f s\n", after / kDeg, r.rows.back().phi / kDeg, r.wall_s);
+  EXPECT_LT(after, 1.0 * kDeg);
+}
+
+// The speed read 10 % high and 10 % low (a wheel radius off by 10 %), the shipped schedule:
+// the paper's controlled run and constant speeds of 0.5, 1, 2 and 4 m/s stay up.
+TEST(SensorsThroughTheServices, SpeedReadTenPercentHighOrLowStaysUp) {
+  int domain = kDomainSensorsSpeedScale;
+  for (const char* scale : {"1.1", "0.9"}) {
+    const LockstepRun paper = Lockstep("paper-controlled", domain, {"--sensors", "--speed-scale", scale}, 10.5);
+    ASSERT_TRUE(paper.summary["plant"].is_object()) << paper.summary.dump(2);
+    EXPECT_FALSE(paper.summary["plant"]["fallen"].get<bool>()) << scale << paper.summary.dump(2);
+    std::printf("speed x%s paper-controlled: |phi| final %.3f deg\n", scale,
+                paper.summary["plant"]["phi_final_rad"].get<double>() / kDeg);
+    for (const double v : {0.5, 1.0, 2.0, 4.0}) {
+      const std::string file = ConstantSpeedScenario(v, 60.0);
+      const LockstepRun r = Lockstep(file, domain, {"--sensors", "--speed-scale", scale}, 60.0);
+      std::filesystem::remove(file);
+      ASSERT_TRUE(r.summary["plant"].is_object()) << r.summary.dump(2);
+      EXPECT_FALSE(r.summary["plant"]["fallen"].get<bool>()) << scale << " " << v;
+      std::printf("speed x%s at %.1f m/s: |phi| max after 30 s %.3f deg\n", scale, v,
+                  MaxAbsRollAfter(r.rows, 30.0) / kDeg);
+    }
+  }
+}
+
+// The plant refuses --speed-scale without --sensors (it scales the simulated encoder).
+TEST(SensorsThroughTheServices, SpeedScaleNeedsTheSensors) {
+  Process p({BinDir() + "/riderless-plant", "--scenario", "paper-controlled", "--gains-vector",
+             "30.83,-2.201,7.938,-0.772", "--speed-scale", "1.1"});
+  EXPECT_EQ(p.Wait(20s), 2) << p.Describe();
+}
+
+}  // namespace
+}  // namespace riderless::testing

@@ -91,3 +91,18 @@ if(TARGET riderless_gains_evaluator_benchmark)
 endif()
 riderless_benchmark(riderless_gains_synth_benchmark
   SOURCES synth_benchmark.cc DEPS riderless_gains_synth)
+
+# Issue 29: per speed, what the closed loop tolerates (speed error, gain and disk margins,
+# the roll recoverable under the actuator limit: an invariant-ellipsoid SDP and a simulation).
+riderless_library(riderless_gains_robustness
+  SOURCES src/robustness.cc
+  DEPS riderless_gains riderless_gains_synth riderless_model Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(riderless-gains PRIVATE riderless_gains_robustness)
+riderless_test(robustness_test
+  SOURCES src/robustness_test.cc
+  DEPS riderless_gains_robustness
+  LABELS gains)
+if(TARGET robustness_test)
+  target_compile_definitions(robustness_test PRIVATE
+    RIDERLESS_GAINS_SCHEDULES="${CMAKE_CURRENT_SOURCE_DIR}/schedules")
+endif()

@@ -19,6 +19,7 @@
 
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/gains/gain_schedule_evaluator.h"
+#include "riderless/gains/robustness.h"
 #include "riderless/gains/schedule_check.h"
 #include "riderless/gains/schedule_plot.h"
 #include "riderless/model/model_loader.h"
@@ -114,9 +115,11 @@ void AddCheckCommand(CLI::App& app, Action* action) {
         }
       }
       const gains::CheckReport r = gains::CheckSchedule(s, bicycle, args->options);
+      const gains::RobustnessReport robust = gains::ComputeRobustness(s, bicycle);  // issue 29
       if (args->json) {
         auto j = CheckJson(args->file, s, r);
         j["checked_on_model"] = bicycle.name();
+        j["robustness"] = gains::RobustnessToJson(robust);
         std::cout << j.dump() << std::endl;
         return r.passed ? 0 : 1;
       }
@@ -124,7 +127,7 @@ void AddCheckCommand(CLI::App& app, Action* action) {
                 << "', " << s.speeds.size() << " grid speeds, interpolation "
                 << gains::ToString(s.interpolation) << ", file's certified range ["
                 << s.certified_range[0] << ", " << s.certified_range[1] << "] m/s\n";
-      std::cout << gains::FormatCheckReport(r, args->per_speed);
+      std::cout << gains::FormatCheckReport(r, args->per_speed) << gains::FormatRobustness(robust);
       if (r.passed) {
         std::cout << "PASS: the whole range is inside the design region\n";
         return 0;

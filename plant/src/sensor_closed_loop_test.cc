@@ -192,3 +192,27 @@ TEST(SensorClosedLoop, DISABLED_Paper) {
 
 }  // namespace
 }  // namespace riderless::plant
+
+namespace riderless::plant {
+namespace {
+
+TEST(SensorClosedLoop, DISABLED_ScaleOnly) {
+  for (const double v : {1.0, 2.0, 3.0, 4.0}) {
+    for (const bool accel : {true, false}) {
+      SensorRunSpec spec;
+      spec.v = v;
+      spec.duration_s = 600;
+      SensorConfig& c = spec.sensors;
+      c.adc_noise_counts = 0; c.gyro_noise = 0; c.gyro_bias = 0; c.gyro_bias_walk = 0; c.gyro_scale_error = 0;
+      c.accel_noise = 0; c.accel_vibration = 0; c.accel_bias = 0; c.accel_mount_tilt = 0; c.accel_scale_error = 0;
+      c.speed_scale = 1.1;
+      c.accelerometer = accel;
+      const SensorRunResult r = RunWithSensors(spec);
+      std::printf("v %.1f x1.1 accel %d: %s t %.1f |phi|max>60s %.4f end %.4f\n", v, accel, r.fallen ? "FELL" : "up",
+                  r.t_end, r.phi_max_after_settle / kDeg, r.phi_final / kDeg);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace riderless::plant

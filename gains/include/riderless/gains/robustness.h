@@ -1,0 +1,99 @@
+#pragma once
+
+/// @file
+/// How much a schedule's closed loop tolerates, per speed (issue 29): what a first outdoor
+/// run needs to know beyond "the LMIs hold on the grid". Every figure is for the loop that
+/// runs: the bicycle frozen at speed v, sampled with a zero-order hold at the controller's
+/// period, u_k = sat(K(v̂)·x_k) with K from the same GainScheduleEvaluator the controller
+/// uses (so a speed outside the certified range is clamped as there). Frozen speed: none of
+/// them says anything about how fast v may change (the rate condition (8) does). What each
+/// number means (gains/README.md, "Robustness"):
+///  * speed error: K evaluated at the measured speed v̂ = r·v; [r_min, r_max] the interval of
+///    r around 1 for which the sampled loop is stable (spectral radius < 1), found by a scan
+///    in steps of 0.5 % refined by bisection to 1e-4; `tolerated` = min(1 − r_min, r_max − 1);
+///    the same for the continuous loop A(v) + B·K(r·v) beside it;
+///  * gain margin: the interval of a scalar k on the torque (u = k·K·x) that keeps it stable;
+///  * disk margin (Seiler, Packard, Gahinet 2020, balanced σ = 0): the largest α such that the
+///    loop stays stable for every simultaneous gain and phase change f = (1 + δ/2)/(1 − δ/2),
+///    |δ| < α, at the plant input; α = 1/max_ω |(1 − L)/(2(1 + L))| over a frequency grid,
+///    L(z) = −K(zI − A_d)⁻¹B_d; the gain interval [(2 − α)/(2 + α), (2 + α)/(2 − α)] and
+///    phase margin ±2·atan(α/2) it guarantees together;
+///  * recoverable roll under the actuator limit: a bound — the largest φ0 with
+///    [φ0, 0, 0, 0] inside an ellipsoid xᵀPx ≤ c that the saturated loop provably never
+///    leaves and in which it converges (P from an SDP: the sector sat(u) = λu, λ ∈ [θ, 1],
+///    holds in the ellipsoid, the Lyapunov decrease holds at both ends of [θ, 1], θ scanned;
+///    the result is verified with P's own eigenvalues, not taken from the solver) — and the
+///    largest φ0 the simulated saturated loop recovers from (scan of 0.25°, bisection to
+///    0.01°; recovered: |φ| below 30° throughout and |x| below 1e-3 of its start after 30 s).
+///    The bound is at most the simulation (a check of both).
+/// Not for the real-time path.
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "riderless/gains/gain_schedule.h"
+#include "riderless/model/lpv_model.h"
+
+namespace riderless::gains {
+
+struct RobustnessOptions {
+  /// The speeds to report (m/s); those outside the schedule's certified range are skipped.
+  std::vector<double> speeds{0.2, 0.5, 1.0, 1.6, 2.1, 3.0, 4.0, 5.0};
+  double period_s = 0.01;        ///< the controller's period
+  double actuator_limit = 0.0;   ///< N·m; 0: the schedule's design.actuator_limit
+  double fall_angle_deg = 30.0;  ///< a simulated roll beyond this has fallen
+  double sim_duration_s = 30.0;
+  std::string solver = "sdpa";   ///< for the ellipsoid's SDP
+  /// The θ of the sector condition tried for the ellipsoid (each gives a valid bound).
+  std::vector<double> thetas{1.0, 0.8, 0.6, 0.5, 0.4, 0.3, 0.25, 0.2, 0.15, 0.1, 0.07, 0.05};
+};
+
+/// A closed interval [lo, hi] of a factor; `hi` may be +∞ (reported as null).
+struct FactorRange {
+  double lo = 0, hi = 0;
+};
+
+struct SpeedRobustness {
+  double v = 0;
+  bool stable = false;           ///< the nominal sampled loop (r = 1, k = 1)
+  double spectral_radius = 0;    ///< of the nominal sampled loop
+  FactorRange speed_scale;       ///< r: K(r·v) on the bicycle at v, sampled
+  FactorRange speed_scale_continuous;
+  double tolerated_speed_error = 0;  ///< min(1 − r_min, r_max − 1)
+  FactorRange gain;              ///< k: u = k·K·x
+  double disk_alpha = 0;         ///< the balanced disk margin α
+  double disk_frequency = 0;     ///< rad/s where it is attained
+  FactorRange disk_gain;         ///< what α guarantees for the gain
+  double disk_phase_deg = 0;     ///< and for the phase, ± degrees
+  double roll_bound_deg = 0;     ///< recoverable initial roll, the invariant-ellipsoid bound
+  double roll_bound_theta = 0;   ///< the θ that gave it
+  double roll_simulated_deg = 0; ///< recoverable initial roll, simulated
+};
+
+struct RobustnessReport {
+  double period_s = 0, actuator_limit = 0;
+  std::vector<SpeedRobustness> speeds;
+};
+
+/// The figures for `schedule` on `bicycle` (normally the schedule's own model). Throws
+/// std::invalid_argument for options out of range.
+RobustnessReport ComputeRobustness(const GainSchedule& schedule, const model::LpvModel& bicycle,
+                                   const RobustnessOptions& options = {});
+
+/// One speed's figures (what ComputeRobustness does per speed).
+SpeedRobustness RobustnessAt(const GainSchedule& schedule, const model::LpvModel& bicycle,
+                             double v, const RobustnessOptions& options);
+
+/// {"period_s", "actuator_limit_Nm", "loop", "speeds": [{"v", "stable", "spectral_radius",
+///  "speed_error": {"r_min", "r_max", "tolerated", "continuous": {"r_min", "r_max"}},
+///  "gain_margin": {"lower", "upper", "lower_db", "upper_db"},
+///  "disk_margin": {"alpha", "frequency_rad_s", "gain": [lo, hi], "phase_deg"},
+///  "recoverable_roll_deg": {"bound", "bound_theta", "simulated"}}]}; +∞ as null.
+nlohmann::ordered_json RobustnessToJson(const RobustnessReport& report);
+
+/// A table, one line per speed (ends with a newline).
+std::string FormatRobustness(const RobustnessReport& report);
+
+}  // namespace riderless::gains

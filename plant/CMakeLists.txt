@@ -96,5 +96,6 @@ riderless_test(sensor_closed_loop_test
   LABELS plant TIMEOUT 300)
 if(TARGET sensor_closed_loop_test)
   target_compile_definitions(sensor_closed_loop_test PRIVATE
-    RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json")
+    RIDERLESS_DEFAULT_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype.json"
+    RIDERLESS_ROBUST_GAINS="${CMAKE_SOURCE_DIR}/gains/schedules/paper-prototype-robust.json")
 endif()

@@ -234,6 +234,7 @@ Json ToJsonUnchecked(const GainSchedule& s) {
                  {"trace_weight", d.trace_weight},
                  {"two_sided_rate", d.two_sided_rate},
                  {"decay_rate", d.decay_rate},
+                 {"speed_error", d.speed_error},
                  {"state_scale", d.state_scale},
                  {"objective", d.objective},
                  {"solver", d.solver},
@@ -378,6 +379,13 @@ DesignParameters ReadDesign(const Reader& r, const Json& d) {
   }
   p.decay_rate = r.Number(r.Member(d, "design", "decay_rate"), "design.decay_rate");
   if (p.decay_rate < 0) Fail(source, "design.decay_rate", "found a negative number", "a number >= 0");
+  // Issue 29; optional, so that the files written before it still read (as 0: none).
+  if (d.contains("speed_error")) {
+    p.speed_error = r.Number(d["speed_error"], "design.speed_error");
+    if (!(p.speed_error >= 0 && p.speed_error < 0.5)) {
+      Fail(source, "design.speed_error", "found " + std::to_string(p.speed_error), "0 <= speed_error < 0.5");
+    }
+  }
   p.trace_weight = r.Number(r.Member(d, "design", "trace_weight"), "design.trace_weight");
   p.state_scale =
       r.PositiveNumber(r.Member(d, "design", "state_scale"), "design.state_scale");

@@ -40,10 +40,29 @@ void ValidateOptions(const SynthesisOptions& o) {
     bad("y-max must be a finite number > 1 (or 0: no bound)");
   }
   if (!std::isfinite(o.decay_rate) || o.decay_rate < 0) bad("decay-rate must be >= 0 1/s");
+  if (!(o.speed_error >= 0 && o.speed_error < 0.5)) bad("speed-error must be in [0, 0.5)");
+  if (o.speed_error_points < 2 || o.speed_error_points > 50) bad("speed-error points must be in [2, 50]");
   if (!std::isfinite(o.trace_weight) || o.trace_weight < 0) bad("trace-weight must be >= 0");
   if (!std::isfinite(o.state_scale) || !(o.state_scale > 0)) bad("state-scale must be > 0");
   if (o.max_refinements < 0) bad("max-refinements must be >= 0");
   if (o.check.points_per_interval < 10) bad("the check needs >= 10 points per design interval");
+}
+
+// M + Mᵀ, M = Ã(v)Y + B̃K̄, at the true speeds v a schedule read at v̂ may meet: v̂ alone, or
+// `speed_error_points` speeds over [v̂/(1+ε), v̂/(1−ε)] (issue 29, SynthesisOptions::speed_error).
+std::vector<AffineMatrix> RobustRateTerms(const model::LpvModel& model, double v_hat,
+                                          const AffineMatrix& y, const AffineMatrix& kbar,
+                                          const MatrixXd& t_inv, const MatrixXd& t_mat,
+                                          const MatrixXd& b, const SynthesisOptions& o) {
+  std::vector<AffineMatrix> out;
+  const int n = o.speed_error > 0 ? o.speed_error_points : 1;
+  for (int i = 0; i < n; ++i) {
+    const double lo = v_hat / (1.0 + o.speed_error), hi = v_hat / (1.0 - o.speed_error);
+    const double v = n == 1 ? v_hat : lo + (hi - lo) * i / (n - 1);
+    const AffineMatrix m = t_inv * model.A(v) * t_mat * y + b * kbar;
+    out.push_back(m + m.transpose());
+  }
+  return out;
 }
 
 AffineMatrix SymmetricVariable(int first) {
@@ -289,8 +308,11 @@ LmiProblem BuildLmiProblem(const model::LpvModel& model, const std::vector<doubl
       // + 2αY: V = xᵀY⁻¹x decays at least as e^(−2αt), and the strict inequality gets a
       // margin that scales with Y, so that it survives interpolation between grid points.
       const AffineMatrix decay = y[j] * (2.0 * o.decay_rate) + margin4;
-      add(l_of[j] + slope * o.rho + decay, -1, LmiFamily::kRate);
-      if (o.rho > 0) add(l_of[j] - slope * o.rho + decay, -1, LmiFamily::kRate);
+      for (const AffineMatrix& l : RobustRateTerms(model, speeds[j], y[j], kbar[j], t_inv, t_mat, b, o)) {
+        const double rho = o.rho * (1.0 + o.speed_error);  // |dv̂/dt| = r·|dv/dt|
+        add(l + slope * rho + decay, -1, LmiFamily::kRate);
+        if (o.rho > 0) add(l - slope * rho + decay, -1, LmiFamily::kRate);
+      }
     }
   }
   return p;
@@ -388,6 +410,7 @@ void RecordDesign(const SynthesisOptions& o, double radius, const SdpSolver& sol
   d->state_scale = o.state_scale;
   d->trace_weight = o.trace_weight;
   d->decay_rate = o.decay_rate;
+  d->speed_error = o.speed_error;
   d->two_sided_rate = o.two_sided_rate;
   d->objective =
       "minimise the speed-average of t + trace_weight * tr(Y~), t >= K Y K^T, Y~ >= I "

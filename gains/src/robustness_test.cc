@@ -90,3 +90,29 @@ TEST(RobustnessTest, OptionsOutOfRangeAreRefused) {
 
 }  // namespace
 }  // namespace riderless::gains
+
+namespace riderless::gains {
+namespace {
+
+// The schedule designed with riderless-synth --speed-error 0.1 (gains/schedules/
+// paper-prototype-robust.json): its sampled loop stays stable for a speed read anywhere in
+// [0.9, 1.1]·v at every reported speed, which the shipped one does not above 1 m/s.
+TEST(RobustnessTest, TheRobustScheduleToleratesTenPercent) {
+  const GainSchedule robust =
+      ParseGainScheduleFile(std::string(RIDERLESS_GAINS_SCHEDULES) + "/paper-prototype-robust.json");
+  EXPECT_DOUBLE_EQ(robust.design.speed_error, 0.1);
+  const RobustnessReport r = ComputeRobustness(robust, robust.model);
+  std::printf("%s", FormatRobustness(r).c_str());
+  ASSERT_EQ(r.speeds.size(), 8u);
+  for (const auto& sp : r.speeds) {
+    EXPECT_LE(sp.speed_scale.lo, 0.9) << sp.v;
+    EXPECT_GE(sp.speed_scale.hi, 1.1) << sp.v;
+    EXPECT_GE(sp.speed_scale_continuous.hi, 1.1) << sp.v;
+  }
+  const GainSchedule shipped = Shipped();
+  EXPECT_DOUBLE_EQ(shipped.design.speed_error, 0.0);  // a file from before the key: none
+  EXPECT_LT(RobustnessAt(shipped, shipped.model, 3.0, {}).speed_scale.hi, 1.1);
+}
+
+}  // namespace
+}  // namespace riderless::gains

@@ -127,6 +127,11 @@ void DeclareOptions(CLI::App& app, CommandLine* c) {
   app.add_option("--decay-rate", o.decay_rate,
                  "alpha: guaranteed decay rate in the rate LMIs (8), 1/s")
       ->capture_default_str();
+  app.add_option("--speed-error", o.speed_error,
+                 "epsilon: robust to a speed read r·v, |r - 1| <= epsilon (a wheel-radius error): "
+                 "the rate LMIs (8) at every true speed that reads as the grid speed")
+      ->check(CLI::Range(0.0, 0.49))
+      ->capture_default_str();
   app.add_option("--trace-weight", o.trace_weight, "mu of the objective's trace term")
       ->capture_default_str();
   app.add_flag("--one-sided-rate", c->one_sided,

@@ -62,6 +62,58 @@ TEST(SensorClosedLoop, ThePrototypesIntegratingChainFallsOnTheSameSensors) {
   EXPECT_TRUE(r.fallen || r.phi_max_after_settle > 5 * kDeg) << r.phi_max_after_settle / kDeg;
 }
 
+// Issue 29's second "Done when", in-process: the speed read 10 % high and 10 % low, the
+// paper's controlled run and constant speeds of 0.5, 1, 2 and 4 m/s stay up, for the shipped
+// schedule and for the one designed robust to it (riderless-synth --speed-error 0.1).
+TEST(SensorClosedLoop, SpeedReadTenPercentOffStaysUp) {
+  for (const std::string& schedule : {ShippedSchedule(), RobustSchedule()}) {
+    for (const double scale : {1.1, 0.9}) {
+      SensorRunSpec paper;
+      paper.schedule = schedule;
+      paper.scenario = "paper-controlled";
+      paper.duration_s = 10.5;
+      paper.settle_s = 10.0;
+      paper.sensors.speed_scale = scale;
+      const SensorRunResult p = RunWithSensors(paper);
+      EXPECT_FALSE(p.fallen) << schedule << " x" << scale;
+      for (const double v : {0.5, 1.0, 2.0, 4.0}) {
+        SensorRunSpec spec;
+        spec.schedule = schedule;
+        spec.v = v;
+        spec.duration_s = 300;
+        spec.sensors.speed_scale = scale;
+        const SensorRunResult r = RunWithSensors(spec);
+        EXPECT_FALSE(r.fallen) << schedule << " x" << scale << " at " << v;
+        EXPECT_LT(r.phi_max_after_settle, 2.0 * kDeg) << schedule << " x" << scale << " at " << v;
+      }
+    }
+  }
+}
+
+// Where the two schedules differ: with noise-free sensors and the speed read 10 % high, the
+// shipped schedule's loop is unstable at 3 m/s (r = 1.1 is past its r_max = 1.08: the roll
+// swings up to the actuator's limit), the robust one's settles.
+TEST(SensorClosedLoop, OnlyTheRobustScheduleSettlesWithTheSpeedReadTenPercentHigh) {
+  for (const std::string& schedule : {ShippedSchedule(), RobustSchedule()}) {
+    SensorRunSpec spec;
+    spec.schedule = schedule;
+    spec.v = 3.0;
+    spec.duration_s = 300;
+    SensorConfig& c = spec.sensors;
+    c.adc_noise_counts = 0;
+    c.gyro_noise = c.gyro_bias = c.gyro_bias_walk = c.gyro_scale_error = 0;
+    c.accel_noise = c.accel_vibration = c.accel_bias = c.accel_mount_tilt = c.accel_scale_error = 0;
+    c.speed_scale = 1.1;
+    c.accelerometer = false;
+    const SensorRunResult r = RunWithSensors(spec);
+    if (schedule == RobustSchedule()) {
+      EXPECT_LT(r.phi_max_after_settle, 0.1 * kDeg);
+    } else {
+      EXPECT_GT(r.phi_max_after_settle, 5.0 * kDeg);
+    }
+  }
+}
+
 // Diagnostics for tuning (not run by default): prints the error figures at several speeds.
 TEST(SensorClosedLoop, DISABLED_Figures) {
   const char* env = std::getenv("RIDERLESS_SENSOR_S");
@@ -69,6 +121,7 @@ TEST(SensorClosedLoop, DISABLED_Figures) {
   for (const double v : {0.5, 1.0, 2.0, 3.0, 4.0}) {
     for (const double scale : {1.0, 1.1, 0.9}) {
       SensorRunSpec spec;
+      if (std::getenv("RIDERLESS_SCHEDULE") != nullptr) spec.schedule = std::getenv("RIDERLESS_SCHEDULE");
       spec.v = v;
       spec.duration_s = duration;
       spec.sensors.speed_scale = scale;
@@ -197,9 +250,11 @@ namespace riderless::plant {
 namespace {
 
 TEST(SensorClosedLoop, DISABLED_ScaleOnly) {
+  const char* sched = std::getenv("RIDERLESS_SCHEDULE");
   for (const double v : {1.0, 2.0, 3.0, 4.0}) {
     for (const bool accel : {true, false}) {
       SensorRunSpec spec;
+      if (sched != nullptr) spec.schedule = sched;
       spec.v = v;
       spec.duration_s = 600;
       SensorConfig& c = spec.sensors;

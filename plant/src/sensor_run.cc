@@ -61,6 +61,7 @@ class ScheduledSource final : public CommandSource {
 }  // namespace
 
 std::string ShippedSchedule() { return RIDERLESS_DEFAULT_GAINS; }
+std::string RobustSchedule() { return RIDERLESS_ROBUST_GAINS; }
 
 SensorRunResult RunWithSensors(const SensorRunSpec& spec) {
   const gains::GainSchedule schedule =

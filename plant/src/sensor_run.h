@@ -44,8 +44,10 @@ struct SensorRunResult {
   double saturated_s = 0;
 };
 
-/// The shipped schedule (gains/schedules/paper-prototype.json).
+/// The shipped schedule (gains/schedules/paper-prototype.json), and the one designed robust
+/// to a 10 % speed error (gains/schedules/paper-prototype-robust.json).
 std::string ShippedSchedule();
+std::string RobustSchedule();
 
 SensorRunResult RunWithSensors(const SensorRunSpec& spec);
 

@@ -50,6 +50,7 @@ struct DesignParameters {
   double disk_radius = 25.0;     ///< radius of the pole disk actually imposed, rad/s
   double actuator_limit = 1.5;   ///< steering-torque limit, N·m
   double decay_rate = 0.3;       ///< α of the rate family (… + 2αY ⪯ …), 1/s
+  double speed_error = 0.0;      ///< ε the rate family was made robust to (0: none; optional key)
   bool two_sided_rate = true;    ///< (8) imposed with backward differences too
   double margin = 1e-3;          ///< ε of the strict inequalities (… ⪯ −ε·I), with Ỹ ⪰ I
   double y_max = 0.0;            ///< Ỹ ⪯ y_max·I (so cond(Ỹ) ≤ y_max); 0: no such bound

@@ -63,6 +63,13 @@ struct SynthesisOptions {
   /// α in the rate family: L ± ρ·dY/dv + 2αY ⪯ −εI, a guaranteed decay rate of the
   /// Lyapunov function (all modes faster than e^(−αt) for any |v̇| ≤ ρ), 1/s.
   double decay_rate = 0.3;
+  /// ε (issue 29): the schedule is read at the measured speed v̂ = r·v with |r − 1| ≤ ε (a
+  /// wheel-radius error). The rate LMIs (8) at v̂_j then hold with Y_j, K̄_j for the bicycle
+  /// at every true speed v̂_j/r, gridded at `speed_error_points` speeds over
+  /// [v̂_j/(1+ε), v̂_j/(1−ε)], with ρ·(1+ε) for |dv̂/dt|: V = xᵀY(v̂)⁻¹x decays for every
+  /// such r. The pole region (9), (10) is kept at the nominal speed only. 0: the paper's design.
+  double speed_error = 0.0;
+  int speed_error_points = 5;
   double y_max = 0.0;  ///< 0: no y-bound block
   /// Impose (8) with the backward difference too at interior points (see the file comment).
   bool two_sided_rate = true;

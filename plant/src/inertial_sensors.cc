@@ -17,6 +17,7 @@ void InertialSensors::Reset() {
 
 double InertialSensors::Gyro(double dt, double phi_dot) {
   if (dt > 0 && c_.gyro_bias_walk > 0) bias_ += c_.gyro_bias_walk * std::sqrt(dt) * unit_(rng_);
+  if (dt > 0) bias_ += c_.gyro_bias_drift * dt;
   return (1.0 + c_.gyro_scale_error) * phi_dot + bias_ + c_.gyro_noise * unit_(rng_);
 }
 

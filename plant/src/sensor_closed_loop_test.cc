@@ -51,6 +51,25 @@ TEST(SensorClosedLoop, AnHourAtOneAndThreeMetresPerSecondStaysWithinADegree) {
   }
 }
 
+// A gyro that drifts hard: its bias rising by 2 °/s over the hour (40 times the default
+// start bias) and wandering three times as fast (0.54 °/s 1σ by the end): the estimator
+// follows it, the roll stays put. (Ten times as fast, 1.8 °/s: |φ| reached 1.03°.)
+TEST(SensorClosedLoop, AnHourWithAGyroDriftingTwoDegreesPerSecondStaysWithinADegree) {
+  SensorRunSpec spec;
+  spec.v = 3.0;
+  spec.duration_s = 3600;
+  spec.sensors.gyro_bias_drift = 2.0 * kDeg / 3600;
+  spec.sensors.gyro_bias_walk *= 3;
+  const SensorRunResult r = RunWithSensors(spec);
+  std::printf("3 m/s, 1 h, bias drifting 2 deg/s/h: |phi| max after 60 s %.3f deg, bias %.3f deg/s "
+              "at the end (estimate off by %.4f deg/s)\n", r.phi_max_after_settle / kDeg,
+              r.true_bias_final / kDeg, r.bias_error_final / kDeg);
+  EXPECT_FALSE(r.fallen);
+  EXPECT_GT(std::abs(r.true_bias_final), 1.0 * kDeg);
+  EXPECT_LT(std::abs(r.bias_error_final), 0.1 * kDeg);
+  EXPECT_LT(r.phi_max_after_settle, 1.0 * kDeg);
+}
+
 // The prototype's own chain (the gyro integrated, bias not removed): it drifts and falls,
 // what issue 29 saw through the services; the estimator is what keeps it up.
 TEST(SensorClosedLoop, ThePrototypesIntegratingChainFallsOnTheSameSensors) {

@@ -38,6 +38,7 @@ SensorChain::SensorChain(const SensorConfig& c, double dt)
   Require(c.gyro_noise >= 0, "gyro_noise", c.gyro_noise, "≥ 0 rad/s");
   Require(std::isfinite(c.gyro_bias), "gyro_bias", c.gyro_bias, "a finite rate in rad/s");
   Require(c.gyro_bias_walk >= 0, "gyro_bias_walk", c.gyro_bias_walk, "≥ 0 rad/s/√s");
+  Require(std::isfinite(c.gyro_bias_drift), "gyro_bias_drift", c.gyro_bias_drift, "a finite rate in rad/s²");
   Require(std::abs(c.gyro_scale_error) < 0.5, "gyro_scale_error", c.gyro_scale_error,
           "a fraction in (−0.5, 0.5)");
   Require(c.accel_noise >= 0, "accel_noise", c.accel_noise, "≥ 0 m/s²");

@@ -35,6 +35,8 @@ struct SensorConfig {
   /// The bias wanders (rate random walk): σ grows as gyro_bias_walk·√t, 0.18 °/s after an
   /// hour (a rate-grade MEMS gyro's in-run drift is 10–1000 °/h; docs/sensors.md).
   double gyro_bias_walk = 0.003 * std::numbers::pi / 180.0;  ///< rad/s per √s
+  /// A steady trend on top (a part warming up), rad/s per s; 0 by default.
+  double gyro_bias_drift = 0.0;
   double gyro_scale_error = 0.01;  ///< reading = (1 + e)·φ̇ + bias + noise (rate grade: 0.1–1 %)
   double initial_roll_error = 0.0;  ///< rad, error of the pendulum's initial roll reading
 

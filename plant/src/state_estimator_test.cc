@@ -1,6 +1,7 @@
 #include "riderless/plant/state_estimator.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -60,6 +61,8 @@ TEST(StateEstimatorTest, TheSteadyStateFilterIsStableAtEverySpeed) {
   const StateEstimator e;
   for (const double v : {0.0, 0.5, 1.0, 3.0, 5.0}) {
     const auto ss = e.SteadyStateAt(v);
+    std::printf("v %.1f m/s: accelerometer gains per sample k_phi %.5f, k_bias %.6f 1/s; "
+                "spectral radius %.6f\n", v, ss.k_phi, ss.k_bias, ss.spectral_radius);
     EXPECT_LT(ss.spectral_radius, 1.0) << v;
     EXPECT_GT(ss.k_phi, 0.0) << v;
     EXPECT_LT(ss.k_bias, 0.0) << v;  // a roll read too high means the bias was taken too low
@@ -94,6 +97,8 @@ TEST(StateEstimatorTest, ADriftingBiasLeavesAConstantErrorNotAGrowingOne) {
     if (k == 10000) err_100 = s.phi - truth.phi(t);
   }
   const double err_600 = s.phi - truth.phi(600.0);
+  std::printf("bias ramp 1 deg/s per hour: roll error %.5f deg at 100 s, %.5f deg at 600 s\n",
+              err_100 / kDeg, err_600 / kDeg);
   EXPECT_LT(std::abs(err_600), 0.01 * kDeg);
   EXPECT_NEAR(err_600, err_100, 0.002 * kDeg);
   EXPECT_NEAR(s.gyro_bias, beta * 600.0, 0.005 * kDeg);

@@ -158,7 +158,6 @@ class StateEstimator {
   // Gate.
   int gated_run_ = 0;
   std::uint64_t accel_used_ = 0, accel_gated_ = 0;
-  double last_gyro_ = 0;
   StateEstimate out_;
 };
 

@@ -70,6 +70,7 @@ PlantState BoardEstimator::Update(const board::SensorFrame& f) {
     still_pendulum_sum_ += pendulum;
     pendulum_mean_ = still_pendulum_sum_ / static_cast<double>(still_n_);
     e = est_.Hold(s, pendulum);  // held still: the pendulum is the roll
+    still_bias_ = e.gyro_bias;
   } else {
     // Leaving a standstill, the bicycle was held at the last still frame: it can have moved
     // for at most the one period before this frame, however long ago that frame was (the

@@ -115,7 +115,8 @@ TEST(BoardEstimatorTest, WithTheAccelerometerABiasThatMovesLeavesTheRollAlone) {
       EXPECT_GT(std::abs(s.phi - roll), 20 * kDeg);  // 0.45 °/s for 58 s
     } else {
       EXPECT_NEAR(s.phi, roll, 0.05 * kDeg);
-      EXPECT_NEAR(e.gyro_bias(), 0.5 * kDeg, 0.05 * kDeg);
+      EXPECT_NEAR(e.state_estimator().estimate().gyro_bias, 0.5 * kDeg, 0.05 * kDeg);
+      EXPECT_NEAR(e.gyro_bias(), 0.05 * kDeg, 1e-9);  // what the standstill found
       EXPECT_GT(e.state_estimator().accel_used(), 5000u);
     }
     EXPECT_EQ(e.board_version(), version);

@@ -27,6 +27,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 nlohmann::json EstimatorJson(const StateEstimator& e) {
   const bool kalman = e.config().mode == StateEstimatorConfig::Mode::kKalman;
   return {{"mode", kalman ? "kalman" : "integrate"},
+          {"gyro_bias_rad_s", e.estimate().gyro_bias},
           {"accel_offset_m_s2", e.accel_offset()},
           {"accel_used", e.accel_used()},
           {"accel_gated", e.accel_gated()},

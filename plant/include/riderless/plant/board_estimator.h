@@ -52,9 +52,9 @@ class BoardEstimator {
   bool standstill() const { return standstill_; }
   /// Frames seen standing still since the last motion (what the bias and roll rest on).
   std::uint64_t standstill_frames() const { return still_n_; }
-  /// The gyro bias estimate now (rad/s; from the standstill, then tracked rolling if the
-  /// board has an accelerometer) and the pendulum's mean roll (rad) at the last standstill.
-  double gyro_bias() const { return est_.estimate().gyro_bias; }
+  /// The gyro bias (rad/s) and the pendulum's mean roll (rad) found at the last standstill
+  /// (rolling, the estimator tracks the bias on from there: state_estimator().estimate()).
+  double gyro_bias() const { return still_bias_; }
   double pendulum_roll() const { return pendulum_mean_; }
   /// The estimator itself (its accelerometer offset, sample counts, uncertainties).
   const StateEstimator& state_estimator() const { return est_; }
@@ -73,7 +73,7 @@ class BoardEstimator {
   std::int64_t period_ = 0;   // frames since the first, unwrapped from the sequence
   bool standstill_ = true;
   std::uint64_t still_n_ = 0;
-  double still_pendulum_sum_ = 0, pendulum_mean_ = 0;
+  double still_pendulum_sum_ = 0, pendulum_mean_ = 0, still_bias_ = 0;
   StateEstimator est_;
   int version_ = 0;
   std::uint64_t time_faults_ = 0;

@@ -86,6 +86,12 @@ enum TestDomain : int {
 
   // Issue 25 (the State for the period, the plant's status for the rest): explicit ids 200–204.
   kDomainControllerPlantStatus = 200,
+
+  // Issue 29 (sensors and the estimator), explicit ids in its range 210–219.
+  kDomainSensorsPaper = 210,
+  kDomainSensorsSpeedScale = 211,
+  kDomainSensorsBoardV1 = 212,
+  kDomainSensorsBoardSpeed = 213,
 };
 
 }  // namespace riderless::testing

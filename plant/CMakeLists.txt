@@ -21,12 +21,11 @@ riderless_library(riderless_plant_sim
   DEPS riderless_model riderless_board riderless_stats nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_DEPS riderless_input)
 
-# Whose commands the plant applies (the writer in charge, its standbys, foreign writers): pure
-# logic over the bus's writer identities, no participant. The policy is the plant's; the bus
-# only asks it (bus::WriterFilter). command_arbiter is the rule of issue 24
-# (docs/arbitration.md) that is to replace command_acceptance and the gate.
+# Whose command the plant applies each period (the writer in charge, its standbys, writers
+# reported as disagreeing): the rule of issue 24 (docs/arbitration.md), pure logic over the
+# writer identities the bus names, no participant.
 riderless_library(riderless_plant_ownership
-  SOURCES src/command_acceptance.cc src/writer_gate.cc src/command_arbiter.cc
+  SOURCES src/command_arbiter.cc
   DEPS riderless_bus)
 
 # riderless/plant_status, published from a thread of its own with what the loop offers
@@ -44,11 +43,6 @@ riderless_executable(riderless-plant
 riderless_test(plant_status_publisher_test
   SOURCES src/plant_status_publisher_test.cc src/alloc_counter.cc
   DEPS riderless_plant_status
-  LABELS plant)
-
-riderless_test(command_acceptance_test
-  SOURCES src/command_acceptance_test.cc
-  DEPS riderless_plant_ownership
   LABELS plant)
 
 # PlantLoop on a scripted plant and command source: the period's contract on its own.

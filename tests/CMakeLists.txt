@@ -17,9 +17,15 @@ set_target_properties(bus_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 
 # Who owns the command topic, as a separate process sees it.
 add_executable(ownership_probe ownership_probe.cc)
-target_link_libraries(ownership_probe PRIVATE riderless_bus riderless_plant_ownership riderless_process nlohmann_json::nlohmann_json)
+target_link_libraries(ownership_probe PRIVATE riderless_bus riderless_process nlohmann_json::nlohmann_json)
 target_compile_options(ownership_probe PRIVATE ${RIDERLESS_WARNINGS})
 set_target_properties(ownership_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+# The stall witness beside each real-time test of deploy/test.sh (not installed).
+add_executable(stall_watch stall_watch.cc)
+target_link_libraries(stall_watch PRIVATE riderless_process nlohmann_json::nlohmann_json)
+target_compile_options(stall_watch PRIVATE ${RIDERLESS_WARNINGS})
+set_target_properties(stall_watch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 # WaitUntil, which the tests below wait with (no processes, no DDS).
 riderless_test(wait_until_test SOURCES wait_until_test.cc LABELS unit)

@@ -2,16 +2,17 @@
 // ownership tests (tests/ownership_test.cc) and for measuring the vendors by hand.
 //
 //   ownership_probe command --strength S --id N     a Command every 10 ms, source_id N
-//   ownership_probe watch [--gate-first]            prints who it takes commands from
+//   ownership_probe watch                           prints who it takes commands from
 //   ownership_probe intrude --strength S --torque U answers every State with torque U, as a
-//                                                   foreign commander would; prints
-//                                                   {"answered", "refused"} at the end
+//     [--id N] [--rate HZ]                          foreign commander would (claiming
+//                                                   source_id N: a forger); with --rate, HZ
+//                                                   answers a second to the newest state
+//                                                   (a flood); prints {"answered",
+//                                                   "refused"} at the end
 //
 // watch prints one JSON line each time the writer of the samples it takes changes
 // ({"t_ms", "source_id", "writer", "strength", "gap_ms"}: gap_ms since the previous sample
-// of any writer), then {"summary": {source_id: samples, ...}, "held": ...} at the end. With
-// --gate-first it keeps to one writer as the plant does: the first it takes from, and after
-// 15 ms without that one, a standby (a writer below its strength) or a former one.
+// of any writer), then {"summary": {source_id: samples, ...}} at the end.
 
 #include <chrono>
 #include <iostream>
@@ -23,12 +24,10 @@
 #include <nlohmann/json.hpp>
 
 #include "riderless/bus/bus.h"
-#include "riderless/plant/writer_gate.h"
 #include "riderless/process/cli.h"
 #include "riderless/process/shutdown.h"
 
 using namespace riderless::bus;
-using riderless::plant::WriterGate;
 
 namespace {
 
@@ -57,30 +56,42 @@ int RunCommand(Participant& p, std::int32_t strength, std::uint32_t id, double s
 }
 
 int Intrude(Participant& p, std::int32_t strength, std::uint32_t id, double torque,
-            double seconds) {
+            double seconds, double rate_hz) {
   auto states = p.CreateReader<State>();
   auto commands = p.CreateWriter<riderless::bus::Command>({strength});
   const std::int64_t end = MonotonicNowNs() + static_cast<std::int64_t>(seconds * 1e9);
   State s;
+  bool have_state = false;
   riderless::bus::Command c;
   c.source_id = id;
   c.ownership_strength = strength;
   c.schedule_id = "intruder";
-  std::uint64_t answered = 0, refused = 0;  // states answered; answers the middleware refused
-  while (MonotonicNowNs() < end && !riderless::process::ShutdownRequested()) {
-    if (!states->Wait(std::chrono::milliseconds(20))) continue;
-    while (states->Take(s)) {
-      c.bicycle_id = s.bicycle_id;
-      c.state_sequence_number = s.sequence_number;
-      c.state_sample_time_ns = s.sample_time_ns;
-      c.torque = c.torque_unsaturated = torque;
-      c.sent_time_ns = MonotonicNowNs();
-      if (commands->Write(c)) {
-        ++answered;
-      } else {
-        ++refused;
-      }
+  std::uint64_t answered = 0, refused = 0;  // answers written; answers the middleware refused
+  const auto answer = [&] {
+    c.bicycle_id = s.bicycle_id;
+    c.state_sequence_number = s.sequence_number;
+    c.state_sample_time_ns = s.sample_time_ns;
+    c.torque = c.torque_unsaturated = torque;
+    c.sent_time_ns = MonotonicNowNs();
+    if (commands->Write(c)) {
+      ++answered;
+    } else {
+      ++refused;
     }
+  };
+  const std::int64_t step = rate_hz > 0 ? static_cast<std::int64_t>(1e9 / rate_hz) : 0;
+  std::int64_t next = MonotonicNowNs();
+  while (MonotonicNowNs() < end && !riderless::process::ShutdownRequested()) {
+    if (step == 0) {
+      if (!states->Wait(std::chrono::milliseconds(20))) continue;
+      while (states->Take(s)) answer();
+      continue;
+    }
+    while (states->Take(s)) have_state = true;
+    if (have_state) answer();
+    next += step;
+    // Not synchronisation: the flood's pace.
+    std::this_thread::sleep_for(std::chrono::nanoseconds(next - MonotonicNowNs()));
   }
   if (refused > 0) {
     std::cerr << "ownership_probe: " << refused << " answers refused by the middleware\n";
@@ -89,10 +100,9 @@ int Intrude(Participant& p, std::int32_t strength, std::uint32_t id, double torq
   return 0;
 }
 
-int Watch(Participant& p, bool gate_first, double seconds) {
-  WriterGate gate;
-  ReaderFilter filter{1, gate_first ? &gate : nullptr};
-  auto r = p.CreateReader<riderless::bus::Command>(filter);
+int Watch(Participant& p, double seconds) {
+  auto r = p.CreateReader<riderless::bus::Command>(
+      {.bicycle_id = 1, .name_writers_ahead = true});
   std::map<std::uint32_t, std::uint64_t> counts;
   WriterId current;
   std::int64_t last_ns = 0;
@@ -101,22 +111,12 @@ int Watch(Participant& p, bool gate_first, double seconds) {
   riderless::bus::Command c;
   SampleInfo info;
   while (MonotonicNowNs() < end && !riderless::process::ShutdownRequested()) {
-    // As the plant does: after a period without the writer in charge, its standbys may
-    // take over; the first to come is in charge.
-    if (gate_first && current.known() && MonotonicNowNs() - last_ns > 15'000'000) {
-      gate.SetMode(WriterGate::Mode::kStandbys);
-    }
     if (!r->Wait(std::chrono::milliseconds(5))) continue;
     while (r->Take(c, info)) {
       const std::int64_t now = MonotonicNowNs();
       const std::int32_t strength = info.ownership_strength.value_or(c.ownership_strength);
-      if (gate_first && !gate.Passes(info.writer, strength)) continue;
       ++counts[c.source_id];
       if (!(info.writer == current)) {
-        if (gate_first) {
-          gate.SetInCharge(info.writer, strength);
-          gate.SetMode(WriterGate::Mode::kClosed);
-        }
         std::cout << nlohmann::json{{"t_ms", (now - start) / 1e6},
                                     {"source_id", c.source_id},
                                     {"writer", info.writer.ToString()},
@@ -131,22 +131,7 @@ int Watch(Participant& p, bool gate_first, double seconds) {
   }
   nlohmann::json summary = nlohmann::json::object();
   for (const auto& [id, n] : counts) summary[std::to_string(id)] = n;
-  nlohmann::json held = nlohmann::json::array();
-  for (const auto& h : gate.HeldWriters()) {
-    if (h.samples > 0) {
-      held.push_back({{"writer", h.writer.ToString()},
-                      {"samples", h.samples},
-                      {"strength", h.strength},
-                      {"hostile", h.hostile},
-                      {"former", h.former}});
-    }
-  }
-  std::cout << nlohmann::json{{"summary", summary},
-                              {"held", held},
-                              {"held_unlisted", gate.held_unlisted()},
-                              {"hostile_samples", gate.hostile_samples()}}
-                   .dump()
-            << std::endl;
+  std::cout << nlohmann::json{{"summary", summary}}.dump() << std::endl;
   return 0;
 }
 
@@ -161,8 +146,8 @@ int main(int argc, char** argv) {
     std::int32_t strength = 0;
     std::uint32_t id = 1;
     double seconds = 10;
-    bool gate_first = false;
     double torque = 1.5;
+    double rate_hz = 0;
     app.add_option("role", role, "command | watch | intrude")
         ->required()
         ->check(CLI::IsMember({"command", "watch", "intrude"}));
@@ -170,12 +155,12 @@ int main(int argc, char** argv) {
     app.add_option("--strength", strength, "OWNERSHIP_STRENGTH of the command writer");
     app.add_option("--id", id, "source_id in the commands");
     app.add_option("--seconds", seconds, "run this long");
-    app.add_flag("--gate-first", gate_first, "admit only the first writer taken from");
+    app.add_option("--rate", rate_hz, "intrude: answers a second, to the newest state (0: one per State)");
     riderless::process::ParseOrExit(app, argc, argv);
     riderless::process::InstallShutdownHandlers();
     auto p = CreateParticipant(bus);
     if (role == "command") return RunCommand(*p, strength, id, seconds);
-    if (role == "intrude") return Intrude(*p, strength, id, torque, seconds);
-    return Watch(*p, gate_first, seconds);
+    if (role == "intrude") return Intrude(*p, strength, id, torque, seconds, rate_hz);
+    return Watch(*p, seconds);
   });
 }

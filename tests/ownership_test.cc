@@ -1,6 +1,7 @@
-// Command ownership with real processes, every vendor pairing (issue 11): a foreign commander
-// during a real-time run; a primary and a hot standby, the primary killed (kill -9) at a
-// random moment or frozen (SIGSTOP) for 200 ms; and the failover time over many kills.
+// Command arbitration with real processes, every vendor pairing (issues 11 and 24): hostile
+// writers during a real-time run (a stronger claim, a flood, a forged source_id); a primary
+// and a hot standby, the primary killed (kill -9) at a random moment or frozen (SIGSTOP) for
+// 200 ms; controllers started in any order; and the failover time over many kills.
 //
 // A pairing is the plant's vendor and the controllers'. Missed periods are judged against
 // the machine as in live_swap_test.cc: a period in which a CPU stood still for half of it is
@@ -36,11 +37,6 @@ using process::Stall;
 using process::StallWitness;
 
 constexpr std::int64_t kPeriodNs = 10'000'000;
-// The scenario's deployment: the controllers have run this long when the plant starts. A
-// Fast DDS plant started ~0.2 s after two Cyclone DDS controllers found one of them more than
-// the handshake's 0.5 s after the other in 4 of 15 tries (0 of 84 at 0.4-3 s), and then takes
-// the primary for an intruder (docs/failover.md); nothing the services say shows that window.
-constexpr auto kControllersRunning = std::chrono::milliseconds(3000);
 
 struct Pairing {
   const char* plant;
@@ -131,14 +127,9 @@ class StatusWatch {
   std::uint32_t latest_ = 0;
 };
 
-// Each of `controllers` up (it said its source_id) and found on the bus by a participant of
-// the plant's vendor (their state readers and command writers matched), before the plant
-// starts: its handshake settles 0.5 s after the first answer, and a stronger controller found
-// after that is taken for an intruder (docs/failover.md). A fixed 1.5 s was once 50 ms short
-// of this: a Fast DDS primary found by a Cyclone DDS plant just after it had settled.
-::testing::AssertionResult ControllersFound(const std::string& domain, const std::string& plant_mw,
-                                            const std::vector<Process*>& controllers) {
-  auto up = WaitUntil(
+// Each of `controllers` up (it said its source_id).
+::testing::AssertionResult ControllersUp(const std::vector<Process*>& controllers) {
+  return WaitUntil(
       [&] {
         for (const Process* c : controllers) {
           if (!Printed(*c, said::kControllerUp)) return false;
@@ -146,23 +137,9 @@ class StatusWatch {
         return true;
       },
       30s, "a controller never said it was up");
-  if (!up) return up;
-  bus::BusOptions o;
-  o.domain_id = std::stoi(domain);
-  o.middleware = bus::ParseMiddleware(plant_mw);
-  auto participant = bus::CreateParticipant(o);
-  auto states = participant->CreateWriter<bus::State>();  // never writes
-  auto commands = participant->CreateReader<bus::Command>({1});
-  const int n = static_cast<int>(controllers.size());
-  return WaitUntil(
-      [&] {
-        return states->Status().matched_readers >= n && commands->Status().matched_writers >= n;
-      },
-      30s, "a participant on " + plant_mw + " never found the state readers and command " +
-               "writers of all " + std::to_string(n) + " controllers");
 }
 
-// Waits until the plant's handshake has settled and its run begins.
+// Waits until the plant's handshake is done and its run begins.
 ::testing::AssertionResult RunStarted(const Process& plant) {
   return WaitUntil([&] { return Printed(plant, said::kPlantRunStarted); }, 30s,
                    "the plant never started its run");
@@ -181,56 +158,103 @@ class Ownership : public ::testing::TestWithParam<int> {
   const Pairing& pairing() const { return kPairingList[GetParam()]; }
 };
 
-TEST_P(Ownership, AForeignCommanderIsHeldBackCountedAndNeverApplied) {
-  const std::string domain = std::to_string(kDomainOwnershipForeign + GetParam());
-  const std::string record = TempFile("foreign", ".csv");
-  Process controller(Controller(domain, pairing().controllers));
-  Process plant(Plant(domain, pairing().plant, "6", record));
-  // Into the run: the handshake has settled on the controller.
-  ASSERT_TRUE(RunStarted(plant)) << plant.Describe() << controller.Describe();
+// The paper's controlled run with one controller and, a second into it, `hostile` (an
+// ownership_probe intrude command line after the domain and middleware) from the other vendor
+// than the plant's. Whatever it claims, the plant applies the controller's commands.
+struct HostileRun {
+  nlohmann::json plant, intruder;
+  std::vector<plant::RecordRow> rows;
+  std::string log, describe;
+  std::uint32_t controller_source_id = 0;
+};
+
+HostileRun RunBesideAnImpostor(const Pairing& pairing, const std::string& domain,
+                               const std::vector<std::string>& hostile) {
+  HostileRun out;
+  const std::string record = TempFile("hostile", ".csv");
+  Process controller(Controller(domain, pairing.controllers));
+  Process plant(Plant(domain, pairing.plant, "6", record));
+  if (auto started = RunStarted(plant); !started) {
+    out.describe = std::string(started.message()) + "\n" + plant.Describe() + controller.Describe();
+    return out;
+  }
+  out.controller_source_id = SourceIdOf(controller);
   // Not synchronisation: the scenario, the intruder comes a second into the run (balanced).
   std::this_thread::sleep_for(1s);
-  ASSERT_TRUE(plant.Running()) << plant.Describe();
-  // It answers every State with +1.5 N·m and claims ten times the primary's strength, from
-  // the other vendor than the plant's.
-  Process intruder({TestBinDir() + "/ownership_probe", "intrude", "--domain", domain,
-                    "--middleware", Other(pairing().plant), "--strength", "1000", "--torque",
-                    "1.5", "--id", "666", "--seconds", "20"});
-  ASSERT_EQ(plant.Wait(30s), 0) << plant.Describe();
+  std::vector<std::string> argv = {TestBinDir() + "/ownership_probe", "intrude", "--domain",
+                                   domain, "--middleware", Other(pairing.plant)};
+  for (std::string a : hostile) {
+    if (a == "{controller}") a = std::to_string(out.controller_source_id);
+    argv.push_back(a);
+  }
+  Process intruder(argv);
+  const int rc = plant.Wait(30s);
   intruder.Stop(SIGINT, 5s);
   controller.Stop(SIGINT, 5s);
-  const auto p = nlohmann::json::parse(plant.StdoutLines().back());
-  const auto i = nlohmann::json::parse(intruder.StdoutLines().back());
-  ASSERT_GT(i["answered"].get<int>(), 100) << "the intruder never saw the plant: " << i.dump();
+  out.describe = plant.Describe() + intruder.Describe();
+  if (rc != 0 || plant.StdoutLines().empty() || intruder.StdoutLines().empty()) return out;
+  out.plant = nlohmann::json::parse(plant.StdoutLines().back());
+  out.intruder = nlohmann::json::parse(intruder.StdoutLines().back());
+  out.rows = ReadRecord(record);
+  out.log = plant.Stdout() + plant.Stderr();
+  std::filesystem::remove(record);
+  return out;
+}
 
+// What the impostor changed: nothing the bicycle feels, and it is reported once.
+void ExpectNothingChanged(const HostileRun& run, int min_answers) {
+  const auto& p = run.plant;
+  ASSERT_TRUE(p.is_object()) << run.describe;
+  ASSERT_GT(run.intruder["answered"].get<int>(), min_answers)
+      << "the intruder never saw the plant: " << run.intruder.dump();
+  EXPECT_FALSE(p["fallen"].get<bool>()) << p.dump(2);
+  EXPECT_LT(std::abs(p["phi_final_rad"].get<double>()), 0.2 * kDeg) << p.dump(2);
+  EXPECT_LT(p["missing_commands"].get<int>(), 30) << p.dump(2);
+  EXPECT_EQ(p["commander_changes"], 0) << p.dump(2);
+  EXPECT_EQ(p["commander"]["source_id"], run.controller_source_id) << p.dump(2);
+  // Never applied: no period held the intruder's +1.5 N·m.
+  int at_limit = 0;
+  for (const auto& r : run.rows) at_limit += std::abs(r.u_applied - 1.5) < 1e-9;
+  EXPECT_LT(at_limit, 5) << "periods at the intruder's torque";
+  // The controller's commands got through: the one in charge steered all of the run's periods
+  // but a few (the arbiter's count has the handshake's periods too).
+  const auto& a = p["arbitration"];
+  EXPECT_GT(a["commander"].get<double>(), 0.97 * p["periods"].get<double>()) << a.dump(2);
+  // Reported once, as disagreeing, naming it.
   EXPECT_GT(p["foreign_commands"].get<int>(), 50) << p.dump(2);
   ASSERT_EQ(p["foreign_writers"].size(), 1u) << p.dump(2);
-  EXPECT_EQ(p["foreign_writers"][0]["strength"], 1000) << p.dump(2);
-  // Once per writer, naming it.
   const std::string writer = p["foreign_writers"][0]["writer"];
-  const std::string err = plant.Stdout() + plant.Stderr();
-  EXPECT_NE(err.find("foreign commander " + writer), std::string::npos) << "[" << err.size() << "] " << plant.Describe();
-  EXPECT_EQ(err.find("foreign commander", err.find("foreign commander") + 1), std::string::npos)
-      << "said more than once:\n" << err;
-  EXPECT_EQ(p["commander_changes"], 0) << p.dump(2);
-  EXPECT_NE(p["commander"]["source_id"], 666) << p.dump(2);
-  // Never applied: no period held the intruder's +1.5 N·m.
-  const auto rows = ReadRecord(record);
-  int at_limit = 0;
-  for (const auto& r : rows) at_limit += std::abs(r.u_applied - 1.5) < 1e-9;
-  EXPECT_LT(at_limit, 5) << "periods at the intruder's torque";
-  if (std::string(pairing().plant) == "cyclonedds") {
-    // Held back before ownership: the controller keeps the command topic, the bicycle upright.
-    EXPECT_FALSE(p["fallen"].get<bool>()) << p.dump(2);
-    EXPECT_LT(std::abs(p["phi_final_rad"].get<double>()), 0.2 * kDeg) << p.dump(2);
-    EXPECT_LT(p["missing_commands"].get<int>(), 30) << p.dump(2);
-  } else {
-    // Fast DDS 2.9 cannot hold a writer back before ownership: the stronger intruder takes
-    // the instance at the plant's reader and the controller's commands no longer arrive (the
-    // documented limit; docs/failover.md). Steering it cannot.
-    EXPECT_GT(p["missing_commands"].get<int>(), 100) << p.dump(2);
+  const std::string said = "command writer " + writer;
+  EXPECT_NE(run.log.find(said), std::string::npos) << run.log;
+  EXPECT_EQ(run.log.find(said, run.log.find(said) + 1), std::string::npos)
+      << "said more than once:\n" << run.log;
+}
+
+// A writer claiming ten times the primary's strength, answering every State with +1.5 N·m.
+TEST_P(Ownership, AForeignCommanderIsHeldBackCountedAndNeverApplied) {
+  const std::string domain = std::to_string(kDomainOwnershipForeign + GetParam());
+  const HostileRun run = RunBesideAnImpostor(
+      pairing(), domain, {"--strength", "1000", "--torque", "1.5", "--id", "666", "--seconds", "20"});
+  ExpectNothingChanged(run, 100);
+  if (run.plant.is_object() && run.plant["foreign_writers"].size() == 1) {
+    EXPECT_EQ(run.plant["foreign_writers"][0]["strength"], 1000) << run.plant.dump(2);
+    EXPECT_EQ(run.plant["foreign_writers"][0]["source_id"], 666) << run.plant.dump(2);
   }
-  std::filesystem::remove(record);
+}
+
+// The same at 10 kHz, claiming the controller's own source_id: a flood neither steers nor
+// starves, and a forged source_id is no disguise (the plant keys writers by their GUID).
+TEST_P(Ownership, AFloodUnderTheControllersSourceIdChangesNothing) {
+  const std::string domain = std::to_string(kDomainOwnershipFlood + GetParam());
+  const HostileRun run = RunBesideAnImpostor(
+      pairing(), domain,
+      {"--strength", "1000", "--torque", "1.5", "--id", "{controller}", "--rate", "10000",
+       "--seconds", "20"});
+  ExpectNothingChanged(run, 10000);
+  if (run.plant.is_object() && run.plant["foreign_writers"].size() == 1) {
+    EXPECT_TRUE(run.plant["foreign_writers"][0]["shares_source_id"].get<bool>())
+        << run.plant.dump(2);
+  }
 }
 
 // Kills (SIGKILL) or freezes (SIGSTOP, 200 ms) the primary at a random moment of the paper's
@@ -249,17 +273,14 @@ FailoverRun RunWithFault(const Pairing& pairing, const std::string& domain, bool
   FailoverRun out;
   const std::string record = TempFile(freeze ? "freeze" : "kill", ".csv");
   StallWitness witness;
-  const auto controllers_started = std::chrono::steady_clock::now();
   Process primary(Controller(domain, pairing.controllers));
   Process standby(Controller(domain, pairing.controllers, {"--standby"}));
-  // Both up and found before the plant's handshake settles (a Fast DDS controller took 1–2 s
-  // from its start to answering a plant on this machine).
-  if (auto found = ControllersFound(domain, pairing.plant, {&primary, &standby}); !found) {
-    out.describe = std::string(found.message()) + "\n" + primary.Describe() + standby.Describe();
+  // Up before the plant starts; in which order the plant finds them is the plant's business
+  // (the first to answer is in charge, the other stands by).
+  if (auto up = ControllersUp({&primary, &standby}); !up) {
+    out.describe = std::string(up.message()) + "\n" + primary.Describe() + standby.Describe();
     return out;
   }
-  // Not synchronisation: the scenario's deployment, controllers running a while (see above).
-  std::this_thread::sleep_until(controllers_started + kControllersRunning);
   Process plant(Plant(domain, pairing.plant, "9", record));
   StatusWatch watch(domain);
   if (auto started = RunStarted(plant); !started) {
@@ -327,10 +348,11 @@ TEST_P(Ownership, TheStandbyTakesOverWhenThePrimaryIsKilled) {
   EXPECT_EQ(p["commander"]["strength"], survivor) << p.dump(2);
   EXPECT_LE(p["takeovers"].size(), 3u) << "the two swapped before the kill: " << p.dump(2);
   const std::int64_t at = after[0]["period_start_ns"].get<std::int64_t>();
-  const Misses m = MissesWithin(run.record, run.stalls, run.fault_ns, at);
+  const Misses m = MissesWithin(run.record, run.stalls, run.fault_ns, at + kPeriodNs);
   std::printf("failover after %.1f ms: %d missed period(s), %d more in machine stalls\n",
               (at - run.fault_ns) / 1e6, m.missed, m.excused);
-  EXPECT_LE(m.missed, 2) << p.dump(2);
+  // The standby answered the period the dead one did not: it steers that very period.
+  EXPECT_LE(m.missed, 1) << p.dump(2);
 }
 
 TEST_P(Ownership, AFrozenPrimaryDoesNotFightTheStandby) {
@@ -341,26 +363,20 @@ TEST_P(Ownership, AFrozenPrimaryDoesNotFightTheStandby) {
   EXPECT_FALSE(p["fallen"].get<bool>()) << p.dump(2);
   EXPECT_LT(std::abs(p["phi_final_rad"].get<double>()), 0.2 * kDeg) << p.dump(2);
   EXPECT_EQ(p["foreign_commands"], 0) << p.dump(2);
-  // The standby takes over once. On a Cyclone DDS plant it keeps charge when the primary
-  // thaws (the gate holds the primary back before ownership); Fast DDS's ownership hands the
-  // thawed, stronger primary the instance back, and the plant follows it once. Either way
-  // the writer in charge changes at most twice, never back and forth.
+  // The standby takes over once and keeps charge when the frozen one thaws, on every
+  // pairing: the thawed one stands by (it is never foreign for being late or strong).
   const auto after = TakeoversAfter(p, run.fault_ns);
   ASSERT_GE(after.size(), 1u) << p.dump(2);
-  const bool cyclone = std::string(pairing().plant) == "cyclonedds";
   const int frozen = run.victim_strength, other = frozen == 100 ? 50 : 100;
-  // A thawed standby (the primary was in charge already) is weaker: it stays standing by.
-  const bool back = !cyclone && frozen == 100;
   // A later change is a failover of its own when the one in charge went unheard in a machine
   // stall just before it (the periods missed in the last few before the change, all in a
-  // stall the witness saw): the plant then takes whoever answers first, as it should. Seen
-  // 2-4 times in 20 runs on a Cyclone plant, seconds after the thaw. Any other later change
-  // is the thawed writer fighting, and fails.
+  // stall the witness saw): the plant then takes the standby's answer, as it should. Any
+  // other later change is the thawed writer fighting, and fails.
   std::vector<nlohmann::json> changes = {after[0]};
   int in_stalls = 0;
   for (std::size_t k = 1; k < after.size(); ++k) {
     const std::int64_t at = after[k]["period_start_ns"].get<std::int64_t>();
-    const Misses m = MissesWithin(run.record, run.stalls, at - 4 * kPeriodNs, at);
+    const Misses m = MissesWithin(run.record, run.stalls, at - 4 * kPeriodNs, at + kPeriodNs);
     if (m.excused > 0 && m.missed == 0) {
       ++in_stalls;
     } else {
@@ -368,40 +384,142 @@ TEST_P(Ownership, AFrozenPrimaryDoesNotFightTheStandby) {
     }
   }
   if (in_stalls > 0) std::printf("%d later change(s) of writer after the one in charge went unheard in a machine stall\n", in_stalls);
-  EXPECT_LE(changes.size(), back ? 2u : 1u) << p.dump(2);
+  EXPECT_EQ(changes.size(), 1u) << p.dump(2);
   EXPECT_EQ(after[0]["strength"], other) << p.dump(2);
-  if (changes.size() == 2) {
-    EXPECT_EQ(changes[1]["strength"], frozen) << p.dump(2);
-  }
   // Who is in charge at the end: the last change's writer.
   EXPECT_EQ(p["commander"]["strength"], after.back()["strength"]) << p.dump(2);
   if (in_stalls == 0) {
-    EXPECT_EQ(p["commander"]["strength"], back ? frozen : other) << p.dump(2);
+    EXPECT_EQ(p["commander"]["strength"], other) << p.dump(2);
   }
+  // The thawed one stands by, vetted again.
+  ASSERT_EQ(p["standbys"].size(), 1u) << p.dump(2);
+  EXPECT_EQ(p["standbys"][0]["standing"].get<std::string>(), "vetted standby") << p.dump(2);
 }
 
-// The failover time: periods from the primary's death to the first standby command applied,
-// over 20 kills in one run. Each time the controller in charge is killed and restarted as the
-// weakest standby, so the next kill hits the next one in charge.
+// Controllers joining in another order than "both before the plant": `first` before the
+// plant (empty: none), `late` 3 s into the run, then the one in charge killed 3 s after that.
+// Whoever comes, the first to answer is in charge, the others stand by vetted, nobody is
+// foreign, and the kill goes to the one standing by without a missed period.
+struct OrderRun {
+  nlohmann::json plant;
+  plant::Record record;
+  std::vector<Stall> stalls;
+  std::int64_t kill_ns = 0;
+  std::uint32_t first_source_id = 0, late_source_id = 0, killed_source_id = 0;
+  std::string describe;
+};
+
+OrderRun RunInOrder(const Pairing& pairing, const std::string& domain,
+                    const std::vector<std::string>& first, const std::vector<std::string>& late) {
+  OrderRun out;
+  const std::string record = TempFile("order", ".csv");
+  StallWitness witness;
+  std::unique_ptr<Process> early;
+  if (first != std::vector<std::string>{"none"}) {
+    early = std::make_unique<Process>(Controller(domain, pairing.controllers, first));
+    if (auto up = ControllersUp({early.get()}); !up) {
+      out.describe = std::string(up.message()) + "\n" + early->Describe();
+      return out;
+    }
+  }
+  Process plant(Plant(domain, pairing.plant, "10", record));
+  StatusWatch watch(domain);
+  std::unique_ptr<Process> joiner;
+  if (!early) {
+    // Not synchronisation: the scenario, the plant waiting 3 s for its first controller.
+    std::this_thread::sleep_for(3s);
+    early = std::make_unique<Process>(Controller(domain, pairing.controllers));
+  }
+  if (auto started = RunStarted(plant); !started) {
+    out.describe = std::string(started.message()) + "\n" + plant.Describe() + early->Describe();
+    return out;
+  }
+  out.first_source_id = SourceIdOf(*early);
+  // Not synchronisation: the scenario, the second controller 3 s into the run.
+  std::this_thread::sleep_for(3s);
+  joiner = std::make_unique<Process>(Controller(domain, pairing.controllers, late));
+  if (auto up = ControllersUp({joiner.get()}); !up) {
+    out.describe = std::string(up.message()) + "\n" + joiner->Describe();
+    return out;
+  }
+  out.late_source_id = SourceIdOf(*joiner);
+  // Not synchronisation: the scenario, the kill 3 s after the second controller came.
+  std::this_thread::sleep_for(3s);
+  Process* victim = WithId({early.get(), joiner.get()}, watch.InCharge());
+  if (victim == nullptr || !plant.Running()) {
+    out.describe = "no controller in charge before the kill\n" + plant.Describe();
+    return out;
+  }
+  out.killed_source_id = SourceIdOf(*victim);
+  out.kill_ns = bus::MonotonicNowNs();
+  victim->Kill();
+  const int rc = plant.Wait(30s);
+  out.stalls = witness.Stop();
+  early->Stop(SIGINT, 5s);
+  joiner->Stop(SIGINT, 5s);
+  out.describe = plant.Describe() + early->Describe() + joiner->Describe();
+  if (rc != 0 || plant.StdoutLines().empty()) return out;
+  out.plant = nlohmann::json::parse(plant.StdoutLines().back());
+  out.record = plant::ReadRecordFile(record);
+  std::filesystem::remove(record);
+  return out;
+}
+
+void ExpectOneInChargeAndAFailoverWithoutAMiss(const OrderRun& run) {
+  ASSERT_TRUE(run.plant.is_object()) << run.describe;
+  const auto& p = run.plant;
+  EXPECT_FALSE(p["fallen"].get<bool>()) << p.dump(2);
+  EXPECT_LT(std::abs(p["phi_final_rad"].get<double>()), 0.2 * kDeg) << p.dump(2);
+  EXPECT_EQ(p["foreign_commands"], 0) << p.dump(2);
+  EXPECT_TRUE(p["foreign_writers"].empty()) << p.dump(2);
+  // The first to answer took charge and kept it until the kill: the late one stood by.
+  EXPECT_EQ(run.killed_source_id, run.first_source_id) << p.dump(2);
+  const auto before = TakeoversAfter(p, 0);
+  std::vector<nlohmann::json> after = TakeoversAfter(p, run.kill_ns);
+  EXPECT_EQ(before.size(), after.size()) << "charge moved before the kill: " << p.dump(2);
+  ASSERT_GE(after.size(), 1u) << p.dump(2);
+  EXPECT_EQ(after[0]["source_id"], run.late_source_id) << p.dump(2);
+  EXPECT_EQ(p["commander"]["source_id"], run.late_source_id) << p.dump(2);
+  const std::int64_t at = after[0]["period_start_ns"].get<std::int64_t>();
+  const Misses m = MissesWithin(run.record, run.stalls, run.kill_ns, at + kPeriodNs);
+  std::printf("failover after %.1f ms: %d missed period(s), %d more in machine stalls\n",
+              (at - run.kill_ns) / 1e6, m.missed, m.excused);
+  EXPECT_LE(m.missed, 1) << p.dump(2);
+}
+
+// Issue 24's sequence: the standby started first, then the plant, the primary 3 s into the
+// run with the plain command line, and the standby (in charge: it was first) killed 3 s
+// after that. Before, a Fast DDS plant counted the primary as foreign and the bicycle fell.
+TEST_P(Ownership, AStandbyFirstAndAPrimaryLateMakeOnePair) {
+  const std::string domain = std::to_string(kDomainOwnershipStandbyFirst + GetParam());
+  ExpectOneInChargeAndAFailoverWithoutAMiss(RunInOrder(pairing(), domain, {"--standby"}, {}));
+}
+
+// The plant first, waiting for a controller; the primary 3 s later; a standby 3 s into the
+// run; the primary killed 3 s after that.
+TEST_P(Ownership, ThePlantFirstAndTheControllersAfterMakeOnePair) {
+  const std::string domain = std::to_string(kDomainOwnershipPlantFirst + GetParam());
+  ExpectOneInChargeAndAFailoverWithoutAMiss(RunInOrder(pairing(), domain, {"none"}, {"--standby"}));
+}
+
+// The failover time: periods from the death of the one in charge to the first standby
+// command applied, over 20 kills in one run. Each time the controller in charge is killed
+// and restarted at once with the plain command line (a primary's), as an operator's service
+// manager would: it joins as a standby, and the next kill hits the next one in charge.
 TEST_P(Ownership, FailoverTimeOverTwentyKills) {
   constexpr int kKills = 20;
   const std::string domain = std::to_string(kDomainFailoverTime + GetParam());
   const std::string record = TempFile("failover", ".csv");
   StallWitness witness;
   std::vector<std::unique_ptr<Process>> controllers;
-  int strength = 1000;
-  auto start = [&] {
-    controllers.push_back(std::make_unique<Process>(
-        Controller(domain, pairing().controllers, {"--strength", std::to_string(strength)})));
-    strength -= 10;
+  auto start = [&](std::vector<std::string> extra) {
+    controllers.push_back(
+        std::make_unique<Process>(Controller(domain, pairing().controllers, std::move(extra))));
   };
-  const auto controllers_started = std::chrono::steady_clock::now();
-  start();
-  start();
-  ASSERT_TRUE(ControllersFound(domain, pairing().plant, {controllers[0].get(), controllers[1].get()}))
+  start({});
+  start({"--standby"});
+  ASSERT_TRUE(ControllersUp({controllers[0].get(), controllers[1].get()}))
       << controllers[0]->Describe() << controllers[1]->Describe();
-  // Not synchronisation: the scenario's deployment, controllers running a while (see above).
-  std::this_thread::sleep_until(controllers_started + kControllersRunning);
   Process plant(Plant(domain, pairing().plant, std::to_string(kKills * 1.5 + 4), record));
   StatusWatch watch(domain);
   ASSERT_TRUE(RunStarted(plant)) << plant.Describe();
@@ -419,7 +537,7 @@ TEST_P(Ownership, FailoverTimeOverTwentyKills) {
     const auto killed = std::chrono::steady_clock::now();
     kills.push_back(bus::MonotonicNowNs());
     victim->Kill();
-    start();  // the weakest standby from now on
+    start({});  // the plain command line: it stands by
     // Up (and named: WithId finds it by its source_id) before it may be the one in charge.
     ASSERT_TRUE(WaitUntil([&] { return Printed(*controllers.back(), said::kControllerUp); }, 30s,
                           "the restarted controller never said it was up"))
@@ -450,7 +568,7 @@ TEST_P(Ownership, FailoverTimeOverTwentyKills) {
     const Misses m = MissesWithin(rec, stalls, kills[k], at);
     missed.push_back(m.missed);
     excused += m.excused;
-    EXPECT_LE(m.missed, 2) << "kill " << k << ", takeovers from then on: " << nlohmann::json(after).dump();
+    EXPECT_LE(m.missed, 1) << "kill " << k << ", takeovers from then on: " << nlohmann::json(after).dump();
   }
   auto p50 = [](std::vector<int> v) {
     std::sort(v.begin(), v.end());
@@ -462,6 +580,7 @@ TEST_P(Ownership, FailoverTimeOverTwentyKills) {
               pairing().plant, pairing().controllers, kKills, p50(periods),
               *std::max_element(periods.begin(), periods.end()), p50(missed),
               *std::max_element(missed.begin(), missed.end()), excused);
+  EXPECT_EQ(p50(missed), 0);
   std::printf("per kill (periods to takeover/missed):");
   for (int k = 0; k < kKills; ++k) std::printf(" %d/%d", periods[k], missed[k]);
   std::printf("\n");

@@ -92,6 +92,11 @@ enum TestDomain : int {
   kDomainSensorsSpeedScale = 211,
   kDomainSensorsBoardV1 = 212,
   kDomainSensorsBoardSpeed = 213,
+
+  // Issue 24 (command arbitration), explicit ids 220–231 (DDS domain ids end at 232).
+  kDomainOwnershipFlood = 220,       // +pairing
+  kDomainOwnershipStandbyFirst = 224,  // +pairing
+  kDomainOwnershipPlantFirst = 228,  // +pairing
 };
 
 }  // namespace riderless::testing

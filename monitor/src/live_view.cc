@@ -73,7 +73,7 @@ struct BicycleView {
                                        "charge (the plant's count).",
                                        labels)),
         foreign_commands(r.AddCounter("riderless_foreign_commands_total",
-                                      "Commands from writers that tried to outrank the one in "
+                                      "Commands from writers that disagreed with the one in "
                                       "charge, never applied (the plant's count).",
                                       labels)),
         link_lost(r.AddGauge("riderless_link_lost",
@@ -110,7 +110,7 @@ struct BicycleView {
   live::TextSlot model;
   std::atomic<double> actuator_limit{0};
   std::atomic<std::int64_t> t0_ns{std::numeric_limits<std::int64_t>::min()};
-  live::TextSlot foreign_writer;  // the last writer that tried to outrank the one in charge
+  live::TextSlot foreign_writer;  // the last writer reported as disagreeing with the one in charge
   std::uint32_t controller_source = 0;  // main thread only: shown in controller
   std::uint32_t commander_source = 0;   // main thread only: the plant's, 0 while unknown
 };

@@ -12,9 +12,9 @@ BusCommandSource::BusCommandSource(bus::Participant& participant, const Plant& p
                                    std::uint32_t source_id)
     : states_(participant.CreateWriter<bus::State>()),
       statuses_(participant.CreateWriter<bus::PlantStatus>()),
-      // Only this bicycle's commands, and of those only the writers the gate lets through
-      // (where the middleware can, before they can own the command instance).
-      commands_(participant.CreateReader<bus::Command>({bicycle_id, &gate_})),
+      // Only this bicycle's commands, each with its writer, named ahead of the loop's takes.
+      commands_(participant.CreateReader<bus::Command>(
+          {.bicycle_id = bicycle_id, .name_writers_ahead = true})),
       plant_(plant),
       deadline_(deadline) {
   out_.bicycle_id = bicycle_id;
@@ -33,18 +33,11 @@ void BusCommandSource::OfferStatus(const PlantState& s, std::uint64_t sequence) 
   facts_.commands_missing = missing_;
   facts_.commands_rejected = rejected_;
   facts_.link_errors = s.link_errors;
-  facts_.commander = acceptance_.commander();
-  facts_.commander_source_id = acceptance_.commander_source_id();
-  facts_.commander_changes = acceptance_.takeovers();
-  if (const std::uint64_t f = acceptance_.foreign_commands(); f != facts_.foreign_commands) {
-    facts_.foreign_commands = f;
-    for (const auto& h : gate_.HeldWriters()) {
-      if (h.hostile) {
-        facts_.foreign_writer = h.writer;
-        break;
-      }
-    }
-  }
+  facts_.commander = arbiter_.commander();
+  facts_.commander_source_id = arbiter_.commander_source_id();
+  facts_.commander_changes = arbiter_.counts().changes;
+  facts_.foreign_commands = arbiter_.counts().foreign;
+  facts_.foreign_writer = arbiter_.last_disagreeing();
   status_->Offer(facts_);
 }
 
@@ -77,123 +70,121 @@ void BusCommandSource::SetCommandLegs(const bus::Command& c, std::int64_t taken_
   legs.to_plant_us = us(taken_ns) - us(c.sent_time_ns);
 }
 
+void BusCommandSource::OfferAll() {
+  while (commands_->Take(in_, info_)) {
+    if (in_.bicycle_id != out_.bicycle_id) continue;
+    arbiter_.Offer(info_.writer, in_, bus::MonotonicNowNs());
+  }
+}
+
+void BusCommandSource::BeginPeriod(std::uint64_t sequence) {
+  // Commands that came after the last decision still vet (or condemn) their writers.
+  OfferAll();
+  // The arbiter tells states apart by sample time too (the handshake repeats state 0): it
+  // must increase, whatever the caller's clock did.
+  if (period_start_ns_ <= last_begin_ns_) period_start_ns_ = last_begin_ns_ + 1;
+  last_begin_ns_ = period_start_ns_;
+  arbiter_.BeginPeriod(sequence, period_start_ns_);
+}
+
 CommandSample BusCommandSource::Command(const PlantState& state) {
   if (period_start_ns_ == 0) period_start_ns_ = bus::MonotonicNowNs();
   const std::uint64_t seq = state.period;
   period_ = seq;
+  if (deadline_.uncontrolled) {
+    Publish(state, seq);
+    return {CommandSample::Status::kFresh, 0.0, 0.0};
+  }
+  BeginPeriod(seq);
   Publish(state, seq);
-  if (deadline_.uncontrolled) return {CommandSample::Status::kFresh, 0.0, 0.0};
   const std::int64_t until =
       deadline_.lockstep ? bus::MonotonicNowNs() + deadline_.lockstep_timeout_ns
                          : period_start_ns_ + deadline_.period_ns - deadline_.guard_ns;
   CommandSample result;
-  bool fresh = false, any = false;
-  double torque = 0;
-  std::int64_t late_latency_ns = -1;
-  std::int64_t arrival = 0;
   result.legs.state_out_us = static_cast<double>(state_written_ns_ - period_start_ns_) / 1e3;
   result.period_start_ns = period_start_ns_;
-  while (!fresh) {
-    while (TakeAccepted()) {
-      // A failsafe command from a controller that lost us answers no state.
-      if (in_.state_sequence_number == seq && in_.state_sample_time_ns == period_start_ns_ &&
-          !in_.failsafe) {
-        fresh = true;
-        torque = in_.torque;
-        arrival = bus::MonotonicNowNs();
-        SetCommandLegs(in_, arrival, result.legs);
-      } else if (!fresh) {
-        any = true;
-        torque = in_.torque;
-        // How late: from the state it answers (an earlier one, on this clock) to now.
-        const std::int64_t now = bus::MonotonicNowNs();
-        late_latency_ns = in_.failsafe ? -1 : now - in_.state_sample_time_ns;
-        if (!in_.failsafe) SetCommandLegs(in_, now, result.legs);
-      }
-    }
-    if (fresh) break;
+  // Until the one in charge answers this state: a standby's answer is the period's command
+  // only if it does not (a kill costs no period), so the wait goes on to the deadline then.
+  for (;;) {
+    OfferAll();
+    if (arbiter_.commander_answered()) break;
     const std::int64_t now = bus::MonotonicNowNs();
     if (now >= until) break;
-    (void)commands_->Wait(std::chrono::nanoseconds(until - now));  // Take says what came
+    (void)commands_->Wait(std::chrono::nanoseconds(until - now));  // OfferAll says what came
   }
-  acceptance_.EndPeriod();
-  if (fresh) {
+  const Decision& d = arbiter_.Decide();
+  if (d.outcome == Outcome::kFailover) NoteTakeover(d);
+  if (d.fresh()) {
     result.status = CommandSample::Status::kFresh;
-    last_latency_ns_ = arrival - period_start_ns_;
+    last_latency_ns_ = d.taken_ns - period_start_ns_;
     result.latency_us = static_cast<double>(last_latency_ns_) / 1e3;
-  } else if (any) {
-    // Answers an older state (or is a failsafe zero): applied, but late.
+    SetCommandLegs(d.command, d.taken_ns, result.legs);
+  } else if (d.applied()) {
+    // An answer to an older state, or the commander's failsafe zero: applied, but late.
     result.status = CommandSample::Status::kLate;
     ++late_;
-    last_latency_ns_ = late_latency_ns;
-    result.latency_us = late_latency_ns >= 0 ? static_cast<double>(late_latency_ns) / 1e3 : 0.0;
+    const bool failsafe = d.outcome == Outcome::kFailsafe;
+    // How late: from the state it answers (an earlier one, on this clock) to its taking.
+    last_latency_ns_ = failsafe ? -1 : d.taken_ns - d.command.state_sample_time_ns;
+    result.latency_us = failsafe ? 0.0 : static_cast<double>(last_latency_ns_) / 1e3;
+    if (!failsafe) SetCommandLegs(d.command, d.taken_ns, result.legs);
   } else {
     result.status = CommandSample::Status::kMissing;
     ++missing_;
     last_latency_ns_ = -1;
   }
-  result.torque = torque;
+  result.torque = d.applied() ? d.command.torque : 0.0;
+  ShareView();
   return result;
 }
 
-bool BusCommandSource::Handshake(const PlantState& initial, std::int64_t timeout_ns,
-                                 std::int64_t settle_ns) {
-  // State 0, the initial state, published once a period until a controller answers it. The
-  // run then starts with state 0 again (a controller answers a repeated 0 as new), so the
-  // handshake looks to everyone like the run's first period, repeated.
-  std::int64_t end = bus::MonotonicNowNs() + timeout_ns;
+bool BusCommandSource::Handshake(const PlantState& initial, std::int64_t timeout_ns) {
+  // State 0, the initial state, published once a period until a controller answers it within
+  // the period. The run then starts with state 0 again (a controller answers a repeated 0 as
+  // new), so the handshake looks to everyone like the run's first period, repeated. Each
+  // period is decided at its end, not at the first answer: of a primary and a standby that
+  // both answer it, the stronger takes charge.
+  const std::int64_t end = bus::MonotonicNowNs() + timeout_ns;
   bool answered = false;
   while (!answered && bus::MonotonicNowNs() < end) {
     period_start_ns_ = bus::MonotonicNowNs();
+    BeginPeriod(0);
     Publish(initial, 0);
     const std::int64_t until = std::min(end, period_start_ns_ + deadline_.period_ns);
-    while (!answered && bus::MonotonicNowNs() < until) {
-      if (!commands_->Wait(std::chrono::nanoseconds(until - bus::MonotonicNowNs()))) continue;
-      while (TakeAccepted()) {
-        // Any of the handshake's states will do: a controller slower than a period still
-        // proves the loop is closed (and its lateness is then counted in the run).
-        if (!in_.failsafe && in_.state_sequence_number == 0 && !answered) {
-          answered = true;
-          end = std::min(end, bus::MonotonicNowNs() + settle_ns);
-        }
-      }
+    for (std::int64_t now = bus::MonotonicNowNs(); now < until; now = bus::MonotonicNowNs()) {
+      if (commands_->Wait(std::chrono::nanoseconds(until - now))) OfferAll();
     }
+    answered = arbiter_.Decide().outcome == Outcome::kFirstCharge;
+    ShareView();
   }
-  // Settling may have ended early on the timeout: answered is what counts.
-  while (bus::MonotonicNowNs() < end) {
-    period_start_ns_ = bus::MonotonicNowNs();
-    Publish(initial, 0);
-    std::this_thread::sleep_for(std::chrono::nanoseconds(deadline_.period_ns));
-    while (TakeAccepted()) {
-    }
-  }
-  acceptance_.EndHandshake();
   period_start_ns_ = 0;
   return answered;
 }
 
-bool BusCommandSource::TakeAccepted() {
-  while (commands_->Take(in_, info_)) {
-    if (in_.bicycle_id != out_.bicycle_id) continue;
-    // Where the middleware tells the writer's strength (Cyclone DDS), that one; else the one
-    // the command declares (Fast DDS 2.9 does not tell).
-    const std::int32_t strength = info_.ownership_strength.value_or(in_.ownership_strength);
-    const std::uint64_t before = acceptance_.takeovers();
-    if (!acceptance_.Accept(info_.writer, strength, in_.source_id)) continue;
-    if (acceptance_.takeovers() != before) NoteTakeover(period_);
-    return true;
-  }
-  return false;
-}
-
-void BusCommandSource::NoteTakeover(std::uint64_t period) {
+void BusCommandSource::NoteTakeover(const Decision& d) {
   if (takeovers_seen_ < kMaxTakeovers) {
-    takeovers_[takeovers_seen_] = {period, period_start_ns_, acceptance_.commander(),
-                                   acceptance_.commander_source_id(),
-                                   acceptance_.commander_strength()};
+    takeovers_[takeovers_seen_] = {period_, period_start_ns_, d.writer,
+                                   arbiter_.commander_source_id(),
+                                   arbiter_.commander_strength(), d.previous};
   }
   ++takeovers_seen_;
   takeovers_seen_atomic_.store(takeovers_seen_, std::memory_order_release);
+}
+
+void BusCommandSource::ShareView() noexcept {
+  std::unique_lock lock(view_mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) return;  // a reader is copying: the next period shares
+  view_.counts = arbiter_.counts();
+  view_.n_writers = arbiter_.Writers(view_.writers);
+  view_.commander = arbiter_.commander();
+  view_.commander_source_id = arbiter_.commander_source_id();
+  view_.commander_strength = arbiter_.commander_strength();
+  view_.last_disagreeing = arbiter_.last_disagreeing();
+}
+
+ArbiterView BusCommandSource::View() const {
+  std::lock_guard lock(view_mutex_);
+  return view_;
 }
 
 void BusCommandSource::PublishFinal(const PlantState& state, std::int64_t sample_time_ns) {

@@ -9,10 +9,11 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "riderless/bus/bus.h"
-#include "riderless/plant/command_acceptance.h"
+#include "riderless/plant/command_arbiter.h"
 #include "riderless/plant/command_source.h"
 #include "riderless/plant/plant_interface.h"
 #include "plant_status_publisher.h"
@@ -32,11 +33,25 @@ struct CommandDeadline {
   bool uncontrolled = false;
 };
 
+/// What the arbiter knows, copied out of the loop for other threads (the status reporter, the
+/// summary, the metrics): they never touch the arbiter itself.
+struct ArbiterView {
+  ArbiterCounts counts;
+  std::array<WriterReport, CommandArbiter::kCapacity> writers{};
+  std::size_t n_writers = 0;  ///< the commander first
+  bus::WriterId commander;
+  std::uint32_t commander_source_id = 0;
+  std::int32_t commander_strength = 0;
+  bus::WriterId last_disagreeing;
+};
+
 /// The period's command comes from riderless/command. Order within a period k starting at
-/// t_k: publish State k → wait for the Command answering k (until the deadline) → the loop
-/// applies it over [t_k, t_k+1]. So a command that is in time acts over the whole period it
-/// answers, as in the paper's 10 ms digital loop whose computation takes a small fraction
-/// of the period; the latency itself is measured and recorded, not simulated.
+/// t_k: publish State k → take every command as it comes, each offered to the arbiter with
+/// the writer the middleware names, until the one in charge has answered k or the deadline
+/// → the arbiter's decision (whose command, if any) → the loop applies it over
+/// [t_k, t_k+1]. So a command that is in time acts over the whole period it answers, as in
+/// the paper's 10 ms digital loop whose computation takes a small fraction of the period;
+/// the latency itself is measured and recorded, not simulated.
 class BusCommandSource final : public CommandSource {
  public:
   BusCommandSource(bus::Participant& participant, const Plant& plant, std::uint32_t bicycle_id,
@@ -46,13 +61,12 @@ class BusCommandSource final : public CommandSource {
   /// **Real-time path**: publishes, then waits on the command reader until the deadline.
   CommandSample Command(const PlantState& state) override;
 
-  /// Before the run: publish the initial state until a controller answers it (true), or
-  /// `timeout_ns` passes (false). Proves discovery complete both ways, which "matched"
-  /// alone does not across vendors. After the first answer it goes on for `settle_ns`, so
-  /// that of a primary and a standby the plant closes the loop with the stronger one even
-  /// when it discovered the standby first; the writer whose answer came last is in charge.
-  bool Handshake(const PlantState& initial, std::int64_t timeout_ns,
-                 std::int64_t settle_ns = 500'000'000);
+  /// Before the run: publish the initial state once a period until a controller answers it
+  /// within the period (true: it is in charge), or `timeout_ns` passes (false). Proves
+  /// discovery complete both ways, which "matched" alone does not across vendors. Of several
+  /// answering the same period, the strongest claim takes charge; one found later stands by
+  /// (docs/arbitration.md, "first come, first in charge").
+  bool Handshake(const PlantState& initial, std::int64_t timeout_ns);
 
   /// A change of the controller in charge after the handshake.
   struct Takeover {
@@ -61,6 +75,7 @@ class BusCommandSource final : public CommandSource {
     bus::WriterId writer;
     std::uint32_t source_id;
     std::int32_t strength;
+    bus::WriterId previous;  ///< the one that missed the period
   };
   static constexpr std::size_t kMaxTakeovers = 256;  ///< kept for the summary (more are counted)
 
@@ -72,7 +87,11 @@ class BusCommandSource final : public CommandSource {
   /// Commands whose torque the plant refused (non-finite or implausible), for the status.
   void CountRejected() { ++rejected_; }
   std::uint64_t late() const { return late_; }
-  const CommandAcceptance& acceptance() const { return acceptance_; }
+  /// What the arbiter knows as of the last decision; any thread (copies under a lock the loop
+  /// only ever tries).
+  ArbiterView View() const;
+  /// The arbiter itself: the loop's thread only.
+  const CommandArbiter& arbiter() const { return arbiter_; }
   /// The takeovers so far (the first kMaxTakeovers). Safe from any thread: an entry is
   /// complete before the count that includes it is published.
   const Takeover* takeovers(std::size_t& n) const {
@@ -99,13 +118,19 @@ class BusCommandSource final : public CommandSource {
   static void SetCommandLegs(const bus::Command& c, std::int64_t taken_ns,
                              CommandSample::Legs& legs);
 
-  /// Takes the commands of this period's reader, judged by the acceptance; true if one was
-  /// applicable (it is in `in_`).
-  bool TakeAccepted();
-  void NoteTakeover(std::uint64_t period);
+  /// Offers every command the reader holds to the arbiter.
+  void OfferAll();
+  /// The arbiter's period for `sequence`, starting now-ish (strictly after the last one).
+  void BeginPeriod(std::uint64_t sequence);
+  void NoteTakeover(const Decision& d);
+  /// Copies what the arbiter knows for View(), unless a reader holds the copy this moment
+  /// (then the next period does). Real-time safe.
+  void ShareView() noexcept;
 
-  WriterGate gate_;  // before the reader, whose filter uses it
-  CommandAcceptance acceptance_{gate_};
+  CommandArbiter arbiter_;
+  mutable std::mutex view_mutex_;
+  ArbiterView view_;  // guarded by view_mutex_
+  std::int64_t last_begin_ns_ = 0;
   std::unique_ptr<bus::Writer<bus::State>> states_;
   std::unique_ptr<bus::Writer<bus::PlantStatus>> statuses_;
   std::unique_ptr<PlantStatusPublisher> status_;  // after its writer: stops before it goes

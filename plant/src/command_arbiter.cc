@@ -151,10 +151,11 @@ void CommandArbiter::Offer(const bus::WriterId& w, const bus::Command& c,
 void CommandArbiter::Store(Slot& s, const bus::Command& c, std::uint64_t p,
                            std::int64_t taken_ns) noexcept {
   // A writer answers a state once; a second, different answer under its GUID is a forger's
-  // or the writer's own, and which is which the plant cannot tell: neither is applied.
+  // or the writer's own, and which is which the plant cannot tell: neither is applied. The
+  // same torque sent again (a resend, a flood) is a duplicate, whenever it was sent.
   const auto repeat = [&](const Answer& a) {
     if (!a.valid || a.period != p) return false;
-    if (a.command == c) {
+    if (a.command.torque == c.torque && a.command.schedule_id == c.schedule_id) {
       ++s.duplicates;
       ++counts_.duplicates;
     } else {

@@ -514,6 +514,19 @@ TEST_F(CommandArbiterTest, ANewcomerIsRefusedRatherThanDisplaceAVettedStandby) {
   for (const Controller& c : standbys) EXPECT_EQ(Report(c).standing, Standing::kVetted);
 }
 
+TEST_F(CommandArbiterTest, TheSameTorqueSentAgainIsADuplicateNotAConflict) {
+  Running();
+  // A flood repeats one answer with a new send time each time: the same answer, not a twin.
+  Begin();
+  Command again = primary.Answer(seq);
+  again.sent_time_ns += 1000;
+  arbiter.Offer(primary.id, again);
+  Send(primary);
+  EXPECT_EQ(arbiter.Decide().writer, primary.id);
+  EXPECT_EQ(Report(primary).duplicates, 1u);
+  EXPECT_EQ(Report(primary).conflicts, 0u);
+}
+
 TEST_F(CommandArbiterTest, TwoDifferentAnswersUnderOneWriterAreBothVoid) {
   Running();
   // Raw RTPS can forge a GUID: the primary's then gives two answers to one state. The plant

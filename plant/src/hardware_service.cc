@@ -126,7 +126,7 @@ nlohmann::json RunOnHardware(HardwareGateway& gw, const BusRunOptions& o, const 
     if (metrics) {
       // The board's frames pace the loop: no timer to be late against (-1).
       metrics->OnPeriod(r.command, gw.last_period(), -1);
-      metrics->OnOwnership(source.acceptance());
+      metrics->OnOwnership(source.arbiter());
       metrics->OnLink(gw.read());
     }
     if (gw.link_lost() != link_was_lost) {

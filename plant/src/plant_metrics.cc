@@ -29,9 +29,13 @@ PlantMetrics::PlantMetrics(const live::ListenAddress& where, std::uint32_t id, d
                                       "commands applied.",
                                       Bicycle(id))),
       foreign_(registry_.AddCounter("riderless_foreign_commands_total",
-                                    "Commands from writers that tried to outrank the one in "
-                                    "charge, never applied.",
+                                    "Commands from writers reported as disagreeing with the "
+                                    "controller in charge, never applied.",
                                     Bicycle(id))),
+      conflicts_(registry_.AddCounter("riderless_command_conflicts_total",
+                                      "Two different answers to one state under one writer GUID "
+                                      "(a forged GUID): that writer's answer was void.",
+                                      Bicycle(id))),
       link_errors_(registry_.AddCounter("riderless_link_errors_total",
                                         "Frames the board link refused or lost (--hardware).",
                                         Bicycle(id))),
@@ -78,9 +82,10 @@ void PlantMetrics::OnPeriod(const CommandSample& c, const PeriodRecord& p,
   if (wake_late_ns >= 0) wake_.Observe(static_cast<double>(wake_late_ns) / 1e9);
 }
 
-void PlantMetrics::OnOwnership(const CommandAcceptance& a) noexcept {
-  takeovers_.Set(static_cast<double>(a.takeovers()));
-  foreign_.Set(static_cast<double>(a.foreign_commands()));
+void PlantMetrics::OnOwnership(const CommandArbiter& a) noexcept {
+  takeovers_.Set(static_cast<double>(a.counts().changes));
+  foreign_.Set(static_cast<double>(a.counts().foreign));
+  conflicts_.Set(static_cast<double>(a.counts().conflicts));
   commander_source_.Set(static_cast<double>(a.commander_source_id()));
 }
 

@@ -9,7 +9,7 @@
 
 #include "riderless/live/http_server.h"
 #include "riderless/live/metrics.h"
-#include "riderless/plant/command_acceptance.h"
+#include "riderless/plant/command_arbiter.h"
 #include "riderless/plant/command_source.h"
 #include "riderless/plant/plant_interface.h"
 
@@ -27,7 +27,7 @@ class PlantMetrics {
                 std::int64_t wake_late_ns) noexcept;
   void OnOverrun() noexcept { overruns_.Add(); }
   /// **Real-time path**: whose commands the plant applies, after the period.
-  void OnOwnership(const CommandAcceptance& acceptance) noexcept;
+  void OnOwnership(const CommandArbiter& arbiter) noexcept;
   /// **Real-time path**: the board link of a hardware gateway (riderless-plant --hardware).
   void OnLink(const PlantState& state) noexcept;
 
@@ -35,7 +35,7 @@ class PlantMetrics {
   live::Registry registry_;
   double period_s_;
   live::Counter &periods_, &late_, &missing_, &saturated_s_, &overruns_;
-  live::Counter &takeovers_, &foreign_, &link_errors_;
+  live::Counter &takeovers_, &foreign_, &conflicts_, &link_errors_;
   live::Gauge &commander_source_, &link_lost_;
   live::Gauge &roll_, &steer_, &torque_, &speed_;
   live::Histogram &latency_, &wake_;

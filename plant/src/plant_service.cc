@@ -28,29 +28,31 @@ timespec ToTimespec(std::int64_t ns) {
   return {static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
 }
 
-// Says, off the real-time path, what the loop only counted: a foreign writer once (when it is
-// first marked hostile) and every change of the controller in charge.
+// Says, off the real-time path, what the loop only counted: each writer once when it is
+// reported as disagreeing with the controller in charge, and every change of charge.
 class OwnershipReporter {
  public:
   explicit OwnershipReporter(const BusCommandSource& source) : source_(source) {}
   void Report() {
-    const WriterGate& gate = source_.acceptance().gate();
-    for (const auto& h : gate.HeldWriters()) {
-      if (!h.hostile || Said(h.writer)) continue;
-      spdlog::error("foreign commander {} claims OWNERSHIP_STRENGTH {} over the controller in "
-                    "charge ({}): its commands are counted (foreign_commands), never applied. "
-                    "A controller restarted while its standby is in charge must be restarted "
-                    "with --standby",
-                    h.writer.ToString(), h.strength, source_.acceptance().commander_strength());
-      said_[said_n_++ % said_.size()] = h.writer;
+    const ArbiterView v = source_.View();
+    for (std::size_t i = 0; i < v.n_writers; ++i) {
+      const WriterReport& w = v.writers[i];
+      if (w.standing != Standing::kDisagreeing || Said(w.writer)) continue;
+      spdlog::error("command writer {} (source_id {}{}, claiming strength {}) disagreed with the "
+                    "controller in charge {} times (last by {:.3f} N·m): reported; its commands "
+                    "are counted (foreign_commands), never applied",
+                    w.writer.ToString(), w.source_id,
+                    w.shares_source_id ? ", shared with another writer" : "", w.strength,
+                    w.disagreements, w.last_difference);
+      said_[said_n_++ % said_.size()] = w.writer;
     }
     if (const std::uint64_t n = source_.takeovers_count(); n != takeovers_said_) {
       std::size_t kept = 0;
       const BusCommandSource::Takeover* t = source_.takeovers(kept);
       for (std::uint64_t i = takeovers_said_; i < n && i < kept; ++i) {
-        spdlog::warn("controller {} (source_id {}) took charge at period {}: the one in charge "
-                     "missed a period",
-                     t[i].writer.ToString(), t[i].source_id, t[i].period);
+        spdlog::warn("controller {} (source_id {}) took charge at period {}: {} missed it",
+                     t[i].writer.ToString(), t[i].source_id, t[i].period,
+                     t[i].previous.ToString());
       }
       takeovers_said_ = n;
     }
@@ -64,20 +66,45 @@ class OwnershipReporter {
     return false;
   }
   const BusCommandSource& source_;
-  std::array<bus::WriterId, WriterGate::kCapacity> said_{};
+  std::array<bus::WriterId, 4 * CommandArbiter::kCapacity> said_{};
   std::size_t said_n_ = 0;
   std::uint64_t takeovers_said_ = 0;
 };
 
+nlohmann::json ArbitrationCounts(const ArbiterCounts& c) {
+  return {{"periods", c.periods},         {"commander", c.commander},
+          {"late", c.late},               {"failsafe", c.failsafe},
+          {"missing", c.missing},         {"offered", c.offered},
+          {"duplicates", c.duplicates},   {"conflicts", c.conflicts},
+          {"older_state", c.older_state}, {"after_deadline", c.after_deadline},
+          {"unknown_state", c.unknown_state}, {"invalid", c.invalid},
+          {"failsafe_commands", c.failsafe_commands}, {"reported", c.reported},
+          {"refused", c.refused},         {"unnamed", c.unnamed},
+          {"evictions", c.evictions}};
+}
+
 nlohmann::json OwnershipSummary(const BusCommandSource& source) {
-  const CommandAcceptance& a = source.acceptance();
+  const ArbiterView v = source.View();
   nlohmann::json foreign = nlohmann::json::array();
-  nlohmann::json standing_by = nlohmann::json::array();
-  for (const auto& h : a.gate().HeldWriters()) {
-    if (h.samples == 0) continue;
-    nlohmann::json j = {{"writer", h.writer.ToString()}, {"strength", h.strength},
-                        {"commands", h.samples}};
-    (h.hostile ? foreign : standing_by).push_back(std::move(j));
+  nlohmann::json standbys = nlohmann::json::array();
+  for (std::size_t i = 0; i < v.n_writers; ++i) {
+    const WriterReport& w = v.writers[i];
+    if (w.standing == Standing::kCommander) continue;
+    nlohmann::json j = {{"writer", w.writer.ToString()},
+                        {"source_id", w.source_id},
+                        {"strength", w.strength},
+                        {"commands", w.commands},
+                        {"standing", ToString(w.standing)},
+                        {"agreements", w.agreements},
+                        {"disagreements", w.disagreements},
+                        {"excused", w.excused},
+                        {"shares_source_id", w.shares_source_id}};
+    if (w.standing == Standing::kDisagreeing) {
+      j["last_difference_nm"] = w.last_difference;
+      foreign.push_back(std::move(j));
+    } else {
+      standbys.push_back(std::move(j));
+    }
   }
   std::size_t n = 0;
   const BusCommandSource::Takeover* t = source.takeovers(n);
@@ -87,17 +114,20 @@ nlohmann::json OwnershipSummary(const BusCommandSource& source) {
                          {"period_start_ns", t[i].period_start_ns},
                          {"writer", t[i].writer.ToString()},
                          {"source_id", t[i].source_id},
-                         {"strength", t[i].strength}});
+                         {"strength", t[i].strength},
+                         {"previous", t[i].previous.ToString()}});
   }
-  return {{"foreign_commands", a.foreign_commands()},
+  // held_commands.standing_by: the name before issue 24, kept for readers of old summaries.
+  return {{"foreign_commands", v.counts.foreign},
           {"foreign_writers", foreign},
-          {"held_commands", {{"standing_by", standing_by},
-                             {"unnamed", a.gate().held_unlisted()}}},
-          {"commander", {{"writer", a.commander().ToString()},
-                         {"source_id", a.commander_source_id()},
-                         {"strength", a.commander_strength()}}},
-          {"commander_changes", a.takeovers()},
-          {"takeovers", takeovers}};
+          {"standbys", standbys},
+          {"held_commands", {{"standing_by", standbys}, {"unnamed", v.counts.unnamed}}},
+          {"commander", {{"writer", v.commander.ToString()},
+                         {"source_id", v.commander_source_id},
+                         {"strength", v.commander_strength}}},
+          {"commander_changes", v.counts.changes},
+          {"takeovers", takeovers},
+          {"arbitration", ArbitrationCounts(v.counts)}};
 }
 
 // What is said off the loop's thread, every 50 ms: changes of the controller in charge and
@@ -136,12 +166,6 @@ class SideReporter {
 // Before the run: the handshake (BusCommandSource::Handshake); throws when no controller
 // answers in time.
 void WaitForController(BusCommandSource& source, const PlantState& initial, const BusRunOptions& o) {
-  if (o.bus.middleware == bus::Middleware::kFastDds) {
-    spdlog::info("Fast DDS 2.9 cannot hold a command writer back before its ownership "
-                 "arbitration: a participant declaring a higher OWNERSHIP_STRENGTH than the "
-                 "controller can starve this plant of commands (it cannot steer it); a Cyclone "
-                 "DDS plant holds such writers back (docs/failover.md)");
-  }
   spdlog::info("waiting up to {:.0f} s for a controller on domain {} ({})", o.wait_for_controller_s,
                o.bus.domain_id, bus::ToString(o.bus.middleware));
   if (!source.Handshake(initial, static_cast<std::int64_t>(o.wait_for_controller_s * 1e9))) {
@@ -150,9 +174,9 @@ void WaitForController(BusCommandSource& source, const PlantState& initial, cons
                              " s: is riderless-controller running on domain " +
                              std::to_string(o.bus.domain_id) + " with a matching --bicycle-id?");
   }
-  const CommandAcceptance& a = source.acceptance();
+  const ArbiterView v = source.View();
   spdlog::info("controller {} (source_id {}, strength {}) answered; starting the run",
-               a.commander().ToString(), a.commander_source_id(), a.commander_strength());
+               v.commander.ToString(), v.commander_source_id, v.commander_strength);
 }
 
 // Real time: the start of the period after `next`, slept to. A period that ran past the
@@ -231,7 +255,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
     if (r.rejected_burst_started) reporter.CountBurst();
     if (metrics) {
       metrics->OnPeriod(r.command, sim.last_period(), wake_late);
-      metrics->OnOwnership(source.acceptance());
+      metrics->OnOwnership(source.arbiter());
     }
     if (!o.lockstep) next = SleepToNextPeriod(next, period_ns, overruns, metrics.get());
   }

@@ -157,7 +157,17 @@ std::unique_ptr<ChildProcess> StartMonitor(const RunOptions& o, const std::strin
   if (!controlled) argv.push_back("--no-controller");
   if (o.mode == "lockstep") argv.push_back("--lockstep");
   argv.insert(argv.end(), o.monitor_args.begin(), o.monitor_args.end());
-  return Start(argv, ChildProcess::Stderr::kCapture);
+  auto monitor = Start(argv, ChildProcess::Stderr::kCapture);
+  // Watching before the plant starts: a short uncontrolled lockstep run can end in a few
+  // milliseconds, and a SIGINT that came before the monitor's handler ended it with 130.
+  const auto until = std::chrono::steady_clock::now() + 30s;
+  const auto watching = [&] {
+    return monitor->Stderr().find("riderless-monitor: watching") != std::string::npos;
+  };
+  while (monitor->Running() && !watching() && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(5ms);
+  }
+  return monitor;
 }
 
 // The controller, and with --standby its hot standby.

@@ -17,7 +17,7 @@ void IntrusionRule::OnStatus(const bus::PlantStatus& s, std::int64_t now) {
       writer_ = writer;
       Emit(intrusion_, changed ? intrusion_.previous() : intrusion_.level(), writer_, 0,
            static_cast<double>(foreign_), now,
-           Fmt("foreign commander %s: %llu command(s) claiming to outrank controller %u, not "
+           Fmt("foreign commander %s: %llu command(s) disagreeing with controller %u, not "
                "applied by the plant (%llu in all)",
                writer_.c_str(), static_cast<unsigned long long>(added), s.commander_source_id,
                static_cast<unsigned long long>(foreign_)));

@@ -8,8 +8,8 @@
 namespace riderless::monitor {
 
 /// Command ownership, as the plant reports it in its status (docs/failover.md):
-///   - intrusion: ERROR while the plant's count of foreign commands (from writers that tried
-///     to outrank the controller in charge; never applied) rises, naming the last such writer;
+///   - intrusion: ERROR while the plant's count of foreign commands (from writers reported as
+///     disagreeing with the controller in charge; never applied) rises, naming the last such writer;
 ///     OK again once it has not risen for clear_hold. Subject: the writer's GUID.
 ///   - which controller is in charge: an event of this rule's level (subject "controller")
 ///     each time the plant's writer in charge changes, saying who took over from whom.

@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cstring>
@@ -190,11 +191,12 @@ struct Publication {
 
 // Cyclone names a sample's writer by a local instance handle; its GUID and strength come from
 // the matched-publication data, which allocates. So each writer is looked up once (by Take,
-// or by Resolve() off the real-time path for writers the gate held back before anyone took
-// their samples) and kept here; the receive threads' filter reads the table without locks.
+// or ahead of it by Resolve() on a thread of the reader's own) and kept here; Take reads the
+// table without locks. A writer no longer matched gives up its entry first, so a churn of
+// short-lived writers does not push out the ones that stay (the plant's controllers).
 class PublicationTable {
  public:
-  static constexpr std::size_t kCapacity = 16;
+  static constexpr std::size_t kCapacity = 32;
 
   // Lock-free; an empty Publication when `handle` is not in the table.
   const Publication& Peek(dds_instance_handle_t handle) const {
@@ -209,25 +211,22 @@ class PublicationTable {
     if (&p != &unknown_ || handle == 0) return p;
     return Insert(reader, handle);
   }
-  // The filter met a writer it could not name: remember it for Resolve().
-  void Unnamed(dds_instance_handle_t handle) {
-    for (auto& u : unnamed_) {
-      dds_instance_handle_t zero = 0;
-      if (u.load(std::memory_order_relaxed) == handle) return;
-      if (u.compare_exchange_strong(zero, handle)) return;
-    }
-  }
-  // Names every writer matched now, and those the filter met unnamed.
+  // Forgets the writers not matched any more and names every one matched now.
   void Resolve(dds_entity_t reader) {
-    for (auto& u : unnamed_) {
-      const dds_instance_handle_t h = u.exchange(0);
-      if (h != 0) Find(reader, h);
+    std::array<dds_instance_handle_t, 4 * kCapacity> matched{};
+    const dds_return_t got = dds_get_matched_publications(reader, matched.data(), matched.size());
+    if (got < 0) return;
+    const auto n = std::min<std::size_t>(static_cast<std::size_t>(got), matched.size());
+    {
+      std::lock_guard lock(mutex_);
+      for (Entry& e : entries_) {
+        const dds_instance_handle_t h = e.handle.load(std::memory_order_relaxed);
+        if (h != 0 && std::find(matched.begin(), matched.begin() + n, h) == matched.begin() + n) {
+          e.handle.store(0, std::memory_order_release);
+        }
+      }
     }
-    dds_instance_handle_t matched[kCapacity];
-    const dds_return_t n = dds_get_matched_publications(reader, matched, kCapacity);
-    for (dds_return_t i = 0; i < n && i < static_cast<dds_return_t>(kCapacity); ++i) {
-      Find(reader, matched[i]);
-    }
+    for (std::size_t i = 0; i < n && i < kCapacity; ++i) Find(reader, matched[i]);
   }
 
  private:
@@ -240,22 +239,28 @@ class PublicationTable {
     if (const Publication& p = Peek(handle); &p != &unknown_) return p;
     dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, handle);
     if (ep == nullptr) return unknown_;  // gone already
-    Entry& e = entries_[next_++ % kCapacity];  // the oldest goes when full
-    e.handle.store(0, std::memory_order_release);
-    std::memcpy(e.pub.writer.guid.data(), ep->key.v, 16);
+    Entry* e = nullptr;  // a free entry, else the oldest
+    for (Entry& f : entries_) {
+      if (f.handle.load(std::memory_order_relaxed) == 0) {
+        e = &f;
+        break;
+      }
+    }
+    if (e == nullptr) e = &entries_[next_++ % kCapacity];
+    e->handle.store(0, std::memory_order_release);
+    std::memcpy(e->pub.writer.guid.data(), ep->key.v, 16);
     int32_t strength = 0;
     if (ep->qos != nullptr && dds_qget_ownership_strength(ep->qos, &strength)) {
-      e.pub.strength = strength;
+      e->pub.strength = strength;
     } else {
-      e.pub.strength = 0;
+      e->pub.strength = 0;
     }
     dds_builtintopic_free_endpoint(ep);
-    e.handle.store(handle, std::memory_order_release);
-    return e.pub;
+    e->handle.store(handle, std::memory_order_release);
+    return e->pub;
   }
 
   std::array<Entry, kCapacity> entries_;
-  std::array<std::atomic<dds_instance_handle_t>, 8> unnamed_{};
   std::size_t next_ = 0;
   std::mutex mutex_;
   Publication unknown_;
@@ -265,9 +270,8 @@ template <typename T>
 class CycloneReader final : public Reader<T> {
  public:
   CycloneReader(dds_entity_t participant, dds_entity_t topic, const ReaderFilter& filter)
-      : filter_{filter.bicycle_id.value_or(0), filter.bicycle_id.has_value(), filter.writers,
-                &writers_} {
-    if (filter.bicycle_id || filter.writers != nullptr) {
+      : filter_{filter.bicycle_id.value_or(0)} {
+    if (filter.bicycle_id) {
       // A topic entity of this reader's own carries the filter (Cyclone filters per topic
       // entity, in the receive path, before the reader's cache).
       const std::string name(Topic<T>::kSpec.name);
@@ -276,11 +280,8 @@ class CycloneReader final : public Reader<T> {
       Check(t, "creating a filtered topic entity for " + std::string(Topic<T>::kSpec.name));
       own_topic_ = Entity(t);
       dds_topic_filter f{};
-      // Cyclone checks ownership, then this filter (dds_rhc_default.c, inst_accepts_sample),
-      // and only a sample that passes both makes its writer the instance's owner: a writer
-      // the gate holds back never owns the instance here.
-      f.mode = DDS_TOPIC_FILTER_SAMPLE_SAMPLEINFO_ARG;
-      f.f.sample_sampleinfo_arg = &CycloneReader::Accepts;
+      f.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
+      f.f.sample_arg = &CycloneReader::Accepts;
       f.arg = &filter_;
       Check(dds_set_topic_filter_extended(t, &f),
             "setting the bicycle filter on " + std::string(Topic<T>::kSpec.name));
@@ -296,12 +297,9 @@ class CycloneReader final : public Reader<T> {
     Check(ws, "creating a waitset");
     waitset_ = Entity(ws);
     Check(dds_waitset_attach(ws, cond, 0), "attaching the read condition");
-    if (filter.writers != nullptr) {
-      filter.writers->SetAheadOfOwnership(true);
-      // The gate's filter must know a writer before its first sample arrives, or it holds
-      // that writer back as unnamed: name each as it matches, on a thread of the reader's own
-      // (the lookup allocates and takes the reader's lock, so neither the filter, which runs
-      // on a receive thread, nor Take, on the real-time one, may do it).
+    if (filter.name_writers_ahead) {
+      // Name each writer as it matches, on a thread of the reader's own: the lookup allocates
+      // and takes the reader's lock, which Take, on the real-time thread, must not.
       resolver_ = std::thread([this] { ResolveWriters(); });
     }
   }
@@ -366,20 +364,10 @@ class CycloneReader final : public Reader<T> {
  private:
   struct FilterArg {
     std::uint32_t bicycle_id;
-    bool by_bicycle;
-    WriterFilter* gate;
-    PublicationTable* writers;
   };
-  static bool Accepts(const void* sample, const dds_sample_info_t* info, void* arg) {
+  static bool Accepts(const void* sample, void* arg) {
     const auto* f = static_cast<const FilterArg*>(arg);
-    if (f->by_bicycle &&
-        static_cast<const typename Cyclone<T>::Vendor*>(sample)->bicycle_id != f->bicycle_id) {
-      return false;
-    }
-    if (f->gate == nullptr) return true;
-    const Publication& p = f->writers->Peek(info->publication_handle);
-    if (!p.writer.known()) f->writers->Unnamed(info->publication_handle);
-    return f->gate->Passes(p.writer, p.strength);
+    return static_cast<const typename Cyclone<T>::Vendor*>(sample)->bicycle_id == f->bicycle_id;
   }
 
   void ResolveWriters() {

@@ -220,9 +220,6 @@ class BicycleIdFilter final : public dds::IContentFilter {
       if (little != (std::endian::native == std::endian::little)) v = __builtin_bswap32(v);
       if (v != *id_) return false;
     }
-    // Not the writer: in Fast DDS 2.9 a reader's filter gets no writer GUID for a received
-    // sample (FilterSampleInfo is empty; Fast DDS 3 fills it), so the reader's WriterFilter
-    // is applied by Take, after the ownership arbitration (docs/failover.md).
     return true;
   }
 
@@ -268,11 +265,10 @@ class FastReader final : public Reader<T> {
   FastReader(dds::DomainParticipant* participant, dds::Subscriber* subscriber, dds::Topic* topic,
              const ReaderFilter& filter)
       : participant_(participant), subscriber_(subscriber) {
-    // filter.writers: not applied here. Fast DDS 2.9 gives a reader's content filter no writer
-    // identity for received samples (FilterSampleInfo stays empty; Fast DDS 3 fills it), and
-    // implements neither ignore_publication nor get_matched_publication_data, so nothing can
-    // hold a writer back ahead of the ownership arbitration; the gate's owner applies it to
-    // what it takes (see WriterFilter).
+    // filter.name_writers_ahead needs nothing here: a sample's publication handle is its
+    // writer's GUID. (Fast DDS 2.9 gives a content filter no writer identity at all:
+    // FilterSampleInfo stays empty, and ignore_publication is not implemented; which writer's
+    // command counts is the plant's decision, docs/arbitration.md.)
     dds::TopicDescription* description = topic;
     if (filter.bicycle_id) {
       static std::atomic<unsigned> serial{0};

@@ -65,24 +65,6 @@ struct WriterOptions {
   std::int32_t ownership_strength = 0;
 };
 
-/// A process's policy on which writers a reader lets through (the plant's command
-/// acceptance). The bus only asks; deciding is the process's. The bus asks where the
-/// middleware allows it before its OWNERSHIP arbitration, so that a writer held back can
-/// never own an instance at this reader however strong it claims to be: Cyclone DDS 0.10
-/// does (its topic filter runs before a sample can make its writer the owner); Fast DDS 2.9
-/// cannot (its reader filters get no writer identity), so there the filter's owner applies it
-/// to what it takes.
-class WriterFilter {
- public:
-  virtual ~WriterFilter() = default;
-  /// Whether samples of writer `w`, which claims OWNERSHIP_STRENGTH `strength`, go on. Called
-  /// on the middleware's receive threads (Cyclone) or by the taker: lock-free, no allocation.
-  /// A writer not known yet (all-zero id) may be asked about too.
-  virtual bool Passes(const WriterId& w, std::int32_t strength) noexcept = 0;
-  /// Called once by a reader given this filter: whether it asks Passes() ahead of ownership.
-  virtual void SetAheadOfOwnership(bool ahead) noexcept = 0;
-};
-
 template <typename T>
 class Writer {
  public:
@@ -114,9 +96,11 @@ class Reader {
 /// filter Fast DDS writers also apply, so they do not even send the others' samples to it).
 struct ReaderFilter {
   std::optional<std::uint32_t> bicycle_id;  ///< only this bicycle's samples; empty: all
-  /// Only the writers this filter lets through (ahead of ownership where the middleware can);
-  /// null: every writer. The filter must outlive the reader.
-  WriterFilter* writers = nullptr;
+  /// The taker needs each sample's writer (Take(out, info)) on a real-time thread: the reader
+  /// names writers as they match, on a thread of its own, so that Take does not look them up
+  /// (Cyclone DDS names a sample's writer by a local handle whose GUID lookup allocates and
+  /// locks; Fast DDS's handle is the GUID and needs nothing).
+  bool name_writers_ahead = false;
 };
 
 /// A DDS domain participant of one vendor.

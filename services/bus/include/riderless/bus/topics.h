@@ -82,35 +82,27 @@ struct Topic<PlantStatus> {
                                    {Reliability::kReliable, Durability::kTransientLocal, 1,
                                     std::chrono::nanoseconds(0), std::chrono::milliseconds(50)}};
 };
-// Commands are EXCLUSIVE: of two controllers for one bicycle (a primary and a hot standby),
-// the plant takes the stronger one's; a writer that misses the deadline loses the instance to
-// the next one down (docs/failover.md). The deadline is one and a half periods: with the
-// period itself, every jitter of a command that is still in time handed the instance to the
-// standby for a moment (and Fast DDS 2.9 then starved the primary until the standby missed a
-// deadline in turn). History 4, not 1: a Fast DDS 2.9 exclusive reader at keep-last-1 lets a
-// sample of a writer that does not own the instance push the owner's unread sample out of
-// the history before it rejects it, so with a standby beside the primary the plant lost more
-// than half of the primary's commands (measured: 172 of ~450 in 4.6 s; 540 of 540 at depth
-// 4). Readers take every sample anyway and judge each by the state it answers. Exclusive
-// readers match only exclusive writers: a build before this one does not talk to this one's
-// command topic.
+// Commands are SHARED: every controller's commands (a primary's, a hot standby's, and any
+// other writer's) reach the plant, which decides whose command it applies by one rule on
+// every vendor pairing (plant/include/riderless/plant/command_arbiter.h,
+// docs/arbitration.md). EXCLUSIVE ownership was given up: Fast DDS 2.9 cannot hold a writer
+// back before its ownership arbitration (its content filter gets no writer identity), so a
+// writer claiming a higher strength took the instance there, and Cyclone DDS 0.10 renews a
+// dead owner's deadline on samples it rejects by ownership, which needed a liveliness lease
+// of its own. EXCLUSIVE and SHARED endpoints do not match (RxO): a build before this one does
+// not talk to this one's command topic, nor does a writer that asks for EXCLUSIVE.
 //
-// The deadline alone does not fail over on a Cyclone DDS 0.10 plant: its reader renews an
-// instance's deadline on every sample that reaches the instance, the ones it rejects by
-// ownership included (dds_rhc_default.c, postprocess_instance_update, still so in 0.10.5 and
-// master), so a standby answering every period keeps a dead primary's deadline from ever
-// lapsing and the instance stays the dead writer's until its participant's lease (10–20 s)
-// ends. A writer whose liveliness is lost gives up its instances at every reader
-// (ddsi_rhc_unregister_wr), so commands also carry a manual-by-topic lease of the same
-// one and a half periods, asserted by every command: a controller killed, frozen or cut off
-// loses the instance 15 ms after its last command on both vendors.
+// The deadline (one and a half periods) now means "no command of any writer for 15 ms", for
+// the monitor. History 16 per instance: all writers of one bicycle share it, and the plant
+// takes every sample as it arrives in the command's window, so a flood from one writer must
+// outrun the plant's taking by 16 samples before a controller's unread command is pushed out
+// (at 10 kHz that is a 1.6 ms stall of the plant's thread inside the window).
 inline constexpr std::chrono::nanoseconds kCommandDeadline = kControlPeriod * 3 / 2;
 template <>
 struct Topic<Command> {
   static constexpr TopicSpec kSpec{"riderless/command", Fields<Command>::kTypeName,
-                                   {Reliability::kBestEffort, Durability::kVolatile, 4,
-                                    kCommandDeadline, std::chrono::nanoseconds(0), true,
-                                    kCommandDeadline}};
+                                   {Reliability::kBestEffort, Durability::kVolatile, 16,
+                                    kCommandDeadline, std::chrono::nanoseconds(0), false}};
 };
 // Health: every level change matters to an operator, so reliable; transient-local so a
 // dashboard that joins late still gets the last changes per bicycle, i.e. the levels now.

@@ -35,7 +35,11 @@ def is_test(path):
 def strip(line):
     line = re.sub(r'"(\\.|[^"\\])*"', '""', line)
     line = re.sub(r"'(\\.|[^'\\])*'", "''", line)
-    return line.split("//", 1)[0]
+    # Runs of blanks as one, none at the end: SIGNATURE_END's optional parts each allow blanks,
+    # and over a long run of them (code aligned to a trailing comment) the match took seconds.
+    code = line.split("//", 1)[0]
+    lead = len(code) - len(code.lstrip())
+    return code[:lead] + re.sub(r"\s+", " ", code[lead:]).rstrip()
 
 
 def long_functions(path, lines):

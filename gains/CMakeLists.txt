@@ -17,6 +17,7 @@ separate_arguments(RIDERLESS_SDPA_LINK UNIX_COMMAND "${_sdpa_libs}")
 riderless_library(riderless_gains
   SOURCES
     src/gain_schedule.cc
+    src/atomic_write.cc
     src/gain_schedule_evaluator.cc
     src/bounded_matrix.cc
     src/segment_proof.cc
@@ -108,5 +109,6 @@ riderless_test(robustness_test
   LABELS gains)
 if(TARGET robustness_test)
   target_compile_definitions(robustness_test PRIVATE
-    RIDERLESS_GAINS_SCHEDULES="${CMAKE_CURRENT_SOURCE_DIR}/schedules")
+    RIDERLESS_GAINS_SCHEDULES="${CMAKE_CURRENT_SOURCE_DIR}/schedules"
+    RIDERLESS_GAINS_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/src/testdata")
 endif()

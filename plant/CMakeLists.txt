@@ -54,7 +54,7 @@ riderless_test(plant_loop_test
 # The arbitration rule (issue 24) over scripted arrivals; alloc_counter shows Offer and Decide
 # allocate nothing.
 riderless_test(command_arbiter_test
-  SOURCES src/command_arbiter_test.cc src/alloc_counter.cc
+  SOURCES src/command_arbiter_test.cc src/command_arbiter_hostile_test.cc src/alloc_counter.cc
   DEPS riderless_plant_ownership
   LABELS plant)
 

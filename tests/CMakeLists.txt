@@ -164,7 +164,7 @@ endif()
 # failover groups are real-time runs, so they run alone.
 if(RIDERLESS_BUILD_TESTS)
   # group:domain (test_domains.h, kDomainReadme: 148–154, install takes two; security 115, hardware 133, failover 102; live 168, kDomainReadmeLive)
-  set(_readme_groups coverage:0 pictures:148 report:149 swap:150 install:151 quickstart:153 bench:154
+  set(_readme_groups coverage:0 pictures:148 report:149 synth:0 swap:150 install:151 quickstart:153 bench:154
     security:115 hardware:133 failover:102 live:168)
   foreach(entry IN LISTS _readme_groups)
     string(REPLACE ":" ";" entry "${entry}")

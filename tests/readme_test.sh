@@ -89,6 +89,10 @@ EOF
 riderless report --out report
 EOF
     ;;
+    synth) cat <<'EOF'
+riderless-synth --v-min 0.2 --trace-weight 100 --label paper-gain-size --out gains/schedules/paper-gain-size.json
+EOF
+    ;;
     swap) cat <<'EOF'
 riderless-controller --gains active.json &
 riderless-synth --v-min 0.2 --out new.json
@@ -138,7 +142,7 @@ EOF
     ;;
   esac
 }
-groups="quickstart pictures report swap bench security hardware failover live install"
+groups="quickstart pictures report synth swap bench security hardware failover live install"
 
 case $group in
   coverage)
@@ -171,6 +175,27 @@ case $group in
     [ -e "$tmp/run.out" ] && expect_in "$tmp/run.out" '"scenario":"paper-slap"'
     # ./deploy/test.sh is .ci/run itself: the run this test is part of.
     echo "ok: './deploy/test.sh' is .ci/run, the run this test belongs to"
+    ;;
+  synth)
+    # The shipped paper-sized schedule made again, into a folder of this test's own (never the
+    # source tree's), and held against the shipped one: it passes the check, and its gains are
+    # the shipped file's.
+    mkdir -p gains/schedules
+    while IFS= read -r cmd; do run 0 "$cmd"; done < <(commands synth)
+    expect_file gains/schedules/paper-gain-size.json
+    run 0 "riderless-gains check gains/schedules/paper-gain-size.json"
+    python3 - "$src/gains/schedules/paper-gain-size.json" gains/schedules/paper-gain-size.json <<'PY' || fail=1
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+flat = lambda rows: [x for r in rows for x in r]
+fa, fb = flat(a["K"]), flat(b["K"])
+if len(fa) != len(fb) or a["speeds"] != b["speeds"]:
+    sys.exit(f"{len(fb)} gains made at {len(b['speeds'])} speeds, {len(fa)} shipped at {len(a['speeds'])}")
+worst = max(abs(x - y) / max(1.0, abs(x)) for x, y in zip(fa, fb))
+print(f"paper-gain-size made again: {len(fa)} gains, largest relative difference {worst:.2e}")
+if worst > 1e-2:
+    sys.exit("the schedule made again differs from the shipped one by more than 1 %")
+PY
     ;;
   pictures)
     ln -s "$src/gains" gains

@@ -17,6 +17,14 @@ GainSchedule Shipped() {
   return ParseGainScheduleFile(std::string(RIDERLESS_GAINS_SCHEDULES) + "/paper-prototype.json");
 }
 
+// The schedule issue 29's independent figures were computed on: the shipped one before the
+// proof between grid points (issue 30) regenerated it (its gains moved by up to 1 %, and the
+// tolerated speed error at 0.5 m/s by 0.008).
+GainSchedule Issue29s() {
+  return ParseGainScheduleFile(std::string(RIDERLESS_GAINS_TESTDATA) +
+                               "/paper-prototype-issue29.json");
+}
+
 double Radius(const GainSchedule& s, double v, double v_hat) {
   const GainScheduleEvaluator e(s);
   const auto d = model::DiscretizeZoh(s.model, v, 0.01);
@@ -24,14 +32,12 @@ double Radius(const GainSchedule& s, double v, double v_hat) {
   return Eigen::EigenSolver<Matrix4>(a, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
-// The shipped schedule's figures, printed, and held against what they must satisfy and
-// against issue 29's independent computation of the tolerated speed error (continuous loop,
-// frozen speed, K at r·v): r ≤ 1.165 at 0.5 m/s, 1.12 at 1, 1.085 at 2.1, 1.08 at 3, 1.065 at 4.
-TEST(RobustnessTest, TheShippedScheduleAndIssue29sFigures) {
-  const GainSchedule s = Shipped();
+// Issue 29's independent computation of the tolerated speed error (continuous loop, frozen
+// speed, K at r·v), on the schedule it used: r ≤ 1.165 at 0.5 m/s, 1.12 at 1, 1.085 at 2.1,
+// 1.08 at 3, 1.065 at 4.
+TEST(RobustnessTest, Issue29sSpeedErrorFigures) {
+  const GainSchedule s = Issue29s();
   const RobustnessReport r = ComputeRobustness(s, s.model);
-  std::printf("%s", FormatRobustness(r).c_str());
-  ASSERT_FALSE(r.speeds.empty());
   const std::pair<double, double> issue[] = {{0.5, 1.165}, {1.0, 1.12}, {2.1, 1.085}, {3.0, 1.08}, {4.0, 1.065}};
   for (const auto& [v, r_max] : issue) {
     const SpeedRobustness* x = nullptr;
@@ -41,6 +47,14 @@ TEST(RobustnessTest, TheShippedScheduleAndIssue29sFigures) {
     ASSERT_NE(x, nullptr) << v;
     EXPECT_NEAR(x->speed_scale_continuous.hi, r_max, 0.006) << v;
   }
+}
+
+// The shipped schedule's figures, printed, and held against what they must satisfy.
+TEST(RobustnessTest, TheShippedSchedulesFiguresHoldWhatTheyClaim) {
+  const GainSchedule s = Shipped();
+  const RobustnessReport r = ComputeRobustness(s, s.model);
+  std::printf("%s", FormatRobustness(r).c_str());
+  ASSERT_FALSE(r.speeds.empty());
   for (const auto& sp : r.speeds) {
     ASSERT_TRUE(sp.stable) << sp.v;
     EXPECT_LT(sp.speed_scale.lo, 1.0) << sp.v;
@@ -69,7 +83,7 @@ TEST(RobustnessTest, TheShippedScheduleAndIssue29sFigures) {
 // The simulated recoverable roll against issue 29's (the discrete loop with the 1.5 N·m
 // clamp at frozen speeds): about 1.7° at 0.5 m/s, 4.6° at 1, 10.1° at 1.6.
 TEST(RobustnessTest, SimulatedRecoverableRollAsIssue29Found) {
-  const GainSchedule s = Shipped();
+  const GainSchedule s = Issue29s();
   RobustnessOptions o;
   o.thetas = {1.0};
   for (const auto& [v, roll] : {std::pair{0.5, 1.7}, std::pair{1.0, 4.6}, std::pair{1.6, 10.1}}) {

@@ -19,6 +19,7 @@ riderless_library(riderless_gains
     src/gain_schedule.cc
     src/gain_schedule_evaluator.cc
     src/schedule_check.cc
+    src/delay_margin.cc
   DEPS riderless_model Eigen3::Eigen
   PRIVATE_DEPS riderless_input nlohmann_json::nlohmann_json)
 
@@ -69,6 +70,7 @@ riderless_test(riderless_gains_test
     src/lmi_synthesis_test.cc
     src/schedule_check_test.cc
     src/paper_schedule_test.cc
+    src/delay_margin_test.cc
   DEPS riderless_gains_synth nlohmann_json::nlohmann_json
   LABELS gains)
 if(TARGET riderless_gains_test)

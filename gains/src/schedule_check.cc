@@ -335,6 +335,11 @@ CheckReport CheckSchedule(const GainSchedule& schedule, const model::LpvModel& m
   AssembleVerdict(o, maxima, &rep);
   RefineWeakestControl(model, o, &rep);
   SimulateFrozenSpeeds(c, &rep);
+  if (o.delay_margin) {
+    rep.delay_margin_options = o.delay_margin_options;
+    rep.delay_margin_options.phi0_deg = o.phi0_deg;  // the check's worst initial state
+    rep.delay_margin = ScheduleDelayMargin(schedule, model, rep.delay_margin_options);
+  }
   return rep;
 }
 
@@ -383,6 +388,7 @@ std::string FormatCheckReport(const CheckReport& r, bool per_speed) {
   } else {
     os << "  certified range       " << FormatRanges({r.certified}) << "\n";
   }
+  os << FormatDelayMargin(r.delay_margin, r.delay_margin_options);
   if (per_speed && !r.passed) {
     os << "  v [m/s]   damping   |lambda|   max Re    rate eig\n";
     for (const SpeedSample& s : r.samples) {

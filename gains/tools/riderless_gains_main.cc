@@ -1,6 +1,7 @@
 // riderless-gains: look at, check and push gain schedule files.
 //   riderless-gains push FILE [bus options] [--bicycle-id N]    send it to the controllers (gains_push.cc)
-//   riderless-gains check FILE [--model SPEC] [--phi0-deg D] [--json]   exit 0 only if certified everywhere
+//   riderless-gains check FILE [--model SPEC] [--phi0-deg D] [--json]   exit 0 only if certified everywhere;
+//                                                     also the delay margin at each grid speed
 //   riderless-gains show FILE [--plot FILE.png|svg] [--json]            a readable table, a picture
 // Each subcommand is one Add*Command function below, so more (e.g. `push`) slot in the same
 // way. Exit codes: 0 ok; 1 the check fails; 2 bad options or a rejected file.
@@ -41,6 +42,30 @@ ordered_json Ranges(const std::vector<gains::SpeedRange>& ranges) {
 
 ordered_json Gains(const gains::RowVector4& k) { return {k(0), k(1), k(2), k(3)}; }
 
+// check --json "delay_margin": one object per grid speed; null where the figure is beyond its
+// cap (named in "delay_margin_limits").
+ordered_json DelayMarginJson(const std::vector<gains::DelayMarginAt>& margins) {
+  ordered_json out = ordered_json::array();
+  for (const auto& m : margins) {
+    ordered_json e = {{"v", m.v}, {"delay_ms", nullptr}, {"lost_periods", nullptr}};
+    if (m.delay_ms) e["delay_ms"] = *m.delay_ms;
+    if (m.lost_periods) e["lost_periods"] = *m.lost_periods;
+    out.push_back(e);
+  }
+  return out;
+}
+
+ordered_json DelayMarginLimitsJson(const gains::DelayMarginOptions& o) {
+  return {{"period_ms", o.period_s * 1e3},
+          {"max_delay_ms", o.max_delay_s * 1e3},
+          {"resolution_ms", o.resolution_s * 1e3},
+          {"phi0_deg", o.phi0_deg},
+          {"fall_roll_deg", o.fall_roll_deg},
+          {"recovered_fraction", o.recovered_fraction},
+          {"recovery_time_s", o.recovery_time_s},
+          {"max_lost_periods", o.max_lost_periods}};
+}
+
 // check --json: the report's figures (the per-speed samples only where they fail).
 ordered_json CheckJson(const std::string& file, const gains::GainSchedule& s, const gains::CheckReport& r) {
   ordered_json failing = ordered_json::array();
@@ -67,7 +92,9 @@ ordered_json CheckJson(const std::string& file, const gains::GainSchedule& s, co
             {"lyapunov_bound", r.lyapunov_torque_bound}, {"actuator_limit", r.actuator_limit},
             {"within_limit", Ranges(r.torque_within_limit)}}},
           {"weak_control", Ranges(r.weak_control)},
-          {"failing_samples", failing}};
+          {"failing_samples", failing},
+          {"delay_margin", DelayMarginJson(r.delay_margin)},
+          {"delay_margin_limits", DelayMarginLimitsJson(r.delay_margin_options)}};
 }
 
 void AddCheckCommand(CLI::App& app, Action* action) {
@@ -79,6 +106,8 @@ void AddCheckCommand(CLI::App& app, Action* action) {
     bool json = false;
   };
   auto args = std::make_shared<Args>();
+  // The delay margin is part of what `check` tells a person (issue 26): always computed here.
+  args->options.delay_margin = true;
   cmd->add_option("FILE", args->file, "gain schedule file")->required();
   cmd->add_option("--model", args->model,
                   "check on this bicycle (paper | benchmark | FILE); default: the schedule's own");

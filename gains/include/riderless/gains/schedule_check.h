@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "riderless/gains/delay_margin.h"
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/model/lpv_model.h"
 
@@ -32,6 +33,12 @@ struct CheckOptions {
   /// A mode is reported as losing steering control where the scaled PBH measure of an
   /// unstable open-loop mode (model::ModeControllability::pbh) falls below this.
   double pbh_threshold = 1e-3;
+  /// Also compute the delay margin at the grid speeds inside the certified range
+  /// (delay_margin.h; its φ0 is phi0_deg above). It costs about a second for a 101-point
+  /// schedule, so it is off here: riderless-gains check turns it on; the controller and the
+  /// synthesis's refinement rounds, which run the check for their verdict, do not need it.
+  bool delay_margin = false;
+  DelayMarginOptions delay_margin_options;
 };
 
 /// The closed loop at one fine speed.
@@ -91,6 +98,12 @@ struct CheckReport {
   std::vector<SpeedRange> weak_control;
 
   std::vector<SpeedSample> samples;
+
+  /// With CheckOptions::delay_margin: per grid speed in the schedule's certified range, the
+  /// largest constant command delay the sampled loop stays stable with and the longest run of
+  /// lost commands it recovers from (empty otherwise), and the options (caps) they used.
+  std::vector<DelayMarginAt> delay_margin;
+  DelayMarginOptions delay_margin_options;
 };
 
 /// Checks `schedule` against the design region it records (design.zeta, design.disk_radius,

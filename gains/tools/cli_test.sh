@@ -39,6 +39,19 @@ done
 expect 0 "check the small design" -- "$bin/riderless-gains" check "$tmp/ok.json"
 expect 0 "show" -- "$bin/riderless-gains" show "$tmp/ok.json"
 expect 0 "check the shipped schedule" -- "$bin/riderless-gains" check "$schedules/paper-prototype.json"
+# Issue 26: the check tells the delay margin, in its text and as check --json's delay_margin
+# (one entry per grid speed), with the keys it had before unchanged.
+grep -q "delay margin" "$tmp/out" || { echo "FAIL: check's text has no delay margin"; fail=1; }
+expect 0 "check --json the shipped schedule" -- "$bin/riderless-gains" check --json \
+  "$schedules/paper-prototype.json"
+for key in '"file"' '"schedule_id"' '"passed"' '"region"' '"certified"' '"failing"' \
+  '"worst_damping"' '"rate"' '"torque"' '"weak_control"' '"failing_samples"' \
+  '"checked_on_model"' '"delay_margin":[{"v":0.2,"delay_ms":' '"lost_periods"' \
+  '"delay_margin_limits"'; do
+  grep -qF "$key" "$tmp/out" || { echo "FAIL: check --json has no $key"; fail=1; }
+done
+[ "$(grep -o '"delay_ms"' "$tmp/out" | wc -l)" -eq 101 ] ||
+  { echo "FAIL: check --json delay_margin has not one entry per grid speed (101)"; fail=1; }
 head -c 300 "$tmp/ok.json" >"$tmp/truncated.json"
 expect 2 "check a truncated file" -- "$bin/riderless-gains" check "$tmp/truncated.json"
 grep -q "truncated" "$tmp/err" || { echo "FAIL: truncation not reported"; fail=1; }

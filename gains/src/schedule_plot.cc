@@ -18,11 +18,40 @@ std::string Num(double x) {
   return buf;
 }
 
+// The fifth panel, when the check carries the delay margin (delay_margin.h): the largest
+// constant command delay at each grid speed, with one period for scale, and on the right axis
+// the run of lost commands the loop recovers from. Figures beyond their caps are not drawn.
+// The key goes in the empty sixth cell of the 3×2 layout, where it hides no curve.
+std::string DelayMarginPanel(const CheckReport& r) {
+  std::ostringstream g;
+  g << "$margin << EOD\n";
+  for (const DelayMarginAt& m : r.delay_margin) {
+    g << Num(m.v) << ' ' << (m.delay_ms ? Num(*m.delay_ms) : "NaN") << ' '
+      << (m.lost_periods ? Num(*m.lost_periods) : "NaN") << '\n';
+  }
+  const DelayMarginOptions& o = r.delay_margin_options;
+  g << "EOD\n"
+    << "set label 9 " << process::GnuplotQuote("lost commands: −1 where it falls with none lost; beyond " +
+                                                Num(o.max_lost_periods) + " not drawn")
+    << " at screen 0.535, screen 0.17\n"
+    << "set title " << process::GnuplotQuote(
+           "delay margin and lost commands over v (T = " + Num(o.period_s * 1e3) + " ms, φ0 = " +
+           Num(o.phi0_deg) + "°)")
+    << "\nset xlabel 'v (m/s)'\nset ylabel 'delay margin (ms)'\nset yrange [0:*]\n"
+    << "set y2label 'lost commands (periods)'\nset y2tics\nset y2range [-2:*]\nset key at screen 0.53, screen 0.25 left top box Left reverse\n"
+    << "plot $margin using 1:2 with linespoints lw 2 pt 7 ps 0.4 lc rgb '#1f77b4' title 'delay margin (ms)', "
+    << Num(o.period_s * 1e3) << " with lines dt 3 lw 2 lc rgb '#888888' title 'one period', "
+    << "$margin using 1:3 axes x1y2 with steps lw 2 lc rgb '#d62728' title 'lost commands in a row recovered from (right axis)'\n"
+    << "unset y2tics\nunset y2label\nunset label 9\n";
+  return g.str();
+}
+
 }  // namespace
 
 std::string SchedulePlotScript(const GainSchedule& s, const CheckReport& r, const std::string& path) {
   std::ostringstream g;
-  g << process::GnuplotTerminal(path, 1400, 1000, "--plot " + path);
+  const bool margin = !r.delay_margin.empty();
+  g << process::GnuplotTerminal(path, 1400, margin ? 1450 : 1000, "--plot " + path);
   // The check's fine grid: K(v) as the controller evaluates it, the worst damping and the
   // largest |λ|, and every closed-loop pole with its speed (the colour).
   g << "$fine << EOD\n";
@@ -48,7 +77,7 @@ std::string SchedulePlotScript(const GainSchedule& s, const CheckReport& r, cons
   g << "EOD\n";
   const double zeta = r.zeta, radius = r.disk_radius;
   const double lo = s.certified_range[0], hi = s.certified_range[1];
-  g << "set multiplot layout 2,2 title "
+  g << "set multiplot layout " << (margin ? "3,2" : "2,2") << " title "
     << process::GnuplotQuote("gain schedule " + s.schedule_id + " (model " + s.model.name() +
                              ", certified " + Num(lo) + "–" + Num(hi) + " m/s)")
     << " font ',14'\n"
@@ -95,8 +124,9 @@ std::string SchedulePlotScript(const GainSchedule& s, const CheckReport& r, cons
   g << "set title 'largest |{/Symbol l}| over v (design: ≤ " << Num(radius) << " rad/s)'\n"
     << "set ylabel 'max_i |{/Symbol l}_i| (rad/s)'\nset yrange [0:" << 1.15 * radius << "]\n"
     << "plot $fine using 1:7 with lines lw 2 lc rgb '#1f77b4' notitle, "
-    << radius << " with lines dt 2 lw 2 lc rgb '#d62728' title 'r = " << Num(radius) << " rad/s'\n"
-    << "unset multiplot\n";
+    << radius << " with lines dt 2 lw 2 lc rgb '#d62728' title 'r = " << Num(radius) << " rad/s'\n";
+  if (margin) g << DelayMarginPanel(r);
+  g << "unset multiplot\n";
   return g.str();
 }
 

@@ -52,6 +52,10 @@ for key in '"file"' '"schedule_id"' '"passed"' '"region"' '"certified"' '"failin
 done
 [ "$(grep -o '"delay_ms"' "$tmp/out" | wc -l)" -eq 101 ] ||
   { echo "FAIL: check --json delay_margin has not one entry per grid speed (101)"; fail=1; }
+expect 0 "show --plot the shipped schedule" -- "$bin/riderless-gains" show \
+  "$schedules/paper-prototype.json" --plot "$tmp/schedule.svg"
+grep -q "delay margin and lost commands over v" "$tmp/schedule.svg" ||
+  { echo "FAIL: show --plot does not draw the delay margin"; fail=1; }
 head -c 300 "$tmp/ok.json" >"$tmp/truncated.json"
 expect 2 "check a truncated file" -- "$bin/riderless-gains" check "$tmp/truncated.json"
 grep -q "truncated" "$tmp/err" || { echo "FAIL: truncation not reported"; fail=1; }

@@ -215,7 +215,8 @@ void AddShowCommand(CLI::App& app, Action* action) {
   cmd->add_option("--every", args->every, "print every n-th grid speed")->check(CLI::Range(1, 1000000));
   cmd->add_option("--plot", args->plot,
                   "also draw it to FILE.png or FILE.svg: K(v) (cf. Figs. 12, 16), the closed-loop poles "
-                  "over v in the design region (cf. Fig. 5), worst damping and largest |λ| against ζ and r");
+                  "over v in the design region (cf. Fig. 5), worst damping and largest |λ| against ζ and r, "
+                  "the delay margin and the lost commands recovered from against v");
   cmd->add_flag("--json", args->json, "print the schedule's design and grid as one JSON object instead of text");
   cmd->footer("Exit status: 0 shown (and drawn); 1 the picture failed (gnuplot); 2 usage or a rejected file.");
   cmd->callback([args, action] {
@@ -229,7 +230,9 @@ void AddShowCommand(CLI::App& app, Action* action) {
       }
       if (!args->plot.empty()) {
         try {
-          gains::PlotSchedule(s, gains::CheckSchedule(s, s.model), args->plot);
+          gains::CheckOptions with_margin;
+          with_margin.delay_margin = true;  // the picture's fifth panel (issue 26)
+          gains::PlotSchedule(s, gains::CheckSchedule(s, s.model, with_margin), args->plot);
         } catch (const std::invalid_argument& e) {
           std::cerr << "riderless-gains show: " << e.what() << "\n";
           return 2;

@@ -6,6 +6,8 @@
 /// design region (the sector of damping ζ and the disk of radius r, eqs. 9–10), and the
 /// worst damping and largest |λ| at each speed against ζ and r. From the closed-loop check
 /// (schedule_check.h), on its fine grid, so the picture shows what the controller runs.
+/// When the check carries the delay margin (CheckOptions::delay_margin), a fifth panel draws
+/// it and the lost commands the loop recovers from against speed.
 
 #include <string>
 

@@ -198,7 +198,10 @@ std::vector<DelayMarginAt> ScheduleDelayMargin(const GainSchedule& schedule,
     const RowVector4 k = eval.EvaluateOnGrid(v).K;
     DelayMarginAt m;
     m.v = v;
-    if (const auto tau = DelayMargin(model.A(v), model.B(), k, o)) m.delay_ms = *tau * 1e3;
+    // In ms, cut to 1 µs (86.56250000000001 → 86.5625): down, so the figure stays a stable delay.
+    if (const auto tau = DelayMargin(model.A(v), model.B(), k, o)) {
+      m.delay_ms = std::floor(*tau * 1e6) / 1e3;
+    }
     m.lost_periods = LostPeriods(model.A(v), model.B(), k, schedule.design.actuator_limit, o);
     out.push_back(m);
   }

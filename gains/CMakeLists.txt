@@ -22,6 +22,7 @@ riderless_library(riderless_gains
     src/bounded_matrix.cc
     src/segment_proof.cc
     src/schedule_check.cc
+    src/delay_margin.cc
   DEPS riderless_model Eigen3::Eigen
   PRIVATE_DEPS riderless_input nlohmann_json::nlohmann_json)
 
@@ -74,6 +75,7 @@ riderless_test(riderless_gains_test
     src/bounded_matrix_test.cc
     src/segment_proof_test.cc
     src/paper_schedule_test.cc
+    src/delay_margin_test.cc
   DEPS riderless_gains_synth nlohmann_json::nlohmann_json
   LABELS gains)
 if(TARGET riderless_gains_test)

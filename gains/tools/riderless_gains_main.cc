@@ -1,6 +1,7 @@
 // riderless-gains: look at, check and push gain schedule files.
 //   riderless-gains push FILE [bus options] [--bicycle-id N]    send it to the controllers (gains_push.cc)
-//   riderless-gains check FILE [--model SPEC] [--phi0-deg D] [--json]   exit 0 only if certified and proved everywhere
+//   riderless-gains check FILE [--model SPEC] [--phi0-deg D] [--json]   exit 0 only if certified and proved everywhere;
+//                                                     also the delay margin at each grid speed
 //   riderless-gains show FILE [--plot FILE.png|svg] [--json]            a readable table, a picture
 // Each subcommand is one Add*Command function below, so more (e.g. `push`) slot in the same
 // way. Exit codes: 0 ok; 1 the check fails; 2 bad options or a rejected file.
@@ -75,6 +76,30 @@ ordered_json ProofJson(const gains::ProofReport& p) {
           {"segments", segments}};
 }
 
+// check --json "delay_margin": one object per grid speed; null where the figure is beyond its
+// cap (named in "delay_margin_limits").
+ordered_json DelayMarginJson(const std::vector<gains::DelayMarginAt>& margins) {
+  ordered_json out = ordered_json::array();
+  for (const auto& m : margins) {
+    ordered_json e = {{"v", m.v}, {"delay_ms", nullptr}, {"lost_periods", nullptr}};
+    if (m.delay_ms) e["delay_ms"] = *m.delay_ms;
+    if (m.lost_periods) e["lost_periods"] = *m.lost_periods;
+    out.push_back(e);
+  }
+  return out;
+}
+
+ordered_json DelayMarginLimitsJson(const gains::DelayMarginOptions& o) {
+  return {{"period_ms", o.period_s * 1e3},
+          {"max_delay_ms", o.max_delay_s * 1e3},
+          {"resolution_ms", o.resolution_s * 1e3},
+          {"phi0_deg", o.phi0_deg},
+          {"fall_roll_deg", o.fall_roll_deg},
+          {"recovered_fraction", o.recovered_fraction},
+          {"recovery_time_s", o.recovery_time_s},
+          {"max_lost_periods", o.max_lost_periods}};
+}
+
 // check --json: the report's figures (the per-speed samples only where they fail).
 ordered_json CheckJson(const std::string& file, const gains::GainSchedule& s, const gains::CheckReport& r) {
   ordered_json failing = ordered_json::array();
@@ -102,7 +127,9 @@ ordered_json CheckJson(const std::string& file, const gains::GainSchedule& s, co
             {"within_limit", Ranges(r.torque_within_limit)}}},
           {"weak_control", Ranges(r.weak_control)},
           {"failing_samples", failing},
-          {"proof", ProofJson(r.proof)}};
+          {"proof", ProofJson(r.proof)},
+          {"delay_margin", DelayMarginJson(r.delay_margin)},
+          {"delay_margin_limits", DelayMarginLimitsJson(r.delay_margin_options)}};
 }
 
 // check --proof-only: the proof alone, as text or {"file", "schedule_id", "proof"}.
@@ -131,6 +158,8 @@ void AddCheckCommand(CLI::App& app, Action* action) {
     bool proof_only = false;
   };
   auto args = std::make_shared<Args>();
+  // The delay margin is part of what `check` tells a person (issue 26): always computed here.
+  args->options.delay_margin = true;
   cmd->add_option("FILE", args->file, "gain schedule file")->required();
   cmd->add_flag("--proof-only", args->proof_only,
                 "only the proof between the grid points (no fine grid, no simulations): to time "
@@ -254,7 +283,8 @@ void AddShowCommand(CLI::App& app, Action* action) {
   cmd->add_option("--every", args->every, "print every n-th grid speed")->check(CLI::Range(1, 1000000));
   cmd->add_option("--plot", args->plot,
                   "also draw it to FILE.png or FILE.svg: K(v) (cf. Figs. 12, 16), the closed-loop poles "
-                  "over v in the design region (cf. Fig. 5), worst damping and largest |λ| against ζ and r");
+                  "over v in the design region (cf. Fig. 5), worst damping and largest |λ| against ζ and r, "
+                  "the delay margin and the lost commands recovered from against v");
   cmd->add_flag("--json", args->json, "print the schedule's design and grid as one JSON object instead of text");
   cmd->footer("Exit status: 0 shown (and drawn); 1 the picture failed (gnuplot); 2 usage or a rejected file.");
   cmd->callback([args, action] {
@@ -268,7 +298,9 @@ void AddShowCommand(CLI::App& app, Action* action) {
       }
       if (!args->plot.empty()) {
         try {
-          gains::PlotSchedule(s, gains::CheckSchedule(s, s.model), args->plot);
+          gains::CheckOptions with_margin;
+          with_margin.delay_margin = true;  // the picture's fifth panel (issue 26)
+          gains::PlotSchedule(s, gains::CheckSchedule(s, s.model, with_margin), args->plot);
         } catch (const std::invalid_argument& e) {
           std::cerr << "riderless-gains show: " << e.what() << "\n";
           return 2;

@@ -17,13 +17,14 @@ cd "$top/build"
 status=0
 ctest --output-on-failure --parallel 2 --timeout 300 --label-exclude realtime "$@" || status=1
 
-# One real-time test under the witness; prints the witness's line on fd 3, returns ctest's.
+# One real-time test (by its number: names may hold regex characters) under the witness;
+# prints the witness's line on fd 3, returns ctest's.
 run_watched() {
-  local name=$1 watch_out rc=0
+  local number=$1 watch_out rc=0
   watch_out=$(mktemp)
   ./tests/stall_watch >"$watch_out" &
   local watch=$!
-  ctest --output-on-failure --timeout 300 -R "^${name}\$" || rc=$?
+  ctest --output-on-failure --timeout 300 -I "$number,$number" || rc=$?
   kill -INT "$watch"
   wait "$watch" || true
   cat "$watch_out" >&3
@@ -31,19 +32,23 @@ run_watched() {
   return $rc
 }
 
-mapfile -t realtime < <(ctest -N --label-regex realtime "$@" | sed -n 's/^ *Test *#[0-9]*: //p')
+mapfile -t realtime < <(ctest -N --label-regex realtime "$@" | sed -n 's/^ *Test *#\([0-9]*\): \(.*\)$/\1 \2/p')
 echo "real-time pass: ${#realtime[@]} tests, each once (reruns only where the stall witness explains a failure)"
 reruns=()
-for name in "${realtime[@]}"; do
+ran=0
+for entry in "${realtime[@]}"; do
+  number=${entry%% *}
+  name=${entry#* }
+  ran=$((ran + 1))
   exec 3>"$top/build/stall-$$.json"
-  if run_watched "$name"; then exec 3>&-; continue; fi
+  if run_watched "$number"; then exec 3>&-; continue; fi
   exec 3>&-
   seen=$(cat "$top/build/stall-$$.json")
   half=$(python3 -c 'import json,sys; print(json.loads(sys.argv[1] or "{}").get("half_period_stalls", 0))' "$seen")
   if [ "$half" -gt 0 ]; then
     echo "test.sh: $name failed while the stall witness saw a CPU stand still for half a period or more ($seen): running it once more"
     exec 3>"$top/build/stall-$$.json"
-    if run_watched "$name"; then
+    if run_watched "$number"; then
       reruns+=("$name: failed in a machine stall ($seen), passed on its rerun ($(cat "$top/build/stall-$$.json"))")
     else
       reruns+=("$name: failed in a machine stall ($seen), FAILED its rerun ($(cat "$top/build/stall-$$.json"))")
@@ -56,6 +61,7 @@ for name in "${realtime[@]}"; do
   fi
 done
 rm -f "$top/build/stall-$$.json"
+echo "real-time pass: $ran of ${#realtime[@]} tests run"
 if [ ${#reruns[@]} -gt 0 ]; then
   echo "test.sh: real-time tests rerun because the stall witness explained their failure:"
   printf '  %s\n' "${reruns[@]}"

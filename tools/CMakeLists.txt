@@ -14,7 +14,7 @@ riderless_executable(riderless
   SOURCES src/riderless_main.cc src/subcommands.cc ${riderless_subcommand_sources}
     src/message_json.cc
   DEPS riderless_tools riderless_gains_plot riderless_model riderless_bus riderless_process riderless_security
-    nlohmann_json::nlohmann_json CLI11::CLI11)
+    nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::CPP_HTTPLIB)
 
 riderless_test(riderless_tools_test SOURCES src/verdict_test.cc src/slap_account_test.cc
   DEPS riderless_tools LABELS tools)

@@ -144,13 +144,22 @@ bool BusCommandSource::Handshake(const PlantState& initial, std::int64_t timeout
   // new), so the handshake looks to everyone like the run's first period, repeated. Each
   // period is decided at its end, not at the first answer: of a primary and a standby that
   // both answer it, the stronger takes charge.
+  // A controller slower than a period still closes the loop (its commands are then late
+  // every period, and counted so): when answers come after their period, the periods of the
+  // handshake grow, up to four — below a controller's 5-period failsafe on silent states.
   const std::int64_t end = bus::MonotonicNowNs() + timeout_ns;
+  std::int64_t window = deadline_.period_ns;
+  std::uint64_t late_seen = 0;
   bool answered = false;
   while (!answered && bus::MonotonicNowNs() < end) {
     period_start_ns_ = bus::MonotonicNowNs();
     BeginPeriod(0);
+    if (const ArbiterCounts& c = arbiter_.counts(); c.after_deadline + c.older_state > late_seen) {
+      late_seen = c.after_deadline + c.older_state;
+      window = std::min(2 * window, 4 * deadline_.period_ns);
+    }
     Publish(initial, 0);
-    const std::int64_t until = std::min(end, period_start_ns_ + deadline_.period_ns);
+    const std::int64_t until = std::min(end, period_start_ns_ + window);
     for (std::int64_t now = bus::MonotonicNowNs(); now < until; now = bus::MonotonicNowNs()) {
       if (commands_->Wait(std::chrono::nanoseconds(until - now))) OfferAll();
     }

@@ -65,7 +65,9 @@ class BusCommandSource final : public CommandSource {
   /// within the period (true: it is in charge), or `timeout_ns` passes (false). Proves
   /// discovery complete both ways, which "matched" alone does not across vendors. Of several
   /// answering the same period, the strongest claim takes charge; one found later stands by
-  /// (docs/arbitration.md, "first come, first in charge").
+  /// (docs/arbitration.md, "first come, first in charge"). Answers that come after their
+  /// period make the handshake's periods longer (up to four periods), so a controller slower
+  /// than a period still takes charge, and its lateness is counted in the run.
   bool Handshake(const PlantState& initial, std::int64_t timeout_ns);
 
   /// A change of the controller in charge after the handshake.

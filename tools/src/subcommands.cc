@@ -11,6 +11,7 @@ namespace riderless::tools {
   X(Report)                      \
   X(Echo)                        \
   X(Topics)                      \
+  X(Soak)                        \
   /* end of the table */
 
 #define RIDERLESS_DECLARE(Name) Subcommand Add##Name(CLI::App& riderless);

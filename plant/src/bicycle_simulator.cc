@@ -43,7 +43,7 @@ BicycleSimulator::BicycleSimulator(model::LpvModel model, SpeedProfile speed,
   UpdateMeasurement();
 }
 
-CommandStatus BicycleSimulator::write(double u) {
+CommandStatus BicycleSimulator::write_at(double u, double delay_s) {
   u_cmd_ = u;
   if (!std::isfinite(u) || std::abs(u) > config_.plausible_torque) {
     // Never reaches the integrator: the last valid torque holds (documented in plant/README.md, "Bad commands").
@@ -56,7 +56,31 @@ CommandStatus BicycleSimulator::write(double u) {
   in_rejected_burst_ = false;
   last_valid_ = u;
   status_ = std::abs(u) > config_.torque_limit ? CommandStatus::kSaturated : CommandStatus::kApplied;
+  // From its arrival on it supersedes what earlier calls set (the last call wins).
+  const double at = delay_s > 0 ? delay_s : 0.0;  // NaN: 0
+  while (n_switches_ > 0 && switches_[n_switches_ - 1].at >= at) --n_switches_;
+  if (n_switches_ == kMaxSwitches) --n_switches_;
+  switches_[n_switches_++] = {at, u};
   return status_;
+}
+
+void BicycleSimulator::AddSwitches(double v_zoh, double u0) {
+  // Superposition of the exact hold: x(T) = Ad x + Bd u0 + Ed T_φ + Σ Γ(T − τᵢ)(uᵢ − uᵢ₋₁),
+  // Γ(h) = ∫₀ʰ e^{As} ds B, the input integral over the rest of the period after a change at
+  // τᵢ — the same as integrating τ with the held torque and T − τ with the new one.
+  const double dt = config_.dt;
+  const double limit = config_.torque_limit;
+  double u_prev = u0;
+  for (int i = 0; i < n_switches_; ++i) {
+    const Switch& s = switches_[i];
+    if (s.at <= 0 || s.at >= dt) continue;  // at the start: in u0; at or past the end: next period's
+    const double u = std::clamp(s.u, -limit, limit);
+    if (u != u_prev) {
+      model::DiscretizeZoh(model_, v_zoh, dt - s.at, &part_);
+      x_ += part_.Bd * (u - u_prev);
+    }
+    u_prev = u;
+  }
 }
 
 void BicycleSimulator::advance() {
@@ -71,8 +95,21 @@ void BicycleSimulator::advance() {
     model::DiscretizeZoh(model_, v_zoh, dt, &zoh_);
     zoh_speed_ = v_zoh;
   }
-  const double u = std::clamp(last_valid_, -config_.torque_limit, config_.torque_limit);
-  if (std::abs(last_valid_) > config_.torque_limit) ++saturated_periods_;
+  // The torques over the period: u_start_ (or a command at its start), then each change.
+  const double limit = config_.torque_limit;
+  const double raw0 = n_switches_ > 0 && switches_[0].at <= 0 ? switches_[0].u : u_start_;
+  double raw_end = raw0, first_at = 0.0;
+  bool saturated = std::abs(raw0) > limit;
+  for (int i = 0; i < n_switches_; ++i) {
+    const Switch& s = switches_[i];
+    if (s.at <= 0 || s.at >= dt) continue;
+    if (first_at == 0.0) first_at = s.at;
+    raw_end = s.u;
+    saturated = saturated || std::abs(s.u) > limit;
+  }
+  const double u0 = std::clamp(raw0, -limit, limit);
+  const double u = std::clamp(raw_end, -limit, limit);
+  if (saturated) ++saturated_periods_;
   const double t_phi = roll_.MeanOver(t0, t1);
 
   last_.period = k_;
@@ -81,11 +118,16 @@ void BicycleSimulator::advance() {
   last_.v = v0;
   last_.u_cmd = u_cmd_;
   last_.u_applied = u;
+  last_.u_before = u0;
+  last_.command_at = first_at;
   last_.t_phi = t_phi;
   last_.status = status_;
-  last_.saturated = std::abs(last_valid_) > config_.torque_limit;
+  last_.saturated = saturated;
 
-  x_ = zoh_.Ad * x_ + zoh_.Bd * u + zoh_.Ed * t_phi;
+  x_ = zoh_.Ad * x_ + zoh_.Bd * u0 + zoh_.Ed * t_phi;
+  if (first_at > 0) AddSwitches(v_zoh, u0);
+  n_switches_ = 0;
+  u_start_ = last_valid_;  // the newest valid torque holds from the next period's start
   last_.phi_end = x_(0);
   const double v1 = speed_.At(t1);
   distance_ += 0.5 * (v0 + v1) * dt;

@@ -8,8 +8,8 @@
 namespace riderless::plant {
 
 PlantLoop::PlantLoop(Plant& plant, CommandSource& source, RunSummary& summary,
-                     Recorder* recorder, double duration)
-    : plant_(plant), source_(source), summary_(summary), recorder_(recorder) {
+                     Recorder* recorder, double duration, Latency latency)
+    : plant_(plant), source_(source), summary_(summary), recorder_(recorder), latency_(latency) {
   if (!(std::isfinite(duration) && duration > 0)) {
     throw std::invalid_argument("PlantLoop: duration " + std::to_string(duration) +
                                 " s; expected a positive number of seconds");
@@ -32,7 +32,12 @@ PlantLoop::TickResult PlantLoop::Tick() {
     if (c.status == CommandSample::Status::kLate) summary_.AddLate();
     summary_.AddLatency(c.latency_us);
     u_cmd = c.torque;
-    if (plant_.write(c.torque) == CommandStatus::kRejected) {
+    // A fresh command acts from its arrival (one arriving after the period's end, from the next
+    // period's start); a late one, taken this period for an earlier state, over the whole
+    // period, as the newest torque there is.
+    const bool felt = latency_ == Latency::kFelt && c.status == CommandSample::Status::kFresh &&
+                      c.latency_us > 0;  // NaN: not known, not felt
+    if (plant_.write_at(c.torque, felt ? c.latency_us * 1e-6 : 0.0) == CommandStatus::kRejected) {
       summary_.AddRejected();
       result.rejected_burst_started = !in_rejected_burst_;
       in_rejected_burst_ = true;

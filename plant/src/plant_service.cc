@@ -228,7 +228,10 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
     spdlog::info("/metrics on http://{}", o.http);
   }
   RunSummary summary(sim.period());
-  PlantLoop loop(sim, source, summary, recorder.get(), o.duration_s);
+  // Real time: the bicycle feels each command's measured latency. Lockstep: simulated time
+  // waits for the command, so its wall-clock latency is no time the bicycle lives through.
+  PlantLoop loop(sim, source, summary, recorder.get(), o.duration_s,
+                 o.lockstep ? PlantLoop::Latency::kIgnored : PlantLoop::Latency::kFelt);
 
   SideReporter reporter(source, sim.config().plausible_torque);
 

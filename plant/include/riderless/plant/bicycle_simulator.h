@@ -3,8 +3,11 @@
 /// @file
 /// The simulated bicycle behind the Plant interface: the LPV model integrated exactly over
 /// each period (zero-order hold on the steering torque and the period-mean roll torque),
-/// at the speed the profile gives at the period's midpoint.
+/// at the speed the profile gives at the period's midpoint. A command that arrives part-way
+/// through the period (write_at) splits the hold exactly: the previous torque until its
+/// arrival, the new one after.
 
+#include <array>
 #include <cstdint>
 #include <numbers>
 #include <optional>
@@ -47,7 +50,8 @@ class BicycleSimulator final : public Plant {
 
   // Plant. All real-time safe: no allocation, no locks, no I/O.
   PlantState read() override { return measured_; }
-  CommandStatus write(double steer_torque) override;
+  CommandStatus write(double steer_torque) override { return write_at(steer_torque, 0.0); }
+  CommandStatus write_at(double steer_torque, double delay_s) override;
   void advance() override;
   double period() const override { return config_.dt; }
   std::string_view name() const override { return name_; }
@@ -83,6 +87,17 @@ class BicycleSimulator final : public Plant {
 
  private:
   void UpdateMeasurement();
+  /// The forced response of this period's torque changes after its start, added to x_.
+  void AddSwitches(double v_zoh, double u0);
+
+  /// A torque that arrived `at` s into the current period (as written: clamped in advance()).
+  struct Switch {
+    double at;
+    double u;
+  };
+  /// More changes in one period than this: the newest replaces the last (far beyond any
+  /// command stream; a flood of frames on the emulated board at most).
+  static constexpr int kMaxSwitches = 16;
 
   model::LpvModel model_;
   SpeedProfile speed_;
@@ -99,11 +114,15 @@ class BicycleSimulator final : public Plant {
 
   double u_cmd_ = 0.0;
   double last_valid_ = 0.0;
+  double u_start_ = 0.0;  // the valid torque held at the current period's start
+  std::array<Switch, kMaxSwitches> switches_{};  // this period's, by increasing `at`
+  int n_switches_ = 0;
   CommandStatus status_ = CommandStatus::kApplied;
   bool in_rejected_burst_ = false;
   std::uint64_t rejected_ = 0, rejected_bursts_ = 0, saturated_periods_ = 0;
 
   model::DiscreteModel zoh_;
+  model::DiscreteModel part_;  // scratch: the hold over the rest of the period after a change
   double zoh_speed_ = -1.0;  // speed zoh_ was computed for; < 0: none yet
   PlantState measured_;
   PeriodRecord last_;

@@ -49,7 +49,11 @@ struct PeriodRecord {
   double x[4] = {0, 0, 0, 0};  ///< state [φ, δ, φ̇, δ̇] at t (true state for the simulator)
   double v = 0.0;          ///< speed at t, m/s
   double u_cmd = 0.0;      ///< last torque passed to write() for this period (may be NaN)
-  double u_applied = 0.0;  ///< torque actually held over the period, N·m
+  /// Torque acting at the period's end, N·m: held over the whole period unless a command
+  /// arrived part-way (then `u_before` held until `command_at`).
+  double u_applied = 0.0;
+  double u_before = 0.0;   ///< torque before the period's first command arrived, N·m
+  double command_at = 0.0;  ///< when in the period (s from t) the torque changed; 0: at t
   double t_phi = 0.0;      ///< mean roll-torque disturbance over the period, N·m
   bool saturated = false;  ///< the valid command exceeded the actuator limit
   double phi_end = 0.0;    ///< roll at the end of the period, rad (true value for the simulator)
@@ -69,6 +73,19 @@ class Plant {
   /// called more than once before advance(); the last call wins. If it is not called at all,
   /// the previous period's torque holds. **Real-time path.**
   virtual CommandStatus write(double steer_torque) = 0;
+
+  /// The same torque, arriving `delay_s` after the start of the current period: the torque
+  /// that held before (the previous period's last) acts until then, this one after. A later
+  /// call supersedes what an earlier one set from its own arrival on (so write(u) is
+  /// write_at(u, 0): the last call wins); calls with increasing delays make a piecewise
+  /// constant torque. A delay ≥ period() acts from the next period's start; a negative or NaN
+  /// one is 0. The default ignores the delay: right for a plant where the torque reaches the
+  /// actuator when it is written (the hardware gateway: the board applies the frame as it
+  /// arrives). **Real-time path.**
+  virtual CommandStatus write_at(double steer_torque, double delay_s) {
+    (void)delay_s;
+    return write(steer_torque);
+  }
 
   /// Ends the current period: the simulator integrates over it, the hardware gateway waits for
   /// the bicycle's next frame. Does nothing once the plant reports fallen. **Real-time path.**

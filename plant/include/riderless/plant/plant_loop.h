@@ -24,9 +24,16 @@ class PlantLoop {
     CommandSample command;                ///< as received
   };
 
+  /// Whether the plant feels a fresh command's latency: it acts from its arrival, latency_us
+  /// after the period's start (Plant::write_at), the previous torque holding until then. Real
+  /// time and offline: felt (in-process sources report 0, so nothing changes for them).
+  /// Lockstep: ignored, since its latency is wall-clock time while simulated time waits for
+  /// the command (a link model would supply a simulated one).
+  enum class Latency { kFelt, kIgnored };
+
   /// `recorder` may be null. `duration` (s) ends the run after round(duration/period) periods.
   PlantLoop(Plant& plant, CommandSource& source, RunSummary& summary, Recorder* recorder,
-            double duration);
+            double duration, Latency latency = Latency::kFelt);
 
   /// Runs one period unless the run is over.
   TickResult Tick();
@@ -46,6 +53,7 @@ class PlantLoop {
   RunSummary& summary_;
   Recorder* recorder_;
   std::uint64_t max_periods_;
+  Latency latency_;
   std::uint64_t periods_ = 0;
   bool in_rejected_burst_ = false;
 };

@@ -66,6 +66,7 @@ riderless_executable(riderless-board-emulator
 riderless_test(riderless_plant_sim_test
   SOURCES
     src/bicycle_simulator_test.cc
+    src/command_delay_test.cc
     src/model_inspection_test.cc
     src/recorder_test.cc
     src/roll_disturbance_test.cc

@@ -34,6 +34,10 @@ class ScriptedPlant final : public Plant {
     ++reads;
     return state;
   }
+  CommandStatus write_at(double u, double delay_s) override {
+    delays.push_back(delay_s);
+    return write(u);
+  }
   CommandStatus write(double u) override {
     writes.push_back(u);
     if (!std::isfinite(u) || std::abs(u) > kPlausible) return status_ = CommandStatus::kRejected;
@@ -69,6 +73,7 @@ class ScriptedPlant final : public Plant {
   std::uint64_t fall_at = std::numeric_limits<std::uint64_t>::max();
   int reads = 0;
   std::vector<double> writes;
+  std::vector<double> delays;  // of each write_at(), s
   std::vector<std::size_t> writes_before_advance;  // writes seen when each advance() came
 
  private:
@@ -179,6 +184,29 @@ TEST_F(PlantLoopTest, ASaturatedCommandIsAppliedAtTheLimitAndCounted) {
   EXPECT_EQ(summary.rejected(), 0u);
   EXPECT_DOUBLE_EQ(summary.saturated_s(), kDt);
   EXPECT_EQ(summary.ToJson()["u_cmd_max_abs_Nm"], 3.0) << "as commanded";
+}
+
+TEST_F(PlantLoopTest, AFreshCommandsLatencyReachesThePlantAsItsArrival) {
+  // Fresh: from latency_us after the period's start (4.2 ms, and 12 ms: after the period's
+  // end, which the plant takes from the next start). Late: over the whole period, as the
+  // newest torque there is. Missing: nothing written. Unknown (NaN) or zero latency: none.
+  source.script = {Fresh(0.1, 4200.0), Fresh(0.2, 12'000.0), Late(0.3), Missing(),
+                   Fresh(0.4, kNaN), Fresh(0.5, 0.0)};
+  for (int i = 0; i < 6; ++i) Tick();
+  EXPECT_EQ(plant.delays, (std::vector<double>{4200.0 * 1e-6, 12'000.0 * 1e-6, 0.0, 0.0, 0.0}));
+  EXPECT_EQ(plant.writes, (std::vector<double>{0.1, 0.2, 0.3, 0.4, 0.5}));
+}
+
+TEST(PlantLoop, LockstepIgnoresTheLatency) {
+  ScriptedPlant plant;
+  ScriptedSource source;
+  source.script = {Fresh(0.1, 4200.0), Fresh(0.2, 800.0)};
+  RunSummary summary(kDt);
+  PlantLoop loop(plant, source, summary, nullptr, 1.0, PlantLoop::Latency::kIgnored);
+  loop.Tick();
+  loop.Tick();
+  EXPECT_EQ(plant.delays, (std::vector<double>{0.0, 0.0}));
+  EXPECT_EQ(summary.latency().count(), 2u) << "measured and recorded all the same";
 }
 
 TEST(PlantLoop, TheRunEndsAtItsDurationRoundedToPeriods) {

@@ -97,7 +97,7 @@ riderless_benchmark(riderless_plant_simulator_benchmark
 # Issue 29's "Done when" in-process: the sensor chain and estimator closed through the shipped
 # schedule by the controller's own class, an hour of simulated time per case.
 riderless_test(sensor_closed_loop_test
-  SOURCES src/sensor_closed_loop_test.cc src/sensor_run.cc
+  SOURCES src/sensor_closed_loop_test.cc src/latency_schedule_test.cc src/sensor_run.cc
   DEPS riderless_plant_sim riderless_controller riderless_gains
   LABELS plant TIMEOUT 300)
 if(TARGET sensor_closed_loop_test)

@@ -20,15 +20,19 @@ namespace {
 class ScheduledSource final : public CommandSource {
  public:
   ScheduledSource(const gains::GainSchedule& s, const BicycleSimulator& sim, double settle_s,
-                  SensorRunResult& r)
-      : sim_(sim), settle_s_(settle_s), r_(r), controller_(0) {
+                  double latency_us, SensorRunResult& r)
+      : sim_(sim), settle_s_(settle_s), latency_us_(latency_us), r_(r), controller_(0) {
     controller_.Publish(std::make_unique<controller::ActiveSchedule>(s, s.design.actuator_limit));
   }
 
   CommandSample Command(const PlantState& s) override {
     controller::ControlOutput out;
     if (!controller_.Update({s.phi, s.delta, s.phi_dot, s.delta_dot, s.v}, out)) {
-      return {CommandSample::Status::kFresh, 0.0, 0.0};
+      return {CommandSample::Status::kFresh, 0.0, latency_us_};
+    }
+    if (std::abs(sim_.x()(0)) > std::abs(r_.phi_peak)) {
+      r_.phi_peak = sim_.x()(0);
+      r_.t_peak = s.t;
     }
     if (s.t >= settle_s_) {
       const model::Vector4& x = sim_.x();
@@ -46,12 +50,13 @@ class ScheduledSource final : public CommandSource {
       r_.u_rms = std::sqrt(sum_u2_ / n);
       r_.delta_rms = std::sqrt(sum_d2_ / n);
     }
-    return {CommandSample::Status::kFresh, out.torque, 0.0};
+    return {CommandSample::Status::kFresh, out.torque, latency_us_};
   }
 
  private:
   const BicycleSimulator& sim_;
   double settle_s_;
+  double latency_us_;
   SensorRunResult& r_;
   controller::GainScheduledController controller_;
   std::uint64_t n_ = 0;
@@ -78,7 +83,7 @@ SensorRunResult RunWithSensors(const SensorRunSpec& spec) {
   config.sensors = spec.sensors;
   BicycleSimulator sim = MakeSimulator(scenario, schedule.model, config);
   SensorRunResult r;
-  ScheduledSource source(schedule, sim, spec.settle_s, r);
+  ScheduledSource source(schedule, sim, spec.settle_s, spec.latency_us, r);
   RunSummary summary(sim.period());
   PlantLoop loop(sim, source, summary, nullptr, spec.duration_s);
   r.periods = loop.RunToEnd();

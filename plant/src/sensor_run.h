@@ -22,6 +22,7 @@ struct SensorRunSpec {
   double settle_s = 60.0;         ///< the figures "after settling" start here
   SensorConfig sensors = On();    ///< the sensors (enabled) and the host's estimator
   std::string schedule;           ///< gain schedule file; empty: the shipped one
+  double latency_us = 0;          ///< every command taken this long after its state (felt)
   static SensorConfig On() {
     SensorConfig c;
     c.enabled = true;
@@ -42,6 +43,7 @@ struct SensorRunResult {
   double u_rms = 0;                 ///< N·m, after settle_s
   double delta_rms = 0;             ///< rad, true, after settle_s
   double saturated_s = 0;
+  double phi_peak = 0, t_peak = 0;  ///< rad (signed) and s: the largest true |φ| of the run
 };
 
 /// The shipped schedule (gains/schedules/paper-prototype.json), and the one designed robust

@@ -55,8 +55,7 @@ struct BoardEmulator::Impl {
 
   // The motor and its watchdog.
   std::int16_t current_ma = 0;
-  double torque_integral = 0;  // ∫ torque dt over the current period, N·m·s
-  std::int64_t torque_since_ns = 0;
+  std::int64_t period_start_ns = 0;  // of the period the bicycle is in (the last sample)
   std::int64_t last_valid_ns = 0;  // 0: no valid host frame yet
   bool tripped = false;
   std::uint16_t last_command_seq = 0, command_delay_us = 0;
@@ -94,11 +93,25 @@ struct BoardEmulator::Impl {
            t < opt.unplug_at_s + opt.unplug_ms * 1e-3;
   }
 
+  // The motor's current changes now: the bicycle feels the new torque from this instant of
+  // its period on, the previous one until then (the simulator splits its hold exactly there).
   void SetCurrent(std::int16_t ma, std::int64_t now) {
-    torque_integral += cal.CurrentToTorque(current_ma) *
-                       static_cast<double>(now - torque_since_ns) * 1e-9;
-    torque_since_ns = now;
     current_ma = ma;
+    if (phase == Phase::kRunning) {
+      sim.write_at(cal.CurrentToTorque(ma), static_cast<double>(now - period_start_ns) * 1e-9);
+    }
+  }
+
+  // Host frames whose bytes were all in by `until`, applied at their arrival.
+  void ApplyArrived(std::int64_t until) {
+    for (std::size_t i = 0; i < rx.size();) {
+      if (rx[i].at <= until) {
+        Apply(rx[i].frame, rx[i].at);
+        rx.erase(rx.begin() + static_cast<long>(i));
+      } else {
+        ++i;
+      }
+    }
   }
 
   // A byte as the other end's UART sees it: a bit flipped now and then; at the wrong baud
@@ -180,13 +193,11 @@ struct BoardEmulator::Impl {
   nlohmann::json Summary(std::int64_t now) const;
 };
 
-// The period boundary: the bicycle moves over the period just ended (under the mean of the
-// torque it had, so a command arriving part-way acts for the part it was there), then the
-// next frame is sampled.
+// The period boundary: the bicycle moves over the period just ended (under each torque the
+// motor had from the instant it had it: the one held from the last period until a command
+// arrived, that command's after), then the next frame is sampled.
 void BoardEmulator::Impl::Step(std::int64_t now) {
-  SetCurrent(current_ma, now);
   if (phase == Phase::kRunning) {
-    sim.write(torque_integral / cal.period_s);
     sim.advance();
     phi_max_abs = std::max(phi_max_abs, std::abs(sim.x()(0)));
     if (sim.fallen() || sim.t() >= opt.duration_s - 1e-9) {
@@ -198,8 +209,9 @@ void BoardEmulator::Impl::Step(std::int64_t now) {
     phase = Phase::kRunning;
     release_ns = now;
     sensors.Release(static_cast<double>(now - boot_ns) * 1e-9, sim.v());
+    sim.write(cal.CurrentToTorque(current_ma));  // what the motor holds as the run starts
   }
-  torque_integral = 0;
+  period_start_ns = now;
   if (Stalled(now)) {
     if (!Stalled(now - period_ns)) ++stalls;
     return;  // the firmware is stuck: no sampling, no frame (the bicycle rolls on regardless)
@@ -295,7 +307,7 @@ nlohmann::json BoardEmulator::Run() {
   Impl b(sim_, noise_, o_, cal_);
   b.rx.reserve(16);
   b.link.Plug();
-  b.boot_ns = b.next_sample_ns = b.torque_since_ns = MonotonicNs();
+  b.boot_ns = b.next_sample_ns = b.period_start_ns = MonotonicNs();
   bool unplugged = false;
   for (;;) {
     const std::int64_t now = MonotonicNs();
@@ -315,15 +327,9 @@ nlohmann::json BoardEmulator::Run() {
         b.splitter.Reset();
       }
     }
-    // Host frames whose bytes are all in.
-    for (std::size_t i = 0; i < b.rx.size();) {
-      if (b.rx[i].at <= now) {
-        b.Apply(b.rx[i].frame, b.rx[i].at);
-        b.rx.erase(b.rx.begin() + static_cast<long>(i));
-      } else {
-        ++i;
-      }
-    }
+    // Host frames whose bytes are all in: those in before the period's end act in it, the
+    // rest after the boundary, in the next.
+    b.ApplyArrived(std::min(now, b.next_sample_ns - 1));
     b.Watchdog(now);
     if (now >= b.tx_at) b.Send(now);
     if (now >= b.next_sample_ns) {
@@ -331,6 +337,7 @@ nlohmann::json BoardEmulator::Run() {
       b.next_sample_ns += b.period_ns;
       if (b.next_sample_ns <= now) b.next_sample_ns = now + b.period_ns;  // stalled machine: no burst
     }
+    b.ApplyArrived(now);
     // Sleep until the next event, or bytes from the host (none read while stalled).
     std::int64_t until = std::min({b.next_sample_ns, b.tx_at,
                                    b.tripped || b.last_valid_ns == 0 ? kNever : b.last_valid_ns + 2 * b.period_ns});

@@ -48,10 +48,12 @@ struct ArbiterView {
 /// The period's command comes from riderless/command. Order within a period k starting at
 /// t_k: publish State k → take every command as it comes, each offered to the arbiter with
 /// the writer the middleware names, until the one in charge has answered k or the deadline
-/// → the arbiter's decision (whose command, if any) → the loop applies it over
-/// [t_k, t_k+1]. So a command that is in time acts over the whole period it answers, as in
-/// the paper's 10 ms digital loop whose computation takes a small fraction of the period;
-/// the latency itself is measured and recorded, not simulated.
+/// → the arbiter's decision (whose command, if any) → the loop applies it. In real time a
+/// fresh command acts from its taking, `latency_us` after t_k, the previous torque holding
+/// over [t_k, t_k + latency] (PlantLoop → Plant::write_at: the bicycle feels the latency);
+/// a late one over the whole period it is taken in. In lockstep the wall-clock latency is
+/// measured and recorded but not simulated (time waits for the command): each command acts
+/// over the whole period it answers.
 class BusCommandSource final : public CommandSource {
  public:
   BusCommandSource(bus::Participant& participant, const Plant& plant, std::uint32_t bicycle_id,

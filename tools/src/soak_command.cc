@@ -109,7 +109,7 @@ class Soak {
   std::vector<std::string> Common(const std::string& program, const std::string& mw, int port) const {
     std::vector<std::string> argv = {dir_ + "/" + program, "--domain", std::to_string(o_.domain),
                                      "--middleware", mw, "--http", ":" + std::to_string(port)};
-    if (o_.rt) argv.push_back("--rt");
+    if (o_.rt && program != "riderless-monitor") argv.push_back("--rt");  // the monitor has none
     return argv;
   }
   double Now() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
@@ -247,7 +247,13 @@ int Soak::Run() {
                              "--json"});
   plant_ = &StartService("plant", plant, base);
   double next_kill = o_.kill_every_s, next_swap = o_.swap_every_s;
+  bool monitor_lost = false;
   for (int k = 1; plant_->process->Running() && !process::ShutdownRequested(); ++k) {
+    if (!monitor_->process->Running()) {
+      std::cerr << "riderless soak: the monitor exited\n" << monitor_->process->Describe();
+      monitor_lost = true;
+      break;
+    }
     std::this_thread::sleep_until(start_ + std::chrono::seconds(k));  // the soak's pace
     const double t = Now();
     if (t >= next_swap) {
@@ -272,6 +278,7 @@ int Soak::Run() {
     return 1;
   }
   nlohmann::json verdict = Judge(nlohmann::json::parse(lines.back()), stalls);
+  if (monitor_lost) verdict["passed"] = false;
   Print(verdict);
   return verdict["passed"].get<bool>() ? 0 : 1;
 }
@@ -279,11 +286,13 @@ int Soak::Run() {
 nlohmann::json Soak::Memory(const Service& s) {
   // From the first sample a minute after the service started (its caches warm) to its last.
   const ProcSample* at_minute = nullptr;
+  const ProcSample* first = nullptr;
   const ProcSample* last = nullptr;
   long rss_max = 0;
   int threads_max = 0, fds_max = 0;
   for (const auto& [t, p] : s.samples) {
     if (p.rss_kb < 0) continue;
+    if (first == nullptr) first = &p;
     if (t - s.started_s >= 60 && at_minute == nullptr) at_minute = &p;
     if (at_minute != nullptr) rss_max = std::max(rss_max, p.rss_kb);
     threads_max = std::max(threads_max, p.threads);
@@ -293,7 +302,11 @@ nlohmann::json Soak::Memory(const Service& s) {
   nlohmann::json j = {{"service", s.name}, {"samples", s.samples.size()},
                       {"scrapes", s.scrapes}, {"scrape_failures", s.scrape_failures},
                       {"threads_max", threads_max}, {"fds_max", fds_max}};
-  if (last != nullptr) j.update({{"rss_kb_last", last->rss_kb}, {"threads_last", last->threads}, {"fds_last", last->fds}});
+  if (last != nullptr) {
+    j.update({{"rss_kb_first", first->rss_kb}, {"rss_kb_last", last->rss_kb},
+              {"threads_last", last->threads}, {"fds_last", last->fds},
+              {"lived_s", s.samples.back().first - s.started_s}});
+  }
   if (at_minute != nullptr && last != nullptr) {
     j.update({{"rss_kb_at_1min", at_minute->rss_kb}, {"rss_kb_max_after_1min", rss_max},
               {"rss_growth_kb_after_1min", last->rss_kb - at_minute->rss_kb},

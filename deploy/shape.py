@@ -22,7 +22,8 @@ TOP_LEVEL = {"CMakeLists.txt", "idl", "services", "plant", "controller", "monito
 # Vendor headers: the bus's backends; the bench's raw-API floors and the stock-tool test, whose
 # point is the vendor without the bus.
 VENDOR_INCLUDE = re.compile(r'^\s*#\s*include\s*[<"](fastdds/|fastrtps/|dds/dds\.h|dds/ddsc/)')
-VENDOR_ALLOWED = ("services/bus/src/", "bench/raw/", "tests/stock_cyclone_subscriber.c")
+VENDOR_ALLOWED = ("services/bus/src/", "bench/raw/", "tests/stock_cyclone_subscriber.c",
+                  "tests/stock_cyclone_intruder.c")
 NOT_A_FUNCTION = re.compile(r"^\s*(if|for|while|switch|catch|do|else|namespace|class|struct|enum|union|extern|return|case)\b")
 SIGNATURE_END = re.compile(r"\)\s*(const)?\s*(noexcept)?\s*(override)?\s*(final)?\s*(->\s*[\w:<>, ]+)?\s*(try)?\s*\{\s*$")
 

@@ -165,7 +165,7 @@ endif()
 if(RIDERLESS_BUILD_TESTS)
   # group:domain (test_domains.h, kDomainReadme: 148–154, install takes two; security 115, hardware 133, failover 102; live 168, kDomainReadmeLive)
   set(_readme_groups coverage:0 pictures:148 report:149 synth:0 swap:150 install:151 quickstart:153 bench:154
-    security:115 hardware:133 failover:102 live:168)
+    security:115 hardware:133 failover:102 soak:219 live:168)
   foreach(entry IN LISTS _readme_groups)
     string(REPLACE ":" ";" entry "${entry}")
     list(GET entry 0 group)
@@ -173,7 +173,7 @@ if(RIDERLESS_BUILD_TESTS)
     add_test(NAME readme_${group}
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
         ${domain} ${group})
-    if(group STREQUAL "quickstart" OR group STREQUAL "bench" OR group STREQUAL "security" OR group STREQUAL "hardware" OR group STREQUAL "failover")
+    if(group STREQUAL "quickstart" OR group STREQUAL "bench" OR group STREQUAL "security" OR group STREQUAL "hardware" OR group STREQUAL "failover" OR group STREQUAL "soak")
       set_tests_properties(readme_${group} PROPERTIES LABELS realtime RUN_SERIAL TRUE TIMEOUT 300)
     else()
       set_tests_properties(readme_${group} PROPERTIES LABELS readme TIMEOUT 300)
@@ -235,7 +235,8 @@ riderless_test(ownership_test
   DEPS riderless_test_support riderless_bus nlohmann_json::nlohmann_json
   LABELS realtime TIMEOUT 300 SERIAL)
 if(TARGET ownership_test)
-  add_dependencies(ownership_test riderless-plant riderless-controller ownership_probe)
+  add_dependencies(ownership_test riderless-plant riderless-controller ownership_probe
+    stock_cyclone_intruder)
 endif()
 
 # The live view: /metrics through promtool, the live page in headless Chromium (issue 15).
@@ -261,6 +262,10 @@ endif()
 add_executable(stock_cyclone_subscriber stock_cyclone_subscriber.c)
 target_link_libraries(stock_cyclone_subscriber PRIVATE riderless_idl_cyclonedds CycloneDDS::ddsc)
 set_target_properties(stock_cyclone_subscriber PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+# Issue 24's outsider: Cyclone's C API, a command writer of either ownership (ownership_test).
+add_executable(stock_cyclone_intruder stock_cyclone_intruder.c)
+target_link_libraries(stock_cyclone_intruder PRIVATE riderless_idl_cyclonedds CycloneDDS::ddsc)
+set_target_properties(stock_cyclone_intruder PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 riderless_test(stock_tools_test
   SOURCES stock_tools_test.cc
   DEPS riderless_test_support nlohmann_json::nlohmann_json

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <filesystem>
 #include <random>
@@ -181,13 +182,23 @@ HostileRun RunBesideAnImpostor(const Pairing& pairing, const std::string& domain
   out.controller_source_id = SourceIdOf(controller);
   // Not synchronisation: the scenario, the intruder comes a second into the run (balanced).
   std::this_thread::sleep_for(1s);
-  std::vector<std::string> argv = {TestBinDir() + "/ownership_probe", "intrude", "--domain",
-                                   domain, "--middleware", Other(pairing.plant)};
+  // The probe (the bus's QoS, the other vendor than the plant's), or a whole command line.
+  std::vector<std::string> argv;
+  if (hostile.empty() || hostile[0].front() != '/') {
+    argv = {TestBinDir() + "/ownership_probe", "intrude", "--domain", domain, "--middleware",
+            Other(pairing.plant)};
+  }
   for (std::string a : hostile) {
     if (a == "{controller}") a = std::to_string(out.controller_source_id);
+    if (a == "{domain}") a = domain;
     argv.push_back(a);
   }
-  Process intruder(argv);
+  // A stock Cyclone DDS program finds the others through the shipped configuration (loopback).
+  std::map<std::string, std::string> env;
+  if (argv[0].ends_with("stock_cyclone_intruder")) {
+    env["CYCLONEDDS_URI"] = "file://" + SourceDir() + "/deploy/dds/cyclonedds.xml";
+  }
+  Process intruder(argv, env);
   const int rc = plant.Wait(30s);
   intruder.Stop(SIGINT, 5s);
   controller.Stop(SIGINT, 5s);
@@ -257,6 +268,30 @@ TEST_P(Ownership, AFloodUnderTheControllersSourceIdChangesNothing) {
   }
 }
 
+// Issue 24's outsider exactly: Cyclone's C API on the project's IDL, a command writer with the
+// QoS the topic had (EXCLUSIVE at strength 1000, the 15 ms deadline and lease), answering
+// every State with +1.5 N·m. It does not even match the plant's SHARED reader; with the
+// topic's QoS of now (shared, 15 ms deadline) it matches, and is held back like the probe.
+TEST_P(Ownership, AStockCycloneOutsiderOfEitherOwnershipChangesNothing) {
+  const std::string domain = std::to_string(kDomainOwnershipStock + GetParam());
+  const std::string intruder = TestBinDir() + "/stock_cyclone_intruder";
+  const HostileRun exclusive = RunBesideAnImpostor(pairing(), domain, {intruder, "{domain}", "20", "exclusive"});
+  ASSERT_TRUE(exclusive.plant.is_object()) << exclusive.describe;
+  EXPECT_EQ(exclusive.intruder["matched_readers"], 0) << exclusive.intruder.dump();
+  EXPECT_GT(exclusive.intruder["answered"].get<int>(), 100) << exclusive.intruder.dump();
+  EXPECT_FALSE(exclusive.plant["fallen"].get<bool>()) << exclusive.plant.dump(2);
+  EXPECT_LT(exclusive.plant["missing_commands"].get<int>(), 30) << exclusive.plant.dump(2);
+  EXPECT_EQ(exclusive.plant["commander_changes"], 0) << exclusive.plant.dump(2);
+  EXPECT_EQ(exclusive.plant["foreign_commands"], 0) << exclusive.plant.dump(2);
+  int at_limit = 0;
+  for (const auto& r : exclusive.rows) at_limit += std::abs(r.u_applied - 1.5) < 1e-9;
+  EXPECT_LT(at_limit, 5) << "periods at the outsider's torque";
+  const HostileRun shared = RunBesideAnImpostor(pairing(), domain, {intruder, "{domain}", "20", "shared"});
+  ASSERT_TRUE(shared.intruder.is_object()) << shared.describe;
+  EXPECT_GE(shared.intruder["matched_readers"].get<int>(), 1) << shared.intruder.dump();
+  ExpectNothingChanged(shared, 100);
+}
+
 // Kills (SIGKILL) or freezes (SIGSTOP, 200 ms) the primary at a random moment of the paper's
 // controlled run with a standby beside it.
 struct FailoverRun {
@@ -322,12 +357,14 @@ FailoverRun RunWithFault(const Pairing& pairing, const std::string& domain, bool
   return out;
 }
 
-// The takeovers of a run at or after `from_ns` (a machine under load may have the two swap
-// before, when one of them misses a period).
+// The takeovers of a run from the period of `from_ns` on (a machine under load may have the two
+// swap before, when one of them misses a period).
 std::vector<nlohmann::json> TakeoversAfter(const nlohmann::json& plant, std::int64_t from_ns) {
   std::vector<nlohmann::json> out;
   for (const auto& t : plant["takeovers"]) {
-    if (t["period_start_ns"].get<std::int64_t>() >= from_ns) out.push_back(t);
+    // The period `from_ns` falls in included: a kill before the commander answered that
+    // period's state hands it to the standby in that very period (seen: 1 kill in ~80).
+    if (t["period_start_ns"].get<std::int64_t>() + kPeriodNs > from_ns) out.push_back(t);
   }
   return out;
 }
@@ -564,7 +601,7 @@ TEST_P(Ownership, FailoverTimeOverTwentyKills) {
     if (k + 1 < kKills) {
       ASSERT_LT(at, kills[k + 1]) << "kill " << k << ": " << p.dump(2);
     }
-    periods.push_back(static_cast<int>((at - kills[k] + kPeriodNs - 1) / kPeriodNs));
+    periods.push_back(std::max(0, static_cast<int>((at - kills[k] + kPeriodNs - 1) / kPeriodNs)));
     const Misses m = MissesWithin(rec, stalls, kills[k], at);
     missed.push_back(m.missed);
     excused += m.excused;

@@ -124,6 +124,10 @@ riderless-controller
 riderless-controller --standby
 EOF
     ;;
+    soak) cat <<'EOF'
+riderless soak --duration 65 --kill-every 20 --swap-every 5
+EOF
+    ;;
     live) cat <<'EOF'
 riderless-monitor --http 127.0.0.1:9473
 riderless-controller --http 127.0.0.1:9472
@@ -142,7 +146,7 @@ EOF
     ;;
   esac
 }
-groups="quickstart pictures report synth swap bench security hardware failover live install"
+groups="quickstart pictures report synth swap bench security hardware failover soak live install"
 
 case $group in
   coverage)
@@ -268,6 +272,13 @@ PY
       esac
     done < <(commands hardware)
     expect_in "$tmp/out" '"board":{'
+    ;;
+  soak)
+    # docs/failover.md's soak, a minute long: three kills of the controller in charge, each
+    # restarted plain, a swap every 5 s; it passes (exit 0) and says so.
+    while IFS= read -r cmd; do run 0 "$cmd"; done < <(commands soak)
+    expect_in "$tmp/out" "kills      3"
+    expect_in "$tmp/out" "verdict    passed"
     ;;
   failover)
     # docs/failover.md's two terminals, a primary and a hot standby, and a plant in front of them;

@@ -97,6 +97,8 @@ enum TestDomain : int {
   kDomainOwnershipFlood = 220,       // +pairing
   kDomainOwnershipStandbyFirst = 224,  // +pairing
   kDomainOwnershipPlantFirst = 228,  // +pairing
+  kDomainReadmeSoak = 219,
+  kDomainOwnershipStock = 214,       // +pairing (214–217: ids issue 29's range left free)  // tests/readme_test.sh soak group (an id issue 29's range left free)
 };
 
 }  // namespace riderless::testing

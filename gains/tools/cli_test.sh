@@ -57,6 +57,10 @@ expect 0 "show --plot the shipped schedule" -- "$bin/riderless-gains" show \
 grep -q "delay margin and lost commands over v" "$tmp/schedule.svg" ||
   { echo "FAIL: show --plot does not draw the delay margin"; fail=1; }
 expect 0 "check the shipped paper-sized schedule" -- "$bin/riderless-gains" check "$schedules/paper-gain-size.json"
+# Every shipped schedule passes, proof included (the robust one of issue 29 was first made
+# without issue 30's segment conditions: 99 of its 100 segments unproved, a file the controller
+# refuses).
+expect 0 "check the shipped speed-error-robust schedule" -- "$bin/riderless-gains" check "$schedules/paper-prototype-robust.json"
 # Issue 30: the proof between the grid points, in --json; a design with its LMIs at the grid
 # points only is written (exit 3: certified on part of the range) and refused by the check,
 # the unproved segments named.

@@ -102,8 +102,9 @@ riderless_benchmark(riderless_gains_synth_benchmark
 # Issue 29: per speed, what the closed loop tolerates (speed error, gain and disk margins,
 # the roll recoverable under the actuator limit: an invariant-ellipsoid SDP and a simulation).
 riderless_library(riderless_gains_robustness
-  SOURCES src/robustness.cc
-  DEPS riderless_gains riderless_gains_synth riderless_model Eigen3::Eigen nlohmann_json::nlohmann_json)
+  SOURCES src/robustness.cc src/robustness_plot.cc
+  DEPS riderless_gains riderless_gains_synth riderless_model riderless_process Eigen3::Eigen
+    nlohmann_json::nlohmann_json)
 target_link_libraries(riderless-gains PRIVATE riderless_gains_robustness)
 riderless_test(robustness_test
   SOURCES src/robustness_test.cc

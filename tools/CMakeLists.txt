@@ -13,7 +13,7 @@ file(GLOB riderless_subcommand_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_
 riderless_executable(riderless
   SOURCES src/riderless_main.cc src/subcommands.cc ${riderless_subcommand_sources}
     src/message_json.cc
-  DEPS riderless_tools riderless_gains_plot riderless_model riderless_bus riderless_process riderless_security
+  DEPS riderless_tools riderless_gains_plot riderless_gains_robustness riderless_model riderless_bus riderless_process riderless_security
     nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::CPP_HTTPLIB)
 
 riderless_test(riderless_tools_test SOURCES src/verdict_test.cc src/slap_account_test.cc

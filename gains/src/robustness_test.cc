@@ -1,5 +1,6 @@
 #include "riderless/gains/robustness.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "riderless/gains/gain_schedule_evaluator.h"
+#include "riderless/gains/robustness_plot.h"
 #include "riderless/model/discretize.h"
 
 namespace riderless::gains {
@@ -126,6 +128,23 @@ TEST(RobustnessTest, TheRobustScheduleToleratesTenPercent) {
   const GainSchedule shipped = Shipped();
   EXPECT_DOUBLE_EQ(shipped.design.speed_error, 0.0);  // a file from before the key: none
   EXPECT_LT(RobustnessAt(shipped, shipped.model, 3.0, {}).speed_scale.hi, 1.1);
+}
+
+// The report's figure: a block per schedule, a row per speed, the three panels.
+TEST(RobustnessTest, ThePlotDrawsEverySpeedOfEverySchedule) {
+  const GainSchedule s = Shipped();
+  RobustnessOptions o;
+  o.thetas = {1.0};
+  const RobustnessReport r = ComputeRobustness(s, s.model, o);
+  const std::string g = RobustnessPlotScript({{"least gain", r}, {"again", r}}, "x.svg");
+  EXPECT_NE(g.find("name0 = 'least gain'"), std::string::npos);
+  EXPECT_NE(g.find("$s1 << EOD"), std::string::npos);
+  EXPECT_NE(g.find("layout 1,3"), std::string::npos);
+  const std::size_t begin = g.find("$s0 << EOD\n") + 11;
+  const std::string block = g.substr(begin, g.find("EOD\n", begin) - begin);
+  const auto rows = static_cast<std::size_t>(std::count(block.begin(), block.end(), '\n'));
+  EXPECT_EQ(rows, r.speeds.size());
+  EXPECT_THROW(RobustnessPlotScript({{"x", r}}, "x.pdf"), std::invalid_argument);
 }
 
 }  // namespace

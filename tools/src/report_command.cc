@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -26,6 +27,7 @@
 #include "riderless/bus/options.h"
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/gains/schedule_check.h"
+#include "riderless/gains/robustness_plot.h"
 #include "riderless/gains/schedule_plot.h"
 #include "riderless/model/model_loader.h"
 #include "riderless/plant/model_inspection.h"
@@ -231,6 +233,36 @@ void DesignFigures(const fs::path& dir, PaperEvidence& e, ReportPage& page) {
                              "the paper's gain size"));
 }
 
+// What the closed loop tolerates over speed (issue 29), both schedules in one figure, after
+// the design figures.
+void RobustnessFigure(const fs::path& dir, const PaperEvidence& e, ReportPage& page) {
+  const gains::RobustnessReport least = gains::ComputeRobustness(e.schedule, e.schedule.model);
+  const gains::RobustnessReport paper =
+      gains::ComputeRobustness(e.paper_gain_schedule, e.paper_gain_schedule.model);
+  const std::string png = (dir / "robustness.png").string();
+  gains::PlotRobustness({{"least gain", least}, {"paper-sized", paper}}, png);
+  auto at = [](const gains::RobustnessReport& r, double v) {
+    for (const auto& s : r.speeds) {
+      if (std::abs(s.v - v) < 1e-9) return s;
+    }
+    return gains::SpeedRobustness{};
+  };
+  char ours[400];
+  std::snprintf(ours, sizeof ours,
+                "r_max at 1.6 m/s is %.3f (least gain) and %.3f (paper-sized), where a speed "
+                "read 10 %% high needs 1.1; at 0.5 m/s the loop recovers from %.2f° and %.2f° of "
+                "roll (simulated), less than the paper's −2.25° start",
+                at(least, 1.6).speed_scale.hi, at(paper, 1.6).speed_scale.hi,
+                at(least, 0.5).roll_simulated_deg, at(paper, 0.5).roll_simulated_deg);
+  const std::string sentence = ours;
+  page.figures.insert(page.figures.begin() + 3,
+                      FigurePair{"robustness", "What the loop tolerates over speed (not in the paper)",
+                                 "The paper certifies the region for the speed it is given; it "
+                                 "does not say how wrong a speed reading may be, nor how large a "
+                                 "start the 1.5 N·m actuator recovers from.",
+                                 png, sentence});
+}
+
 // index.html, report.json and the lines on stdout (or the JSON). Returns the exit status.
 int WritePage(const ReportOptions& o, const fs::path& dir, const ReportPage& page, const PaperEvidence& e,
               bool all_as_expected) {
@@ -345,6 +377,7 @@ int Report(const ReportOptions& o) {
   e.paper_gain_schedule = sch.paper;
   e.paper_gain_check = gains::CheckSchedule(e.paper_gain_schedule, e.paper_gain_schedule.model);
   DesignFigures(dir, e, page);
+  RobustnessFigure(dir, e, page);
   AccountForTheSlap(e);
   FittedSlapFigure(dir, e, page);
   page.claims = PaperClaims(e);

@@ -228,14 +228,23 @@ if(TARGET hardware_gateway_test)
   add_dependencies(hardware_gateway_test riderless riderless-board-emulator riderless-plant riderless-controller riderless-monitor)
 endif()
 
-# Command ownership: foreign commanders, a standby taking over from a killed or frozen
-# primary, every vendor pairing (issue 11).
+# Command arbitration: a standby taking over from a killed or frozen primary, controllers
+# started in any order, 20 kills, every vendor pairing (issues 11 and 24).
 riderless_test(ownership_test
   SOURCES ownership_test.cc
   DEPS riderless_test_support riderless_bus nlohmann_json::nlohmann_json
   LABELS realtime TIMEOUT 300 SERIAL)
 if(TARGET ownership_test)
-  add_dependencies(ownership_test riderless-plant riderless-controller ownership_probe
+  add_dependencies(ownership_test riderless-plant riderless-controller)
+endif()
+# Impostors beside a controller (issue 24): the probe at strength 1000 and at 10 kHz, a stock
+# Cyclone DDS outsider of either ownership.
+riderless_test(ownership_hostile_test
+  SOURCES ownership_hostile_test.cc
+  DEPS riderless_test_support riderless_bus nlohmann_json::nlohmann_json
+  LABELS realtime TIMEOUT 300 SERIAL)
+if(TARGET ownership_hostile_test)
+  add_dependencies(ownership_hostile_test riderless-plant riderless-controller ownership_probe
     stock_cyclone_intruder)
 endif()
 

@@ -284,7 +284,10 @@ int Soak::Run() {
 }
 
 nlohmann::json Soak::Memory(const Service& s) {
-  // From the first sample a minute after the service started (its caches warm) to its last.
+  // From the first sample a minute after the service started (its caches warm) to 5 s before
+  // its last (a service's teardown, its summary built, is no part of its steady state); the
+  // growth is the largest resident size in that span against the one at a minute.
+  const double end = s.samples.empty() ? 0 : s.samples.back().first - 5;
   const ProcSample* at_minute = nullptr;
   const ProcSample* first = nullptr;
   const ProcSample* last = nullptr;
@@ -293,11 +296,12 @@ nlohmann::json Soak::Memory(const Service& s) {
   for (const auto& [t, p] : s.samples) {
     if (p.rss_kb < 0) continue;
     if (first == nullptr) first = &p;
+    last = &p;
+    if (t > end) continue;
     if (t - s.started_s >= 60 && at_minute == nullptr) at_minute = &p;
     if (at_minute != nullptr) rss_max = std::max(rss_max, p.rss_kb);
     threads_max = std::max(threads_max, p.threads);
     fds_max = std::max(fds_max, p.fds);
-    last = &p;
   }
   nlohmann::json j = {{"service", s.name}, {"samples", s.samples.size()},
                       {"scrapes", s.scrapes}, {"scrape_failures", s.scrape_failures},
@@ -307,9 +311,9 @@ nlohmann::json Soak::Memory(const Service& s) {
               {"threads_last", last->threads}, {"fds_last", last->fds},
               {"lived_s", s.samples.back().first - s.started_s}});
   }
-  if (at_minute != nullptr && last != nullptr) {
+  if (at_minute != nullptr) {
     j.update({{"rss_kb_at_1min", at_minute->rss_kb}, {"rss_kb_max_after_1min", rss_max},
-              {"rss_growth_kb_after_1min", last->rss_kb - at_minute->rss_kb},
+              {"rss_growth_kb_after_1min", rss_max - at_minute->rss_kb},
               {"threads_at_1min", at_minute->threads}, {"fds_at_1min", at_minute->fds}});
   }
   return j;
@@ -384,11 +388,11 @@ void Soak::Print(const nlohmann::json& v) const {
               v["stalls"].get<std::size_t>());
   for (const auto& s : v["services"]) {
     if (!s.contains("rss_kb_at_1min")) continue;
-    std::printf("memory     %-13s %6.1f MB after 1 min, %+.2f MB since, threads %d, fds %d, "
+    std::printf("memory     %-13s %6.1f MB after 1 min, %+.2f MB at most since, threads %d, fds %d, "
                 "scrapes %d (%d failed)\n",
                 s["service"].get<std::string>().c_str(), s["rss_kb_at_1min"].get<double>() / 1024,
-                s["rss_growth_kb_after_1min"].get<double>() / 1024, s["threads_last"].get<int>(),
-                s["fds_last"].get<int>(), s["scrapes"].get<int>(), s["scrape_failures"].get<int>());
+                s["rss_growth_kb_after_1min"].get<double>() / 1024, s["threads_max"].get<int>(),
+                s["fds_max"].get<int>(), s["scrapes"].get<int>(), s["scrape_failures"].get<int>());
   }
   std::printf("verdict    %s\n", v["passed"].get<bool>() ? "passed" : "FAILED");
 }

@@ -155,8 +155,9 @@ void UnslappedRunClaims(const PaperEvidence& e, std::vector<Claim>& out) {
             F("%.2f° → %.1e° at 10 s (least gain), ", phi0, std::abs(phi10)) +
                 F("%.1e° (paper-sized)", std::abs(phi10p)),
             "our plant has no sensor noise, friction, backlash or actuator lag, so the roll goes to "
-            "zero; with the prototype's sensor chain (riderless-plant --sensors) the gyro bias "
-            "leaves a steady lean of about −1.3°; the tail's decay is compared in its own row", false};
+            "zero; the prototype's sensor chain (riderless-plant --sensors) and what it does to "
+            "the roll are measured in docs/sensors.md, not here; the tail's decay is compared in "
+            "its own row", false};
     c.agrees = std::abs(phi10) <= 0.15;
     out.push_back(c);
     const auto peak = PeakTorque(e.controlled);
@@ -194,8 +195,8 @@ void SlapClaims(const PaperEvidence& e, std::vector<Claim>& out) {
                   fb.below_075_t),
             "the paper gives the slap's torque, not its duration: that is the one unknown, and "
             "fitted openly to the peak it puts the peak at the paper's time (within 0.1 s); the "
-            "scenario keeps its 82 ms (chosen under the tests' fixed gain, plant/README.md). What "
-            "remains is the tail: " +
+            "scenario keeps its " + F("%.0f ms", a.pulse_s * 1e3) +
+                " (chosen under the tests' fixed gain, plant/README.md). What remains is the tail: " +
                 F("ours is back below 0.75° %.1f and %.1f s sooner (next rows)", 5.6 - fa.below_075_t,
                   5.6 - fb.below_075_t),
             false};

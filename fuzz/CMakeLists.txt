@@ -52,6 +52,17 @@ riderless_fuzz_target(speed_profile SOURCE speed_profile_fuzz.cc DEPS riderless_
 riderless_fuzz_target(record SOURCE record_fuzz.cc DEPS riderless_plant_sim)
 riderless_fuzz_target(monitor_config SOURCE monitor_config_fuzz.cc DEPS riderless_monitor
   SEEDS ${CMAKE_SOURCE_DIR}/monitor/monitor-config.example.json)
+# Commands from any writer on the domain, through the plant's arbitration (issue 24). The
+# arbiter's sources and the writer id's, not riderless_bus: a fuzz build compiles no vendor code.
+riderless_fuzz_target(command_arbiter SOURCE command_arbiter_fuzz.cc
+  EXTRA_SOURCES ${CMAKE_SOURCE_DIR}/plant/src/command_arbiter.cc
+    ${CMAKE_SOURCE_DIR}/services/bus/src/writer_id.cc
+  DEPS riderless_messages)
+foreach(_t command_arbiter_fuzz command_arbiter_replay)
+  if(TARGET ${_t})
+    target_include_directories(${_t} PRIVATE ${CMAKE_SOURCE_DIR}/plant/include)
+  endif()
+endforeach()
 # The serial line from a board: splitter, codec and estimator (seeds: frames the emulator sends).
 riderless_fuzz_target(board_link SOURCE board_link_fuzz.cc DEPS riderless_plant_sim riderless_board)
 # The baseline parsers without the rest of riderless_bench (which links the bus): a fuzz build

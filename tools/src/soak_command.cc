@@ -81,6 +81,7 @@ struct Service {
   std::vector<std::pair<double, ProcSample>> samples;  // (time since the soak's start, sample)
   std::uint64_t scrapes = 0, scrape_failures = 0;
   bool controller = false;
+  int slot = -1;  // controllers: which of the two ports it has
   std::uint32_t source_id = 0;  // controllers: as they say it
 };
 
@@ -149,6 +150,7 @@ class Soak {
 Service& Soak::StartController(int slot, bool standby) {
   auto s = std::make_unique<Service>();
   s->controller = true;
+  s->slot = slot;
   s->name = "controller-" + std::to_string(++controllers_started_);
   s->port = 20000 + o_.domain * 8 + 2 + slot;
   auto argv = Common("riderless-controller", o_.controller_mw, s->port);
@@ -177,7 +179,7 @@ void Soak::KillTheOneInCharge(double t) {
       kills_ns_.push_back(bus::MonotonicNowNs());
       kills_s_.push_back(t);
       c.process->Kill();
-      restarts_.push_back({t + o_.restart_after_s, static_cast<int>(c.port - (20000 + o_.domain * 8 + 2))});
+      restarts_.push_back({t + o_.restart_after_s, c.slot});
       return;
     }
   }

@@ -297,6 +297,7 @@ class CycloneReader final : public Reader<T> {
     Check(ws, "creating a waitset");
     waitset_ = Entity(ws);
     Check(dds_waitset_attach(ws, cond, 0), "attaching the read condition");
+    name_ahead_ = filter.name_writers_ahead;
     if (filter.name_writers_ahead) {
       // Name each writer as it matches, on a thread of the reader's own: the lookup allocates
       // and takes the reader's lock, which Take, on the real-time thread, must not.
@@ -322,7 +323,11 @@ class CycloneReader final : public Reader<T> {
       if (valid) {
         Cyclone<T>::FromVendor(*static_cast<const typename Cyclone<T>::Vendor*>(samples[0]),
                                out);
-        const Publication& pub = writers_.Find(reader_.get(), info.publication_handle);
+        // With writers named ahead, Take only looks (a writer not named yet is unknown for a
+        // moment: the resolver names it within 5 ms of its match), so that a churn
+        // of new writers puts no lookup, allocation or lock on the taking (real-time) thread.
+        const Publication& pub = name_ahead_ ? writers_.Peek(info.publication_handle)
+                                             : writers_.Find(reader_.get(), info.publication_handle);
         si.writer = pub.writer;
         si.ownership_strength.reset();
         if (pub.writer.known()) si.ownership_strength = pub.strength;
@@ -375,13 +380,14 @@ class CycloneReader final : public Reader<T> {
       uint32_t status = 0;
       dds_take_status(reader_.get(), &status, DDS_SUBSCRIPTION_MATCHED_STATUS);
       writers_.Resolve(reader_.get());
-      std::this_thread::sleep_for(std::chrono::milliseconds(status != 0 ? 1 : 20));
+      std::this_thread::sleep_for(std::chrono::milliseconds(status != 0 ? 1 : 5));
     }
   }
 
   PublicationTable writers_;
   FilterArg filter_;  // the filter's argument: lives as long as the reader
   std::atomic<bool> stop_{false};
+  bool name_ahead_ = false;
   std::thread resolver_;  // last: joined in the destructor, before anything goes
   Entity own_topic_;  // declared first: deleted after the reader that uses it
   Entity reader_;     // declared before the waitset so the waitset goes first

@@ -62,7 +62,10 @@ std::vector<Hostile> Documents(const std::string& valid) {
                  R"({"format": )" + Repeat(R"({"a": )", 50'000) + "1" +
                      std::string(50'000, '}') + "}",
                  "format.a.a.a.a.a.a.a: nesting depth 9 exceeds the limit of 8 (nesting depth)"});
-  out.push_back({"2 MiB of spaces", std::string(2 << 20, ' '), "(document size)"});
+  // Over the parser's limit, under the bus's (bus::kMaxGainDocumentBytes): refused with a
+  // reason. A bigger one the bus drops on receipt (tests/gain_sample_cap_test.cc).
+  out.push_back({"1 MiB + 64 KiB of spaces", std::string((1 << 20) + (64 << 10), ' '),
+                 "(document size)"});
   {
     auto k = j;
     k["speeds"] = nlohmann::ordered_json::array();

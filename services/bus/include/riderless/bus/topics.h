@@ -52,9 +52,14 @@ struct TopicSpec {
 
 /// The largest GainSchedule.document the bus hands a reader (Cyclone discards bigger samples
 /// on receipt: Internal/MaxSampleSize). Above the gain schedule parser's own limit (1 MiB,
-/// gains/README.md "Limits"), so that a document over that limit still reaches the
-/// controller and is refused with an acknowledgement that names the limit.
-inline constexpr std::size_t kMaxGainDocumentBytes = 4 << 20;
+/// gains/README.md "Limits") by 128 KiB, so that a document just over that limit still
+/// reaches the controller and is refused with an acknowledgement that names the limit; and
+/// no more above it, because a big sample holds up the State behind it: a controller's
+/// Cyclone DDS receives every unicast sample on one thread (recvUC), so the State that
+/// arrives behind a sample waits for all of it. Measured on the 2-core test machine: a
+/// 2 MiB document delayed the State 10-13 ms (a missed period in 2 of 6 runs with --rt, 7 of
+/// 10 without); 1 MiB, 3-6 ms and none missed (it was 4 MiB until then).
+inline constexpr std::size_t kMaxGainDocumentBytes = (1 << 20) + (128 << 10);
 /// A GainSchedule sample's serialized size at most: the document and room for the rest.
 inline constexpr std::size_t kMaxGainSampleBytes = kMaxGainDocumentBytes + 1024;
 

@@ -283,6 +283,33 @@ TEST(MixedVendorHandshake, WorksWhenCycloneStartsAndFailsWhenFastDoes) {
   fs::remove_all(swapped);
 }
 
+// Issue 27: a fresh `security init` works at once west and east of UTC. Fast DDS 2.9 reads the
+// permissions' validity as local time (services/security/src/documents.h, kZoneSlack): a
+// directory made in the same minute used to be refused by every Fast DDS participant in UTC-8
+// for 8 hours. The bench's ping and pong in all four pairings, each zone with its own TZ
+// (POSIX zone strings, so that no time zone database is needed).
+TEST(SecurityTimeZones, AFreshInitWorksAtOnceInEveryZoneAndPairing) {
+  const std::string dir = TempFile("security-zones", "");
+  Process init({BinDir() + "/riderless", "security", "init", dir});
+  ASSERT_EQ(init.Wait(60s), 0) << init.Describe();
+  int index = 0;
+  for (const char* tz : {"XST8", "UTC0", "JST-9"}) {  // UTC-8, UTC, UTC+9
+    Process p({BinDir() + "/riderless-bench", "--domain",
+               std::to_string(kDomainSecureTimeZones + index++), "--all-pairings", "--cycles",
+               "50", "--period-ms", "2", "--no-baselines", "--no-stall-witness", "--quiet",
+               "--json", "--security", dir},
+              {{"TZ", tz}});
+    ASSERT_EQ(p.Wait(120s), 0) << "TZ=" << tz << ": " << p.Describe();
+    const auto j = LastJson(p);
+    ASSERT_TRUE(j.contains("runs")) << "TZ=" << tz << ": " << p.Describe();
+    EXPECT_EQ(j["runs"].size(), 4u) << "TZ=" << tz << ": " << j.dump();
+    for (const auto& run : j["runs"]) {
+      EXPECT_EQ(run["cycles"], 50) << "TZ=" << tz << ": " << run["pairing"];
+    }
+  }
+  fs::remove_all(dir);
+}
+
 // docs/security.md's one-machine run: every service with its own identity, Cyclone DDS plant and
 // Fast DDS controller.
 TEST(SecureRun, RiderlessRunWithSecurityKeepsTheBicycleUpright) {

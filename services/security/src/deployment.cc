@@ -54,6 +54,28 @@ pki::Certificate CheckCa(const std::string& path, std::time_t now) {
   return ca;
 }
 
+// Fast DDS 2.9 reads the validity in local time (documents.h, kZoneSlack): a directory made
+// without the slack (by an earlier version) passes the UTC check above and is still refused
+// by Fast DDS in a zone west of UTC. Say so here, with the zone, rather than let the vendor
+// refuse "the files" without a reason.
+void CheckFastDdsReading(const std::string& path, const documents::PermissionsView& p,
+                         std::time_t now) {
+  const char* tz = std::getenv("TZ");
+  const std::string zone = std::string("in this time zone (TZ=") + (tz ? tz : "unset") + ")";
+  const std::string why =
+      ": Fast DDS 2.9 reads the validity's date as local time, ignoring its zone; make the "
+      "directory again with this version's `riderless security init`, which writes a day's "
+      "margin on each side";
+  if (p.fast_dds_not_before && now < *p.fast_dds_not_before) {
+    throw SecurityError(path + ": permissions not valid before " + pki::IsoTime(*p.fast_dds_not_before) +
+                        " for Fast DDS " + zone + why);
+  }
+  if (p.fast_dds_not_after && now > *p.fast_dds_not_after) {
+    throw SecurityError(path + ": permissions expired on " + pki::IsoTime(*p.fast_dds_not_after) +
+                        " for Fast DDS " + zone + why);
+  }
+}
+
 std::string Ordinal(int tier) { return tier == 0 ? "first" : "second"; }
 
 }  // namespace
@@ -134,6 +156,7 @@ IdentityFiles CheckIdentity(const std::string& directory, std::string_view ident
   if (o.now < *permissions.not_before) {
     throw SecurityError(f.permissions + ": permissions not valid before " + pki::IsoTime(*permissions.not_before));
   }
+  if (vendor == kFastDds) CheckFastDdsReading(f.permissions, permissions, o.now);
   if (!documents::Covers(permissions.domains, o.domain_id)) {
     throw SecurityError(f.permissions + ": grants nothing on domain " + std::to_string(o.domain_id));
   }

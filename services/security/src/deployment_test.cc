@@ -109,6 +109,26 @@ TEST_F(Deployment, ExpiredAndNotYetValidCertificatesAreRefused) {
   EXPECT_NE(Fault("plant", kFastDds, earlier).find("not valid before"), std::string::npos);
 }
 
+// Fast DDS 2.9 reads the permissions' validity as local time (documents.h, kZoneSlack): a
+// directory made now is valid now in every zone from UTC-12 to UTC+14, for both vendors.
+TEST_F(Deployment, AFreshDirectoryIsValidAtOnceInEveryTimeZone) {
+  const char* saved = std::getenv("TZ");
+  const std::string restore = saved ? saved : "";
+  for (const char* tz : {"XST12", "XST8", "UTC0", "JST-9", "LINT-14"}) {
+    ::setenv("TZ", tz, 1);
+    ::tzset();
+    for (auto vendor : {kCycloneDds, kFastDds}) {
+      EXPECT_EQ(Fault("plant", vendor), "") << "TZ=" << tz << " " << vendor;
+    }
+  }
+  if (saved) {
+    ::setenv("TZ", restore.c_str(), 1);
+  } else {
+    ::unsetenv("TZ");
+  }
+  ::tzset();
+}
+
 TEST_F(Deployment, FilesOfTwoIdentitiesMixedAreRefused) {
   fs::copy_file(dir_ + "/monitor/fastdds/permissions.p7s", dir_ + "/plant/fastdds/permissions.p7s",
                 fs::copy_options::overwrite_existing);

@@ -10,16 +10,38 @@ namespace {
 constexpr std::string_view kHeader = R"(<?xml version="1.0" encoding="UTF-8"?>
 )";
 
-// DDS Security's validity format: xs:dateTime, here in UTC without a zone suffix (both
-// vendors accept this form).
-std::string IsoLocal(std::time_t t) { return UtcTime(t, "%Y-%m-%dT%H:%M:%S"); }
+// DDS Security's validity format: xs:dateTime, written in UTC with its "Z". Cyclone DDS 0.10
+// honours the zone (DDS_Security_parse_xml_date); Fast DDS 2.9 reads only the fields
+// (std::get_time "%Y-%m-%dT%T", the zone ignored) and takes them as local time
+// (std::mktime, PermissionsParser::parse_validity), so the same document is valid from a
+// different instant in each time zone: see kZoneSlack.
+std::string IsoUtc(std::time_t t) { return UtcTime(t, "%Y-%m-%dT%H:%M:%SZ"); }
 
-std::optional<std::time_t> ParseIso(std::string_view s) {
+// The instant `s` names: its fields in UTC, or at the offset it states (Z, +hh:mm, -hh:mm);
+// none stated is UTC, as the documents of earlier versions were written. With `as_fast_dds`,
+// the instant Fast DDS 2.9 reads instead: the fields as local time, whatever the zone says.
+std::optional<std::time_t> ParseIso(std::string_view s, bool as_fast_dds) {
   tm parts{};
   const std::string text(s);
   const char* end = strptime(text.c_str(), "%Y-%m-%dT%H:%M:%S", &parts);
   if (end == nullptr) return std::nullopt;
-  return timegm(&parts);
+  if (as_fast_dds) {
+    parts.tm_isdst = -1;
+    return std::mktime(&parts);
+  }
+  const std::string_view zone(end);
+  long offset = 0;
+  if (zone.size() == 6 && (zone[0] == '+' || zone[0] == '-') && zone[3] == ':') {
+    int h = 0, m = 0;
+    if (std::from_chars(zone.data() + 1, zone.data() + 3, h).ec != std::errc{} ||
+        std::from_chars(zone.data() + 4, zone.data() + 6, m).ec != std::errc{}) {
+      return std::nullopt;
+    }
+    offset = (zone[0] == '+' ? 1 : -1) * (h * 3600L + m * 60L);
+  } else if (!zone.empty() && zone != "Z") {
+    return std::nullopt;
+  }
+  return timegm(&parts) - offset;
 }
 
 void Domains(std::ostringstream& x, const DomainRange& d, const char* indent) {
@@ -117,8 +139,8 @@ std::string PermissionsXml(std::string_view grant_name, std::string_view subject
        "omg_shared_ca_permissions.xsd\">\n"
     << "  <permissions>\n    <grant name=\"" << grant_name << "\">\n"
     << "      <subject_name>" << subject << "</subject_name>\n"
-    << "      <validity>\n        <not_before>" << IsoLocal(not_before)
-    << "</not_before>\n        <not_after>" << IsoLocal(not_after)
+    << "      <validity>\n        <not_before>" << IsoUtc(not_before - kZoneSlack)
+    << "</not_before>\n        <not_after>" << IsoUtc(not_after + kZoneSlack)
     << "</not_after>\n      </validity>\n      <allow_rule>\n";
   Domains(x, domains, "        ");
   for (const auto& [what, topics] :
@@ -136,8 +158,14 @@ PermissionsView ReadPermissions(std::string_view xml) {
   PermissionsView v;
   if (auto s = First(xml, "subject_name")) v.subject = std::string(Trim(*s));
   if (auto validity = First(xml, "validity")) {
-    if (auto b = First(*validity, "not_before")) v.not_before = ParseIso(Trim(*b));
-    if (auto a = First(*validity, "not_after")) v.not_after = ParseIso(Trim(*a));
+    if (auto b = First(*validity, "not_before")) {
+      v.not_before = ParseIso(Trim(*b), false);
+      v.fast_dds_not_before = ParseIso(Trim(*b), true);
+    }
+    if (auto a = First(*validity, "not_after")) {
+      v.not_after = ParseIso(Trim(*a), false);
+      v.fast_dds_not_after = ParseIso(Trim(*a), true);
+    }
   }
   for (auto rule : Elements(xml, "allow_rule")) {
     auto ranges = RangesIn(rule);

@@ -24,6 +24,16 @@ struct DomainRange {
 /// participants refused; read and write access control on every topic.
 std::string GovernanceXml(const DomainRange& domains);
 
+/// How much wider a permissions document's validity is written than the certificate's, on
+/// each side: a day, more than any time zone's offset from UTC (-12 h to +14 h). Fast DDS 2.9
+/// reads the validity's date and time as local time, so a document valid from its
+/// certificate's first second was, for a Fast DDS participant in UTC-8, not valid for another
+/// 8 hours (and in UTC+9 expired 9 hours early). The certificates (X.509, in UTC to every
+/// vendor) stay what bounds an identity's life; the permissions never do, in any zone.
+inline constexpr std::time_t kZoneSlack = 86400;
+
+/// A grant on `domains` to `subject`, valid from `not_before` - kZoneSlack to `not_after` +
+/// kZoneSlack (pass the certificate's validity).
 std::string PermissionsXml(std::string_view grant_name, std::string_view subject,
                            std::time_t not_before, std::time_t not_after,
                            const DomainRange& domains, const Grant& grant);
@@ -32,6 +42,8 @@ std::string PermissionsXml(std::string_view grant_name, std::string_view subject
 struct PermissionsView {
   std::optional<std::string> subject;
   std::optional<std::time_t> not_before, not_after;
+  /// The same two as Fast DDS 2.9 reads them in this process's time zone (see kZoneSlack).
+  std::optional<std::time_t> fast_dds_not_before, fast_dds_not_after;
   std::vector<DomainRange> domains;
   Grant grant;
 };

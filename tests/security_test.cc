@@ -10,8 +10,10 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -246,6 +248,38 @@ TEST(SecurityRefusals, ExpiredCertificatesAndMissingFilesStopEveryProcessAtStart
                 dir + "/nowhere", "no such directory");
   fs::remove_all(dir);
   fs::remove_all(mixed);
+}
+
+// Issue 27: fail closed. With --require-security (or RIDERLESS_REQUIRE_SECURITY=1, as a unit
+// file would set it) and no security files, every service and `riderless run` refuses to
+// start, exit 2 with one line; with the files, the same flag starts as usual.
+TEST(SecurityRefusals, RequiredSecurityWithoutFilesStopsEveryServiceAtStart) {
+  const std::string domain = std::to_string(kDomainSecureRefusals);
+  const std::vector<std::vector<std::string>> services = {
+      {BinDir() + "/riderless-plant", "--scenario", "paper-controlled"},
+      {BinDir() + "/riderless-controller"},
+      {BinDir() + "/riderless-monitor"},
+      {BinDir() + "/riderless-bench", "--cycles", "10"},
+      {BinDir() + "/riderless", "run", "--mode", "lockstep"}};
+  for (const auto& service : services) {
+    for (const bool by_env : {false, true}) {
+      std::vector<std::string> argv = service;
+      argv.insert(argv.end(), {"--domain", domain});
+      if (!by_env) argv.push_back("--require-security");
+      Process p(argv, by_env ? std::map<std::string, std::string>{{"RIDERLESS_REQUIRE_SECURITY", "1"}}
+                             : std::map<std::string, std::string>{});
+      EXPECT_EQ(p.Wait(30s), 2) << p.Describe();
+      const std::string err = p.Stderr();
+      EXPECT_NE(err.find("--require-security: security is required"), std::string::npos)
+          << p.Describe();
+      EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << p.Describe();
+    }
+  }
+  Process secure({BinDir() + "/riderless-monitor", "--domain", domain, "--require-security",
+                  "--security", Deployment::Dir(), "--json"});
+  std::this_thread::sleep_for(2s);  // not synchronisation: long enough to have refused
+  EXPECT_TRUE(secure.Running()) << secure.Describe();
+  secure.Stop(SIGINT, 5s);
 }
 
 // The upstream limit (Fast DDS 2.9.1 starting the handshake with Cyclone DDS 0.10.2 fails)

@@ -55,6 +55,7 @@ struct RunOptions {
   bool standby = false;  ///< a hot standby controller beside the primary
   bool rt = false;
   std::string security;
+  bool require_security = false;  // fail closed: no --security, no run
   bool hardware_emulator = false;  // the plant as the gateway to an emulated board on a pty
   int baud = 460800;
   std::vector<std::string> plant_args, controller_args, monitor_args, board_args;
@@ -98,6 +99,13 @@ std::vector<std::string> Common(const std::string& bin, const std::string& mw, i
 // line, exit 2), not three services' failures to read.
 void CheckSecurityUpFront(const RunOptions& o,
                           const std::vector<std::pair<std::string, std::string>>& roles) {
+  if (o.security.empty() && o.require_security) {
+    throw riderless::security::SecurityError(
+        "--require-security: security is required (--require-security or "
+        "RIDERLESS_REQUIRE_SECURITY=1) and no security files are given: pass --security DIR (or "
+        "RIDERLESS_SECURITY=DIR), a directory made by `riderless security init`; no service is "
+        "started on plain DDS");
+  }
   if (o.security.empty()) return;
   riderless::security::CheckOptions check;
   check.domain_id = o.domain;
@@ -355,6 +363,10 @@ Subcommand AddRun(CLI::App& riderless) {
                   "DDS Security: a directory made by `riderless security init`; each service "
                   "uses its own identity (default: $RIDERLESS_SECURITY, else plain DDS)")
       ->envname("RIDERLESS_SECURITY");
+  run->add_flag("--require-security", o->require_security,
+                "refuse to start without --security (fail closed; default: "
+                "$RIDERLESS_REQUIRE_SECURITY=1)")
+      ->envname("RIDERLESS_REQUIRE_SECURITY");
   run->add_flag("--standby", o->standby,
                 "also start a hot standby controller (riderless-controller --standby): it takes "
                 "over when the primary stops");

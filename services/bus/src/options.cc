@@ -109,7 +109,15 @@ std::optional<security::IdentityFiles> CheckedSecurityFiles(const BusOptions& o)
 }
 }  // namespace internal
 
-void CheckSecurity(const BusOptions& o) { internal::CheckedSecurityFiles(o); }
+void CheckSecurity(const BusOptions& o) {
+  if (o.security.required && o.security.directory.empty()) {
+    throw security::SecurityError(
+        "security is required (--require-security or RIDERLESS_REQUIRE_SECURITY=1) and no "
+        "security files are given: pass --security DIR (or RIDERLESS_SECURITY=DIR), a directory "
+        "made by `riderless security init`; this process does not run plain DDS");
+  }
+  internal::CheckedSecurityFiles(o);
+}
 
 void AddBusOptions(CLI::App& app, BusOptions& options, std::string_view identity) {
   options.middleware = DefaultMiddleware();
@@ -149,6 +157,11 @@ void AddBusOptions(CLI::App& app, BusOptions& options, std::string_view identity
                  "$RIDERLESS_SECURITY, else plain DDS)")
       ->envname("RIDERLESS_SECURITY")
       ->group("Bus");
+  app.add_flag("--require-security", options.security.required,
+               "refuse to start without --security (fail closed; default: "
+               "$RIDERLESS_REQUIRE_SECURITY=1)")
+      ->envname("RIDERLESS_REQUIRE_SECURITY")
+      ->group("Bus");
   app.add_option("--identity", options.security.identity,
                  "with --security: which identity of the directory this process is")
       ->capture_default_str()
@@ -156,10 +169,12 @@ void AddBusOptions(CLI::App& app, BusOptions& options, std::string_view identity
   // Up front, with the option errors: a bad file is the user's to fix, and the vendors' own
   // failures later would be vague (or, for some faults, none at all).
   app.parse_complete_callback([&options] {
+    const bool missing = options.security.required && options.security.directory.empty();
     try {
       CheckSecurity(options);
     } catch (const security::SecurityError& e) {
-      throw CLI::ValidationError(std::string("--security: ") + e.what());
+      throw CLI::ValidationError(std::string(missing ? "--require-security: " : "--security: ") +
+                                 e.what());
     }
   });
 }

@@ -46,6 +46,9 @@ struct SecurityOptions {
   /// Measuring the upstream limit only: accept a certificate whose subject sorts in the other
   /// vendor's handshake tier (mixed-vendor pairs with it fail to authenticate).
   bool allow_any_handshake_tier = false;
+  /// --require-security / RIDERLESS_REQUIRE_SECURITY=1: fail closed. Without a directory the
+  /// process refuses to start instead of running plain DDS (issue 27).
+  bool required = false;
 };
 
 struct BusOptions {
@@ -76,7 +79,8 @@ Middleware DefaultMiddleware();
 void AddBusOptions(CLI::App& app, BusOptions& options, std::string_view identity = "operator");
 
 /// Checks `options.security` for `options.middleware` and `options.domain_id` (no-op when
-/// plain); throws security::SecurityError ("<file>: <fault>", a std::invalid_argument).
+/// plain and not required); throws security::SecurityError ("<file>: <fault>", a
+/// std::invalid_argument), also when security is required and no directory is given.
 void CheckSecurity(const BusOptions& options);
 
 /// Checks ranges and addresses; throws std::invalid_argument with what and what is accepted.

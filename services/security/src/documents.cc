@@ -101,6 +101,22 @@ std::vector<DomainRange> RangesIn(std::string_view xml) {
   return out;
 }
 
+// One topic rule. Payloads are not protected on their own (data_protection_kind NONE): the
+// submessage that carries them is encrypted, and no relay or persistence service stands
+// between writer and reader here, which is what the payload layer is for; a second AES-GCM
+// over the same bytes bought nothing but time.
+void TopicRule(std::ostringstream& x, const char* expression, const char* metadata) {
+  x << "        <topic_rule>\n"
+    << "          <topic_expression>" << expression << "</topic_expression>\n"
+    << "          <enable_discovery_protection>true</enable_discovery_protection>\n"
+       "          <enable_liveliness_protection>true</enable_liveliness_protection>\n"
+       "          <enable_read_access_control>true</enable_read_access_control>\n"
+       "          <enable_write_access_control>true</enable_write_access_control>\n"
+    << "          <metadata_protection_kind>" << metadata << "</metadata_protection_kind>\n"
+    << "          <data_protection_kind>NONE</data_protection_kind>\n"
+       "        </topic_rule>\n";
+}
+
 }  // namespace
 
 std::string GovernanceXml(const DomainRange& domains) {
@@ -115,16 +131,21 @@ std::string GovernanceXml(const DomainRange& domains) {
        "      <enable_join_access_control>true</enable_join_access_control>\n"
        "      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>\n"
        "      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>\n"
-       "      <rtps_protection_kind>ENCRYPT</rtps_protection_kind>\n"
-       "      <topic_access_rules>\n        <topic_rule>\n"
-       "          <topic_expression>*</topic_expression>\n"
-       "          <enable_discovery_protection>true</enable_discovery_protection>\n"
-       "          <enable_liveliness_protection>true</enable_liveliness_protection>\n"
-       "          <enable_read_access_control>true</enable_read_access_control>\n"
-       "          <enable_write_access_control>true</enable_write_access_control>\n"
-       "          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>\n"
-       "          <data_protection_kind>ENCRYPT</data_protection_kind>\n"
-       "        </topic_rule>\n      </topic_access_rules>\n"
+       "      <rtps_protection_kind>SIGN</rtps_protection_kind>\n"
+       "      <topic_access_rules>\n";
+  // The loop's three topics with origin authentication: each reader also checks a MAC keyed
+  // by a key only it and the writer share, so that a reader of a topic (the monitor reads
+  // commands and states) holding the writer's submessage key cannot forge the writer to the
+  // other readers. The first rule matching a topic applies, so these come before "*".
+  // RTPS messages only signed (GMAC): their key is one per participant, shared with every
+  // peer, so it authenticates no origin; it keeps outsiders from changing the INFO_TS and
+  // INFO_DST beside the protected submessages. Fast DDS 2.9 readers do not require the
+  // receiver-specific MAC (docs/security.md, "Origin authentication").
+  for (const char* topic : {"riderless/command", "riderless/state", "riderless/gains"}) {
+    TopicRule(x, topic, "ENCRYPT_WITH_ORIGIN_AUTHENTICATION");
+  }
+  TopicRule(x, "*", "ENCRYPT");
+  x << "      </topic_access_rules>\n"
        "    </domain_rule>\n  </domain_access_rules>\n</dds>\n";
   return x.str();
 }

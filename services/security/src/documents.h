@@ -20,8 +20,10 @@ struct DomainRange {
   std::int32_t max = 0;
 };
 
-/// Discovery, liveliness, RTPS messages and topic data encrypted; unauthenticated
-/// participants refused; read and write access control on every topic.
+/// Discovery and liveliness encrypted, RTPS messages signed; the submessages of command,
+/// state and gains encrypted with origin authentication, those of every other topic
+/// encrypted; unauthenticated participants refused; read and write access control on every
+/// topic.
 std::string GovernanceXml(const DomainRange& domains);
 
 /// How much wider a permissions document's validity is written than the certificate's, on

@@ -164,5 +164,65 @@ TEST_F(Deployment, MissingFilesUnknownIdentitiesAndOtherDomainsAreRefused) {
   EXPECT_THROW(InitDirectory(again), SecurityError);  // never overwrites a deployment
 }
 
+// Issue 27: `init` in a shared folder. Another user who makes the directory first (or a link
+// in its place, or leaves it writable to all) would read the CAs' keys made in it.
+class InitDirectoryChecks : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    base_ = (fs::temp_directory_path() / ("rl-init-" + std::to_string(::getpid()) + "-" +
+                                          ::testing::UnitTest::GetInstance()->current_test_info()->name()))
+                .string();
+    fs::remove_all(base_);
+    fs::create_directories(base_);
+  }
+  void TearDown() override { fs::remove_all(base_); }
+  std::string Refusal(const std::string& dir) {
+    InitOptions o;
+    o.directory = dir;
+    o.roles = {{"plant", {{"riderless/state"}, {"riderless/command"}}}};
+    try {
+      InitDirectory(o);
+      return "";
+    } catch (const SecurityError& e) {
+      return e.what();
+    }
+  }
+  std::string base_;
+};
+
+TEST_F(InitDirectoryChecks, AnEmptyDirectoryOfOneselfIsUsedAndKeysAreMadeOnlyForTheOwner) {
+  const std::string dir = base_ + "/mine";
+  fs::create_directory(dir);
+  fs::permissions(dir, fs::perms::owner_all);
+  EXPECT_EQ(Refusal(dir), "");
+  EXPECT_EQ(fs::status(dir + "/plant/fastdds/key.pem").permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write);
+  EXPECT_EQ(fs::status(dir + "/ca-keys").permissions() & fs::perms::all, fs::perms::owner_all);
+  EXPECT_EQ(Refusal(base_ + "/new"), "");  // made here
+}
+
+TEST_F(InitDirectoryChecks, ALinkAWritableOrAFullDirectoryIsRefused) {
+  fs::create_directory(base_ + "/target");
+  fs::create_directory_symlink(base_ + "/target", base_ + "/link");
+  EXPECT_NE(Refusal(base_ + "/link").find("a symbolic link"), std::string::npos);
+  fs::create_directory(base_ + "/open");
+  fs::permissions(base_ + "/open", fs::perms::all);
+  EXPECT_NE(Refusal(base_ + "/open").find("writable by others (mode 777)"), std::string::npos);
+  fs::create_directory(base_ + "/full");
+  Write(base_ + "/full/notes.txt", "x");
+  EXPECT_NE(Refusal(base_ + "/full").find("not empty"), std::string::npos);
+  EXPECT_TRUE(fs::is_empty(base_ + "/target"));
+  EXPECT_TRUE(fs::is_empty(base_ + "/open"));
+}
+
+TEST_F(InitDirectoryChecks, ADirectoryOfAnotherUserIsRefused) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to give a directory to another user";
+  const std::string dir = base_ + "/theirs";
+  fs::create_directory(dir);
+  ASSERT_EQ(::chown(dir.c_str(), 12345, 12345), 0);
+  EXPECT_NE(Refusal(dir).find("owned by another user (uid 12345)"), std::string::npos);
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
 }  // namespace
 }  // namespace riderless::security

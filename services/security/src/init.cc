@@ -2,8 +2,11 @@
 // certificate and signed permissions.
 
 #include <sys/stat.h>
+#include <unistd.h>
 
-#include <fstream>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 
 #include "documents.h"
 #include "pki.h"
@@ -12,21 +15,43 @@
 namespace riderless::security {
 namespace {
 
+// A directory made here, now: one that exists already (made by whom?) is refused.
 void MakeDirectory(const std::string& path, mode_t mode) {
-  if (::mkdir(path.c_str(), mode) != 0 && errno != EEXIST) {
-    throw SecurityError(path + ": cannot create the directory");
+  if (::mkdir(path.c_str(), mode) != 0) {
+    throw SecurityError(path + ": cannot create the directory (" + std::strerror(errno) + ")");
   }
+  ::chmod(path.c_str(), mode);  // whatever the umask
 }
 
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  if (!out) throw SecurityError(path + ": cannot be written");
-}
-
-bool Exists(const std::string& path) {
+// The deployment's own directory. Made here if it does not exist; if it does, only an empty
+// directory (not a link) that this user owns and no one else may write to: in a shared
+// folder such as /tmp another user could have made it first, and would read the CAs' keys.
+void MakeDeploymentDirectory(const std::string& dir) {
   struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
+  if (::lstat(dir.c_str(), &st) != 0) {
+    if (errno != ENOENT) throw SecurityError(dir + ": " + std::strerror(errno));
+    MakeDirectory(dir, 0755);
+    return;
+  }
+  const std::string refuse = dir + ": refused: ";
+  if (S_ISLNK(st.st_mode)) throw SecurityError(refuse + "a symbolic link; give the directory itself");
+  if (!S_ISDIR(st.st_mode)) throw SecurityError(refuse + "not a directory");
+  if (st.st_uid != ::geteuid()) {
+    throw SecurityError(refuse + "owned by another user (uid " + std::to_string(st.st_uid) +
+                        "), who could read the keys made in it; choose a directory of your own");
+  }
+  if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0) {
+    throw SecurityError(refuse + "writable by others (mode " +
+                        std::to_string((st.st_mode >> 6) & 7) + std::to_string((st.st_mode >> 3) & 7) +
+                        std::to_string(st.st_mode & 7) + "); chmod go-w it or choose another");
+  }
+  if (std::filesystem::exists(dir + "/identity_ca.pem") ||
+      std::filesystem::exists(dir + "/permissions_ca.pem")) {
+    throw SecurityError(dir + ": already holds a deployment (remove it, or choose another directory)");
+  }
+  if (!std::filesystem::is_empty(dir)) {
+    throw SecurityError(refuse + "not empty; `init` makes a deployment only in a new or empty directory");
+  }
 }
 
 // The identity's subject: its role, bicycle and vendor, plus a counter where needed so that
@@ -51,10 +76,7 @@ void InitDirectory(const InitOptions& o) {
   pki::InitOpenSsl();
   if (o.days < 1 || o.days > 36500) throw SecurityError("--days must be 1..36500");
   const std::string& dir = o.directory;
-  MakeDirectory(dir, 0755);
-  if (Exists(dir + "/identity_ca.pem") || Exists(dir + "/permissions_ca.pem")) {
-    throw SecurityError(dir + ": already holds a deployment (remove it, or choose another directory)");
-  }
+  MakeDeploymentDirectory(dir);
   const std::time_t from = o.not_before.value_or(std::time(nullptr) - 3600);
   const pki::Validity validity{from, from + static_cast<std::time_t>(o.days) * 86400};
   const documents::DomainRange domains{o.domain_min, o.domain_max};
@@ -71,9 +93,10 @@ void InitDirectory(const InitOptions& o) {
   auto [identity_ca, identity_ca_key] = make_ca("riderless identity CA", "identity_ca");
   auto [permissions_ca, permissions_ca_key] = make_ca("riderless permissions CA", "permissions_ca");
 
-  WriteText(dir + "/governance.p7s",
-            pki::SignSmime(documents::GovernanceXml(domains), permissions_ca.get(),
-                           permissions_ca_key.get()));
+  pki::WriteNewFile(dir + "/governance.p7s",
+                    pki::SignSmime(documents::GovernanceXml(domains), permissions_ca.get(),
+                                   permissions_ca_key.get()),
+                    0644);
 
   for (const auto& role : o.roles) {
     MakeDirectory(dir + "/" + role.identity, 0755);
@@ -90,8 +113,8 @@ void InitDirectory(const InitOptions& o) {
       const std::string xml = documents::PermissionsXml(
           role.identity, pki::NameString(subject.get()), validity.not_before,
           validity.not_after, domains, role.grant);
-      WriteText(own + "/permissions.p7s",
-                pki::SignSmime(xml, permissions_ca.get(), permissions_ca_key.get()));
+      pki::WriteNewFile(own + "/permissions.p7s",
+                        pki::SignSmime(xml, permissions_ca.get(), permissions_ca_key.get()), 0644);
     }
   }
 }

@@ -13,7 +13,9 @@
 #include <openssl/sha.h>
 #include <openssl/x509v3.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -151,24 +153,39 @@ Certificate IssueCertificate(const X509_NAME* subject, EVP_PKEY* key, const X509
   return cert;
 }
 
-void WritePem(const std::string& path, X509* cert) {
-  Bio out(BIO_new_file(path.c_str(), "w"));
-  if (!out || PEM_write_bio_X509(out.get(), cert) != 1) Fail(path + ": cannot be written");
-}
-
-void WritePem(const std::string& path, EVP_PKEY* key) {
-  // Created 0600 before a byte of the key is in it.
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  if (fd < 0) throw SecurityError(path + ": cannot be written");
-  ::fchmod(fd, 0600);
+FILE* CreateExclusive(const std::string& path, mode_t mode) {
+  // A new file or none: never one already there (another user's, to be read later) and never
+  // through a symbolic link; created with its final mode before a byte is in it.
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, mode);
+  if (fd < 0) {
+    throw SecurityError(path + ": cannot be created (" + std::strerror(errno) +
+                        "); security files are only ever written as new files");
+  }
+  ::fchmod(fd, mode);
   FILE* f = ::fdopen(fd, "w");
   if (f == nullptr) {
     ::close(fd);
     throw SecurityError(path + ": cannot be written");
   }
+  return f;
+}
+
+void WriteNewFile(const std::string& path, const std::string& text, mode_t mode) {
+  FILE* f = CreateExclusive(path, mode);
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok) throw SecurityError(path + ": cannot be written");
+}
+
+void WritePem(const std::string& path, X509* cert) {
+  FILE* f = CreateExclusive(path, 0644);
+  const bool ok = PEM_write_X509(f, cert) == 1;
+  if (std::fclose(f) != 0 || !ok) Fail(path + ": cannot be written");
+}
+
+void WritePem(const std::string& path, EVP_PKEY* key) {
+  FILE* f = CreateExclusive(path, 0600);
   const bool ok = PEM_write_PrivateKey(f, key, nullptr, nullptr, 0, nullptr, nullptr) == 1;
-  std::fclose(f);
-  if (!ok) Fail(path + ": cannot be written");
+  if (std::fclose(f) != 0 || !ok) Fail(path + ": cannot be written");
 }
 
 Certificate ReadCertificate(const std::string& path) {

@@ -9,6 +9,8 @@
 #include <openssl/pkcs7.h>
 #include <openssl/x509.h>
 
+#include <sys/types.h>
+
 #include <ctime>
 #include <memory>
 #include <string>
@@ -61,6 +63,9 @@ Certificate IssueCertificate(const X509_NAME* subject, EVP_PKEY* key, const X509
                              EVP_PKEY* issuer_key, const Validity& validity, bool ca);
 
 /// PEM files. Writing a key makes the file 0600 before the key is written.
+/// These three create `path` as a new file (O_EXCL, O_NOFOLLOW) with its mode (keys 0600) and
+/// throw SecurityError if it exists already or cannot be written.
+void WriteNewFile(const std::string& path, const std::string& text, mode_t mode);
 void WritePem(const std::string& path, X509* cert);
 void WritePem(const std::string& path, EVP_PKEY* key);
 /// Reading throws SecurityError naming the file and what is wrong with it.

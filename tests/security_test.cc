@@ -344,6 +344,55 @@ TEST(SecurityTimeZones, AFreshInitWorksAtOnceInEveryZoneAndPairing) {
   fs::remove_all(dir);
 }
 
+// Issue 27: a key per host. `security bundle` gives each host only its own identity: the
+// plant's host and the controller's (two network namespaces) each get a bundle, hold no
+// other identity's key and no CA key, and balance the bicycle (mixed vendors); a bundle
+// does not let its host run as anyone else.
+TEST(SecurityBundles, EachHostHoldsOnlyItsOwnIdentityAndTheLoopRuns) {
+  if (!NetnsPair::Available()) GTEST_SKIP() << "needs root for network namespaces";
+  const std::string base = TempFile("security-bundles", "");
+  fs::create_directories(base);
+  const std::string plant_dir = base + "/plant-host", controller_dir = base + "/controller-host";
+  for (const auto& [identity, out] : {std::pair{"plant", plant_dir}, std::pair{"controller", controller_dir}}) {
+    Process b({BinDir() + "/riderless", "security", "bundle", Deployment::Dir(), identity, "--out", out});
+    ASSERT_EQ(b.Wait(30s), 0) << b.Describe();
+    std::vector<std::string> files;
+    for (const auto& e : fs::recursive_directory_iterator(out)) {
+      if (e.is_regular_file()) files.push_back(fs::relative(e.path(), out).string());
+    }
+    std::sort(files.begin(), files.end());
+    const std::string id(identity);
+    std::vector<std::string> expected = {
+        "governance.p7s",          "identity_ca.pem",           "permissions_ca.pem",
+        id + "/cyclonedds/cert.pem", id + "/cyclonedds/key.pem", id + "/cyclonedds/permissions.p7s",
+        id + "/fastdds/cert.pem",    id + "/fastdds/key.pem",    id + "/fastdds/permissions.p7s"};
+    std::sort(expected.begin(), expected.end());
+    EXPECT_EQ(files, expected);
+  }
+  const std::string domain = std::to_string(kDomainSecureBundles);
+  // The plant's host cannot be the controller.
+  Process wrong({BinDir() + "/riderless-controller", "--domain", domain, "--security", plant_dir});
+  EXPECT_EQ(wrong.Wait(30s), 2) << wrong.Describe();
+  EXPECT_NE(wrong.Stderr().find("no identity 'controller'"), std::string::npos) << wrong.Describe();
+
+  NetnsPair hosts("bun");
+  Process controller(hosts.InB({BinDir() + "/riderless-controller", "--middleware", "fastdds",
+                                "--domain", domain, "--interface", NetnsPair::kAddressB, "--peers",
+                                NetnsPair::kAddressA, "--security", controller_dir, "--json",
+                                "--gains", Gains()}));
+  Process plant(hosts.InA({BinDir() + "/riderless-plant", "--middleware", "cyclonedds", "--domain",
+                           domain, "--interface", NetnsPair::kAddressA, "--peers",
+                           NetnsPair::kAddressB, "--security", plant_dir, "--scenario",
+                           "paper-controlled", "--mode", "lockstep", "--json",
+                           "--wait-for-controller", "30"}));
+  ASSERT_EQ(plant.Wait(90s), 0) << plant.Describe() << controller.Describe();
+  EXPECT_EQ(controller.Stop(SIGINT, 5s), 0) << controller.Describe();
+  const auto j = LastJson(plant);
+  EXPECT_FALSE(j["fallen"].get<bool>()) << j.dump(2);
+  EXPECT_EQ(j["missing_commands"], 0) << j.dump(2);
+  fs::remove_all(base);
+}
+
 // docs/security.md's one-machine run: every service with its own identity, Cyclone DDS plant and
 // Fast DDS controller.
 TEST(SecureRun, RiderlessRunWithSecurityKeepsTheBicycleUpright) {

@@ -39,6 +39,7 @@ enum TestDomain : int {
   kDomainReadmeSecurity = 115,  // tests/readme_test.sh security group (tests/CMakeLists.txt)
   kDomainSecureTimeZones = 116,  // +zone (3) x pairing (4): 116..127 would pass the block, so
                                  // one domain per zone, the pairings one after the other
+  kDomainSecureBundles = 119,
   // Issue 17 (185–199).
   kDomainRunScenarioFile = 185,
   // Issue 14 (the operator's view), explicit ids in its range 140–154.

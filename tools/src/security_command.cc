@@ -1,4 +1,4 @@
-// `riderless security init|check`: a DDS Security deployment made and inspected. The roles
+// `riderless security init|check|bundle`: a DDS Security deployment made and inspected. The roles
 // and what each may publish and subscribe are decided here, from the one topic table.
 
 #include "subcommand.h"
@@ -120,6 +120,21 @@ int Check(const std::string& directory, bool json) {
   return all_ok ? 0 : 1;
 }
 
+struct BundleArgs {
+  std::string directory;
+  std::vector<std::string> identities;
+  std::string out;
+};
+
+int Bundle(const BundleArgs& a) {
+  sec::BundleIdentities(a.directory, a.identities, a.out);
+  std::cout << "riderless security bundle: " << a.out << " holds " << Join(a.identities)
+            << " (both vendors), the CA certificates and the governance; no CA key, no other "
+               "identity. Copy it to the host and start its process with --security "
+            << a.out << ".\n";
+  return Check(a.out, false);
+}
+
 }  // namespace
 
 Subcommand AddSecurity(CLI::App& riderless) {
@@ -152,6 +167,16 @@ Subcommand AddSecurity(CLI::App& riderless) {
   c->add_option("DIR", *dir, "a directory made by `riderless security init`")->required();
   c->add_flag("--json", *json, "one JSON object");
   c->callback([dir, json, action] { *action = [dir, json] { return Check(*dir, *json); }; });
+
+  auto bundle = std::make_shared<BundleArgs>();
+  CLI::App* b = security->add_subcommand(
+      "bundle", "copy what one host needs into OUT: the CA certificates, the governance and "
+                "only the named identities' files (e.g. `bundle DIR controller --out HOSTDIR`)");
+  b->add_option("DIR", bundle->directory, "a directory made by `riderless security init`")->required();
+  b->add_option("IDENTITY", bundle->identities, "the identities the host runs as (plant, controller, ...)")
+      ->required();
+  b->add_option("--out", bundle->out, "new directory for the host's files")->required();
+  b->callback([bundle, action] { *action = [bundle] { return Bundle(*bundle); }; });
   return {security, [action] { return (*action)(); }};
 }
 

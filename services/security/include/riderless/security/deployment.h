@@ -125,4 +125,12 @@ struct InitOptions {
 /// Writes a new deployment into `directory` (created; must not already hold one).
 void InitDirectory(const InitOptions& options);
 
+/// Writes into `out` (new, or empty and this user's only) what a host running `identities`
+/// needs of the deployment in `directory`: the two CA certificates, the governance, and those
+/// identities' certificates, keys and permissions for both vendors. Never the CAs' keys or
+/// another identity's files, so that a lost host gives away only what it ran as. Throws
+/// SecurityError for a directory that is no deployment or an identity it does not hold.
+void BundleIdentities(const std::string& directory, const std::vector<std::string>& identities,
+                      const std::string& out);
+
 }  // namespace riderless::security

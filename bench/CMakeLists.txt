@@ -10,7 +10,7 @@ riderless_library(riderless_bench
   PRIVATE_DEPS riderless_input)
 
 riderless_executable(riderless-bench
-  SOURCES src/bench_main.cc src/report_table.cc
+  SOURCES src/bench_main.cc src/report_table.cc src/security_ratio.cc
   DEPS riderless_bench riderless_bus riderless_process CLI11::CLI11)
 # --loop runs the real services; the raw-API floor runs beside ddsperf.
 add_dependencies(riderless-bench riderless-plant riderless-controller riderless-raw-cyclonedds

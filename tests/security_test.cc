@@ -418,5 +418,25 @@ TEST(SecureBench, PingPongAcrossVendorsWithTheBenchIdentity) {
   EXPECT_TRUE(j["latency_us"]["p50"].is_number()) << j.dump();
 }
 
+// Issue 27: the price of security in one run. --compare-plain runs each pairing plain just
+// before it runs it secure, and says the ratio.
+TEST(SecureBench, ComparePlainGivesTheRatiosOfEachPairing) {
+  Process p({BinDir() + "/riderless-bench", "--domain", std::to_string(kDomainSecureBench),
+             "--pairing", "cyclonedds:fastdds", "--cycles", "200", "--period-ms", "2",
+             "--no-baselines", "--no-stall-witness", "--quiet", "--json", "--security",
+             Deployment::Dir(), "--compare-plain"});
+  ASSERT_EQ(p.Wait(90s), 0) << p.Describe();
+  const auto j = LastJson(p);
+  ASSERT_EQ(j["runs"].size(), 1u) << j.dump();
+  const auto& run = j["runs"][0];
+  EXPECT_GT(run["plain_latency_us"]["p50"].get<double>(), 0) << run.dump();
+  // Secure is not cheaper than plain, nor ten times dearer on any machine this runs on.
+  EXPECT_GT(run["security_ratio_p50"].get<double>(), 0.9) << run.dump();
+  EXPECT_LT(run["security_ratio_p50"].get<double>(), 10) << run.dump();
+  EXPECT_TRUE(run["security_ratio_p99"].is_number()) << run.dump();
+  Process refused({BinDir() + "/riderless-bench", "--compare-plain", "--cycles", "10"});
+  EXPECT_EQ(refused.Wait(30s), 2) << refused.Describe();
+}
+
 }  // namespace
 }  // namespace riderless::testing

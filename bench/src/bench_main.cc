@@ -25,6 +25,7 @@
 #include "riderless/bench/ping_pong.h"
 #include "riderless/bench/report.h"
 #include "report_table.h"
+#include "security_ratio.h"
 #include "riderless/bus/bus.h"
 #include "riderless/process/child_process.h"
 #include "riderless/process/cli.h"
@@ -42,6 +43,7 @@ struct Options {
   std::string role = "ping";
   int cycles = 1000;
   int rounds = 1;
+  bool compare_plain = false;  // each secure ping-pong beside a plain one (security_ratio_*)
   int warmup = 100;
   double period_ms = 10;
   double budget_ms = 0;
@@ -312,7 +314,7 @@ bench::Measurement RunOnePingPong(const Options& o, const Pairing& pr, const ben
 
 // What the rounds of one pairing gather: its ping-pong pooled, its floors per round.
 struct PairingRounds {
-  std::optional<bench::Measurement> pooled;
+  std::optional<bench::Measurement> pooled, plain;
   std::vector<bench::BaselineResult> raw, ddsperf;
   ordered_json per_round = ordered_json::array();
   bool failed = false;
@@ -339,6 +341,15 @@ void RunPingPongs(const Options& o, const std::vector<Pairing>& pairings,
       const std::string label =
           o.rounds > 1 ? pr.Name() + " round " + std::to_string(round + 1) : pr.Name();
       try {
+        if (o.compare_plain) {  // just before the secure run, on the next domain: Cyclone DDS
+          // keeps a domain for the process and, once it is secure, refuses a plain participant
+          Options plain = o;
+          plain.bus.security = {};
+          plain.bus.domain_id += o.bus.domain_id < bus::kMaxDomainId ? 1 : -1;
+          bench::Measurement p = RunOnePingPong(plain, pr, rpo, self, label + " plain");
+          if (a.plain) bench::AppendRound(&*a.plain, std::move(p));
+          if (!a.plain) a.plain = std::move(p);
+        }
         bench::Measurement m = RunOnePingPong(o, pr, rpo, self, label);
         ordered_json one = {{"round", round + 1},
                             {"latency_p50_us", bench::Figures::Of(m).latency_us.Percentile(0.5)}};
@@ -370,6 +381,7 @@ void RunPingPongs(const Options& o, const std::vector<Pairing>& pairings,
     PairingRounds& a = acc[i];
     if (a.pooled) {
       if (o.rounds > 1) a.pooled->extra["rounds"] = a.per_round;
+      if (a.plain) bench::AddSecurityRatios(*a.plain, &*a.pooled);
       runs->measured.push_back(std::move(*a.pooled));
     }
     if (!a.raw.empty()) {
@@ -467,6 +479,10 @@ void EmitReport(const Options& o, const ordered_json& report) {
 }
 
 int RunPingRole(const Options& o) {
+  if (o.compare_plain && o.bus.security.directory.empty()) {
+    throw std::invalid_argument("--compare-plain: compares a secure run with a plain one; give "
+                                "--security DIR (or RIDERLESS_SECURITY)");
+  }
   const std::vector<Pairing> pairings = ChoosePairings(o);
   process::InstallShutdownHandlers();
   ordered_json setup = SetUpMeasuringThread(o);
@@ -519,6 +535,10 @@ int main(int argc, char** argv) {
                    "followed by its floors; the report pools the rounds")
         ->check(CLI::Range(1, 100))
         ->capture_default_str();
+    app.add_flag("--compare-plain", o.compare_plain,
+                 "with --security: before each secure ping-pong run the same one plain (on "
+                 "--domain + 1); each run then has security_ratio_p50 and security_ratio_p99 "
+                 "(secure over plain)");
     app.add_option("--warmup", o.warmup, "cycles run first and not measured")
         ->check(CLI::Range(0, 1'000'000))
         ->capture_default_str();

@@ -393,6 +393,54 @@ TEST(SecurityBundles, EachHostHoldsOnlyItsOwnIdentityAndTheLoopRuns) {
   fs::remove_all(base);
 }
 
+// Issue 27: revocation. A controller's host is lost: `security revoke` puts its certificates on
+// the identity CA's list. The lost host's old bundle (made before, without the list) still
+// starts its controller, but the plant and the standby, started with the list, refuse it as a
+// peer: the bicycle is balanced by the standby, and the revoked controller never sees a
+// state. With the list in its own directory the revoked identity does not start at all.
+class SecureRevocation : public ::testing::TestWithParam<Pairing> {};
+
+TEST_P(SecureRevocation, ARevokedControllerCannotJoinAndTheStandbyBalances) {
+  const Pairing p = GetParam();
+  const std::string base = TempFile("security-revoke", "");
+  const std::string dir = base + "/deployment", lost = base + "/lost-host";
+  fs::create_directories(base);
+  for (const std::vector<std::string>& step :
+       {std::vector<std::string>{"init", dir}, {"bundle", dir, "controller", "--out", lost},
+        {"revoke", dir, "controller"}}) {
+    std::vector<std::string> argv = {BinDir() + "/riderless", "security"};
+    argv.insert(argv.end(), step.begin(), step.end());
+    Process s(argv);
+    ASSERT_EQ(s.Wait(60s), 0) << s.Describe();
+  }
+  const std::string domain = std::to_string(kDomainSecureRevoked + p.index);
+  Process refused({BinDir() + "/riderless-controller", "--domain", domain, "--security", dir});
+  EXPECT_EQ(refused.Wait(30s), 2) << refused.Describe();
+  EXPECT_NE(refused.Stderr().find("revoked (serial"), std::string::npos) << refused.Describe();
+
+  Process revoked({BinDir() + "/riderless-controller", "--middleware", p.second, "--domain",
+                   domain, "--security", lost, "--json", "--gains", Gains()});
+  Process standby({BinDir() + "/riderless-controller", "--middleware", p.second, "--domain",
+                   domain, "--security", dir, "--identity", "standby", "--standby", "--json",
+                   "--gains", Gains()});
+  Process plant({BinDir() + "/riderless-plant", "--middleware", p.first, "--domain", domain,
+                 "--security", dir, "--scenario", "paper-controlled", "--mode", "lockstep",
+                 "--json", "--wait-for-controller", "30"});
+  ASSERT_EQ(plant.Wait(90s), 0) << plant.Describe() << standby.Describe() << revoked.Describe();
+  EXPECT_EQ(standby.Stop(SIGINT, 5s), 0) << standby.Describe();
+  EXPECT_EQ(revoked.Stop(SIGINT, 5s), 0) << revoked.Describe();
+  const auto j = LastJson(plant);
+  EXPECT_FALSE(j["fallen"].get<bool>()) << j.dump(2);
+  EXPECT_EQ(j["missing_commands"], 0) << j.dump(2);
+  EXPECT_EQ(j["commander"]["strength"], 50) << "the standby's: " << j.dump(2);
+  EXPECT_EQ(LastJson(revoked)["states"], 0) << revoked.Describe();
+  fs::remove_all(base);
+}
+
+INSTANTIATE_TEST_SUITE_P(Pairings, SecureRevocation, AllPairings(), [](const auto& info) {
+  return PairingName(info.param, "plant_", "controllers_");
+});
+
 // docs/security.md's one-machine run: every service with its own identity, Cyclone DDS plant and
 // Fast DDS controller.
 TEST(SecureRun, RiderlessRunWithSecurityKeepsTheBicycleUpright) {

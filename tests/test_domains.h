@@ -40,6 +40,7 @@ enum TestDomain : int {
   kDomainSecureTimeZones = 116,  // +zone (3) x pairing (4): 116..127 would pass the block, so
                                  // one domain per zone, the pairings one after the other
   kDomainSecureBundles = 119,
+  kDomainSecureRevoked = 120,  // +pairing (4): 120..123
   // Issue 17 (185–199).
   kDomainRunScenarioFile = 185,
   // Issue 14 (the operator's view), explicit ids in its range 140–154.

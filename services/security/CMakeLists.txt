@@ -3,7 +3,7 @@
 # vendor header: bus/ turns the checked files into each vendor's properties.
 
 riderless_library(riderless_security
-  SOURCES src/pki.cc src/documents.cc src/deployment.cc src/init.cc src/new_directory.cc src/bundle.cc
+  SOURCES src/pki.cc src/documents.cc src/deployment.cc src/init.cc src/new_directory.cc src/bundle.cc src/revocation.cc src/revoke.cc
   PRIVATE_DEPS OpenSSL::Crypto)
 
 riderless_test(security_deployment_test SOURCES src/deployment_test.cc DEPS riderless_security)

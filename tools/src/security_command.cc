@@ -1,4 +1,4 @@
-// `riderless security init|check|bundle`: a DDS Security deployment made and inspected. The roles
+// `riderless security init|check|bundle|revoke`: a DDS Security deployment made and inspected. The roles
 // and what each may publish and subscribe are decided here, from the one topic table.
 
 #include "subcommand.h"
@@ -135,6 +135,16 @@ int Bundle(const BundleArgs& a) {
   return Check(a.out, false);
 }
 
+int Revoke(const std::string& directory, const std::string& identity) {
+  const auto added = sec::RevokeIdentity(directory, identity);
+  std::cout << "riderless security revoke: " << identity << " revoked in " << directory << "/"
+            << "identity_crl.pem (" << (added.empty() ? "already" : Join(added) + " added")
+            << ").\nCopy that file to every host's bundle (or make the bundles again): each "
+               "process reads it at start, refuses to run as "
+            << identity << ", and refuses it as a peer.\n";
+  return 0;
+}
+
 }  // namespace
 
 Subcommand AddSecurity(CLI::App& riderless) {
@@ -177,6 +187,17 @@ Subcommand AddSecurity(CLI::App& riderless) {
       ->required();
   b->add_option("--out", bundle->out, "new directory for the host's files")->required();
   b->callback([bundle, action] { *action = [bundle] { return Bundle(*bundle); }; });
+
+  auto revoke = std::make_shared<std::pair<std::string, std::string>>();
+  CLI::App* r = security->add_subcommand(
+      "revoke", "take IDENTITY out: its certificates (both vendors) on the identity CA's "
+                "revocation list DIR/identity_crl.pem, which every process reads at start");
+  r->add_option("DIR", revoke->first, "the directory `riderless security init` made (with ca-keys/)")
+      ->required();
+  r->add_option("IDENTITY", revoke->second, "the identity to revoke (e.g. controller)")->required();
+  r->callback([revoke, action] {
+    *action = [revoke] { return Revoke(revoke->first, revoke->second); };
+  });
   return {security, [action] { return (*action)(); }};
 }
 

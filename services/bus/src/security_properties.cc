@@ -9,7 +9,7 @@ std::string Uri(const std::string& absolute_path) { return "file://" + absolute_
 }  // namespace
 
 PropertyList FastDdsSecurityProperties(const security::IdentityFiles& f) {
-  return {
+  PropertyList p = {
       {"dds.sec.auth.plugin", "builtin.PKI-DH"},
       {"dds.sec.auth.builtin.PKI-DH.identity_ca", Uri(f.identity_ca)},
       {"dds.sec.auth.builtin.PKI-DH.identity_certificate", Uri(f.certificate)},
@@ -20,12 +20,15 @@ PropertyList FastDdsSecurityProperties(const security::IdentityFiles& f) {
       {"dds.sec.access.builtin.Access-Permissions.permissions", Uri(f.permissions)},
       {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
   };
+  // The identity CA's revocation list (security revoke): a revoked peer fails the handshake.
+  if (!f.crl.empty()) p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_crl", Uri(f.crl));
+  return p;
 }
 
 PropertyList CycloneDdsSecurityProperties(const security::IdentityFiles& f,
                                           const std::string& plugin_dir) {
   const std::string dir = plugin_dir.empty() ? "" : plugin_dir + "/";
-  return {
+  PropertyList p = {
       {"dds.sec.auth.library.path", dir + "libdds_security_auth.so"},
       {"dds.sec.auth.library.init", "init_authentication"},
       {"dds.sec.auth.library.finalize", "finalize_authentication"},
@@ -42,6 +45,8 @@ PropertyList CycloneDdsSecurityProperties(const security::IdentityFiles& f,
       {"dds.sec.crypto.library.init", "init_crypto"},
       {"dds.sec.crypto.library.finalize", "finalize_crypto"},
   };
+  if (!f.crl.empty()) p.emplace_back("org.eclipse.cyclonedds.sec.auth.crl", Uri(f.crl));
+  return p;
 }
 
 }  // namespace riderless::bus::internal

@@ -9,6 +9,7 @@
 
 #include "new_directory.h"
 #include "pki.h"
+#include "revocation.h"
 #include "riderless/security/deployment.h"
 
 namespace riderless::security {
@@ -48,6 +49,9 @@ void BundleIdentities(const std::string& directory, const std::vector<std::strin
   MakeDeploymentDirectory(out);
   for (const char* common : {"identity_ca.pem", "permissions_ca.pem", "governance.p7s"}) {
     Copy(from + "/" + common, out + "/" + common, 0644);
+  }
+  if (std::filesystem::exists(from + "/" + revocation::kFileName)) {
+    Copy(from + "/" + revocation::kFileName, out + "/" + revocation::kFileName, 0644);
   }
   for (const auto& identity : identities) {
     MakeDirectory(out + "/" + identity, 0755);

@@ -9,6 +9,7 @@
 
 #include "documents.h"
 #include "pki.h"
+#include "revocation.h"
 
 namespace riderless::security {
 namespace {
@@ -94,8 +95,11 @@ IdentityFiles FilesOf(const std::string& directory, std::string_view identity,
                       std::string_view vendor) {
   const std::string dir = Absolute(directory);
   const std::string own = dir + "/" + std::string(identity) + "/" + std::string(vendor) + "/";
-  return {dir + "/identity_ca.pem", own + "cert.pem",        own + "key.pem",
-          dir + "/permissions_ca.pem", dir + "/governance.p7s", own + "permissions.p7s"};
+  const std::string crl = dir + "/" + revocation::kFileName;
+  struct stat st {};
+  return {dir + "/identity_ca.pem",    own + "cert.pem",         own + "key.pem",
+          dir + "/permissions_ca.pem", dir + "/governance.p7s", own + "permissions.p7s",
+          ::stat(crl.c_str(), &st) == 0 ? crl : ""};
 }
 
 IdentityFiles CheckIdentity(const std::string& directory, std::string_view identity,
@@ -119,6 +123,15 @@ IdentityFiles CheckIdentity(const std::string& directory, std::string_view ident
   }
   if (const auto why = pki::VerifyIssuedBy(cert.get(), identity_ca.get(), o.now); !why.empty()) {
     throw SecurityError(f.certificate + ": not issued by " + f.identity_ca + " (" + why + ")");
+  }
+  if (!f.crl.empty()) {
+    const auto revoked = revocation::ReadRevoked(f.crl, identity_ca.get(), o.now);
+    const std::string serial = revocation::SerialOf(cert.get());
+    if (std::find(revoked.begin(), revoked.end(), serial) != revoked.end()) {
+      throw SecurityError(f.certificate + ": revoked (serial " + serial + " is in " + f.crl +
+                          "); this identity may not join: make the host a new bundle of "
+                          "another identity, or a new deployment");
+    }
   }
   auto key = pki::ReadKey(f.private_key);
   if (X509_check_private_key(cert.get(), key.get()) != 1) {

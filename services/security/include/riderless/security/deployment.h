@@ -57,6 +57,9 @@ struct IdentityFiles {
   std::string permissions_ca;
   std::string governance;
   std::string permissions;
+  /// The identity CA's revocation list (DIR/identity_crl.pem, made by `riderless security
+  /// revoke`), or "" when the directory has none.
+  std::string crl;
 };
 
 /// Where `identity`'s files for `vendor` are in `directory` (made absolute); nothing checked.
@@ -124,6 +127,12 @@ struct InitOptions {
 
 /// Writes a new deployment into `directory` (created; must not already hold one).
 void InitDirectory(const InitOptions& options);
+
+/// Revokes `identity` in the deployment `directory` (which holds ca-keys/): adds its
+/// certificates for both vendors to DIR/identity_crl.pem, signed by the identity CA and valid
+/// until the CA expires. Returns the serials revoked now. Processes read the list at start:
+/// a revoked one refuses to start, and every other refuses it as a peer.
+std::vector<std::string> RevokeIdentity(const std::string& directory, const std::string& identity);
 
 /// Writes into `out` (new, or empty and this user's only) what a host running `identities`
 /// needs of the deployment in `directory`: the two CA certificates, the governance, and those

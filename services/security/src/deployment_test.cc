@@ -164,6 +164,24 @@ TEST_F(Deployment, MissingFilesUnknownIdentitiesAndOtherDomainsAreRefused) {
   EXPECT_THROW(InitDirectory(again), SecurityError);  // never overwrites a deployment
 }
 
+// Issue 27: revocation. The revoked identity fails its start-up check for both vendors, the
+// others pass; a list changed after signing stops every identity (it cannot be trusted).
+TEST_F(Deployment, ARevokedIdentityIsRefusedAndATamperedListStopsAll) {
+  const auto added = RevokeIdentity(dir_, "monitor");
+  EXPECT_EQ(added.size(), 2u);
+  EXPECT_TRUE(RevokeIdentity(dir_, "monitor").empty());  // already on the list
+  for (auto vendor : {kCycloneDds, kFastDds}) {
+    EXPECT_NE(Fault("monitor", vendor).find("cert.pem: revoked (serial"), std::string::npos);
+    EXPECT_EQ(Fault("plant", vendor), "");
+  }
+  EXPECT_THROW(RevokeIdentity(dir_, "nobody"), SecurityError);
+  const std::string list = dir_ + "/identity_crl.pem";
+  std::string pem = Read(list);
+  pem[pem.size() / 2] = pem[pem.size() / 2] == 'A' ? 'B' : 'A';
+  Write(list, pem);
+  EXPECT_NE(Fault("plant", kFastDds).find("identity_crl.pem: "), std::string::npos);
+}
+
 // Issue 27: `init` in a shared folder. Another user who makes the directory first (or a link
 // in its place, or leaves it writable to all) would read the CAs' keys made in it.
 class InitDirectoryChecks : public ::testing::Test {

@@ -64,28 +64,38 @@ std::string Gains() { return SourceDir() + "/gains/schedules/paper-prototype.jso
 
 class SecureClosedLoop : public ::testing::TestWithParam<Pairing> {};
 
+// The paper's controlled run, lockstep, the plant on host A with `plant_dir`'s files and the
+// controller on host B with `controller_dir`'s; the plant's and the controller's summaries,
+// after checking that the bicycle stayed up with no command missing.
+std::pair<nlohmann::json, nlohmann::json> SecureLoopOnTwoHosts(
+    const NetnsPair& hosts, const Pairing& p, const std::string& domain,
+    const std::string& plant_dir, const std::string& controller_dir) {
+  Process controller(hosts.InB({BinDir() + "/riderless-controller", "--middleware", p.second,
+                                "--domain", domain, "--interface", NetnsPair::kAddressB,
+                                "--peers", NetnsPair::kAddressA, "--security", controller_dir,
+                                "--json", "--gains", Gains()}));
+  Process plant(hosts.InA({BinDir() + "/riderless-plant", "--middleware", p.first, "--domain",
+                           domain, "--interface", NetnsPair::kAddressA, "--peers",
+                           NetnsPair::kAddressB, "--security", plant_dir, "--scenario",
+                           "paper-controlled", "--mode", "lockstep", "--json",
+                           "--wait-for-controller", "30"}));
+  EXPECT_EQ(plant.Wait(90s), 0) << plant.Describe() << controller.Describe();
+  EXPECT_EQ(controller.Stop(SIGINT, 5s), 0) << controller.Describe();
+  const auto j = LastJson(plant);
+  if (!j.is_object()) return {j, LastJson(controller)};
+  EXPECT_FALSE(j["fallen"].get<bool>()) << j.dump(2);
+  EXPECT_EQ(j["missing_commands"], 0) << j.dump(2);
+  return {j, LastJson(controller)};
+}
+
 TEST_P(SecureClosedLoop, PlantAndControllerOnTwoHostsBalanceTheBicycle) {
   if (!NetnsPair::Available()) GTEST_SKIP() << "needs root for network namespaces";
   const Pairing p = GetParam();
   NetnsPair hosts("sec" + std::to_string(p.index));
-  const std::string domain = std::to_string(kDomainSecureClosedLoop + p.index);
-  const std::string& dir = Deployment::Dir();
-  Process controller(hosts.InB({BinDir() + "/riderless-controller", "--middleware", p.second,
-                                "--domain", domain, "--interface", NetnsPair::kAddressB,
-                                "--peers", NetnsPair::kAddressA, "--security", dir, "--json",
-                                "--gains", Gains()}));
-  Process plant(hosts.InA({BinDir() + "/riderless-plant", "--middleware", p.first, "--domain",
-                           domain, "--interface", NetnsPair::kAddressA, "--peers",
-                           NetnsPair::kAddressB, "--security", dir, "--scenario",
-                           "paper-controlled", "--mode", "lockstep", "--json",
-                           "--wait-for-controller", "30"}));
-  ASSERT_EQ(plant.Wait(90s), 0) << plant.Describe() << controller.Describe();
-  EXPECT_EQ(controller.Stop(SIGINT, 5s), 0) << controller.Describe();
-  const auto j = LastJson(plant);
-  EXPECT_FALSE(j["fallen"].get<bool>()) << j.dump(2);
-  EXPECT_EQ(j["missing_commands"], 0) << j.dump(2);
+  const auto [j, c] = SecureLoopOnTwoHosts(hosts, p, std::to_string(kDomainSecureClosedLoop + p.index),
+                                           Deployment::Dir(), Deployment::Dir());
+  ASSERT_TRUE(j.is_object() && c.is_object());
   EXPECT_LT(std::abs(j["phi_final_rad"].get<double>()), 0.2 * kDeg);
-  const auto c = LastJson(controller);
   EXPECT_GE(c["commands"].get<int>(), 1050) << c.dump(2);
 }
 
@@ -376,20 +386,9 @@ TEST(SecurityBundles, EachHostHoldsOnlyItsOwnIdentityAndTheLoopRuns) {
   EXPECT_NE(wrong.Stderr().find("no identity 'controller'"), std::string::npos) << wrong.Describe();
 
   NetnsPair hosts("bun");
-  Process controller(hosts.InB({BinDir() + "/riderless-controller", "--middleware", "fastdds",
-                                "--domain", domain, "--interface", NetnsPair::kAddressB, "--peers",
-                                NetnsPair::kAddressA, "--security", controller_dir, "--json",
-                                "--gains", Gains()}));
-  Process plant(hosts.InA({BinDir() + "/riderless-plant", "--middleware", "cyclonedds", "--domain",
-                           domain, "--interface", NetnsPair::kAddressA, "--peers",
-                           NetnsPair::kAddressB, "--security", plant_dir, "--scenario",
-                           "paper-controlled", "--mode", "lockstep", "--json",
-                           "--wait-for-controller", "30"}));
-  ASSERT_EQ(plant.Wait(90s), 0) << plant.Describe() << controller.Describe();
-  EXPECT_EQ(controller.Stop(SIGINT, 5s), 0) << controller.Describe();
-  const auto j = LastJson(plant);
-  EXPECT_FALSE(j["fallen"].get<bool>()) << j.dump(2);
-  EXPECT_EQ(j["missing_commands"], 0) << j.dump(2);
+  const auto [j, c] = SecureLoopOnTwoHosts(hosts, Pairing{"cyclonedds", "fastdds", 3}, domain,
+                                           plant_dir, controller_dir);
+  EXPECT_TRUE(j.is_object() && c.is_object());
   fs::remove_all(base);
 }
 

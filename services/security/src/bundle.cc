@@ -15,16 +15,8 @@
 namespace riderless::security {
 namespace {
 
-std::string ReadWhole(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SecurityError(path + ": missing or unreadable");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 void Copy(const std::string& from, const std::string& to, mode_t mode) {
-  pki::WriteNewFile(to, ReadWhole(from), mode);
+  pki::WriteNewFile(to, pki::ReadFileOrThrow(from), mode);
 }
 
 }  // namespace

@@ -43,14 +43,6 @@ struct StoreCtxFree {
   throw SecurityError(why.empty() ? what : what + " (" + why + ")");
 }
 
-std::string ReadFileOrThrow(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SecurityError(path + ": missing or unreadable");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 void AddExtension(X509* cert, X509* issuer, int nid, const char* value) {
   X509V3_CTX ctx;
   X509V3_set_ctx_nodb(&ctx);
@@ -64,6 +56,14 @@ void AddExtension(X509* cert, X509* issuer, int nid, const char* value) {
 }
 
 }  // namespace
+
+std::string ReadFileOrThrow(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SecurityError(path + ": missing or unreadable");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 void InitOpenSsl() {
   static const bool done = OPENSSL_init_crypto(OPENSSL_INIT_NO_ATEXIT, nullptr) == 1;

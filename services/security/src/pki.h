@@ -63,6 +63,9 @@ Certificate IssueCertificate(const X509_NAME* subject, EVP_PKEY* key, const X509
                              EVP_PKEY* issuer_key, const Validity& validity, bool ca);
 
 /// PEM files. Writing a key makes the file 0600 before the key is written.
+/// The whole file; SecurityError "<path>: missing or unreadable" otherwise.
+std::string ReadFileOrThrow(const std::string& path);
+
 /// These three create `path` as a new file (O_EXCL, O_NOFOLLOW) with its mode (keys 0600) and
 /// throw SecurityError if it exists already or cannot be written.
 void WriteNewFile(const std::string& path, const std::string& text, mode_t mode);

@@ -5,9 +5,7 @@
 #include <openssl/x509v3.h>
 
 #include <algorithm>
-#include <fstream>
 #include <memory>
-#include <sstream>
 
 #include "riderless/security/deployment.h"
 
@@ -42,11 +40,7 @@ std::string Hex(const ASN1_INTEGER* serial) {
 std::string SerialOf(X509* cert) { return Hex(X509_get0_serialNumber(cert)); }
 
 std::vector<std::string> ReadRevoked(const std::string& path, X509* ca, std::time_t now) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SecurityError(path + ": missing or unreadable");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string pem = text.str();
+  const std::string pem = pki::ReadFileOrThrow(path);
   Owned<BIO> bio(BIO_new_mem_buf(pem.data(), static_cast<int>(pem.size())));
   Owned<X509_CRL> crl(PEM_read_bio_X509_CRL(bio.get(), nullptr, nullptr, nullptr));
   if (!crl) Refuse(path + ": not a PEM X.509 revocation list");

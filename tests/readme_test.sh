@@ -110,6 +110,11 @@ EOF
 riderless security init /tmp/riderless-sec
 riderless security check /tmp/riderless-sec
 riderless run --security /tmp/riderless-sec
+riderless-bench --all-pairings --cycles 2000 --period-ms 2 --no-baselines --security /tmp/riderless-sec --compare-plain --json
+riderless security bundle /tmp/riderless-sec plant --out plant-host
+riderless security bundle /tmp/riderless-sec controller --out ctrl-host
+riderless security bundle /tmp/riderless-sec monitor operator --out ops-host
+riderless security revoke /tmp/riderless-sec controller
 EOF
     ;;
     hardware) cat <<'EOF'
@@ -239,8 +244,17 @@ PY
   security)
     # docs/security.md's path, as it shows it; this test owns it for its run.
     rm -rf /tmp/riderless-sec
-    while IFS= read -r cmd; do run 0 "$cmd"; done < <(commands security)
-    expect_in "$tmp/out" "UPRIGHT"
+    while IFS= read -r cmd; do
+      run 0 "$cmd"
+      case $cmd in
+        'riderless run '*) expect_in "$tmp/out" "UPRIGHT" ;;
+        *--compare-plain*) expect_in "$tmp/out" '"security_ratio_p50"' ;;
+      esac
+    done < <(commands security)
+    expect_file plant-host/plant/fastdds/key.pem
+    [ ! -e plant-host/controller ] && [ ! -e plant-host/ca-keys ] || { echo "FAIL: plant-host holds more than the plant's identity"; fail=1; }
+    run 2 "riderless-controller --security /tmp/riderless-sec"
+    expect_in "$tmp/err" "cert.pem: revoked (serial"
     # The fault docs/security.md shows: permissions changed after signing stop the plant at start,
     # with the file and the fault on one line, exit 2.
     perm=/tmp/riderless-sec/plant/fastdds/permissions.p7s

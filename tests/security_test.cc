@@ -468,10 +468,11 @@ TEST(SecureBench, PingPongAcrossVendorsWithTheBenchIdentity) {
 // Issue 27: the price of security in one run. --compare-plain runs each pairing plain just
 // before it runs it secure, and says the ratio.
 TEST(SecureBench, ComparePlainGivesTheRatiosOfEachPairing) {
-  Process p({BinDir() + "/riderless-bench", "--domain", std::to_string(kDomainSecureBench),
-             "--pairing", "cyclonedds:fastdds", "--cycles", "200", "--period-ms", "2",
-             "--no-baselines", "--no-stall-witness", "--quiet", "--json", "--security",
-             Deployment::Dir(), "--compare-plain"});
+  Process p({BinDir() + "/riderless-bench", "--domain",
+             std::to_string(kDomainSecureComparePlain), "--pairing", "cyclonedds:fastdds",
+             "--cycles", "200", "--period-ms", "2", "--no-baselines", "--no-stall-witness",
+             "--quiet", "--json", "--compare-plain"},
+            {{"RIDERLESS_SECURITY", Deployment::Dir()}});
   ASSERT_EQ(p.Wait(90s), 0) << p.Describe();
   const auto j = LastJson(p);
   ASSERT_EQ(j["runs"].size(), 1u) << j.dump();

@@ -43,6 +43,7 @@ enum TestDomain : int {
   kDomainSecureRevoked = 120,  // +pairing (4): 120..123
   // Issue 17 (185–199).
   kDomainRunScenarioFile = 185,
+  kDomainSecureComparePlain = 186,  // and 187: riderless-bench --compare-plain's plain runs
   // Issue 14 (the operator's view), explicit ids in its range 140–154.
   kDomainVerdict = 140,         // +case (4)
   kDomainRunPlot = 144,

@@ -289,7 +289,8 @@ bench::Measurement RunOnePingPong(const Options& o, const Pairing& pr, const ben
                                   const std::string& self, const std::string& label) {
   std::optional<process::ChildProcess> pong;
   // The pong's policy follows the ping's (best effort: it falls back like the ping).
-  if (o.pong == "spawn") pong.emplace(PongArgv(o, self, pr.pong));
+  const auto env = o.bus.security.directory.empty() ? bench::PlainRunEnvironment() : bench::Env{};
+  if (o.pong == "spawn") pong.emplace(PongArgv(o, self, pr.pong), env);
   try {
     bus::BusOptions b = o.bus;
     b.middleware = pr.ping;
@@ -341,8 +342,7 @@ void RunPingPongs(const Options& o, const std::vector<Pairing>& pairings,
       const std::string label =
           o.rounds > 1 ? pr.Name() + " round " + std::to_string(round + 1) : pr.Name();
       try {
-        if (o.compare_plain) {  // just before the secure run, on the next domain: Cyclone DDS
-          // keeps a domain for the process and, once it is secure, refuses a plain participant
+        if (o.compare_plain) {  // just before; next domain: Cyclone refuses plain in a secure one
           Options plain = o;
           plain.bus.security = {};
           plain.bus.domain_id += o.bus.domain_id < bus::kMaxDomainId ? 1 : -1;
@@ -479,9 +479,9 @@ void EmitReport(const Options& o, const ordered_json& report) {
 }
 
 int RunPingRole(const Options& o) {
-  if (o.compare_plain && o.bus.security.directory.empty()) {
-    throw std::invalid_argument("--compare-plain: compares a secure run with a plain one; give "
-                                "--security DIR (or RIDERLESS_SECURITY)");
+  if (o.compare_plain && (o.bus.security.directory.empty() || o.pong != "spawn")) {
+    throw std::invalid_argument("--compare-plain: needs --security DIR (or RIDERLESS_SECURITY) "
+                                "and a spawned pong (its plain runs are on --domain + 1)");
   }
   const std::vector<Pairing> pairings = ChoosePairings(o);
   process::InstallShutdownHandlers();

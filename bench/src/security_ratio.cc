@@ -2,6 +2,8 @@
 
 namespace riderless::bench {
 
+Env PlainRunEnvironment() { return {{"RIDERLESS_SECURITY", ""}, {"RIDERLESS_REQUIRE_SECURITY", ""}}; }
+
 void AddSecurityRatios(const Measurement& plain, Measurement* secure) {
   const Figures p = Figures::Of(plain), s = Figures::Of(*secure);
   const auto ratio = [](double num, double den) {

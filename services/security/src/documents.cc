@@ -26,7 +26,7 @@ std::optional<std::time_t> ParseIso(std::string_view s, bool as_fast_dds) {
   const char* end = strptime(text.c_str(), "%Y-%m-%dT%H:%M:%S", &parts);
   if (end == nullptr) return std::nullopt;
   if (as_fast_dds) {
-    parts.tm_isdst = -1;
+    parts.tm_isdst = 0;  // as Fast DDS's memset leaves it: standard time, even in summer
     return std::mktime(&parts);
   }
   const std::string_view zone(end);

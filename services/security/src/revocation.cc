@@ -47,13 +47,15 @@ std::vector<std::string> ReadRevoked(const std::string& path, X509* ca, std::tim
   if (X509_CRL_verify(crl.get(), X509_get0_pubkey(ca)) != 1) {
     Refuse(path + ": not signed by the identity CA (changed after signing, or another CA's)");
   }
-  if (X509_cmp_time(X509_CRL_get0_lastUpdate(crl.get()), &now) > 0) {
-    throw SecurityError(path + ": issued in the future by this host's clock");
+  // X509_cmp_time: -1 before, 1 after, 0 a time it cannot read (refused too).
+  if (X509_cmp_time(X509_CRL_get0_lastUpdate(crl.get()), &now) >= 0) {
+    throw SecurityError(path + ": issued in the future by this host's clock, or no readable "
+                        "issue time; check the clock (timedatectl)");
   }
   if (const ASN1_TIME* next = X509_CRL_get0_nextUpdate(crl.get());
-      next != nullptr && X509_cmp_time(next, &now) < 0) {
-    throw SecurityError(path + ": out of date (its next update has passed); run `riderless "
-                        "security revoke` again to renew it");
+      next != nullptr && X509_cmp_time(next, &now) <= 0) {
+    throw SecurityError(path + ": out of date (its next update, the identity CA's expiry, has "
+                        "passed): the deployment's CA has expired; make a new one");
   }
   std::vector<std::string> out;
   const STACK_OF(X509_REVOKED)* revoked = X509_CRL_get_REVOKED(crl.get());

@@ -25,7 +25,7 @@ std::vector<std::string> RevokeIdentity(const std::string& directory, const std:
                         "ca-keys/), not on a host");
   }
   if (identity.empty() || identity == "ca-keys" || identity.find('/') != std::string::npos ||
-      !fs::is_directory(dir + "/" + identity)) {
+      identity.front() == '.' || !fs::is_directory(dir + "/" + identity)) {
     throw SecurityError(dir + ": no identity '" + identity + "' to revoke");
   }
   auto ca = pki::ReadCertificate(dir + "/identity_ca.pem");

@@ -99,12 +99,10 @@ std::vector<std::string> Common(const std::string& bin, const std::string& mw, i
 // line, exit 2), not three services' failures to read.
 void CheckSecurityUpFront(const RunOptions& o,
                           const std::vector<std::pair<std::string, std::string>>& roles) {
-  if (o.security.empty() && o.require_security) {
-    throw riderless::security::SecurityError(
-        "--require-security: security is required (--require-security or "
-        "RIDERLESS_REQUIRE_SECURITY=1) and no security files are given: pass --security DIR (or "
-        "RIDERLESS_SECURITY=DIR), a directory made by `riderless security init`; no service is "
-        "started on plain DDS");
+  try {
+    riderless::security::RefusePlainIfRequired(o.require_security, o.security);
+  } catch (const riderless::security::SecurityError& e) {
+    throw riderless::security::SecurityError(std::string("--require-security: ") + e.what());
   }
   if (o.security.empty()) return;
   riderless::security::CheckOptions check;

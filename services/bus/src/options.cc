@@ -110,12 +110,7 @@ std::optional<security::IdentityFiles> CheckedSecurityFiles(const BusOptions& o)
 }  // namespace internal
 
 void CheckSecurity(const BusOptions& o) {
-  if (o.security.required && o.security.directory.empty()) {
-    throw security::SecurityError(
-        "security is required (--require-security or RIDERLESS_REQUIRE_SECURITY=1) and no "
-        "security files are given: pass --security DIR (or RIDERLESS_SECURITY=DIR), a directory "
-        "made by `riderless security init`; this process does not run plain DDS");
-  }
+  security::RefusePlainIfRequired(o.security.required, o.security.directory);
   internal::CheckedSecurityFiles(o);
 }
 

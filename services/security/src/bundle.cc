@@ -25,19 +25,8 @@ void BundleIdentities(const std::string& directory, const std::vector<std::strin
                       const std::string& out) {
   pki::InitOpenSsl();
   if (identities.empty()) throw SecurityError("a bundle needs at least one identity");
-  std::error_code ec;
-  const std::string from = std::filesystem::canonical(directory, ec).string();
-  if (ec) throw SecurityError(directory + ": no such directory");
-  pki::ReadCertificate(from + "/identity_ca.pem");  // not a deployment at all: say so
-  for (const auto& identity : identities) {
-    if (identity.empty() || identity == "ca-keys" || identity.find('/') != std::string::npos ||
-        identity.front() == '.') {
-      throw SecurityError("'" + identity + "': not an identity name");
-    }
-    if (!std::filesystem::is_directory(from + "/" + identity)) {
-      throw SecurityError(from + "/" + identity + ": no identity '" + identity + "' in this directory");
-    }
-  }
+  std::string from;
+  for (const auto& identity : identities) from = DeploymentWithIdentity(directory, identity);
   MakeDeploymentDirectory(out);
   for (const char* common : {"identity_ca.pem", "permissions_ca.pem", "governance.p7s"}) {
     Copy(from + "/" + common, out + "/" + common, 0644);

@@ -176,6 +176,14 @@ IdentityFiles CheckIdentity(const std::string& directory, std::string_view ident
   return f;
 }
 
+void RefusePlainIfRequired(bool required, const std::string& directory) {
+  if (!required || !directory.empty()) return;
+  throw SecurityError(
+      "security is required (--require-security or RIDERLESS_REQUIRE_SECURITY=1) and no "
+      "security files are given: pass --security DIR (or RIDERLESS_SECURITY=DIR), a directory "
+      "made by `riderless security init`; nothing is started on plain DDS");
+}
+
 std::vector<IdentityReport> DescribeDirectory(const std::string& directory) {
   pki::InitOpenSsl();
   const std::string dir = Absolute(directory);

@@ -24,13 +24,20 @@ void Write(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
 }
 
+// A path of this test's own under the temporary directory, nothing there yet.
+std::string FreshPath(const std::string& prefix) {
+  const std::string path =
+      (fs::temp_directory_path() / (prefix + std::to_string(::getpid()) + "-" +
+                                    ::testing::UnitTest::GetInstance()->current_test_info()->name()))
+          .string();
+  fs::remove_all(path);
+  return path;
+}
+
 class Deployment : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = (fs::temp_directory_path() / ("rl-sec-" + std::to_string(::getpid()) + "-" +
-                                         ::testing::UnitTest::GetInstance()->current_test_info()->name()))
-               .string();
-    fs::remove_all(dir_);
+    dir_ = FreshPath("rl-sec-");
     InitOptions o;
     o.directory = dir_;
     o.bicycle_id = 7;
@@ -180,6 +187,10 @@ TEST_F(Deployment, ARevokedIdentityIsRefusedAndATamperedListStopsAll) {
   pem[pem.size() / 2] = pem[pem.size() / 2] == 'A' ? 'B' : 'A';
   Write(list, pem);
   EXPECT_NE(Fault("plant", kFastDds).find("identity_crl.pem: "), std::string::npos);
+  Write(list, std::string((1 << 20) + 1, 'A'));  // a file no deployment writes
+  EXPECT_NE(Fault("plant", kFastDds).find("identity_crl.pem: over 1048576 bytes"), std::string::npos);
+  Write(list, "\x01\xff garbage");
+  EXPECT_NE(Fault("plant", kCycloneDds).find("not a PEM X.509 revocation list"), std::string::npos);
 }
 
 // Issue 27: `init` in a shared folder. Another user who makes the directory first (or a link
@@ -187,10 +198,7 @@ TEST_F(Deployment, ARevokedIdentityIsRefusedAndATamperedListStopsAll) {
 class InitDirectoryChecks : public ::testing::Test {
  protected:
   void SetUp() override {
-    base_ = (fs::temp_directory_path() / ("rl-init-" + std::to_string(::getpid()) + "-" +
-                                          ::testing::UnitTest::GetInstance()->current_test_info()->name()))
-                .string();
-    fs::remove_all(base_);
+    base_ = FreshPath("rl-init-");
     fs::create_directories(base_);
   }
   void TearDown() override { fs::remove_all(base_); }

@@ -49,4 +49,21 @@ void MakeDeploymentDirectory(const std::string& dir) {
   }
 }
 
+std::string DeploymentWithIdentity(const std::string& directory, const std::string& identity) {
+  std::error_code ec;
+  const std::string dir = std::filesystem::canonical(directory, ec).string();
+  if (ec) throw SecurityError(directory + ": no such directory");
+  if (!std::filesystem::exists(dir + "/identity_ca.pem")) {
+    throw SecurityError(dir + ": not a deployment (no identity_ca.pem; made by `riderless security init`?)");
+  }
+  if (identity.empty() || identity == "ca-keys" || identity.find('/') != std::string::npos ||
+      identity.front() == '.') {
+    throw SecurityError("'" + identity + "': not an identity name");
+  }
+  if (!std::filesystem::is_directory(dir + "/" + identity)) {
+    throw SecurityError(dir + ": no identity '" + identity + "' in this directory");
+  }
+  return dir;
+}
+
 }  // namespace riderless::security

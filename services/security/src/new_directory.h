@@ -17,4 +17,9 @@ void MakeDirectory(const std::string& path, mode_t mode);
 /// saying which: in a shared folder such as /tmp another user could have made it first.
 void MakeDeploymentDirectory(const std::string& dir);
 
+/// The canonical path of `directory`, an existing deployment (it has identity_ca.pem), and
+/// checks that `identity` is one of its identities (a plain folder name, not ca-keys);
+/// throws SecurityError saying which is wrong. For bundle and revoke.
+std::string DeploymentWithIdentity(const std::string& directory, const std::string& identity);
+
 }  // namespace riderless::security

@@ -38,11 +38,6 @@ struct StoreCtxFree {
   void operator()(X509_STORE_CTX* p) const { X509_STORE_CTX_free(p); }
 };
 
-[[noreturn]] void Fail(const std::string& what) {
-  const std::string why = LastError();
-  throw SecurityError(why.empty() ? what : what + " (" + why + ")");
-}
-
 void AddExtension(X509* cert, X509* issuer, int nid, const char* value) {
   X509V3_CTX ctx;
   X509V3_set_ctx_nodb(&ctx);
@@ -57,12 +52,23 @@ void AddExtension(X509* cert, X509* issuer, int nid, const char* value) {
 
 }  // namespace
 
+[[noreturn]] void Fail(const std::string& what) {
+  const std::string why = LastError();
+  throw SecurityError(why.empty() ? what : what + " (" + why + ")");
+}
+
 std::string ReadFileOrThrow(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SecurityError(path + ": missing or unreadable");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  std::string text(kMaxFileBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxFileBytes) {
+    throw SecurityError(path + ": over " + std::to_string(kMaxFileBytes) +
+                        " bytes, more than any certificate, key, signed document or revocation "
+                        "list of a deployment; not read");
+  }
+  return text;
 }
 
 void InitOpenSsl() {

@@ -11,6 +11,7 @@
 
 #include <sys/types.h>
 
+#include <cstddef>
 #include <ctime>
 #include <memory>
 #include <string>
@@ -63,7 +64,14 @@ Certificate IssueCertificate(const X509_NAME* subject, EVP_PKEY* key, const X509
                              EVP_PKEY* issuer_key, const Validity& validity, bool ca);
 
 /// PEM files. Writing a key makes the file 0600 before the key is written.
-/// The whole file; SecurityError "<path>: missing or unreadable" otherwise.
+/// The last OpenSSL error added to `what`, thrown as SecurityError.
+[[noreturn]] void Fail(const std::string& what);
+
+/// The most a deployment's file may hold (the largest, a signed permissions document of
+/// many topics, is a few KiB; a revocation list of thousands of serials is well under this).
+inline constexpr std::size_t kMaxFileBytes = 1 << 20;
+
+/// The whole file; SecurityError "<path>: missing or unreadable", or over kMaxFileBytes.
 std::string ReadFileOrThrow(const std::string& path);
 
 /// These three create `path` as a new file (O_EXCL, O_NOFOLLOW) with its mode (keys 0600) and

@@ -30,11 +30,6 @@ std::string Hex(const ASN1_INTEGER* serial) {
   return hex ? std::string(hex.get()) : "";
 }
 
-[[noreturn]] void Refuse(const std::string& what) {
-  const std::string why = pki::LastError();
-  throw SecurityError(why.empty() ? what : what + " (" + why + ")");
-}
-
 }  // namespace
 
 std::string SerialOf(X509* cert) { return Hex(X509_get0_serialNumber(cert)); }
@@ -43,9 +38,9 @@ std::vector<std::string> ReadRevoked(const std::string& path, X509* ca, std::tim
   const std::string pem = pki::ReadFileOrThrow(path);
   Owned<BIO> bio(BIO_new_mem_buf(pem.data(), static_cast<int>(pem.size())));
   Owned<X509_CRL> crl(PEM_read_bio_X509_CRL(bio.get(), nullptr, nullptr, nullptr));
-  if (!crl) Refuse(path + ": not a PEM X.509 revocation list");
+  if (!crl) pki::Fail(path + ": not a PEM X.509 revocation list");
   if (X509_CRL_verify(crl.get(), X509_get0_pubkey(ca)) != 1) {
-    Refuse(path + ": not signed by the identity CA (changed after signing, or another CA's)");
+    pki::Fail(path + ": not signed by the identity CA (changed after signing, or another CA's)");
   }
   // X509_cmp_time: -1 before, 1 after, 0 a time it cannot read (refused too).
   if (X509_cmp_time(X509_CRL_get0_lastUpdate(crl.get()), &now) >= 0) {
@@ -70,7 +65,7 @@ std::string MakeList(X509* ca, EVP_PKEY* ca_key, const std::vector<std::string>&
   Owned<X509_CRL> crl(X509_CRL_new());
   if (!crl || X509_CRL_set_version(crl.get(), 1) != 1 ||
       X509_CRL_set_issuer_name(crl.get(), X509_get_subject_name(ca)) != 1) {
-    Refuse("making a revocation list failed");
+    pki::Fail("making a revocation list failed");
   }
   Owned<ASN1_TIME> last(ASN1_TIME_set(nullptr, now)), upcoming(ASN1_TIME_set(nullptr, next));
   X509_CRL_set1_lastUpdate(crl.get(), last.get());
@@ -83,13 +78,13 @@ std::string MakeList(X509* ca, EVP_PKEY* ca_key, const std::vector<std::string>&
     Owned<X509_REVOKED> entry(X509_REVOKED_new());
     X509_REVOKED_set_serialNumber(entry.get(), serial.get());
     X509_REVOKED_set_revocationDate(entry.get(), last.get());
-    if (X509_CRL_add0_revoked(crl.get(), entry.get()) != 1) Refuse("adding a revoked serial failed");
+    if (X509_CRL_add0_revoked(crl.get(), entry.get()) != 1) pki::Fail("adding a revoked serial failed");
     entry.release();  // owned by the list now
   }
   X509_CRL_sort(crl.get());
-  if (X509_CRL_sign(crl.get(), ca_key, EVP_sha256()) <= 0) Refuse("signing the revocation list failed");
+  if (X509_CRL_sign(crl.get(), ca_key, EVP_sha256()) <= 0) pki::Fail("signing the revocation list failed");
   Owned<BIO> out(BIO_new(BIO_s_mem()));
-  if (PEM_write_bio_X509_CRL(out.get(), crl.get()) != 1) Refuse("writing the revocation list failed");
+  if (PEM_write_bio_X509_CRL(out.get(), crl.get()) != 1) pki::Fail("writing the revocation list failed");
   char* data = nullptr;
   const long n = BIO_get_mem_data(out.get(), &data);
   return std::string(data, static_cast<std::size_t>(n));

@@ -7,6 +7,7 @@
 #include <ctime>
 #include <filesystem>
 
+#include "new_directory.h"
 #include "pki.h"
 #include "revocation.h"
 #include "riderless/security/deployment.h"
@@ -16,17 +17,11 @@ namespace riderless::security {
 std::vector<std::string> RevokeIdentity(const std::string& directory, const std::string& identity) {
   pki::InitOpenSsl();
   namespace fs = std::filesystem;
-  std::error_code ec;
-  const std::string dir = fs::canonical(directory, ec).string();
-  if (ec) throw SecurityError(directory + ": no such directory");
+  const std::string dir = DeploymentWithIdentity(directory, identity);
   const std::string key_path = dir + "/ca-keys/identity_ca.key.pem";
   if (!fs::exists(key_path)) {
     throw SecurityError(key_path + ": missing: revoke where the deployment was made (its "
                         "ca-keys/), not on a host");
-  }
-  if (identity.empty() || identity == "ca-keys" || identity.find('/') != std::string::npos ||
-      identity.front() == '.' || !fs::is_directory(dir + "/" + identity)) {
-    throw SecurityError(dir + ": no identity '" + identity + "' to revoke");
   }
   auto ca = pki::ReadCertificate(dir + "/identity_ca.pem");
   auto ca_key = pki::ReadKey(key_path);
@@ -49,6 +44,7 @@ std::vector<std::string> RevokeIdentity(const std::string& directory, const std:
   const std::string fresh = list + ".new";
   std::remove(fresh.c_str());  // left by an interrupted revoke: ours, in our directory
   pki::WriteNewFile(fresh, pem, 0644);
+  std::error_code ec;
   fs::rename(fresh, list, ec);
   if (ec) throw SecurityError(list + ": cannot be replaced (" + ec.message() + ")");
   return added;

@@ -128,6 +128,10 @@ struct InitOptions {
 /// Writes a new deployment into `directory` (created; must not already hold one).
 void InitDirectory(const InitOptions& options);
 
+/// Fail closed: throws SecurityError when security is `required` (--require-security,
+/// RIDERLESS_REQUIRE_SECURITY=1) and `directory` is empty, saying what to pass instead.
+void RefusePlainIfRequired(bool required, const std::string& directory);
+
 /// Revokes `identity` in the deployment `directory` (which holds ca-keys/): adds its
 /// certificates for both vendors to DIR/identity_crl.pem, signed by the identity CA and valid
 /// until the CA expires. Returns the serials revoked now. Processes read the list at start:

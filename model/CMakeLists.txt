@@ -10,6 +10,7 @@ riderless_library(riderless_model
     src/model_loader.cc
     src/analysis.cc
     src/discretize.cc
+    src/model_box.cc
   DEPS Eigen3::Eigen riderless_check
   PRIVATE_DEPS riderless_input nlohmann_json::nlohmann_json)
 
@@ -21,6 +22,7 @@ riderless_test(riderless_model_test
     src/model_loader_test.cc
     src/analysis_test.cc
     src/discretize_test.cc
+    src/model_box_test.cc
   DEPS riderless_model
   LABELS model)
 if(TARGET riderless_model_test)

@@ -215,6 +215,27 @@ Json ToJson(const Matrix4& m) {
   return a;
 }
 
+// design.model_box: {"gravity": w, "damping": w, "stiffness": w, "input": w}, any subset, each
+// 0 <= w < 0.5 (issue 29's parameter boxes).
+model::ModelBox ReadModelBox(const Reader& r, const Json& j, const std::string& source) {
+  if (!j.is_object()) Fail(source, "design.model_box", "found " + Describe(j), "an object of terms");
+  model::ModelBox box;
+  for (const auto& [name, value] : j.items()) {
+    int term = -1;
+    for (int t = 0; t < model::kModelTerms; ++t) {
+      if (name == model::ToString(static_cast<model::ModelTerm>(t))) term = t;
+    }
+    const std::string path = "design.model_box." + name;
+    if (term < 0) Fail(source, path, "an unknown term", "gravity, damping, stiffness or input");
+    const double w = r.Number(value, path);
+    if (!(w >= 0 && w < model::kMaxModelBoxHalfWidth)) {
+      Fail(source, path, "found " + std::to_string(w), "a relative half-width in [0, 0.5)");
+    }
+    box.half_width[term] = w;
+  }
+  return box;
+}
+
 Json ToJsonUnchecked(const GainSchedule& s) {
   const DesignParameters& d = s.design;
   Json j;
@@ -243,6 +264,13 @@ Json ToJsonUnchecked(const GainSchedule& s) {
                  {"iterations", d.iterations},
                  {"solve_time_s", d.solve_time_s},
                  {"refinements", d.refinements}};
+  if (!d.model_box.empty()) {  // issue 29; written only for a box, so other files keep their form
+    Json box = Json::object();
+    for (int t = 0; t < model::kModelTerms; ++t) {
+      box[model::ToString(static_cast<model::ModelTerm>(t))] = d.model_box.half_width[t];
+    }
+    j["design"]["model_box"] = std::move(box);
+  }
   j["model"] = {{"name", s.model.name()},
                 {"source", s.model.source()},
                 {"A0", ToJson(s.model.A0())},
@@ -392,6 +420,7 @@ DesignParameters ReadDesign(const Reader& r, const Json& d) {
       Fail(source, "design.speed_error", "found " + std::to_string(p.speed_error), "0 <= speed_error < 0.5");
     }
   }
+  if (d.contains("model_box")) p.model_box = ReadModelBox(r, d["model_box"], source);
   p.trace_weight = r.Number(r.Member(d, "design", "trace_weight"), "design.trace_weight");
   p.state_scale =
       r.PositiveNumber(r.Member(d, "design", "state_scale"), "design.state_scale");

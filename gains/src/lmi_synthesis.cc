@@ -42,6 +42,9 @@ void ValidateOptions(const SynthesisOptions& o) {
   if (!std::isfinite(o.decay_rate) || o.decay_rate < 0) bad("decay-rate must be >= 0 1/s");
   if (!(o.speed_error >= 0 && o.speed_error < 0.5)) bad("speed-error must be in [0, 0.5)");
   if (o.speed_error_points < 2 || o.speed_error_points > 50) bad("speed-error points must be in [2, 50]");
+  for (const double w : o.model_box.half_width) {
+    if (!(w >= 0 && w < model::kMaxModelBoxHalfWidth)) bad("every model-box half-width must be in [0, 0.5)");
+  }
   if (!std::isfinite(o.trace_weight) || o.trace_weight < 0) bad("trace-weight must be >= 0");
   if (!std::isfinite(o.state_scale) || !(o.state_scale > 0)) bad("state-scale must be > 0");
   if (o.max_refinements < 0) bad("max-refinements must be >= 0");
@@ -49,18 +52,22 @@ void ValidateOptions(const SynthesisOptions& o) {
 }
 
 // M + Mᵀ, M = Ã(v)Y + B̃K̄, at the true speeds v a schedule read at v̂ may meet: v̂ alone, or
-// `speed_error_points` speeds over [v̂/(1+ε), v̂/(1−ε)] (issue 29, SynthesisOptions::speed_error).
-std::vector<AffineMatrix> RobustRateTerms(const model::LpvModel& model, double v_hat,
+// `speed_error_points` speeds over [v̂/(1+ε), v̂/(1−ε)] (issue 29, SynthesisOptions::speed_error);
+// for each model in `models` (the nominal one, or the vertices of SynthesisOptions::model_box).
+std::vector<AffineMatrix> RobustRateTerms(const std::vector<model::LpvModel>& models, double v_hat,
                                           const AffineMatrix& y, const AffineMatrix& kbar,
                                           const MatrixXd& t_inv, const MatrixXd& t_mat,
-                                          const MatrixXd& b, const SynthesisOptions& o) {
+                                          const SynthesisOptions& o) {
   std::vector<AffineMatrix> out;
   const int n = o.speed_error > 0 ? o.speed_error_points : 1;
-  for (int i = 0; i < n; ++i) {
-    const double lo = v_hat / (1.0 + o.speed_error), hi = v_hat / (1.0 - o.speed_error);
-    const double v = n == 1 ? v_hat : lo + (hi - lo) * i / (n - 1);
-    const AffineMatrix m = t_inv * model.A(v) * t_mat * y + b * kbar;
-    out.push_back(m + m.transpose());
+  for (const model::LpvModel& model : models) {
+    const MatrixXd b = t_inv * model.B();
+    for (int i = 0; i < n; ++i) {
+      const double lo = v_hat / (1.0 + o.speed_error), hi = v_hat / (1.0 - o.speed_error);
+      const double v = n == 1 ? v_hat : lo + (hi - lo) * i / (n - 1);
+      const AffineMatrix m = t_inv * model.A(v) * t_mat * y + b * kbar;
+      out.push_back(m + m.transpose());
+    }
   }
   return out;
 }
@@ -317,6 +324,7 @@ LmiProblem BuildLmiProblem(const model::LpvModel& model, const std::vector<doubl
   const MatrixXd t_inv = tdiag.cwiseInverse().asDiagonal();
   const MatrixXd t_mat = tdiag.asDiagonal();
   const MatrixXd b = t_inv * model.B();
+  const std::vector<model::LpvModel> vertices = model::ModelBoxVertices(model, o.model_box);
   // Per grid point, the LMIs in Y_j and K̄_j alone; then per segment the rate LMIs, which
   // also hold Y of the next point. Blocks that share their unknowns come one after the other,
   // so that a solver may pack them together (SDPA does, sdpa_solver.cc).
@@ -350,7 +358,7 @@ LmiProblem BuildLmiProblem(const model::LpvModel& model, const std::vector<doubl
       // + 2αY: V = xᵀY⁻¹x decays at least as e^(−2αt), and the strict inequality gets a
       // margin that scales with Y, so that it survives interpolation between grid points.
       const AffineMatrix decay = y[j] * (2.0 * o.decay_rate) + margin4;
-      for (const AffineMatrix& l : RobustRateTerms(model, speeds[j], y[j], kbar[j], t_inv, t_mat, b, o)) {
+      for (const AffineMatrix& l : RobustRateTerms(vertices, speeds[j], y[j], kbar[j], t_inv, t_mat, o)) {
         const double rho = o.rho * (1.0 + o.speed_error);  // |dv̂/dt| = r·|dv/dt|
         add(l + slope * rho + decay, -1, LmiFamily::kRate);
         if (o.rho > 0) add(l - slope * rho + decay, -1, LmiFamily::kRate);
@@ -460,6 +468,7 @@ void RecordDesign(const SynthesisOptions& o, double radius, const SdpSolver& sol
   d->trace_weight = o.trace_weight;
   d->decay_rate = o.decay_rate;
   d->speed_error = o.speed_error;
+  d->model_box = o.model_box;
   d->two_sided_rate = o.two_sided_rate;
   d->segment_conditions = o.segment_conditions;
   d->objective =
@@ -492,7 +501,7 @@ std::vector<double> HalveFailingSegments(const std::vector<double>& speeds,
 
 SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions& o) {
   ValidateOptions(o);
-  const auto solver = MakeSdpSolver(o.solver);
+  auto solver = MakeSdpSolver(o.solver);
   const double radius = o.disk_radius.value_or(PaperDiskRadius(o.omega_n, o.zeta));
   std::vector<double> speeds = UniformGrid(o);
 
@@ -505,6 +514,18 @@ SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions&
     SolveRecord rec = SolveOnce(p, *solver, o, build, &x);
     total_seconds += rec.solution.seconds;
     ReportSolve(o, *solver, rec);
+    if (!Usable(rec, o.margin) && rec.solution.status == SdpStatus::kNotConverged &&
+        solver->name() != kFallbackSdpSolver) {
+      // Not converging proves nothing. Measured (issue 29): SDPA 7 stops without converging
+      // on the robust designs (the rate LMIs repeated per true speed or model vertex, nearly
+      // alike), where CSDP solves them; so the same LMIs go to CSDP before anything is blamed.
+      Progress(o, std::string("  ") + solver->name() + " did not converge (" + rec.solution.native_status +
+                      "); solving the same LMIs with " + kFallbackSdpSolver);
+      solver = MakeSdpSolver(kFallbackSdpSolver);
+      rec = SolveOnce(p, *solver, o, build, &x);
+      total_seconds += rec.solution.seconds;
+      ReportSolve(o, *solver, rec);
+    }
     if (!Usable(rec, o.margin)) {
       // Proven infeasible, or stopped at a point that violates an LMI (DSDP even reports
       // "optimal" with its infeasibility variable r > 0): find the family to blame.

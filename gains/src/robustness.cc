@@ -223,6 +223,16 @@ SpeedRobustness RobustnessAt(const GainSchedule& schedule, const model::LpvModel
   r.disk_gain = alpha < 2 ? FactorRange{(2 - alpha) / (2 + alpha), (2 + alpha) / (2 - alpha)}
                           : FactorRange{0.0, kInf};
   r.disk_phase_deg = 2 * std::atan(alpha / 2) / kDeg;
+  for (int t = 0; t < model::kModelTerms; ++t) {
+    r.model_terms[t] = StableInterval(
+        [&](double s) {
+          std::array<double, model::kModelTerms> f{1.0, 1.0, 1.0, 1.0};
+          f[t] = s;
+          const model::DiscreteModel m = model::DiscretizeZoh(model::ScaleModelTerms(bicycle, f), v, o.period_s);
+          return SpectralRadius(m.Ad + m.Bd * k) < 1.0;
+        },
+        0.01, false, 0.0, 4.0);
+  }
   r.roll_simulated_deg = SimulatedRecoverableRoll(p, k, limit, o);
   const auto solver = MakeSdpSolver(o.solver);
   const double scale = std::max(r.roll_simulated_deg, 0.1) * kDeg;
@@ -234,6 +244,35 @@ SpeedRobustness RobustnessAt(const GainSchedule& schedule, const model::LpvModel
     }
   }
   return r;
+}
+
+ClampedSpeeds ClampedStability(const GainSchedule& schedule, const model::LpvModel& bicycle,
+                               double edge, double limit, double period_s) {
+  const GainScheduleEvaluator eval(schedule);
+  auto stable = [&](double v) {
+    const model::DiscreteModel d = model::DiscretizeZoh(bicycle, v, period_s);
+    return SpectralRadius(d.Ad + d.Bd * eval.Evaluate(v).K) < 1.0;
+  };
+  ClampedSpeeds out{edge, edge, limit};
+  constexpr double kStep = 0.005;
+  const double dir = limit < edge ? -1.0 : 1.0;
+  if (!stable(edge)) return out;
+  for (int i = 1;; ++i) {
+    const double v = edge + dir * kStep * i;
+    if (dir * (v - limit) >= 0) {
+      out.stable_to = stable(limit) ? limit : edge + dir * kStep * (i - 1);
+      return out;
+    }
+    if (!stable(v)) {
+      double a = edge + dir * kStep * (i - 1), b = v;  // stable at a, not at b
+      while (std::abs(b - a) > 1e-4) {
+        const double m = 0.5 * (a + b);
+        (stable(m) ? a : b) = m;
+      }
+      out.stable_to = a;
+      return out;
+    }
+  }
 }
 
 RobustnessReport ComputeRobustness(const GainSchedule& schedule, const model::LpvModel& bicycle,
@@ -251,6 +290,11 @@ RobustnessReport ComputeRobustness(const GainSchedule& schedule, const model::Lp
     if (v < schedule.certified_range[0] - 1e-12 || v > schedule.certified_range[1] + 1e-12) continue;
     out.speeds.push_back(RobustnessAt(schedule, bicycle, v, o));
   }
+  const double lo = schedule.certified_range[0], hi = schedule.certified_range[1];
+  if (hi > lo) {
+    out.below = ClampedStability(schedule, bicycle, lo, 0.0, o.period_s);
+    out.above = ClampedStability(schedule, bicycle, hi, 3.0 * hi, o.period_s);
+  }
   return out;
 }
 
@@ -264,6 +308,14 @@ nlohmann::ordered_json Num(double x) {
 
 nlohmann::ordered_json RobustnessToJson(const RobustnessReport& report) {
   nlohmann::ordered_json speeds = nlohmann::ordered_json::array();
+  auto terms = [](const SpeedRobustness& s) {
+    nlohmann::ordered_json t = nlohmann::ordered_json::object();
+    for (int i = 0; i < model::kModelTerms; ++i) {
+      t[model::ToString(static_cast<model::ModelTerm>(i))] = {{"lo", s.model_terms[i].lo},
+                                                              {"hi", Num(s.model_terms[i].hi)}};
+    }
+    return t;
+  };
   auto db = [](double k) { return k > 0 ? Num(20 * std::log10(k)) : nlohmann::ordered_json(nullptr); };
   for (const auto& s : report.speeds) {
     speeds.push_back(
@@ -283,13 +335,57 @@ nlohmann::ordered_json RobustnessToJson(const RobustnessReport& report) {
            {"gain", {s.disk_gain.lo, Num(s.disk_gain.hi)}},
            {"phase_deg", s.disk_phase_deg}}},
          {"recoverable_roll_deg",
-          {{"bound", s.roll_bound_deg}, {"bound_theta", s.roll_bound_theta}, {"simulated", s.roll_simulated_deg}}}});
+          {{"bound", s.roll_bound_deg}, {"bound_theta", s.roll_bound_theta}, {"simulated", s.roll_simulated_deg}}},
+         {"model_terms", terms(s)}});
   }
   return {{"period_s", report.period_s},
           {"actuator_limit_Nm", report.actuator_limit},
           {"loop", "sampled (zero-order hold), frozen speed, u = sat(K(r·v)·x)"},
-          {"speeds", speeds}};
+          {"speeds", speeds},
+          {"outside_range",
+           {{"below", {{"edge", report.below.edge}, {"stable_down_to", report.below.stable_to},
+                       {"scanned_to", report.below.scanned_to}}},
+            {"above", {{"edge", report.above.edge}, {"stable_up_to", report.above.stable_to},
+                       {"scanned_to", report.above.scanned_to}}}}}};
 }
+
+namespace {
+
+std::string Upper(double x) {
+  std::ostringstream h;
+  h << std::fixed << std::setprecision(3);
+  if (std::isfinite(x)) h << x; else h << "inf";
+  return h.str();
+}
+
+// The factor on each model term alone, one line per speed; and the loop beyond the range.
+void FormatModelTermsAndEdges(const RobustnessReport& report, std::ostream& os) {
+  os << "  model terms, each factor alone (sampled loop stable for):\n"
+     << "  v [m/s]  gravity (A0)      damping (A1)      stiffness (A2)\n";
+  for (const auto& s : report.speeds) {
+    if (!s.stable) continue;
+    os << std::setprecision(2) << std::setw(9) << s.v << std::setprecision(3);
+    for (const auto t : {model::ModelTerm::kGravity, model::ModelTerm::kDamping, model::ModelTerm::kStiffness}) {
+      const FactorRange& f = s.model_terms[static_cast<int>(t)];
+      std::ostringstream cell;
+      cell << std::fixed << std::setprecision(3) << "[" << f.lo << ", " << Upper(f.hi) << "]";
+      os << "  " << std::left << std::setw(16) << cell.str() << std::right;
+    }
+    os << "\n";
+  }
+  if (report.below.edge > 0) {
+    os << std::setprecision(3) << "  below " << report.below.edge << " m/s the gains stay K(" << report.below.edge
+       << "): stable down to " << report.below.stable_to << " m/s"
+       << (report.below.stable_to <= report.below.scanned_to ? " (and at standstill)" : "") << "\n";
+  }
+  if (report.above.edge > 0) {
+    os << std::setprecision(3) << "  above " << report.above.edge << " m/s the gains stay K(" << report.above.edge
+       << "): stable up to " << report.above.stable_to << " m/s"
+       << (report.above.stable_to >= report.above.scanned_to ? " (as far as scanned)" : "") << "\n";
+  }
+}
+
+}  // namespace
 
 std::string FormatRobustness(const RobustnessReport& report) {
   std::ostringstream os;
@@ -303,17 +399,12 @@ std::string FormatRobustness(const RobustnessReport& report) {
       os << "  UNSTABLE (spectral radius " << std::setprecision(4) << s.spectral_radius << ")\n";
       continue;
     }
-    auto hi = [](double x) {
-      std::ostringstream h;
-      h << std::fixed << std::setprecision(3);
-      if (std::isfinite(x)) h << x; else h << "inf";
-      return h.str();
-    };
-    os << std::setprecision(3) << "  [" << s.speed_scale.lo << ", " << hi(s.speed_scale.hi) << "]"
-       << "  [" << s.gain.lo << ", " << hi(s.gain.hi) << "]" << std::setw(10) << s.disk_alpha
+    os << std::setprecision(3) << "  [" << s.speed_scale.lo << ", " << Upper(s.speed_scale.hi) << "]"
+       << "  [" << s.gain.lo << ", " << Upper(s.gain.hi) << "]" << std::setw(10) << s.disk_alpha
        << std::setprecision(1) << std::setw(7) << s.disk_phase_deg << "°" << std::setprecision(2)
        << std::setw(9) << s.roll_bound_deg << "° / " << s.roll_simulated_deg << "°\n";
   }
+  FormatModelTermsAndEdges(report, os);
   return os.str();
 }
 

@@ -16,7 +16,9 @@
 #include <nlohmann/json.hpp>
 
 #include "riderless/gains/gain_schedule.h"
+#include "riderless/gains/gain_schedule_evaluator.h"
 #include "riderless/gains/lmi_synthesis.h"
+#include "riderless/model/model_box.h"
 #include "riderless/model/model_loader.h"
 #include "riderless/process/cli.h"
 
@@ -87,6 +89,7 @@ nlohmann::ordered_json JsonReport(const gains::SynthesisResult& r, const std::st
 struct CommandLine {
   gains::SynthesisOptions o;
   std::string model_spec = "paper";
+  std::string model_box;
   std::string out;
   std::string write_sdpa;
   double disk_radius = 0.0;
@@ -133,6 +136,10 @@ void DeclareOptions(CLI::App& app, CommandLine* c) {
                  "the rate LMIs (8) at every true speed that reads as the grid speed")
       ->check(CLI::Range(0.0, 0.49))
       ->capture_default_str();
+  app.add_option("--model-box", c->model_box,
+                 "robust to model errors: TERM=W,... with TERM gravity (A0's lower-left), damping "
+                 "(A1's lower-right), stiffness (A2's lower-left) or input (B), each scaled by a "
+                 "factor in [1-W, 1+W]: the rate LMIs (8) at every corner of the box");
   app.add_option("--trace-weight", o.trace_weight, "mu of the objective's trace term")
       ->capture_default_str();
   app.add_flag("--one-sided-rate", c->one_sided,
@@ -195,6 +202,37 @@ int PrintResult(const gains::SynthesisResult& r, const std::string& out) {
   return 0;
 }
 
+// What a robust design (--speed-error, --model-box) costs: |K(v)| against the nominal design
+// of the same options, solved beside it, over the certified range. {} for a nominal design.
+nlohmann::ordered_json RobustnessCost(const CommandLine& c, const model::LpvModel& bicycle,
+                                      const gains::GainSchedule& robust) {
+  if (c.o.speed_error == 0 && c.o.model_box.empty()) return nullptr;
+  gains::SynthesisOptions nominal = c.o;
+  nominal.speed_error = 0;
+  nominal.model_box = {};
+  nominal.progress = nullptr;
+  const gains::SynthesisResult n = gains::Synthesize(bicycle, nominal);
+  const gains::GainScheduleEvaluator a(robust), b(n.schedule);
+  double lo = INFINITY, hi = 0, v_lo = 0, v_hi = 0;
+  const double v0 = robust.certified_range[0], v1 = robust.certified_range[1];
+  for (int i = 0; i <= 200; ++i) {
+    const double v = v0 + (v1 - v0) * i / 200;
+    const double ratio = a.Evaluate(v).K.norm() / b.Evaluate(v).K.norm();
+    if (ratio < lo) lo = ratio, v_lo = v;
+    if (ratio > hi) hi = ratio, v_hi = v;
+  }
+  return {{"gain_ratio", {{"min", lo}, {"v_at_min", v_lo}, {"max", hi}, {"v_at_max", v_hi}}},
+          {"nominal_schedule_id", n.schedule.schedule_id}};
+}
+
+void PrintRobustnessCost(const nlohmann::ordered_json& cost) {
+  if (cost.is_null()) return;
+  std::printf("cost of robustness: |K(v)| %.2f to %.2f times the nominal design's (least at %.2f m/s, "
+              "most at %.2f m/s; the nominal design solved beside it)\n",
+              cost["gain_ratio"]["min"].get<double>(), cost["gain_ratio"]["max"].get<double>(),
+              cost["gain_ratio"]["v_at_min"].get<double>(), cost["gain_ratio"]["v_at_max"].get<double>());
+}
+
 // Everything after the model is loaded: design, write and report. Throws what Synthesize and
 // the writer throw; main turns that into a message and an exit status.
 int SynthesizeAndWrite(const CommandLine& c, const model::LpvModel& bicycle,
@@ -208,11 +246,16 @@ int SynthesizeAndWrite(const CommandLine& c, const model::LpvModel& bicycle,
   gains::WriteGainScheduleFile(r.schedule, c.out);
   const gains::StepTime write = write_time.Elapsed();
   std::cerr << gains::FormatCheckReport(r.check);
+  const nlohmann::ordered_json cost = RobustnessCost(c, bicycle, r.schedule);
   if (c.json) {
-    std::cout << JsonReport(r, c.out, load, write, since_start.Elapsed()).dump() << std::endl;
+    nlohmann::ordered_json report = JsonReport(r, c.out, load, write, since_start.Elapsed());
+    if (!cost.is_null()) report["robustness_cost"] = cost;
+    std::cout << report.dump() << std::endl;
     return r.check.passed ? 0 : 3;
   }
-  return PrintResult(r, c.out);
+  const int status = PrintResult(r, c.out);
+  PrintRobustnessCost(cost);
+  return status;
 }
 
 }  // namespace
@@ -226,6 +269,11 @@ int main(int argc, char** argv) {
   if (app.count("--disk-radius")) c.o.disk_radius = c.disk_radius;
   c.o.two_sided_rate = !c.one_sided;
   c.o.segment_conditions = !c.grid_points_only;
+  try {
+    c.o.model_box = model::ParseModelBox(c.model_box);
+  } catch (const std::invalid_argument& e) {
+    return Usage(std::string("--model-box: ") + e.what());
+  }
   if (!c.quiet) c.o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
 
   std::optional<model::LpvModel> bicycle;

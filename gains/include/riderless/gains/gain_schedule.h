@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "riderless/model/lpv_model.h"
+#include "riderless/model/model_box.h"
 
 namespace riderless::gains {
 
@@ -51,6 +52,8 @@ struct DesignParameters {
   double actuator_limit = 1.5;   ///< steering-torque limit, N·m
   double decay_rate = 0.3;       ///< α of the rate family (… + 2αY ⪯ …), 1/s
   double speed_error = 0.0;      ///< ε the rate family was made robust to (0: none; optional key)
+  /// The model errors the rate family was made robust to (empty: none; key absent then)
+  model::ModelBox model_box;
   bool two_sided_rate = true;    ///< (8) imposed with backward differences too
   /// (8)–(10) imposed on every Bernstein coefficient of each segment, not only at the grid
   /// points, so that they hold at every speed between them (key absent in older files: false)

@@ -43,6 +43,7 @@
 #include "riderless/gains/sdp_problem.h"
 #include "riderless/gains/sdp_solver.h"
 #include "riderless/model/lpv_model.h"
+#include "riderless/model/model_box.h"
 
 namespace riderless::gains {
 
@@ -77,6 +78,13 @@ struct SynthesisOptions {
   /// such r. The pole region (9), (10) is kept at the nominal speed only. 0: the paper's design.
   double speed_error = 0.0;
   int speed_error_points = 5;
+  /// The model errors to be robust to (issue 29, model_box.h): the rate LMIs (8) at each grid
+  /// point hold with the same Y_j, K̄_j for the model at every vertex of the box (and, with a
+  /// speed error, at every vertex for each true speed), which makes them hold on the whole
+  /// box, since A(v)·Y + B·K̄ is affine in each term's factor: V = xᵀY(v̂)⁻¹x then decays for
+  /// every model in it. Like the speed error, the pole region (9), (10) and the segments'
+  /// interior conditions stay on the nominal model. Empty: the paper's design.
+  model::ModelBox model_box;
   double y_max = 0.0;  ///< 0: no y-bound block
   /// Impose (8) with the backward difference too at interior points (see the file comment).
   bool two_sided_rate = true;

@@ -25,7 +25,14 @@
 ///    the result is verified with P's own eigenvalues, not taken from the solver) — and the
 ///    largest φ0 the simulated saturated loop recovers from (scan of 0.25°, bisection to
 ///    0.01°; recovered: |φ| below 30° throughout and |x| below 1e-3 of its start after 30 s).
-///    The bound is at most the simulation (a check of both).
+///    The bound is at most the simulation (a check of both);
+///  * model terms (model_box.h): for each of gravity, damping, stiffness and input alone, the
+///    interval of its factor for which the sampled loop on the scaled model stays stable, K as
+///    for the nominal one (input is the gain margin again, seen from the plant's side);
+///  * outside the certified range (report-wide): the controller holds the gains of the range's
+///    edge there (GainScheduleEvaluator clamps the speed); how far below v_min and above v_max
+///    the sampled loop with those gains is still stable, scanned in steps of 0.005 m/s and
+///    refined by bisection (below: down to 0; above: up to 3·v_max).
 /// Not for the real-time path.
 
 #include <string>
@@ -33,8 +40,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
+
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/model/lpv_model.h"
+#include "riderless/model/model_box.h"
 
 namespace riderless::gains {
 
@@ -70,17 +80,31 @@ struct SpeedRobustness {
   double roll_bound_deg = 0;     ///< recoverable initial roll, the invariant-ellipsoid bound
   double roll_bound_theta = 0;   ///< the θ that gave it
   double roll_simulated_deg = 0; ///< recoverable initial roll, simulated
+  /// Per model::ModelTerm: the factor on that term alone that keeps the sampled loop stable.
+  std::array<FactorRange, model::kModelTerms> model_terms{};
+};
+
+/// The loop beyond one edge of the certified range, with the edge's gains.
+struct ClampedSpeeds {
+  double edge = 0;       ///< v_min or v_max of the certified range, m/s
+  double stable_to = 0;  ///< the farthest speed from the edge with every speed between stable
+  double scanned_to = 0; ///< how far the scan went (stable_to == scanned_to: stable throughout)
 };
 
 struct RobustnessReport {
   double period_s = 0, actuator_limit = 0;
   std::vector<SpeedRobustness> speeds;
+  ClampedSpeeds below, above;
 };
 
 /// The figures for `schedule` on `bicycle` (normally the schedule's own model). Throws
 /// std::invalid_argument for options out of range.
 RobustnessReport ComputeRobustness(const GainSchedule& schedule, const model::LpvModel& bicycle,
                                    const RobustnessOptions& options = {});
+
+/// How far beyond `edge` (towards `limit`) the sampled loop with the clamped gains stays stable.
+ClampedSpeeds ClampedStability(const GainSchedule& schedule, const model::LpvModel& bicycle,
+                               double edge, double limit, double period_s);
 
 /// One speed's figures (what ComputeRobustness does per speed).
 SpeedRobustness RobustnessAt(const GainSchedule& schedule, const model::LpvModel& bicycle,
@@ -90,7 +114,10 @@ SpeedRobustness RobustnessAt(const GainSchedule& schedule, const model::LpvModel
 ///  "speed_error": {"r_min", "r_max", "tolerated", "continuous": {"r_min", "r_max"}},
 ///  "gain_margin": {"lower", "upper", "lower_db", "upper_db"},
 ///  "disk_margin": {"alpha", "frequency_rad_s", "gain": [lo, hi], "phase_deg"},
-///  "recoverable_roll_deg": {"bound", "bound_theta", "simulated"}}]}; +∞ as null.
+///  "recoverable_roll_deg": {"bound", "bound_theta", "simulated"},
+///  "model_terms": {"gravity": {"lo", "hi"}, "damping", "stiffness", "input"}}],
+///  "outside_range": {"below": {"edge", "stable_down_to", "scanned_to"},
+///                    "above": {"edge", "stable_up_to", "scanned_to"}}}; +∞ as null.
 nlohmann::ordered_json RobustnessToJson(const RobustnessReport& report);
 
 /// A table, one line per speed (ends with a newline).

@@ -62,5 +62,7 @@ std::vector<std::string> SdpSolverNames();
 
 /// The default solver, chosen by measurement (see gains/README.md).
 inline constexpr const char* kDefaultSdpSolver = "sdpa";
+/// The solver Synthesize hands the same LMIs to when another stops without converging.
+inline constexpr const char* kFallbackSdpSolver = "csdp";
 
 }  // namespace riderless::gains

@@ -7,6 +7,7 @@ include(GNUInstallDirs)
 
 set(RIDERLESS_DATA_DESTINATION ${CMAKE_INSTALL_DATADIR}/riderless)
 install(FILES gains/schedules/paper-prototype.json gains/schedules/paper-gain-size.json
+  gains/schedules/paper-prototype-robust.json gains/schedules/paper-prototype-box.json
   DESTINATION ${RIDERLESS_DATA_DESTINATION}/gains/schedules)
 install(FILES model/data/benchmark.json DESTINATION ${RIDERLESS_DATA_DESTINATION}/model/data)
 install(FILES plant/data/slap-gust.json plant/data/coast-2.1-1.6.csv

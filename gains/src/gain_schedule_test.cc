@@ -69,6 +69,26 @@ TEST_F(GainScheduleFileTest, RoundTripIsExact) {
   EXPECT_EQ(SerializeGainSchedule(back), text_);
 }
 
+// Issue 29: the model box a design was made robust to is in the file, only when there is one.
+TEST_F(GainScheduleFileTest, TheModelBoxRoundTripsAndIsWrittenOnlyForABox) {
+  EXPECT_FALSE(json()["design"].contains("model_box"));
+  GainSchedule boxed = schedule_;
+  boxed.design.model_box = model::ParseModelBox("gravity=0.27,stiffness=0.15");
+  const std::string text = SerializeGainSchedule(boxed);
+  const GainSchedule back = ParseGainSchedule(text, "mem");
+  EXPECT_EQ(back.design.model_box.half_width, boxed.design.model_box.half_width);
+  EXPECT_EQ(SerializeGainSchedule(back), text);
+  Json j = Json::parse(text);
+  j["design"]["model_box"] = {{"mass", 0.1}};
+  ExpectNames(Rejection(j.dump()), "design.model_box.mass");
+  j["design"]["model_box"] = {{"gravity", 0.5}};
+  ExpectNames(Rejection(j.dump()), "design.model_box.gravity");
+  j["design"]["model_box"] = {{"gravity", "0.1"}};
+  ExpectNames(Rejection(j.dump()), "design.model_box.gravity");
+  j["design"]["model_box"] = 0.1;
+  ExpectNames(Rejection(j.dump()), "design.model_box");
+}
+
 TEST_F(GainScheduleFileTest, RejectsNotJson) {
   const std::string m = Rejection("this is not json");
   EXPECT_NE(m.find("not valid JSON"), std::string::npos) << m;

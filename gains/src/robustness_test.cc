@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -145,6 +146,92 @@ TEST(RobustnessTest, ThePlotDrawsEverySpeedOfEverySchedule) {
   const auto rows = static_cast<std::size_t>(std::count(block.begin(), block.end(), '\n'));
   EXPECT_EQ(rows, r.speeds.size());
   EXPECT_THROW(RobustnessPlotScript({{"x", r}}, "x.pdf"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace riderless::gains
+
+namespace riderless::gains {
+namespace {
+
+const SpeedRobustness& At(const RobustnessReport& r, double v) {
+  for (const auto& sp : r.speeds) {
+    if (std::abs(sp.v - v) < 1e-9) return sp;
+  }
+  throw std::runtime_error("no figures at " + std::to_string(v));
+}
+
+FactorRange Term(const SpeedRobustness& s, model::ModelTerm t) { return s.model_terms[static_cast<int>(t)]; }
+
+// Issue 29's model errors, computed here: at 2.1 m/s the shipped schedule's loop goes unstable
+// with the gravity term 27 % high or the v² stiffness term 15 % low (the issue's figures were
+// for the continuous loop; these are for the sampled one, within 0.03 of them).
+TEST(RobustnessTest, TheShippedScheduleToleratesTheIssuesModelErrorsOnly) {
+  const GainSchedule s = Shipped();
+  const RobustnessReport r = ComputeRobustness(s, s.model);
+  const SpeedRobustness& v21 = At(r, 2.1);
+  EXPECT_NEAR(Term(v21, model::ModelTerm::kGravity).hi, 1.27, 0.03);
+  EXPECT_NEAR(Term(v21, model::ModelTerm::kStiffness).lo, 0.85, 0.03);
+  // The input term is the gain margin seen from the plant: the same interval.
+  for (const auto& sp : r.speeds) {
+    EXPECT_NEAR(Term(sp, model::ModelTerm::kInput).lo, sp.gain.lo, 0.02) << sp.v;
+  }
+  // Each interval holds what it says: stable just inside, unstable just outside.
+  auto radius = [&](double gravity) {
+    const model::LpvModel m = model::ScaleModelTerms(s.model, {gravity, 1.0, 1.0, 1.0});
+    const auto d = model::DiscretizeZoh(m, 2.1, 0.01);
+    return Eigen::EigenSolver<Matrix4>(d.Ad + d.Bd * GainScheduleEvaluator(s).Evaluate(2.1).K, false)
+        .eigenvalues().cwiseAbs().maxCoeff();
+  };
+  const double hi = Term(v21, model::ModelTerm::kGravity).hi;
+  EXPECT_LT(radius(hi - 0.005), 1.0);
+  EXPECT_GT(radius(hi + 0.005), 1.0);
+}
+
+// The box design (riderless-synth --model-box gravity=0.27,stiffness=0.15, shipped as
+// paper-prototype-box.json) is stable at every corner of its box at every reported speed,
+// which the shipped nominal schedule is not.
+TEST(RobustnessTest, TheBoxScheduleHoldsAtEveryCornerOfItsBox) {
+  const GainSchedule box =
+      ParseGainScheduleFile(std::string(RIDERLESS_GAINS_SCHEDULES) + "/paper-prototype-box.json");
+  EXPECT_EQ(model::FormatModelBox(box.design.model_box), "gravity=0.27,stiffness=0.15");
+  const RobustnessReport r = ComputeRobustness(box, box.model);
+  std::printf("%s", FormatRobustness(r).c_str());
+  for (const auto& sp : r.speeds) {
+    EXPECT_GE(Term(sp, model::ModelTerm::kGravity).hi, 1.27) << sp.v;
+    EXPECT_LE(Term(sp, model::ModelTerm::kStiffness).lo, 0.85) << sp.v;
+  }
+  auto worst = [](const GainSchedule& s) {
+    double w = 0;
+    const GainScheduleEvaluator e(s);
+    for (const model::LpvModel& m : model::ModelBoxVertices(s.model, model::ParseModelBox("gravity=0.27,stiffness=0.15"))) {
+      for (double v = 0.2; v <= 5.0 + 1e-9; v += 0.1) {
+        const auto d = model::DiscretizeZoh(m, v, 0.01);
+        w = std::max(w, Eigen::EigenSolver<Matrix4>(d.Ad + d.Bd * e.Evaluate(v).K, false)
+                            .eigenvalues().cwiseAbs().maxCoeff());
+      }
+    }
+    return w;
+  };
+  EXPECT_LT(worst(box), 1.0);
+  EXPECT_GT(worst(Shipped()), 1.0);
+}
+
+// Below the certified range the controller keeps the edge's gains (the evaluator clamps);
+// issue 29 found K(0.2) unstable under about 0.14 m/s. The report says where, and it is so.
+TEST(RobustnessTest, TheLoopBelowTheRangeIsStableDownToWhereTheReportSays) {
+  const GainSchedule s = Shipped();
+  const RobustnessReport r = ComputeRobustness(s, s.model);
+  EXPECT_DOUBLE_EQ(r.below.edge, 0.2);
+  EXPECT_NEAR(r.below.stable_to, 0.14, 0.01);
+  EXPECT_LT(Radius(s, r.below.stable_to + 0.002, 0.2), 1.0);
+  EXPECT_GT(Radius(s, r.below.stable_to - 0.002, 0.2), 1.0);
+  EXPECT_DOUBLE_EQ(r.above.edge, 5.0);
+  EXPECT_GT(r.above.stable_to, 5.0);
+  const auto j = RobustnessToJson(r);
+  EXPECT_DOUBLE_EQ(j["outside_range"]["below"]["stable_down_to"].get<double>(), r.below.stable_to);
+  EXPECT_TRUE(j["speeds"][0]["model_terms"].contains("stiffness"));
+  EXPECT_NE(FormatRobustness(r).find("below 0.200 m/s the gains stay K(0.200): stable down to"), std::string::npos);
 }
 
 }  // namespace

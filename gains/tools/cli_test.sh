@@ -61,6 +61,17 @@ expect 0 "check the shipped paper-sized schedule" -- "$bin/riderless-gains" chec
 # without issue 30's segment conditions: 99 of its 100 segments unproved, a file the controller
 # refuses).
 expect 0 "check the shipped speed-error-robust schedule" -- "$bin/riderless-gains" check "$schedules/paper-prototype-robust.json"
+expect 0 "check the shipped model-box-robust schedule" -- "$bin/riderless-gains" check "$schedules/paper-prototype-box.json"
+# Issue 29's parameter boxes: a robust design with the default solver (SDPA does not converge
+# on it; the same LMIs go to CSDP), its box in the file, and what it cost in gain.
+expect 0 "a model-box design" -- "$bin/riderless-synth" --v-min 1.5 --v-max 2.5 --grid 10 \
+  --model-box gravity=0.27,stiffness=0.15 --quiet --out "$tmp/box.json"
+grep -q "cost of robustness: |K(v)| " "$tmp/out" || { echo "FAIL: no cost of robustness"; fail=1; }
+python3 -c 'import json, sys; b = json.load(open(sys.argv[1]))["design"]["model_box"]
+assert b == {"gravity": 0.27, "damping": 0.0, "stiffness": 0.15, "input": 0.0}, b' "$tmp/box.json" ||
+  { echo "FAIL: the model box is not in the file"; fail=1; }
+expect 2 "a model box with an unknown term" -- "$bin/riderless-synth" --model-box mass=0.1 --out "$tmp/x.json"
+grep -q "no term called 'mass'" "$tmp/err" || { echo "FAIL: the unknown term is not named"; fail=1; }
 # Issue 30: the proof between the grid points, in --json; a design with its LMIs at the grid
 # points only is written (exit 3: certified on part of the range) and refused by the check,
 # the unproved segments named.

@@ -233,6 +233,15 @@ SpeedRobustness RobustnessAt(const GainSchedule& schedule, const model::LpvModel
         },
         0.01, false, 0.0, 4.0);
   }
+  {
+    const Matrix4 closed = bicycle.A(v) + bicycle.B() * k;
+    const Vector4 e1(1, 0, 0, 0);
+    const Vector4 x = -closed.partialPivLu().solve(bicycle.B() * (k * e1)(0));
+    r.offset_lean_per_deg = x(0);
+    r.offset_steer_per_deg = x(1);
+    r.offset_torque_per_deg = (k * (x + e1))(0) * kDeg;
+    r.offset_held_deg = limit / std::abs(r.offset_torque_per_deg);
+  }
   r.roll_simulated_deg = SimulatedRecoverableRoll(p, k, limit, o);
   const auto solver = MakeSdpSolver(o.solver);
   const double scale = std::max(r.roll_simulated_deg, 0.1) * kDeg;
@@ -336,7 +345,12 @@ nlohmann::ordered_json RobustnessToJson(const RobustnessReport& report) {
            {"phase_deg", s.disk_phase_deg}}},
          {"recoverable_roll_deg",
           {{"bound", s.roll_bound_deg}, {"bound_theta", s.roll_bound_theta}, {"simulated", s.roll_simulated_deg}}},
-         {"model_terms", terms(s)}});
+         {"model_terms", terms(s)},
+         {"roll_offset",
+          {{"lean_per_deg", s.offset_lean_per_deg},
+           {"steer_per_deg", s.offset_steer_per_deg},
+           {"torque_Nm_per_deg", s.offset_torque_per_deg},
+           {"held_deg", Num(s.offset_held_deg)}}}});
   }
   return {{"period_s", report.period_s},
           {"actuator_limit_Nm", report.actuator_limit},
@@ -360,8 +374,8 @@ std::string Upper(double x) {
 
 // The factor on each model term alone, one line per speed; and the loop beyond the range.
 void FormatModelTermsAndEdges(const RobustnessReport& report, std::ostream& os) {
-  os << "  model terms, each factor alone (sampled loop stable for):\n"
-     << "  v [m/s]  gravity (A0)      damping (A1)      stiffness (A2)\n";
+  os << "  model terms, each factor alone (sampled loop stable for); a constant roll offset e in the state:\n"
+     << "  v [m/s]  gravity (A0)      damping (A1)      stiffness (A2)    lean per e  offset held\n";
   for (const auto& s : report.speeds) {
     if (!s.stable) continue;
     os << std::setprecision(2) << std::setw(9) << s.v << std::setprecision(3);
@@ -371,7 +385,10 @@ void FormatModelTermsAndEdges(const RobustnessReport& report, std::ostream& os) 
       cell << std::fixed << std::setprecision(3) << "[" << f.lo << ", " << Upper(f.hi) << "]";
       os << "  " << std::left << std::setw(16) << cell.str() << std::right;
     }
-    os << "\n";
+    std::ostringstream held;  // a linear figure: past 90° it only says "not the limit"
+    held << std::fixed << std::setprecision(2);
+    if (s.offset_held_deg > 90) held << "> 90"; else held << s.offset_held_deg;
+    os << std::setprecision(2) << std::setw(10) << s.offset_lean_per_deg << std::setw(11) << held.str() << "°\n";
   }
   if (report.below.edge > 0) {
     os << std::setprecision(3) << "  below " << report.below.edge << " m/s the gains stay K(" << report.below.edge

@@ -134,6 +134,57 @@ TEST(SensorClosedLoop, OnlyTheRobustScheduleSettlesWithTheSpeedReadTenPercentHig
 }
 
 // Diagnostics for tuning (not run by default): prints the error figures at several speeds.
+// Below the certified range (0.2 m/s for the shipped schedule) the controller keeps K(0.2)
+// (the evaluator clamps the speed; every command says speed_clamped, the monitor warns
+// "speed-range"): a stated choice, and `riderless-gains check` states where it ends. On true
+// states the sampled loop with K(0.2) is stable down to 0.138 m/s: at 0.16 m/s it holds a
+// small lean; at 0.12 m/s nothing in the schedule holds it and it falls.
+// On the sensor chain the floor is higher: at low speed a roll offset e in the estimate needs
+// a steady steering torque of e·|torque per degree| to hold (check's "offset held": 0.13° at
+// 0.2 m/s, 0.43° at 0.5 m/s), and the estimator's error is about 0.1°; the bicycle falls at
+// 0.2 m/s and below within a minute, and stays up from 0.25 m/s (docs/sensors.md).
+TEST(SensorClosedLoop, BelowTheCertifiedRangeTheEdgesGainsHoldDownToTheStatedSpeed) {
+  SensorRunSpec spec;
+  spec.phi0_deg = 0.2;
+  spec.duration_s = 60;
+  spec.settle_s = 30;
+  auto run = [&](double v, bool sensors) {
+    spec.v = v;
+    spec.sensors.enabled = sensors;
+    const SensorRunResult r = RunWithSensors(spec);
+    std::printf("v = %.2f m/s, %s: %s at %.1f s, |phi| max after 30 s %.3f deg\n", v,
+                sensors ? "sensors" : "true states", r.fallen ? "fell" : "upright", r.t_end,
+                r.phi_max_after_settle / kDeg);
+    return r;
+  };
+  const SensorRunResult held = run(0.16, false);
+  EXPECT_FALSE(held.fallen);
+  EXPECT_LT(held.phi_max_after_settle, 0.01 * kDeg);
+  EXPECT_TRUE(run(0.12, false).fallen);
+  for (const double v : {0.25, 0.3}) {
+    const SensorRunResult up = run(v, true);
+    EXPECT_FALSE(up.fallen) << v;
+    EXPECT_LT(up.phi_max_after_settle, 1.5 * kDeg) << v;  // 0.96° at 0.25 m/s, 0.73° at 0.3
+  }
+  for (const double v : {0.2, 0.16}) EXPECT_TRUE(run(v, true).fallen) << v;
+}
+
+// The figures behind the test above (docs/sensors.md, "Below the certified speed").
+TEST(SensorClosedLoop, DISABLED_LowSpeedFigures) {
+  for (const double v : {0.16, 0.18, 0.2, 0.25, 0.3, 0.4, 0.5}) {
+    for (const double phi0 : {0.0, 0.05, 0.2, 0.5}) {
+      SensorRunSpec spec;
+      spec.v = v;
+      spec.phi0_deg = phi0;
+      spec.duration_s = 60;
+      spec.settle_s = 30;
+      const SensorRunResult r = RunWithSensors(spec);
+      std::printf("v %.2f m/s, phi0 %.2f deg: %s at %.2f s, estimate error max %.3f deg\n", v, phi0,
+                  r.fallen ? "fell" : "upright", r.t_end, r.phi_error_max / kDeg);
+    }
+  }
+}
+
 TEST(SensorClosedLoop, DISABLED_Figures) {
   const char* env = std::getenv("RIDERLESS_SENSOR_S");
   const double duration = env != nullptr ? std::atof(env) : 600.0;

@@ -77,7 +77,7 @@ SensorRunResult RunWithSensors(const SensorRunSpec& spec) {
   } else {
     scenario.name = "constant";
     scenario.speed = SpeedProfile::Constant(spec.v);
-    scenario.x0 << 1.0 * std::numbers::pi / 180.0, 0, 0, 0;
+    scenario.x0 << spec.phi0_deg * std::numbers::pi / 180.0, 0, 0, 0;
   }
   SimulatorConfig config;
   config.sensors = spec.sensors;

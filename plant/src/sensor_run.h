@@ -18,6 +18,7 @@ struct SensorRunSpec {
   /// from a 1° lean (the paper's uncontrolled release roll), straight ahead.
   std::string scenario;
   double v = 1.0;                 ///< m/s, without a scenario
+  double phi0_deg = 1.0;          ///< the start's lean without a scenario, deg
   double duration_s = 60.0;
   double settle_s = 60.0;         ///< the figures "after settling" start here
   SensorConfig sensors = On();    ///< the sensors (enabled) and the host's estimator

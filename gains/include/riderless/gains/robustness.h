@@ -82,6 +82,13 @@ struct SpeedRobustness {
   double roll_simulated_deg = 0; ///< recoverable initial roll, simulated
   /// Per model::ModelTerm: the factor on that term alone that keeps the sampled loop stable.
   std::array<FactorRange, model::kModelTerms> model_terms{};
+  /// A constant error e in the roll the controller is given (an estimator's offset, a
+  /// mis-levelled roll reference): the loop settles where A·x + B·K·(x + e·[1,0,0,0]) = 0, a
+  /// steady turn. Per degree of e: the true lean and steer there (deg) and the torque that
+  /// holds it (N·m); `offset_held_deg` = actuator limit / |torque per degree|, the largest
+  /// offset the actuator can hold at all (beyond it the torque saturates and the bicycle falls).
+  double offset_lean_per_deg = 0, offset_steer_per_deg = 0, offset_torque_per_deg = 0;
+  double offset_held_deg = 0;
 };
 
 /// The loop beyond one edge of the certified range, with the edge's gains.
@@ -115,7 +122,8 @@ SpeedRobustness RobustnessAt(const GainSchedule& schedule, const model::LpvModel
 ///  "gain_margin": {"lower", "upper", "lower_db", "upper_db"},
 ///  "disk_margin": {"alpha", "frequency_rad_s", "gain": [lo, hi], "phase_deg"},
 ///  "recoverable_roll_deg": {"bound", "bound_theta", "simulated"},
-///  "model_terms": {"gravity": {"lo", "hi"}, "damping", "stiffness", "input"}}],
+///  "model_terms": {"gravity": {"lo", "hi"}, "damping", "stiffness", "input"},
+///  "roll_offset": {"lean_per_deg", "steer_per_deg", "torque_Nm_per_deg", "held_deg"}}],
 ///  "outside_range": {"below": {"edge", "stable_down_to", "scanned_to"},
 ///                    "above": {"edge", "stable_up_to", "scanned_to"}}}; +∞ as null.
 nlohmann::ordered_json RobustnessToJson(const RobustnessReport& report);

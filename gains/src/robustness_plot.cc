@@ -1,5 +1,6 @@
 #include "riderless/gains/robustness_plot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -42,19 +43,23 @@ std::string Panel(std::size_t n, int col, const std::string& what, int dashed_co
 std::string RobustnessPlotScript(const std::vector<NamedRobustness>& schedules,
                                  const std::string& path) {
   std::ostringstream g;
-  g << process::GnuplotTerminal(path, 1500, 520, "--plot " + path);
+  g << process::GnuplotTerminal(path, 1500, 980, "--plot " + path);
   // Per schedule: v, r_max of the sampled loop, the disk margin α, the roll bound and the
-  // simulated recoverable roll (degrees).
+  // simulated recoverable roll (degrees), the gravity term's largest and the stiffness term's
+  // smallest factor, the roll offset the actuator holds (degrees).
   for (std::size_t i = 0; i < schedules.size(); ++i) {
     g << "name" << i << " = " << process::GnuplotQuote(schedules[i].first) << "\n$s" << i << " << EOD\n";
     for (const SpeedRobustness& s : schedules[i].second.speeds) {
       g << Num(s.v) << ' ' << Num(s.speed_scale.hi) << ' ' << Num(s.disk_alpha) << ' '
-        << Num(s.roll_bound_deg) << ' ' << Num(s.roll_simulated_deg) << '\n';
+        << Num(s.roll_bound_deg) << ' ' << Num(s.roll_simulated_deg) << ' '
+        << Num(s.model_terms[static_cast<int>(model::ModelTerm::kGravity)].hi) << ' '
+        << Num(s.model_terms[static_cast<int>(model::ModelTerm::kStiffness)].lo) << ' '
+        << Num(std::min(s.offset_held_deg, 90.0)) << '\n';
     }
     g << "EOD\n";
   }
   const double period_ms = schedules.empty() ? 10 : schedules[0].second.period_s * 1e3;
-  g << "set multiplot layout 1,3 title "
+  g << "set multiplot layout 2,3 title "
     << process::GnuplotQuote("what the sampled loop tolerates over speed (T = " + Num(period_ms) +
                              " ms, frozen speed; riderless-gains check's robustness)")
     << "\nset grid\nset xlabel 'v (m/s)'\nset key top left box opaque\n";
@@ -68,6 +73,13 @@ std::string RobustnessPlotScript(const std::vector<NamedRobustness>& schedules,
     << "set arrow 2 from graph 0, first 2.25 to graph 1, first 2.25 nohead dt 3 lw 2 lc rgb '#888888'\n"
     << "set label 2 'the paper''s −2.25°' at graph 0.55, first 3.2 tc rgb '#555555'\n"
     << Panel(schedules.size(), 5, "simulated", 4, "proved bound") << "\nunset arrow 2\nunset label 2\n";
+  g << "set title 'model error: gravity term up to (solid), v² stiffness term down to (dashed)'\n"
+    << "set ylabel 'factor on the term'\nset yrange [0:*]\n"
+    << "set arrow 3 from graph 0, first 1 to graph 1, first 1 nohead dt 3 lw 2 lc rgb '#888888'\n"
+    << Panel(schedules.size(), 6, "gravity", 7, "stiffness") << "\nunset arrow 3\n";
+  g << "set title 'roll offset in the state the actuator holds (beyond: it falls)'\n"
+    << "set ylabel 'offset (deg, at most 90 drawn)'\nset logscale y\nset yrange [*:*]\n"
+    << Panel(schedules.size(), 8, "held") << "\nunset logscale y\n";
   g << "unset multiplot\n";
   return g.str();
 }

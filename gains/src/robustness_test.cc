@@ -140,7 +140,8 @@ TEST(RobustnessTest, ThePlotDrawsEverySpeedOfEverySchedule) {
   const std::string g = RobustnessPlotScript({{"least gain", r}, {"again", r}}, "x.svg");
   EXPECT_NE(g.find("name0 = 'least gain'"), std::string::npos);
   EXPECT_NE(g.find("$s1 << EOD"), std::string::npos);
-  EXPECT_NE(g.find("layout 1,3"), std::string::npos);
+  EXPECT_NE(g.find("layout 2,3"), std::string::npos);
+  EXPECT_NE(g.find("using 1:8"), std::string::npos);  // the fifth panel, the offset held
   const std::size_t begin = g.find("$s0 << EOD\n") + 11;
   const std::string block = g.substr(begin, g.find("EOD\n", begin) - begin);
   const auto rows = static_cast<std::size_t>(std::count(block.begin(), block.end(), '\n'));
@@ -232,6 +233,15 @@ TEST(RobustnessTest, TheLoopBelowTheRangeIsStableDownToWhereTheReportSays) {
   EXPECT_DOUBLE_EQ(j["outside_range"]["below"]["stable_down_to"].get<double>(), r.below.stable_to);
   EXPECT_TRUE(j["speeds"][0]["model_terms"].contains("stiffness"));
   EXPECT_NE(FormatRobustness(r).find("below 0.200 m/s the gains stay K(0.200): stable down to"), std::string::npos);
+  // What the sensor chain meets at the bottom of the range: the actuator holds only a small
+  // roll offset there (0.13° at 0.2 m/s; the estimator's error is about 0.1°), a large one at
+  // speed; the figure is what it says: the steady state's torque per degree times it is the limit.
+  EXPECT_LT(At(r, 0.2).offset_held_deg, 0.2);
+  EXPECT_GT(At(r, 3.0).offset_held_deg, 5.0);
+  for (const auto& sp : r.speeds) {
+    EXPECT_NEAR(std::abs(sp.offset_torque_per_deg) * sp.offset_held_deg, 1.5, 1e-9) << sp.v;
+  }
+  EXPECT_TRUE(j["speeds"][0]["roll_offset"].contains("held_deg"));
 }
 
 }  // namespace

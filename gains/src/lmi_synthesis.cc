@@ -514,13 +514,14 @@ SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions&
     SolveRecord rec = SolveOnce(p, *solver, o, build, &x);
     total_seconds += rec.solution.seconds;
     ReportSolve(o, *solver, rec);
-    if (!Usable(rec, o.margin) && rec.solution.status == SdpStatus::kNotConverged &&
-        solver->name() != kFallbackSdpSolver) {
-      // Not converging proves nothing. Measured (issue 29): SDPA 7 stops without converging
-      // on the robust designs (the rate LMIs repeated per true speed or model vertex, nearly
-      // alike), where CSDP solves them; so the same LMIs go to CSDP before anything is blamed.
-      Progress(o, std::string("  ") + solver->name() + " did not converge (" + rec.solution.native_status +
-                      "); solving the same LMIs with " + kFallbackSdpSolver);
+    if (!Usable(rec, o.margin) && solver->name() != kFallbackSdpSolver) {
+      // One solver's failure proves nothing. Measured (issue 29): SDPA 7 stops without
+      // converging on the robust designs (the rate LMIs repeated per true speed or model
+      // vertex, nearly alike), and reports the nominal design on [0.2, 2] m/s, N = 10,
+      // infeasible (pdINF) where CSDP and DSDP solve it and the check proves the result. So
+      // the same LMIs go to CSDP before the design is called infeasible or anything blamed.
+      Progress(o, std::string("  ") + solver->name() + " found no solution (" + ToString(rec.solution.status) +
+                      ", " + rec.solution.native_status + "); solving the same LMIs with " + kFallbackSdpSolver);
       solver = MakeSdpSolver(kFallbackSdpSolver);
       rec = SolveOnce(p, *solver, o, build, &x);
       total_seconds += rec.solution.seconds;

@@ -1,6 +1,10 @@
 #include "riderless/gains/lmi_synthesis.h"
 
 #include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
 
 #include <gtest/gtest.h>
 
@@ -102,6 +106,39 @@ TEST(LmiSynthesisTest, InfeasibleSettingsNameTheConstraintFamily) {
     EXPECT_NE(what.find("--omega-n"), std::string::npos) << what;
     ASSERT_FALSE(e.culprits().empty());
     EXPECT_EQ(e.culprits().front(), LmiFamily::kDisk);
+  }
+}
+
+// SDPA 7 (Debian 12) calls the nominal design on [0.2, 2] m/s, N = 10, infeasible (pdINF);
+// CSDP and DSDP solve it and the check proves the result. One solver's failure is no proof:
+// Synthesize hands the same LMIs to CSDP before it says "infeasible" (issue 29's finding).
+TEST(LmiSynthesisTest, OneSolversFailureIsNotCalledInfeasible) {
+  SynthesisOptions o;
+  o.v_min = 0.2;
+  o.v_max = 2.0;
+  o.grid_intervals = 10;
+  o.max_refinements = 0;
+  std::vector<std::string> progress;
+  o.progress = [&](const std::string& line) { progress.push_back(line); };
+  const SynthesisResult r = Synthesize(model::PaperPrototype(), o);
+  EXPECT_TRUE(r.check.passed);
+  EXPECT_EQ(r.schedule.design.solver, "csdp");
+  bool said = false;
+  for (const auto& line : progress) said = said || line.find("sdpa found no solution") != std::string::npos;
+  EXPECT_TRUE(said) << "SDPA solved it: the fallback was not needed here any more";
+  // A design robust to a model box, with the default solver, holds at the box's corners.
+  o.v_min = 1.5;
+  o.v_max = 2.5;
+  o.model_box = model::ParseModelBox("gravity=0.27,stiffness=0.15");
+  const SynthesisResult box = Synthesize(model::PaperPrototype(), o);
+  EXPECT_EQ(model::FormatModelBox(box.schedule.design.model_box), "gravity=0.27,stiffness=0.15");
+  const GainScheduleEvaluator e(box.schedule);
+  for (const model::LpvModel& m : model::ModelBoxVertices(model::PaperPrototype(), o.model_box)) {
+    for (double v = 1.5; v <= 2.5 + 1e-9; v += 0.05) {
+      const Eigen::Matrix4d a = m.A(v) + m.B() * e.Evaluate(v).K;
+      EXPECT_LT(Eigen::EigenSolver<Eigen::Matrix4d>(a, false).eigenvalues().real().maxCoeff(), -0.3)
+          << m.name() << " at " << v;  // the rate LMI's guaranteed decay α = 0.3
+    }
   }
 }
 

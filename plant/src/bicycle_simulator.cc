@@ -123,6 +123,10 @@ void BicycleSimulator::advance() {
   last_.t_phi = t_phi;
   last_.status = status_;
   last_.saturated = saturated;
+  if (sensors_) {  // at t0, as the state: the chain last sampled at t0
+    last_.gyro_bias = sensors_->inertial().gyro_bias();
+    last_.gyro_bias_estimate = sensors_->estimator().estimate().gyro_bias;
+  }
 
   x_ = zoh_.Ad * x_ + zoh_.Bd * u0 + zoh_.Ed * t_phi;
   if (first_at > 0) AddSwitches(v_zoh, u0);

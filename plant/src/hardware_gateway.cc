@@ -239,6 +239,8 @@ void HardwareGateway::advance() {
   last_.t_phi = kNaN;  // no one measures the roll disturbance
   last_.saturated = written_ && saturated_;
   last_.status = status_;
+  // The bias the estimator tracks (its truth is the board's own secret: NaN).
+  last_.gyro_bias_estimate = estimator_.state_estimator().estimate().gyro_bias;
   written_ = false;
   const std::int64_t period_ns = static_cast<std::int64_t>(period() * 1e9 + 0.5);
   if (!state_.link_lost) {

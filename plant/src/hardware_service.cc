@@ -99,8 +99,9 @@ nlohmann::json RunOnHardware(HardwareGateway& gw, const BusRunOptions& o, const 
 
   std::unique_ptr<Recorder> recorder;
   if (!o.record_path.empty()) {
-    recorder = std::make_unique<Recorder>(o.record_path, o.record_legs ? RecordColumns::kWithLegs
-                                                                      : RecordColumns::kStandard);
+    recorder = std::make_unique<Recorder>(
+        o.record_path,
+        RecordLayout{o.record_legs ? RecordColumns::kWithLegs : RecordColumns::kStandard, o.record_estimate});
   }
   std::unique_ptr<PlantMetrics> metrics;
   if (!o.http.empty()) {

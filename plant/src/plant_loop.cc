@@ -51,12 +51,22 @@ PlantLoop::TickResult PlantLoop::Tick() {
   summary_.AddPeriod(r.x[0], u_cmd, r.u_applied, r.saturated);
   if (recorder_ != nullptr) {
     const bool none = c.status == CommandSample::Status::kMissing;
-    recorder_->Record({r.t, r.x[0], r.x[1], r.x[2], r.x[3], r.v, u_cmd, r.u_applied, r.t_phi,
-                       none ? CommandSample::kUnknown : c.latency_us, c.legs.state_out_us,
-                       none ? CommandSample::kUnknown : c.legs.to_controller_us,
-                       none ? CommandSample::kUnknown : c.legs.compute_us,
-                       none ? CommandSample::kUnknown : c.legs.to_plant_us,
-                       c.period_start_ns, c.status});
+    RecordRow row{r.t, r.x[0], r.x[1], r.x[2], r.x[3], r.v, u_cmd, r.u_applied, r.t_phi,
+                  none ? CommandSample::kUnknown : c.latency_us, c.legs.state_out_us,
+                  none ? CommandSample::kUnknown : c.legs.to_controller_us,
+                  none ? CommandSample::kUnknown : c.legs.compute_us,
+                  none ? CommandSample::kUnknown : c.legs.to_plant_us,
+                  c.period_start_ns, c.status};
+    // What the controller was given for this period (the estimate, with the sensor chain),
+    // beside the true state above: the record's estimate columns.
+    row.phi_hat = state.phi;
+    row.delta_hat = state.delta;
+    row.phi_dot_hat = state.phi_dot;
+    row.delta_dot_hat = state.delta_dot;
+    row.v_hat = state.v;
+    row.gyro_bias = r.gyro_bias;
+    row.gyro_bias_hat = r.gyro_bias_estimate;
+    recorder_->Record(row);
   }
   result.ran = true;
   return result;

@@ -32,7 +32,9 @@ class ScriptedPlant final : public Plant {
  public:
   PlantState read() override {
     ++reads;
-    return state;
+    PlantState measured = state;
+    measured.phi += read_error;
+    return measured;
   }
   CommandStatus write_at(double u, double delay_s) override {
     delays.push_back(delay_s);
@@ -57,6 +59,8 @@ class ScriptedPlant final : public Plant {
     record_.u_applied = held_;
     record_.saturated = status_ == CommandStatus::kSaturated;
     record_.status = status_;
+    record_.gyro_bias = bias;
+    record_.gyro_bias_estimate = bias_estimate;
     state.phi += roll_step;
     record_.phi_end = state.phi;
     ++state.period;
@@ -70,6 +74,8 @@ class ScriptedPlant final : public Plant {
 
   PlantState state{.phi = 0.02, .v = 2.0};
   double roll_step = 0.001;
+  double read_error = 0.0;  // read() reports the roll off by this (a sensor's error)
+  double bias = kNaN, bias_estimate = kNaN;  // what the period record says of the gyro
   std::uint64_t fall_at = std::numeric_limits<std::uint64_t>::max();
   int reads = 0;
   std::vector<double> writes;
@@ -315,6 +321,37 @@ TEST(PlantLoop, RecordsEachPeriodWithTheCommandsTimingAndNoLegsForAMissingOne) {
   EXPECT_EQ(b.command, CommandSample::Status::kMissing);
   EXPECT_EQ(rec.rows[2].command, CommandSample::Status::kLate);
   EXPECT_EQ(summary.ToJson()["dropped_rows"], 0);
+}
+
+// The estimate columns: what read() gave the command source for the period (not the true
+// state the row starts with) and the period record's gyro bias, true and estimated.
+TEST(PlantLoop, RecordsTheStateTheControllerWasGivenBesideTheTrueOne) {
+  const std::string path = TempPath("plant-loop-estimate.csv");
+  ScriptedPlant plant;
+  plant.read_error = 0.005;
+  plant.bias = 1e-3;
+  plant.bias_estimate = 0.9e-3;
+  ScriptedSource source;
+  RunSummary summary(kDt);
+  {
+    Recorder recorder(path, RecordLayout{RecordColumns::kStandard, true});
+    PlantLoop loop(plant, source, summary, &recorder, 0.03);
+    loop.RunToEnd();
+    recorder.Stop();
+  }
+  const Record rec = ReadRecordFile(path);
+  std::filesystem::remove(path);
+  ASSERT_TRUE(rec.estimate);
+  ASSERT_EQ(rec.rows.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const RecordRow& r = rec.rows[i];
+    EXPECT_DOUBLE_EQ(r.phi, 0.02 + 0.001 * static_cast<double>(i)) << "the true roll";
+    EXPECT_DOUBLE_EQ(r.phi_hat, source.asked[i].phi) << "what the controller was asked for";
+    EXPECT_DOUBLE_EQ(r.phi_hat - r.phi, 0.005);
+    EXPECT_DOUBLE_EQ(r.v_hat, 2.0);
+    EXPECT_DOUBLE_EQ(r.gyro_bias, 1e-3);
+    EXPECT_DOUBLE_EQ(r.gyro_bias_hat, 0.9e-3);
+  }
 }
 
 }  // namespace

@@ -56,6 +56,7 @@ struct Options {
   std::optional<double> duration;
   std::string record;
   bool record_legs = false;
+  bool record_estimate = false;
   bool sensors = false;
   std::uint64_t seed = 1;
   std::optional<double> speed_scale;
@@ -123,12 +124,11 @@ int RunEigenvalues(const Options& o) {
 // The simulation loop for any command source. The DDS modes add pacing (clock_nanosleep
 // with TIMER_ABSTIME, or waiting for the answering command) around loop.Tick().
 nlohmann::json RunSimulation(riderless::plant::BicycleSimulator& sim, CommandSource& source,
-                             double duration, const std::string& record_path, bool legs) {
+                             double duration, const std::string& record_path,
+                             riderless::plant::RecordLayout layout) {
   std::unique_ptr<riderless::plant::Recorder> recorder;
   if (!record_path.empty()) {
-    recorder = std::make_unique<riderless::plant::Recorder>(
-        record_path, legs ? riderless::plant::RecordColumns::kWithLegs
-                          : riderless::plant::RecordColumns::kStandard);
+    recorder = std::make_unique<riderless::plant::Recorder>(record_path, layout);
   }
   riderless::plant::RunSummary summary(sim.period());
   riderless::plant::PlantLoop loop(sim, source, summary, recorder.get(), duration);
@@ -183,6 +183,7 @@ int RunScenario(const Options& o) {
     b.duration_s = duration;
     b.record_path = o.record;
     b.record_legs = o.record_legs;
+    b.record_estimate = o.record_estimate;
     riderless::process::InstallShutdownHandlers();
     nlohmann::json summary = riderless::plant::RunOnBus(sim, b);
     summary["scenario"] = scenario.name;
@@ -218,7 +219,10 @@ int RunScenario(const Options& o) {
     source = std::make_unique<riderless::plant::ZeroCommandSource>();
   }
 
-  nlohmann::json summary = RunSimulation(sim, *source, duration, o.record, o.record_legs);
+  nlohmann::json summary = RunSimulation(
+      sim, *source, duration, o.record,
+      {o.record_legs ? riderless::plant::RecordColumns::kWithLegs : riderless::plant::RecordColumns::kStandard,
+       o.record_estimate});
   summary["scenario"] = scenario.name;
   summary["model"] = model.name();
   summary["controlled"] = controlled;
@@ -260,6 +264,7 @@ int RunHardware(const Options& o) {
   b.duration_s = o.duration.value_or(3600.0 * 24);
   b.record_path = o.record;
   b.record_legs = o.record_legs;
+  b.record_estimate = o.record_estimate;
   riderless::process::InstallShutdownHandlers();
   nlohmann::json summary;
   try {
@@ -317,6 +322,11 @@ int main(int argc, char** argv) {
   app.add_flag("--record-legs", o.record_legs,
                "the record also says where each period's latency went (state out, to "
                "controller, compute, to plant; nan offline) and the period's CLOCK_MONOTONIC start")
+      ->needs(record);
+  app.add_flag("--record-estimate", o.record_estimate,
+               "the record also has the state the controller was given beside the true one "
+               "(phi_hat … v_hat: with --sensors the estimator's) and the gyro's bias, true and "
+               "estimated (docs/sensors.md)")
       ->needs(record);
   auto* sensors = app.add_flag("--sensors", o.sensors,
                                "simulate a real bicycle's sensors and the host's estimator "

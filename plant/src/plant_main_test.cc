@@ -3,7 +3,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +13,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "riderless/plant/recorder.h"
 
 namespace {
 
@@ -59,6 +63,43 @@ TEST(PlantMainTest, OfflineControlledRunWithRecord) {
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 1050);
   std::filesystem::remove(csv);
+}
+
+// --record-estimate with --sensors: the estimator's state beside the true one, a bias that is
+// there and found; without --sensors the state given is the true one and no bias is known.
+TEST(PlantMainTest, RecordEstimateHasTheSensorChainsEstimateBesideTheTruth) {
+  const std::string csv = (std::filesystem::temp_directory_path() /
+                           ("riderless-estimate-" + std::to_string(::getpid()) + ".csv")).string();
+  const Result r = RunExe("--scenario paper-controlled --gains-vector 30.832,-2.201,7.938,-0.772 "
+                          "--duration 5 --json --sensors --record-estimate --record " + csv);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const riderless::plant::Record rec = riderless::plant::ReadRecordFile(csv);
+  ASSERT_TRUE(rec.estimate);
+  ASSERT_EQ(rec.rows.size(), 500u);
+  double worst = 0, differs = 0;
+  for (const auto& row : rec.rows) {
+    worst = std::max(worst, std::abs(row.phi_hat - row.phi));
+    differs = std::max(differs, std::abs(row.v_hat - row.v));
+    ASSERT_TRUE(std::isfinite(row.gyro_bias) && std::isfinite(row.gyro_bias_hat)) << row.t;
+  }
+  EXPECT_GT(worst, 0.0) << "the sensors measure, they do not copy";
+  EXPECT_LT(worst, 0.5 * M_PI / 180) << "the estimate follows the roll";
+  EXPECT_GT(differs, 0.0) << "the encoder's speed is quantized";
+  // The chain's bias starts at 0.05 °/s (SensorConfig) and the estimator finds it at standstill.
+  EXPECT_NEAR(rec.rows.front().gyro_bias, 0.05 * M_PI / 180, 0.01 * M_PI / 180);
+  EXPECT_NEAR(rec.rows.back().gyro_bias_hat, rec.rows.back().gyro_bias, 0.05 * M_PI / 180);
+  const Result plain = RunExe("--scenario paper-controlled --gains-vector 30.832,-2.201,7.938,-0.772 "
+                              "--duration 0.1 --json --record-estimate --record " + csv);
+  ASSERT_EQ(plain.status, 0) << plain.out;
+  const riderless::plant::Record exact = riderless::plant::ReadRecordFile(csv);
+  ASSERT_FALSE(exact.rows.empty());
+  for (const auto& row : exact.rows) {
+    EXPECT_EQ(row.phi_hat, row.phi);
+    EXPECT_EQ(row.delta_dot_hat, row.delta_dot);
+    EXPECT_TRUE(std::isnan(row.gyro_bias) && std::isnan(row.gyro_bias_hat));
+  }
+  std::filesystem::remove(csv);
+  EXPECT_EQ(RunExe("--scenario paper-controlled --record-estimate").status, 2);
 }
 
 TEST(PlantMainTest, RecordLegsAddsTheLatencyColumnsAndNeedsARecord) {

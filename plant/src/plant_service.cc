@@ -219,7 +219,8 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   std::unique_ptr<Recorder> recorder;
   if (!o.record_path.empty()) {
     recorder = std::make_unique<Recorder>(
-        o.record_path, o.record_legs ? RecordColumns::kWithLegs : RecordColumns::kStandard);
+        o.record_path,
+        RecordLayout{o.record_legs ? RecordColumns::kWithLegs : RecordColumns::kStandard, o.record_estimate});
   }
   std::unique_ptr<PlantMetrics> metrics;
   if (!o.http.empty()) {

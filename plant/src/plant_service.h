@@ -26,6 +26,7 @@ struct BusRunOptions {
   double duration_s = 10.5;
   std::string record_path;
   bool record_legs = false;                 ///< the record also has the latency's legs
+  bool record_estimate = false;             ///< ... and the estimate beside the true state
   std::string http;                         ///< --http ADDR:PORT for /metrics; empty: off
 };
 

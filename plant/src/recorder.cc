@@ -45,16 +45,25 @@ void AppendNumber(std::string* out, double x) {
 
 }  // namespace
 
+std::string RecordHeader(RecordLayout layout) {
+  std::string header = layout.columns == RecordColumns::kWithLegs ? kRecordLegsHeader : kRecordHeader;
+  if (layout.estimate) header += std::string(",") + kRecordEstimateColumns;
+  return header;
+}
+
 Recorder::Recorder(const std::string& path, RecordColumns columns, std::size_t capacity,
                    std::chrono::milliseconds writer_interval)
-    : path_(path), columns_(columns), ring_(capacity), interval_(writer_interval) {
+    : Recorder(path, RecordLayout{columns, false}, capacity, writer_interval) {}
+
+Recorder::Recorder(const std::string& path, RecordLayout layout, std::size_t capacity,
+                   std::chrono::milliseconds writer_interval)
+    : path_(path), layout_(layout), ring_(capacity), interval_(writer_interval) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) {
     throw std::runtime_error(path + ": cannot open the record file for writing (" +
                              std::strerror(errno) + ")");
   }
-  const std::string header =
-      std::string(columns == RecordColumns::kWithLegs ? kRecordLegsHeader : kRecordHeader) + "\n";
+  const std::string header = RecordHeader(layout) + "\n";
   if (!WriteAll(fd_, header.data(), header.size())) {
     const std::string why = std::strerror(errno);
     ::close(fd_);
@@ -87,7 +96,7 @@ bool Recorder::Drain() {
                              r.delta_dot,  r.v,            r.u_cmd,         r.u_applied,
                              r.t_phi,      r.latency_us,   r.state_out_us,  r.to_controller_us,
                              r.compute_us, r.to_plant_us};
-    const bool legs = columns_ == RecordColumns::kWithLegs;
+    const bool legs = layout_.columns == RecordColumns::kWithLegs;
     const std::size_t n_fields = legs ? std::size(fields) : 10;
     for (std::size_t i = 0; i < n_fields; ++i) {
       if (i) batch.push_back(',');
@@ -102,6 +111,13 @@ bool Recorder::Drain() {
       batch += r.command == CommandSample::Status::kFresh  ? ",fresh"
                : r.command == CommandSample::Status::kLate ? ",late"
                                                            : ",missing";
+    }
+    if (layout_.estimate) {
+      for (const double x : {r.phi_hat, r.delta_hat, r.phi_dot_hat, r.delta_dot_hat, r.v_hat,
+                             r.gyro_bias, r.gyro_bias_hat}) {
+        batch.push_back(',');
+        AppendNumber(&batch, x);
+      }
     }
     batch.push_back('\n');
     ++n;
@@ -192,14 +208,23 @@ Record ParseRecord(std::string_view text, const std::string& source) {
   }
   Record record;
   const std::string_view header = lines.empty() ? std::string_view() : lines[0];
-  if (header == kRecordLegsHeader) {
-    record.columns = RecordColumns::kWithLegs;
-  } else if (header != kRecordHeader) {
+  bool known = false;
+  for (const RecordColumns columns : {RecordColumns::kStandard, RecordColumns::kWithLegs}) {
+    for (const bool estimate : {false, true}) {
+      if (header == RecordHeader({columns, estimate})) {
+        record.columns = columns;
+        record.estimate = estimate;
+        known = true;
+      }
+    }
+  }
+  if (!known) {
     throw std::runtime_error(source + ": not a plant record (header '" +
                              std::string(header.substr(0, 80)) + "')");
   }
   const bool legs = record.columns == RecordColumns::kWithLegs;
-  const std::size_t n_cells = legs ? 16 : 10;
+  const std::size_t n_base = legs ? 16 : 10;
+  const std::size_t n_cells = n_base + (record.estimate ? 7 : 0);
   std::vector<std::string_view> cells;
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const std::size_t number = i + 1;
@@ -236,6 +261,13 @@ Record ParseRecord(std::string_view text, const std::string& source) {
       } else {
         BadRecord(source, number,
                   "command '" + std::string(c.substr(0, 40)) + "'; expected fresh, late or missing");
+      }
+    }
+    if (record.estimate) {
+      double* const estimate[] = {&r.phi_hat, &r.delta_hat, &r.phi_dot_hat, &r.delta_dot_hat,
+                                  &r.v_hat,   &r.gyro_bias, &r.gyro_bias_hat};
+      for (std::size_t k = 0; k < std::size(estimate); ++k) {
+        *estimate[k] = RecordNumber(cells[n_base + k], source, number);
       }
     }
     record.rows.push_back(r);

@@ -136,6 +136,85 @@ TEST(RecordReaderTest, ReadsBackWhatTheRecorderWrote) {
   }
 }
 
+// The estimate's seven columns close the row, after the legs if they are there too; read back
+// they fill the row's estimate fields (NaN kept), and without them those fields are NaN.
+TEST(RecorderTest, WithTheEstimateSevenColumnsCloseTheRowAndReadBack) {
+  for (const RecordColumns columns : {RecordColumns::kStandard, RecordColumns::kWithLegs}) {
+    const std::string path = TempPath("estimate.csv");
+    {
+      Recorder rec(path, RecordLayout{columns, true});
+      for (int k = 0; k < 5; ++k) {
+        RecordRow row = Row(k);
+        row.phi_hat = 0.1 * k + 0.003;
+        row.delta_hat = -0.19;
+        row.phi_dot_hat = 0.31;
+        row.delta_dot_hat = 0.41;
+        row.v_hat = 1.87;
+        row.gyro_bias = 8.7e-4;
+        row.gyro_bias_hat = k == 2 ? std::nan("") : 8.5e-4;
+        ASSERT_TRUE(rec.Record(row));
+      }
+      rec.Stop();
+    }
+    {
+      std::ifstream in(path);
+      std::string header, line;
+      std::getline(in, header);
+      EXPECT_EQ(header, (columns == RecordColumns::kWithLegs ? std::string(kRecordLegsHeader)
+                                                             : std::string(kRecordHeader)) +
+                            ",phi_hat,delta_hat,phi_dot_hat,delta_dot_hat,v_hat,gyro_bias,gyro_bias_hat");
+      for (int i = 0; i < 3; ++i) std::getline(in, line);
+      EXPECT_TRUE(line.ends_with(",0.203,-0.19,0.31,0.41,1.87,0.00087,nan")) << line;
+    }
+    const Record r = ReadRecordFile(path);
+    EXPECT_TRUE(r.estimate);
+    EXPECT_EQ(r.columns, columns);
+    ASSERT_EQ(r.rows.size(), 5u);
+    EXPECT_DOUBLE_EQ(r.rows[3].phi, 0.3);
+    EXPECT_DOUBLE_EQ(r.rows[3].phi_hat, 0.303);
+    EXPECT_DOUBLE_EQ(r.rows[3].v_hat, 1.87);
+    EXPECT_DOUBLE_EQ(r.rows[3].gyro_bias, 8.7e-4);
+    EXPECT_DOUBLE_EQ(r.rows[3].gyro_bias_hat, 8.5e-4);
+    EXPECT_TRUE(std::isnan(r.rows[2].gyro_bias_hat));
+    EXPECT_DOUBLE_EQ(r.rows[3].t_phi, -26.0);
+    if (columns == RecordColumns::kWithLegs) {
+      EXPECT_EQ(r.rows[3].period_start_ns, 1'234'567'890'123'456'792);
+    }
+    std::filesystem::remove(path);
+  }
+  // Without the estimate: the header as ever, and the fields NaN when read back.
+  const std::string path = TempPath("no-estimate.csv");
+  {
+    Recorder rec(path, RecordLayout{RecordColumns::kStandard, false});
+    RecordRow row = Row(1);
+    row.phi_hat = 1.0;
+    ASSERT_TRUE(rec.Record(row));
+    rec.Stop();
+  }
+  ASSERT_EQ(ReadCsv(path).size(), 1u);  // the ten columns and their header, exactly
+  const Record r = ReadRecordFile(path);
+  EXPECT_FALSE(r.estimate);
+  ASSERT_EQ(r.rows.size(), 1u);
+  EXPECT_TRUE(std::isnan(r.rows[0].phi_hat));
+  std::filesystem::remove(path);
+}
+
+TEST(RecordReaderTest, AnEstimateRowShortOfAColumnIsRefused) {
+  const std::string path = TempPath("bad-estimate.csv");
+  {
+    std::ofstream out(path);
+    out << RecordHeader({RecordColumns::kStandard, true}) << "\n0,0,0,0,0,1,0,0,0,1,0,0,0,0,1,0\n"
+        << "0.01,0,0,0,0,1,0,0,0,1,0,0,0,0,1,0,0\n0.02,0,0,0,0,1,0,0,0,1,0,0,0,0,1,0,0\n";
+  }
+  try {
+    ReadRecordFile(path);
+    ADD_FAILURE() << "accepted a row of 16 fields under a 17-column header";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":2: 16 fields; expected 17"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
 TEST(RecordReaderTest, ABadFileIsNamedWithItsLine) {
   const std::string path = TempPath("bad.csv");
   {

@@ -47,6 +47,7 @@ struct RunOptions {
   std::optional<double> duration;
   std::string record;
   bool record_legs = false;
+  bool record_estimate = false;
   std::string plot;
   int domain = 0;
   bool json = false;
@@ -211,6 +212,7 @@ std::unique_ptr<ChildProcess> StartPlant(const RunOptions& o, const std::string&
   if (!controlled) argv.push_back("--no-controller");
   if (!record.empty()) argv.insert(argv.end(), {"--record", record});
   if (o.record_legs) argv.push_back("--record-legs");
+  if (o.record_estimate) argv.push_back("--record-estimate");
   if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
   if (o.rt) argv.push_back("--rt");
   argv.insert(argv.end(), o.plant_args.begin(), o.plant_args.end());
@@ -346,6 +348,11 @@ Subcommand AddRun(CLI::App& riderless) {
   auto* record = run->add_option("--record", o->record, "the plant writes every period to this CSV file");
   run->add_flag("--record-legs", o->record_legs,
                 "the record also says where each period's latency went (plant/README.md)")
+      ->needs(record);
+  run->add_flag("--record-estimate", o->record_estimate,
+                "the record also has the state the controller was given beside the true one "
+                "and the gyro's bias, true and estimated (with --plant-arg=--sensors: the "
+                "estimator's; plant/README.md)")
       ->needs(record);
   run->add_option("--plot", o->plot,
                   "draw the run to FILE.png or FILE.svg: roll, steer, torque against the limit, "

@@ -12,6 +12,7 @@
 /// gateway's advance() waits on the serial line, as the simulator's caller waits on a timer).
 
 #include <cstdint>
+#include <limits>
 #include <string_view>
 
 namespace riderless::plant {
@@ -58,6 +59,11 @@ struct PeriodRecord {
   bool saturated = false;  ///< the valid command exceeded the actuator limit
   double phi_end = 0.0;    ///< roll at the end of the period, rad (true value for the simulator)
   CommandStatus status = CommandStatus::kApplied;  ///< of the last write() for this period
+  /// The gyro's bias at t as it truly is (the simulator's sensor chain; NaN where no one knows
+  /// it) and as the estimator had it then (NaN without an estimator), rad/s: for the record's
+  /// estimate columns.
+  double gyro_bias = std::numeric_limits<double>::quiet_NaN();
+  double gyro_bias_estimate = std::numeric_limits<double>::quiet_NaN();
 };
 
 class Plant {

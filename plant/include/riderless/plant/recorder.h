@@ -13,12 +13,19 @@
 ///   state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns,command
 /// the latency's legs (CommandSample::Legs), "nan" where not known, the period's start on
 /// CLOCK_MONOTONIC as an integer (0 offline), and how the period's command came: fresh, late
-/// or missing (as the plant counts them).
+/// or missing (as the plant counts them). With RecordLayout::estimate (riderless-plant
+/// --record-estimate) seven more columns close the row:
+///   phi_hat,delta_hat,phi_dot_hat,delta_dot_hat,v_hat,gyro_bias,gyro_bias_hat
+/// the state and speed the plant reported at t (what the State topic carried: with --sensors
+/// the estimator's, else the true state again), the gyro's true bias and the estimator's
+/// (rad/s; "nan" without the sensor chain). Off, the header is byte-for-byte the one above:
+/// the ten-column form is a contract for every reader of records.
 
 #include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -35,6 +42,10 @@ struct RecordRow {
   double state_out_us, to_controller_us, compute_us, to_plant_us;
   std::int64_t period_start_ns;
   CommandSample::Status command;
+  // The estimate columns (RecordLayout::estimate), NaN unless filled.
+  static constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
+  double phi_hat = kNoValue, delta_hat = kNoValue, phi_dot_hat = kNoValue, delta_dot_hat = kNoValue;
+  double v_hat = kNoValue, gyro_bias = kNoValue, gyro_bias_hat = kNoValue;
 };
 
 inline constexpr const char* kRecordHeader =
@@ -43,8 +54,20 @@ inline constexpr const char* kRecordLegsHeader =
     "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us,"
     "state_out_us,to_controller_us,compute_us,to_plant_us,period_start_ns,command";
 
+inline constexpr const char* kRecordEstimateColumns =
+    "phi_hat,delta_hat,phi_dot_hat,delta_dot_hat,v_hat,gyro_bias,gyro_bias_hat";
+
 /// Which columns a record has: the standard ten, or those and the latency's legs.
 enum class RecordColumns { kStandard, kWithLegs };
+
+/// A record's whole layout: the columns above, then the estimate's seven if `estimate`.
+struct RecordLayout {
+  RecordColumns columns = RecordColumns::kStandard;
+  bool estimate = false;
+};
+
+/// The header line of `layout` (without the newline).
+std::string RecordHeader(RecordLayout layout);
 
 class Recorder {
  public:
@@ -54,6 +77,9 @@ class Recorder {
   explicit Recorder(const std::string& path, RecordColumns columns = RecordColumns::kStandard,
                     std::size_t capacity = 8192,
                     std::chrono::milliseconds writer_interval = std::chrono::milliseconds(20));
+  /// As above with the estimate's columns too when `layout.estimate`.
+  Recorder(const std::string& path, RecordLayout layout, std::size_t capacity = 8192,
+           std::chrono::milliseconds writer_interval = std::chrono::milliseconds(20));
   /// Stop()s.
   ~Recorder();
   Recorder(const Recorder&) = delete;
@@ -76,7 +102,7 @@ class Recorder {
   bool Drain();  // false on a write error
 
   std::string path_;
-  RecordColumns columns_;
+  RecordLayout layout_;
   int fd_ = -1;
   SpscRing<RecordRow> ring_;
   std::chrono::milliseconds interval_;
@@ -90,9 +116,10 @@ class Recorder {
 
 /// A record file read back: which columns it has and its rows. Without the legs the legs are
 /// NaN, period_start_ns 0, and `command` only kMissing (no command) or kFresh (a standard
-/// record cannot tell a late command from a fresh one).
+/// record cannot tell a late command from a fresh one). Without the estimate its fields are NaN.
 struct Record {
   RecordColumns columns = RecordColumns::kStandard;
+  bool estimate = false;  ///< the estimate's columns were there
   std::vector<RecordRow> rows;
 };
 

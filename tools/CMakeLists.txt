@@ -6,7 +6,7 @@
 
 riderless_library(riderless_tools
   SOURCES src/verdict.cc src/run_plot.cc src/record_figures.cc src/paper_claims.cc src/report_html.cc
-    src/slap_account.cc
+    src/slap_account.cc src/sensor_account.cc
   DEPS riderless_plant_sim riderless_gains riderless_process nlohmann_json::nlohmann_json)
 
 file(GLOB riderless_subcommand_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_command.cc)
@@ -17,6 +17,7 @@ riderless_executable(riderless
     nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::CPP_HTTPLIB)
 
 riderless_test(riderless_tools_test SOURCES src/verdict_test.cc src/slap_account_test.cc
+  src/sensor_account_test.cc
   DEPS riderless_tools LABELS tools)
 if(TARGET riderless_tools_test)
   target_compile_definitions(riderless_tools_test PRIVATE

@@ -132,6 +132,43 @@ void DesignClaims(const PaperEvidence& e, std::vector<Claim>& out) {
   }
 }
 
+// The controlled run on the sensor chain: the paper's roll is its estimate, ours is drawn and
+// measured against the truth (fig9-sensors).
+void SensorChainClaim(const PaperEvidence& e, std::vector<Claim>& out) {
+  if (e.controlled_sensors.rows.empty()) return;
+  const SensorRunStats& s = e.sensors;
+  const double t_end = Get(e.controlled_sensors_summary, "plant", "t_end");
+  const bool fell = Fell(e.controlled_sensors_summary);
+  const PrototypeChainRun& p = e.prototype_chain;
+  const std::string proto =
+      p.fallen ? F("fell at %.1f s", p.t_end)
+               : F("stayed up, |φ| %.2f° at the end", p.record.rows.empty() ? NAN : std::abs(p.record.rows.back().phi) / kDeg);
+  Claim c{"Fig. 9, Sensors",
+          F("controlled on a real bicycle's sensors, the run extended to %.0f s", t_end) +
+              " (riderless-plant --sensors: noise, quantization, a drifting gyro bias; the host's estimator): "
+              "the true roll, and the estimate the controller used",
+          "−2.25° → about 0.1° after 10 s, as the prototype estimated it (its rate gyro integrated from a "
+          "pendulum's start)",
+          F("true roll %.2f° → %.2f° at %.0f s; ", s.phi0_deg, s.phi_at_settle_deg, s.settle_s) +
+              F("|φ| ≤ %.2f° after %.0f s, ≤ %.2f° after %.0f s, ", s.max_phi_after_settle_deg, s.settle_s,
+                s.max_phi_after_late_deg, s.late_s) +
+              (fell ? "fell" : "upright to the end") +
+              F("; φ̂ − φ rms %.3f°, largest %.3f°; gyro bias %.3f → %.3f °/s", s.error_rms_deg, s.error_max_deg,
+                s.bias_start_deg_s, s.bias_end_deg_s) +
+              F(", its estimate within %.4f °/s after %.0f s", s.bias_error_max_late_deg_s, s.settle_s),
+          "the paper prints its estimate, which cannot show its own drift; here the truth is drawn beside it "
+          "(fig9-sensors). The estimator takes the gyro's bias as a state and finds it from the "
+          "accelerometer, so the estimate's slow error stays small (" +
+              F("its mean after %.0f s is %.3f°, ", s.settle_s, s.error_mean_late_deg) +
+              "and the loop turns a slow error into a steady lean several times larger: docs/sensors.md), "
+              "though the bias estimate itself wanders about the truth (the filter is tuned for the closed "
+              "loop, not for the estimate's variance: docs/sensors.md, Tuning); the prototype's own chain, "
+              "integrating the same simulated gyro (in-process, same seed), " + proto,
+          false};
+  c.agrees = !fell && std::abs(s.phi_at_settle_deg) <= 0.15;
+  out.push_back(c);
+}
+
 // The uncontrolled (Fig. 8) and controlled (Figs. 9–11) runs.
 void UnslappedRunClaims(const PaperEvidence& e, std::vector<Claim>& out) {
   // The uncontrolled run (Fig. 8).
@@ -155,11 +192,11 @@ void UnslappedRunClaims(const PaperEvidence& e, std::vector<Claim>& out) {
             F("%.2f° → %.1e° at 10 s (least gain), ", phi0, std::abs(phi10)) +
                 F("%.1e° (paper-sized)", std::abs(phi10p)),
             "our plant has no sensor noise, friction, backlash or actuator lag, so the roll goes to "
-            "zero; the prototype's sensor chain (riderless-plant --sensors) and what it does to "
-            "the roll are measured in docs/sensors.md, not here; the tail's decay is compared in "
-            "its own row", false};
+            "zero; on a real bicycle's sensors (riderless-plant --sensors) it is the next row; "
+            "the tail's decay is compared in its own row", false};
     c.agrees = std::abs(phi10) <= 0.15;
     out.push_back(c);
+    SensorChainClaim(e, out);
     const auto peak = PeakTorque(e.controlled);
     const auto peakp = both ? PeakTorque(e.controlled_paper_gain) : Peak{NAN, NAN};
     Claim t{"Fig. 10", "controlled: steering torque", "|T_δ| < 1.5 N·m",

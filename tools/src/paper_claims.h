@@ -13,6 +13,7 @@
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/gains/schedule_check.h"
 #include "riderless/plant/recorder.h"
+#include "sensor_account.h"
 #include "slap_account.h"
 
 namespace riderless::tools {
@@ -48,6 +49,13 @@ struct PaperEvidence {
   /// each loop at 1.6–2.1 m/s.
   SlapResponse slap_shipped, slap_shipped_paper_gain, slap_fit, slap_fit_paper_gain;
   double slowest_pole = 0.0, slowest_pole_paper_gain = 0.0;
+  /// The controlled run extended on the simulated sensor chain through the services
+  /// (riderless-plant --sensors --record-estimate, the least-gain schedule), what its record
+  /// measured, and the prototype's chain on the same sensors in-process (sensor_account.h).
+  plant::Record controlled_sensors;
+  nlohmann::json controlled_sensors_summary;
+  SensorRunStats sensors;
+  PrototypeChainRun prototype_chain;
 };
 
 /// Fills the slap's account in `e` from its records and schedules (slap_account.h).

@@ -1,6 +1,7 @@
 // riderless report --out DIR: the paper's three experiments (lockstep, through the real
 // services and middleware) — the controlled and slapped ones under both shipped schedules,
-// the least-gain one and the paper-sized one, drawn together —, the open-loop
+// the least-gain one and the paper-sized one, drawn together; the controlled one again on
+// the sensor chain, its estimated roll against the true —, the open-loop
 // eigen-analysis, the check and proof of both schedules and the slap accounted for with its
 // one unknown (slap_account.h), written as DIR/index.html: each of the paper's figures beside
 // ours, and every number the paper prints beside ours with the difference explained
@@ -37,6 +38,7 @@
 #include "riderless/process/cli.h"
 #include "riderless/process/data_dir.h"
 #include "run_plot.h"
+#include "sensor_account.h"
 #include "slap_account.h"
 #include "subcommand.h"
 #include "verdict.h"
@@ -106,15 +108,16 @@ json LastJson(const process::ChildProcess& p) {
 // same on any machine) with the schedule file `gains` ("": the controller's default): its
 // summary, and its record read back.
 json RunExperiment(const ReportOptions& o, const std::string& scenario, const std::string& record,
-                   const std::string& gains) {
+                   const std::string& gains, const std::vector<std::string>& extra = {}) {
   std::vector<std::string> argv = {process::ExecutableDir() + "/riderless", "run", "--scenario", scenario,
                                    "--mode", "lockstep", "--record", record, "--json",
                                    "--domain", std::to_string(o.domain)};
   if (!gains.empty()) argv.insert(argv.end(), {"--gains", gains});
+  argv.insert(argv.end(), extra.begin(), extra.end());
   if (!o.plant_mw.empty()) argv.insert(argv.end(), {"--plant-middleware", o.plant_mw});
   if (!o.controller_mw.empty()) argv.insert(argv.end(), {"--controller-middleware", o.controller_mw});
   std::cerr << "riderless report: running " << scenario << (gains.empty() ? "" : " with " + gains)
-            << " (lockstep)\n";
+            << (extra.empty() ? "" : " (" + std::to_string(extra.size()) + " more arguments)") << " (lockstep)\n";
   process::ChildProcess run(argv);
   const int rc = run.Wait(std::chrono::minutes(3));
   if (rc == -1) run.Kill();
@@ -211,6 +214,66 @@ bool RunExperiments(const ReportOptions& o, const fs::path& dir, const Schedules
   return all;
 }
 
+// The controlled run on a real bicycle's sensor chain (issue 29): through the services like
+// the others, extended so that the gyro's drift would matter (the prototype's chain fell at
+// about 30 s), recorded with the estimate beside the truth; and the prototype's chain on the
+// same sensors in-process for contrast. Drawn after Fig. 9. True if it did what the scenario
+// expects.
+constexpr double kSensorRunS = 120.0;
+
+bool SensorExperiment(const ReportOptions& o, const fs::path& dir, const Schedules& sch, PaperEvidence& e,
+                      ReportPage& page) {
+  const std::string record = (dir / "paper-controlled-sensors.csv").string();
+  char duration[32];
+  std::snprintf(duration, sizeof duration, "%g", kSensorRunS);
+  e.controlled_sensors_summary = RunExperiment(
+      o, "paper-controlled", record, o.gains, {"--duration", duration, "--record-estimate", "--plant-arg=--sensors"});
+  e.controlled_sensors = plant::ReadRecordFile(record);
+  e.sensors = MeasureSensorRun(e.controlled_sensors);
+  e.prototype_chain = SimulatePrototypeChain("paper-controlled", sch.least, kSensorRunS);
+  const json& summary = e.controlled_sensors_summary;
+  page.verdicts.push_back(Headline(summary) + " [" + sch.least.label + ", on the sensor chain]");
+  const SensorRunStats& s = e.sensors;
+  const PrototypeChainRun& p = e.prototype_chain;
+  char proto[96];
+  if (p.fallen) {
+    std::snprintf(proto, sizeof proto, "the prototype chain, fell at %.1f s", p.t_end);
+  } else {
+    std::snprintf(proto, sizeof proto, "the prototype chain, upright for %.0f s", p.t_end);
+  }
+  SensorPlotOptions plot;
+  plot.title = "Fig. 9 on a real bicycle's sensors — this build (paper-controlled for " + std::string(duration) +
+               " s, riderless-plant --sensors, plant " + summary["middleware"]["plant"].get<std::string>() + ")";
+  plot.prototype = &p.record;
+  plot.prototype_label = proto;
+  const std::string png = (dir / "fig9-sensors.png").string();
+  PlotSensorRun(e.controlled_sensors, png, plot);
+  char ours[600];
+  std::snprintf(ours, sizeof ours,
+                "the true roll stays within %.2f° after %.0f s and %.2f° after %.0f s; the estimate "
+                "the controller used is off by %.3f° rms (%.3f° at most); the gyro's bias drifted "
+                "from %.3f to %.3f °/s and was tracked to within %.4f °/s; %s",
+                s.max_phi_after_settle_deg, s.settle_s, s.max_phi_after_late_deg, s.late_s, s.error_rms_deg,
+                s.error_max_deg, s.bias_start_deg_s, s.bias_end_deg_s, s.bias_error_max_late_deg_s, proto);
+  auto at = std::find_if(page.figures.begin(), page.figures.end(), [](const FigurePair& f) { return f.id == "fig9"; });
+  page.figures.insert(at == page.figures.end() ? at : at + 1,
+                      FigurePair{"fig9-sensors", "Fig. 9 on a real bicycle's sensors: estimated against true roll",
+                                 "“A rate gyro is used to measure the roll velocity φ̇(t), while numerical "
+                                 "integration of its output provides an estimate of the roll angle φ(t). When the "
+                                 "controller is turned on, the initial condition of the integration is given by a "
+                                 "pendulum …” (Sensors) The paper can only draw that estimate; the simulator draws "
+                                 "the truth beside the estimate the controller was given, with the gyro's bias "
+                                 "drifting (docs/sensors.md), and the prototype's own chain on the same sensors.",
+                                 png, ours});
+  return JudgeRun(summary).exit_code == kRunAsExpected;
+}
+
+json SensorRunJson(const PaperEvidence& e) {
+  return {{"summary", e.controlled_sensors_summary},
+          {"measured", SensorRunStatsJson(e.sensors)},
+          {"prototype_chain", {{"fallen", e.prototype_chain.fallen}, {"t_end_s", e.prototype_chain.t_end}}}};
+}
+
 // The design figures (Figs. 5, 12, 16), one per schedule, after the open loop's.
 void DesignFigures(const fs::path& dir, PaperEvidence& e, ReportPage& page) {
   const char* caption =
@@ -286,7 +349,8 @@ int WritePage(const ReportOptions& o, const fs::path& dir, const ReportPage& pag
               {"paper_gain_runs", {{"schedule_id", e.paper_gain_schedule.schedule_id},
                                    {"paper-controlled", e.controlled_paper_gain_summary},
                                    {"paper-slap", e.slap_paper_gain_summary}}},
-              {"slap_account", SlapAccountJson(e)}};
+              {"slap_account", SlapAccountJson(e)},
+              {"sensor_run", SensorRunJson(e)}};
   {
     std::ofstream j(dir / "report.json");
     j << out.dump(2) << "\n";
@@ -359,7 +423,11 @@ int Report(const ReportOptions& o) {
                        (o.gains.empty() ? ", shipped" : ", " + o.gains) + ") and " + sch.paper.schedule_id +
                        " (the paper's gain size" + (o.paper_gains.empty() ? ", shipped" : ", " + o.paper_gains) +
                        "): the controlled and slapped runs are made with each and drawn together.");
-  const bool all_as_expected = RunExperiments(o, dir, sch, e, page);
+  page.facts.push_back("The controlled run is made once more on the simulated sensor chain (riderless-plant "
+                       "--sensors: a drifting gyro, an accelerometer, the pot and the wheel encoder, the host's "
+                       "estimator), extended, and drawn against the truth.");
+  bool all_as_expected = RunExperiments(o, dir, sch, e, page);
+  all_as_expected = SensorExperiment(o, dir, sch, e, page) && all_as_expected;
   // The open loop (Figs. 3–4) and the design (Figs. 5, 12, 16).
   const auto bicycle = model::LoadModel("paper");
   e.eigenvalues = plant::EigenvalueReport(bicycle, plant::ParseSpeedRange("0:10:0.05"));
@@ -404,7 +472,7 @@ Subcommand AddReport(CLI::App& riderless) {
   cmd->add_option("--domain", o->domain, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
       ->envname("RIDERLESS_DOMAIN")
       ->check(CLI::Range(0, bus::kMaxDomainId));
-  cmd->add_flag("--json", o->json, "print {\"index\", \"as_expected\", \"verdicts\", \"claims\", \"runs\", \"paper_gain_runs\", \"slap_account\"} as one JSON object");
+  cmd->add_flag("--json", o->json, "print {\"index\", \"as_expected\", \"verdicts\", \"claims\", \"runs\", \"paper_gain_runs\", \"slap_account\", \"sensor_run\"} as one JSON object");
   cmd->footer("Exit status: 0 written, and each experiment did what its scenario expects; 1 an "
               "experiment did not, or a step failed (said on stderr); 2 usage.");
   return {cmd, [o] { return Report(*o); }};

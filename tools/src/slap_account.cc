@@ -68,16 +68,28 @@ SlapResponse MeasureSlap(const plant::Record& record, double pulse_s, double tor
   return r;
 }
 
-plant::Record SimulateScenario(const plant::Scenario& scenario, const gains::GainSchedule& schedule) {
-  plant::BicycleSimulator sim = plant::MakeSimulator(scenario, schedule.model);
+plant::Record SimulateScenario(const plant::Scenario& scenario, const gains::GainSchedule& schedule,
+                               const plant::SimulatorConfig& config) {
+  plant::BicycleSimulator sim = plant::MakeSimulator(scenario, schedule.model, config);
   ScheduleSource source(schedule);
   plant::RunSummary summary(sim.period());
   plant::PlantLoop loop(sim, source, summary, nullptr, scenario.duration);
   plant::Record out;
-  while (loop.Tick().ran) {
+  out.estimate = true;
+  for (;;) {
+    const plant::PlantState given = sim.read();  // what the law is given this period
+    if (!loop.Tick().ran) break;
     const plant::PeriodRecord& p = sim.last_period();
-    out.rows.push_back({p.t, p.x[0], p.x[1], p.x[2], p.x[3], p.v, p.u_cmd, p.u_applied, p.t_phi, 0.0,
-                        kNaN, kNaN, kNaN, kNaN, 0, plant::CommandSample::Status::kFresh});
+    plant::RecordRow row{p.t, p.x[0], p.x[1], p.x[2], p.x[3], p.v, p.u_cmd, p.u_applied, p.t_phi, 0.0,
+                         kNaN, kNaN, kNaN, kNaN, 0, plant::CommandSample::Status::kFresh};
+    row.phi_hat = given.phi;
+    row.delta_hat = given.delta;
+    row.phi_dot_hat = given.phi_dot;
+    row.delta_dot_hat = given.delta_dot;
+    row.v_hat = given.v;
+    row.gyro_bias = p.gyro_bias;
+    row.gyro_bias_hat = p.gyro_bias_estimate;
+    out.rows.push_back(row);
   }
   return out;
 }

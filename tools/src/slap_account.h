@@ -41,8 +41,11 @@ SlapResponse MeasureSlap(const plant::Record& record, double pulse_s, double tor
                          double torque_limit = 1.5);
 
 /// `scenario` run in-process under `schedule` (u = K(v)·x each period, v clamped to the
-/// certified range as the controller does), recorded every period.
-plant::Record SimulateScenario(const plant::Scenario& scenario, const gains::GainSchedule& schedule);
+/// certified range as the controller does), recorded every period, the estimate's columns
+/// too (with `config.sensors` on, what the sensor chain gave the law). A run that falls ends
+/// early: fewer rows than the scenario's periods.
+plant::Record SimulateScenario(const plant::Scenario& scenario, const gains::GainSchedule& schedule,
+                               const plant::SimulatorConfig& config = {});
 
 /// The paper-slap scenario with its pulse lasting `pulse_s`, run in-process.
 SlapResponse SimulateSlap(const gains::GainSchedule& schedule, double pulse_s);

@@ -217,6 +217,51 @@ PY
     run 0 "$(commands report)"
     expect_file report/index.html
     expect_in report/index.html "Every number the paper prints"
+    # The controlled run on the sensor chain (issue 29): drawn, and every number the report
+    # quotes of it read off its own record — computed again here from the CSV, independently.
+    expect_file report/fig9-sensors.png
+    expect_in report/index.html 'id="fig9-sensors"'
+    python3 - report <<'PY' || fail=1
+import csv, json, math, sys
+d = sys.argv[1]
+rows = list(csv.DictReader(open(f"{d}/paper-controlled-sensors.csv")))
+head = list(rows[0].keys())
+want = ["phi_hat", "delta_hat", "phi_dot_hat", "delta_dot_hat", "v_hat", "gyro_bias", "gyro_bias_hat"]
+if head[:10] != "t,phi,delta,phi_dot,delta_dot,v,u_cmd,u_applied,T_phi,latency_us".split(",") or head[-7:] != want:
+    sys.exit(f"the sensor run's record has the columns {head}")
+deg = 180 / math.pi
+f = lambda r, k: float(r[k])
+t = [f(r, "t") for r in rows]
+if t[-1] < 119.9:
+    sys.exit(f"the sensor run ended at {t[-1]} s, not after 120 s")
+err = [(f(r, "phi_hat") - f(r, "phi")) * deg for r in rows]
+ours = {
+    "max_abs_phi_after_settle_deg": max(abs(f(r, "phi")) * deg for r in rows if f(r, "t") >= 10),
+    "max_abs_phi_after_late_deg": max(abs(f(r, "phi")) * deg for r in rows if f(r, "t") >= 60),
+    "roll_error_rms_deg": math.sqrt(sum(e * e for e in err) / len(err)),
+    "roll_error_max_deg": max(abs(e) for e in err),
+    "gyro_bias_end_deg_s": f(rows[-1], "gyro_bias") * deg,
+}
+if max(abs(e) for e in err) == 0 or len({r["gyro_bias_hat"] for r in rows}) < 100:
+    sys.exit("the estimate is a copy of the truth, or the bias estimate does not move")
+j = json.load(open(f"{d}/report.json"))
+measured = j["sensor_run"]["measured"]
+for k, v in ours.items():
+    if not math.isclose(measured[k], v, rel_tol=1e-6, abs_tol=1e-9):
+        sys.exit(f"report.json sensor_run.measured.{k} = {measured[k]}, the record gives {v}")
+row = [c for c in j["claims"] if c["figure"] == "Fig. 9, Sensors"]
+if len(row) != 1:
+    sys.exit("no claims row for the run on the sensor chain")
+text = row[0]["ours"]
+for k, fmt in [("max_abs_phi_after_settle_deg", "%.2f°"), ("max_abs_phi_after_late_deg", "%.2f°"),
+               ("roll_error_rms_deg", "%.3f°"), ("roll_error_max_deg", "%.3f°")]:
+    if fmt % ours[k] not in text:
+        sys.exit(f"the claims row does not quote {k} = {fmt % ours[k]}: {text}")
+if measured["max_abs_phi_after_late_deg"] >= 1.0:
+    sys.exit(f"|phi| reached {measured['max_abs_phi_after_late_deg']:.2f} deg after the first minute")
+print(f"sensor run: |phi| <= {ours['max_abs_phi_after_late_deg']:.3f} deg after 60 s, "
+      f"estimate error {ours['roll_error_rms_deg']:.3f} deg rms; the report's numbers are the record's")
+PY
     ;;
   swap)
     cp "$src/gains/schedules/paper-prototype.json" active.json

@@ -4,6 +4,7 @@
 // The hour itself runs in-process (plant/src/sensor_closed_loop_test.cc: the same classes,
 // 0.3 s of wall time per simulated hour); here two minutes, which take a few seconds.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,13 +34,14 @@ struct LockstepRun {
 };
 
 LockstepRun Lockstep(const std::string& scenario, int domain, const std::vector<std::string>& plant_args,
-             double duration) {
+             double duration, const std::vector<std::string>& run_args = {}) {
   const std::string record = TempFile("sensors", ".csv");
   std::vector<std::string> argv = {BinDir() + "/riderless", "run", "--scenario", scenario,
                                    "--mode", "lockstep", "--domain", std::to_string(domain),
                                    "--gains", Schedule(), "--record", record, "--json",
                                    "--duration", std::to_string(duration)};
   for (const auto& a : plant_args) argv.push_back("--plant-arg=" + a);
+  argv.insert(argv.end(), run_args.begin(), run_args.end());
   const auto start = std::chrono::steady_clock::now();
   Process run(argv);
   const int rc = run.Wait(120s);
@@ -73,9 +75,10 @@ std::string ConstantSpeedScenario(double v, double duration) {
 
 // Issue 29's first finding, fixed: the paper's controlled run extended to two minutes on
 // the sensor chain (it fell at 30.3 s on the prototype's chain), speed holding at 1.0 m/s
-// after 10.5 s.
+// after 10.5 s. Recorded with the estimate (riderless run --record-estimate): the state the
+// controller was given beside the true one, as `riderless report` draws it.
 TEST(SensorsThroughTheServices, PaperControlledRunOnTheSensorChainStaysWithinADegree) {
-  const LockstepRun r = Lockstep("paper-controlled", kDomainSensorsPaper, {"--sensors"}, 120.0);
+  const LockstepRun r = Lockstep("paper-controlled", kDomainSensorsPaper, {"--sensors"}, 120.0, {"--record-estimate"});
   ASSERT_TRUE(r.summary["plant"].is_object()) << r.summary.dump(2);
   const auto& plant = r.summary["plant"];
   EXPECT_FALSE(plant["fallen"].get<bool>()) << plant.dump(2);
@@ -85,6 +88,23 @@ TEST(SensorsThroughTheServices, PaperControlledRunOnTheSensorChainStaysWithinADe
   std::printf("paper-controlled on the sensor chain, 120 s lockstep: |phi| max after 60 s %.3f deg, "
               "final %.3f deg; wall %.1f s\n", after / kDeg, r.rows.back().phi / kDeg, r.wall_s);
   EXPECT_LT(after, 1.0 * kDeg);
+  // The estimate columns: measured (not a copy of the truth), close to it, the bias tracked.
+  double sum2 = 0, worst = 0, bias_worst = 0;
+  std::size_t unknown = 0;
+  for (const auto& row : r.rows) {
+    if (!std::isfinite(row.phi_hat) || !std::isfinite(row.gyro_bias) || !std::isfinite(row.gyro_bias_hat)) ++unknown;
+    const double e = row.phi_hat - row.phi;
+    sum2 += e * e;
+    worst = std::max(worst, std::abs(e));
+    bias_worst = std::max(bias_worst, std::abs(row.gyro_bias_hat - row.gyro_bias));
+  }
+  const double rms = std::sqrt(sum2 / static_cast<double>(r.rows.size()));
+  std::printf("estimate - true roll: rms %.3f deg, max %.3f deg; bias estimate error max %.3f deg/s\n",
+              rms / kDeg, worst / kDeg, bias_worst / kDeg);
+  EXPECT_EQ(unknown, 0u) << "rows without the estimate or the bias";
+  EXPECT_GT(rms, 0.0) << "the controller is given the estimate, not the truth";
+  EXPECT_LT(rms, 0.2 * kDeg);
+  EXPECT_LT(bias_worst, 0.5 * kDeg) << "far off: the bias columns do not carry the chain's";
 }
 
 // The speed read 10 % high and 10 % low (a wheel radius off by 10 %), the shipped schedule:

@@ -136,5 +136,14 @@ TEST(SensorsThroughTheServices, SpeedScaleNeedsTheSensors) {
   EXPECT_EQ(p.Wait(20s), 2) << p.Describe();
 }
 
+// The estimate's columns go in a record: without --record there is nowhere to put them (usage).
+TEST(SensorsThroughTheServices, RecordEstimateNeedsARecord) {
+  Process run({BinDir() + "/riderless", "run", "--scenario", "paper-controlled", "--record-estimate"});
+  EXPECT_EQ(run.Wait(20s), 2) << run.Describe();
+  Process plant({BinDir() + "/riderless-plant", "--scenario", "paper-controlled", "--gains-vector",
+                 "30.83,-2.201,7.938,-0.772", "--record-estimate"});
+  EXPECT_EQ(plant.Wait(20s), 2) << plant.Describe();
+}
+
 }  // namespace
 }  // namespace riderless::testing

@@ -155,7 +155,7 @@ void SensorChainClaim(const PaperEvidence& e, std::vector<Claim>& out) {
               (fell ? "fell" : "upright to the end") +
               F("; φ̂ − φ rms %.3f°, largest %.3f°; gyro bias %.3f → %.3f °/s", s.error_rms_deg, s.error_max_deg,
                 s.bias_start_deg_s, s.bias_end_deg_s) +
-              F(", its estimate within %.4f °/s after %.0f s", s.bias_error_max_late_deg_s, s.settle_s),
+              F(", its estimate off by at most %.3f °/s after %.0f s", s.bias_error_max_late_deg_s, s.settle_s),
           "the paper prints its estimate, which cannot show its own drift; here the truth is drawn beside it "
           "(fig9-sensors). The estimator takes the gyro's bias as a state and finds it from the "
           "accelerometer, so the estimate's slow error stays small (" +

@@ -251,10 +251,10 @@ bool SensorExperiment(const ReportOptions& o, const fs::path& dir, const Schedul
   char ours[600];
   std::snprintf(ours, sizeof ours,
                 "the true roll stays within %.2f° after %.0f s and %.2f° after %.0f s; the estimate "
-                "the controller used is off by %.3f° rms (%.3f° at most); the gyro's bias drifted "
-                "from %.3f to %.3f °/s and was tracked to within %.4f °/s; %s",
+                "the controller used is off by %.3f° rms (%.3f° at most); the gyro's bias went "
+                "from %.3f to %.3f °/s, its estimate off by at most %.3f °/s after %.0f s; %s",
                 s.max_phi_after_settle_deg, s.settle_s, s.max_phi_after_late_deg, s.late_s, s.error_rms_deg,
-                s.error_max_deg, s.bias_start_deg_s, s.bias_end_deg_s, s.bias_error_max_late_deg_s, proto);
+                s.error_max_deg, s.bias_start_deg_s, s.bias_end_deg_s, s.bias_error_max_late_deg_s, s.settle_s, proto);
   auto at = std::find_if(page.figures.begin(), page.figures.end(), [](const FigurePair& f) { return f.id == "fig9"; });
   page.figures.insert(at == page.figures.end() ? at : at + 1,
                       FigurePair{"fig9-sensors", "Fig. 9 on a real bicycle's sensors: estimated against true roll",
@@ -458,8 +458,9 @@ int Report(const ReportOptions& o) {
 Subcommand AddReport(CLI::App& riderless) {
   auto o = std::make_shared<ReportOptions>();
   CLI::App* cmd = riderless.add_subcommand(
-      "report", "run the paper's three experiments, its eigen-analysis and the schedule check, and "
-                "write DIR/index.html: each paper figure beside ours, every number it prints beside ours");
+      "report", "run the paper's three experiments (the controlled one again on the sensor chain), its "
+                "eigen-analysis and the schedule check, and write DIR/index.html: each paper figure "
+                "beside ours, every number it prints beside ours");
   cmd->add_option("--out", o->out, "the folder to write index.html (and the records, pictures, report.json) to")
       ->required();
   cmd->add_option("--gains", o->gains, "gain schedule file (default: the shipped least-gain schedule)");

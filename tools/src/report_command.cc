@@ -250,20 +250,16 @@ bool SensorExperiment(const ReportOptions& o, const fs::path& dir, const Schedul
   PlotSensorRun(e.controlled_sensors, png, plot);
   char ours[600];
   std::snprintf(ours, sizeof ours,
-                "the true roll stays within %.2f° after %.0f s and %.2f° after %.0f s; the estimate "
-                "the controller used is off by %.3f° rms (%.3f° at most); the gyro's bias went "
-                "from %.3f to %.3f °/s, its estimate off by at most %.3f °/s after %.0f s; %s",
+                "true |φ| ≤ %.2f° after %.0f s, ≤ %.2f° after %.0f s; φ̂ − φ %.3f° rms, %.3f° at most; "
+                "%s",
                 s.max_phi_after_settle_deg, s.settle_s, s.max_phi_after_late_deg, s.late_s, s.error_rms_deg,
-                s.error_max_deg, s.bias_start_deg_s, s.bias_end_deg_s, s.bias_error_max_late_deg_s, s.settle_s, proto);
+                s.error_max_deg, proto);
   auto at = std::find_if(page.figures.begin(), page.figures.end(), [](const FigurePair& f) { return f.id == "fig9"; });
   page.figures.insert(at == page.figures.end() ? at : at + 1,
                       FigurePair{"fig9-sensors", "Fig. 9 on a real bicycle's sensors: estimated against true roll",
                                  "“A rate gyro is used to measure the roll velocity φ̇(t), while numerical "
-                                 "integration of its output provides an estimate of the roll angle φ(t). When the "
-                                 "controller is turned on, the initial condition of the integration is given by a "
-                                 "pendulum …” (Sensors) The paper can only draw that estimate; the simulator draws "
-                                 "the truth beside the estimate the controller was given, with the gyro's bias "
-                                 "drifting (docs/sensors.md), and the prototype's own chain on the same sensors.",
+                                 "integration of its output provides an estimate of the roll angle φ(t).” "
+                                 "(Sensors) The paper can only draw that estimate; here the truth is beside it.",
                                  png, ours});
   return JudgeRun(summary).exit_code == kRunAsExpected;
 }

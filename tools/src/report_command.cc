@@ -30,6 +30,7 @@
 #include "riderless/gains/schedule_check.h"
 #include "riderless/gains/robustness_plot.h"
 #include "riderless/gains/schedule_plot.h"
+#include "riderless/model/model_box.h"
 #include "riderless/model/model_loader.h"
 #include "riderless/plant/model_inspection.h"
 #include "riderless/plant/recorder.h"
@@ -298,21 +299,33 @@ void RobustnessFigure(const fs::path& dir, const PaperEvidence& e, ReportPage& p
   const gains::RobustnessReport least = gains::ComputeRobustness(e.schedule, e.schedule.model);
   const gains::RobustnessReport paper =
       gains::ComputeRobustness(e.paper_gain_schedule, e.paper_gain_schedule.model);
+  // Beside them the two shipped robust designs (issue 29): what designing for the errors buys.
+  const gains::GainSchedule speed = gains::ParseGainScheduleFile(process::DataFile("gains/schedules/paper-prototype-robust.json"));
+  const gains::GainSchedule box = gains::ParseGainScheduleFile(process::DataFile("gains/schedules/paper-prototype-box.json"));
+  const gains::RobustnessReport speed_r = gains::ComputeRobustness(speed, speed.model);
+  const gains::RobustnessReport box_r = gains::ComputeRobustness(box, box.model);
   const std::string png = (dir / "robustness.png").string();
-  gains::PlotRobustness({{"least gain", least}, {"paper-sized", paper}}, png);
+  gains::PlotRobustness({{"least gain", least}, {"paper-sized", paper}, {"speed error 10 %", speed_r},
+                         {"model box", box_r}}, png);
   auto at = [](const gains::RobustnessReport& r, double v) {
     for (const auto& s : r.speeds) {
       if (std::abs(s.v - v) < 1e-9) return s;
     }
     return gains::SpeedRobustness{};
   };
-  char ours[400];
+  const auto gravity = [&](const gains::RobustnessReport& r) {
+    return at(r, 2.1).model_terms[static_cast<int>(model::ModelTerm::kGravity)].hi;
+  };
+  char ours[600];
   std::snprintf(ours, sizeof ours,
                 "r_max at 1.6 m/s is %.3f (least gain) and %.3f (paper-sized), where a speed "
                 "read 10 %% high needs 1.1; at 0.5 m/s the loop recovers from %.2f° and %.2f° of "
-                "roll (simulated), less than the paper's −2.25° start",
+                "roll (simulated), less than the paper's −2.25° start; at 2.1 m/s a gravity term "
+                "%.2f× (least gain) or %.2f× (model box) is tolerated; at 0.2 m/s a roll offset "
+                "of %.2f° takes the whole actuator",
                 at(least, 1.6).speed_scale.hi, at(paper, 1.6).speed_scale.hi,
-                at(least, 0.5).roll_simulated_deg, at(paper, 0.5).roll_simulated_deg);
+                at(least, 0.5).roll_simulated_deg, at(paper, 0.5).roll_simulated_deg, gravity(least),
+                gravity(box_r), at(least, 0.2).offset_held_deg);
   const std::string sentence = ours;
   page.figures.insert(page.figures.begin() + 3,
                       FigurePair{"robustness", "What the loop tolerates over speed (not in the paper)",

@@ -6,9 +6,10 @@
 #
 # "Shows the figures" is measured against the same page with its pictures taken out: the
 # figures are most of what a screenshot of the report holds, so the real page's screenshot
-# (PNG, compressed) must be at least 1.5 times larger (measured: 2.1 times, 1.07 MB against
-# 0.51 MB). A broken or missing picture (Chromium's
-# small broken-image icon) fails that. Chromium runs in a network namespace of its own with
+# (PNG, compressed, of the whole page) must be at least 1.5 times larger (measured December
+# 2026: 2.3 times, 2.33 MB against 1.01 MB; of its top 6000 px only, as before, it had fallen to
+# 1.51 as the report grew). A broken or missing picture (Chromium's small broken-image icon)
+# fails that, and the browser's own count of decoded pictures must be all of them. Chromium runs in a network namespace of its own with
 # nothing but loopback, so it cannot reach anything, and need not.
 set -u
 bin=$1
@@ -34,11 +35,25 @@ n=$(grep -o '<img ' "$page" | wc -l)
 # The same page without its pictures, for the comparison.
 sed -E 's/<img [^>]*>//g' "$page" >"$tmp/report/bare.html"
 
-shot() {  # shot PAGE PNG
+chrome() {  # chrome ARGS...: headless Chromium in a network namespace of its own
   unshare --net -- chromium --headless --no-sandbox --disable-gpu --hide-scrollbars \
     --no-first-run --disable-background-networking --disable-component-update --disable-sync \
-    --disable-default-apps --disable-extensions --user-data-dir="$tmp/profile" \
-    --window-size=1500,6000 --screenshot="$2" "file://$1" >"$tmp/chromium.log" 2>&1
+    --disable-default-apps --disable-extensions --user-data-dir="$tmp/profile" "$@"
+}
+# Every picture decoded, as the browser counts them, and the page's height: a copy of the page
+# with a script that writes both into the DOM once it has loaded, dumped.
+sed 's#</body>#<script>addEventListener("load",()=>{const im=[...document.images];document.body.setAttribute("data-decoded",im.filter(i=>i.complete\&\&i.naturalWidth>0).length+"/"+im.length);document.body.setAttribute("data-height",document.documentElement.scrollHeight)})</script></body>#' \
+  "$page" >"$tmp/report/probe.html"
+chrome --window-size=1500,6000 --dump-dom "file://$tmp/report/probe.html" >"$tmp/dom.html" 2>"$tmp/chromium.log"
+decoded=$(grep -o 'data-decoded="[0-9]*/[0-9]*"' "$tmp/dom.html" | grep -o '[0-9]*/[0-9]*')
+height=$(grep -o 'data-height="[0-9]*"' "$tmp/dom.html" | grep -o '[0-9]*')
+echo "pictures decoded: ${decoded:-none} (of $n in the page); page height ${height:-unknown} px"
+[ "$decoded" = "$n/$n" ] || { echo "FAIL: not every picture decodes in the browser"; fail=1; }
+# The screenshots cover the whole page (capped at 20000 px), so that a picture at its end
+# counts as much as one at its top.
+window=$(( ${height:-6000} < 20000 ? ${height:-6000} : 20000 ))
+shot() {  # shot PAGE PNG
+  chrome --window-size=1500,"$window" --screenshot="$2" "file://$1" >"$tmp/chromium.log" 2>&1
   [ -s "$2" ] || { echo "FAIL: no screenshot of $1"; tail -n 20 "$tmp/chromium.log"; fail=1; }
 }
 shot "$page" "$tmp/report.png"

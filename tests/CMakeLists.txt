@@ -120,6 +120,13 @@ riderless_test(bus_filter_test
   DEPS riderless_test_support riderless_bus
   LABELS dds TIMEOUT 90)
 
+# DDS partitions across the vendors (issue 28): a writer reaches its partition and a matching
+# pattern only; what the vendors disagree on is refused.
+riderless_test(bus_partition_test
+  SOURCES bus_partition_test.cc
+  DEPS riderless_test_support riderless_bus
+  LABELS dds TIMEOUT 90)
+
 # The loop's bus calls allocate nothing in steady state, on either vendor (a counting malloc),
 # against a peer in another process (issue 16).
 riderless_test(bus_allocation_test

@@ -60,6 +60,9 @@ enum TestDomain : int {
   kDomainGainSampleCap = 73,      // +pairing (4): 73..76
 
 
+  // Issue 28 (a fleet on one domain): explicit ids 65–69, after kDomainNextFree's block.
+  kDomainBusPartition = 65,  // +pairing: 65..68
+
   // Issue 13 (the hardware gateway through the board emulator): explicit ids in 125–139.
   kDomainHardwareControlled = 125,
   kDomainHardwareSlap = 126,

@@ -31,6 +31,26 @@ DomainSnapshot Discover(const BusOptions& options, std::chrono::milliseconds lis
              : internal::DiscoverCyclone(options, secure, listen);
 }
 
+void ValidatePartition(const std::string& name, bool for_writer) {
+  constexpr std::size_t kMax = 128;
+  const char* what = for_writer ? "a writer's partition" : "a reader's partition";
+  if (name.size() > kMax) {
+    throw BusError(std::string(what) + " of " + std::to_string(name.size()) +
+                   " characters; at most 128 (e.g. riderless/bicycle/7)");
+  }
+  for (const char c : name) {
+    const bool pattern = c == '*' || c == '?';
+    if (c < 0x21 || c > 0x7e || c == '[' || c == ']' || c == '\\' || (for_writer && pattern)) {
+      throw BusError(std::string(what) + " '" + name + "' holds '" + std::string(1, c) + "'; " +
+                     (for_writer ? "a writer's is one literal name (no * or ?: the vendors "
+                                   "disagree on a pattern against a pattern)"
+                                 : "a reader's is a name or a pattern with * and ? only (Cyclone "
+                                   "DDS 0.10 knows no other)") +
+                     ", printable ASCII without spaces");
+    }
+  }
+}
+
 std::string VendorName(unsigned char major, unsigned char minor) {
   // Under DDS Security a participant's GUID prefix is a hash of its identity with the first
   // bit set (DDS Security 1.1, 9.3.1.1): where the vendor id is read from the prefix (Cyclone

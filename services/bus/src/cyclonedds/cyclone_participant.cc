@@ -152,12 +152,13 @@ using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
 template <typename T>
 class CycloneWriter final : public Writer<T> {
  public:
-  CycloneWriter(dds_entity_t participant, dds_entity_t topic, const WriterOptions& o) {
+  // `parent`: the participant (the default partition) or a publisher of one partition.
+  CycloneWriter(dds_entity_t parent, dds_entity_t topic, const WriterOptions& o) {
     QosPtr qos(MakeQos(Topic<T>::kSpec.qos));
     dds_qset_ownership_strength(qos.get(), o.ownership_strength);
     const auto lease = Topic<T>::kSpec.qos.writer_liveliness_lease;
     if (lease.count() > 0) dds_qset_liveliness(qos.get(), DDS_LIVELINESS_MANUAL_BY_TOPIC, lease.count());
-    dds_entity_t w = dds_create_writer(participant, topic, qos.get(), nullptr);
+    dds_entity_t w = dds_create_writer(parent, topic, qos.get(), nullptr);
     Check(w, "creating the writer of " + std::string(Topic<T>::kSpec.name));
     writer_ = Entity(w);
   }
@@ -269,7 +270,9 @@ class PublicationTable {
 template <typename T>
 class CycloneReader final : public Reader<T> {
  public:
-  CycloneReader(dds_entity_t participant, dds_entity_t topic, const ReaderFilter& filter)
+  // `parent`: the participant (the default partition) or a subscriber of the reader's.
+  CycloneReader(dds_entity_t participant, dds_entity_t parent, dds_entity_t topic,
+                const ReaderFilter& filter)
       : filter_{filter.bicycle_id.value_or(0)} {
     if (filter.bicycle_id) {
       // A topic entity of this reader's own carries the filter (Cyclone filters per topic
@@ -288,7 +291,7 @@ class CycloneReader final : public Reader<T> {
       topic = t;
     }
     QosPtr qos(MakeQos(Topic<T>::kSpec.qos));
-    dds_entity_t r = dds_create_reader(participant, topic, qos.get(), nullptr);
+    dds_entity_t r = dds_create_reader(parent, topic, qos.get(), nullptr);
     Check(r, "creating the reader of " + std::string(Topic<T>::kSpec.name));
     reader_ = Entity(r);
     dds_entity_t cond = dds_create_readcondition(r, DDS_ANY_STATE);
@@ -406,15 +409,33 @@ class CycloneParticipant final : public Participant {
  protected:
 #define RIDERLESS_CYCLONE_DEFINE(T)                                                   \
   std::unique_ptr<Writer<T>> DoCreateWriter(const T*, const WriterOptions& o) override { \
-    return std::make_unique<CycloneWriter<T>>(participant_.get(), WriterTopicFor<T>(), o); \
+    return std::make_unique<CycloneWriter<T>>(GroupFor(o.partition, true), WriterTopicFor<T>(), o); \
   }                                                                                   \
   std::unique_ptr<Reader<T>> DoCreateReader(const T*, const ReaderFilter& f) override { \
-    return std::make_unique<CycloneReader<T>>(participant_.get(), TopicFor<T>(), f);   \
+    return std::make_unique<CycloneReader<T>>(participant_.get(), GroupFor(f.partition, false), \
+                                              TopicFor<T>(), f);                      \
   }
   RIDERLESS_BUS_MESSAGES(RIDERLESS_CYCLONE_DEFINE)
 #undef RIDERLESS_CYCLONE_DEFINE
 
  private:
+  // The participant for the default partition (its implicit publisher and subscriber, as
+  // before partitions), else this partition's publisher or subscriber, made once.
+  dds_entity_t GroupFor(const std::string& partition, bool for_writer) {
+    ValidatePartition(partition, for_writer);
+    if (partition.empty()) return participant_.get();
+    auto& groups = for_writer ? publishers_ : subscribers_;
+    if (auto it = groups.find(partition); it != groups.end()) return it->second;
+    QosPtr qos(dds_create_qos());
+    dds_qset_partition1(qos.get(), partition.c_str());
+    const dds_entity_t g = for_writer ? dds_create_publisher(participant_.get(), qos.get(), nullptr)
+                                      : dds_create_subscriber(participant_.get(), qos.get(), nullptr);
+    Check(g, std::string("creating the ") + (for_writer ? "publisher" : "subscriber") +
+                 " of partition " + partition);
+    groups.emplace(partition, g);
+    return g;
+  }
+
   template <typename T>
   dds_entity_t TopicFor() {
     const std::string name(Topic<T>::kSpec.name);
@@ -457,6 +478,7 @@ class CycloneParticipant final : public Participant {
   Entity participant_;
   std::unordered_map<std::string, dds_entity_t> topics_;         // children of participant_
   std::unordered_map<std::string, dds_entity_t> writer_topics_;  // likewise
+  std::unordered_map<std::string, dds_entity_t> publishers_, subscribers_;  // by partition; likewise
 };
 
 }  // namespace

@@ -376,15 +376,40 @@ class FastParticipant final : public Participant {
  protected:
 #define RIDERLESS_FAST_DEFINE(T)                                                \
   std::unique_ptr<Writer<T>> DoCreateWriter(const T*, const WriterOptions& o) override { \
-    return std::make_unique<FastWriter<T>>(publisher_, TopicFor<T>(), o);       \
+    return std::make_unique<FastWriter<T>>(PublisherFor(o.partition), TopicFor<T>(), o); \
   }                                                                             \
   std::unique_ptr<Reader<T>> DoCreateReader(const T*, const ReaderFilter& f) override { \
-    return std::make_unique<FastReader<T>>(participant_, subscriber_, TopicFor<T>(), f); \
+    return std::make_unique<FastReader<T>>(participant_, SubscriberFor(f.partition), TopicFor<T>(), f); \
   }
   RIDERLESS_BUS_MESSAGES(RIDERLESS_FAST_DEFINE)
 #undef RIDERLESS_FAST_DEFINE
 
  private:
+  // The default partition's publisher and subscriber (as before partitions), else this
+  // partition's, made once; deleted with the participant.
+  dds::Publisher* PublisherFor(const std::string& partition) {
+    ValidatePartition(partition, true);
+    if (partition.empty()) return publisher_;
+    if (auto it = publishers_.find(partition); it != publishers_.end()) return it->second;
+    dds::PublisherQos qos = dds::PUBLISHER_QOS_DEFAULT;
+    qos.partition().push_back(partition.c_str());
+    dds::Publisher* p = participant_->create_publisher(qos);
+    if (p == nullptr) throw BusError("Fast DDS: creating the publisher of partition " + partition + " failed");
+    publishers_.emplace(partition, p);
+    return p;
+  }
+  dds::Subscriber* SubscriberFor(const std::string& partition) {
+    ValidatePartition(partition, false);
+    if (partition.empty()) return subscriber_;
+    if (auto it = subscribers_.find(partition); it != subscribers_.end()) return it->second;
+    dds::SubscriberQos qos = dds::SUBSCRIBER_QOS_DEFAULT;
+    qos.partition().push_back(partition.c_str());
+    dds::Subscriber* s = participant_->create_subscriber(qos);
+    if (s == nullptr) throw BusError("Fast DDS: creating the subscriber of partition " + partition + " failed");
+    subscribers_.emplace(partition, s);
+    return s;
+  }
+
   template <typename T>
   dds::Topic* TopicFor() {
     const std::string name(Topic<T>::kSpec.name);
@@ -412,6 +437,8 @@ class FastParticipant final : public Participant {
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
   std::unordered_map<std::string, dds::Topic*> topics_;
+  std::unordered_map<std::string, dds::Publisher*> publishers_;    // by partition
+  std::unordered_map<std::string, dds::Subscriber*> subscribers_;  // by partition
 };
 
 }  // namespace

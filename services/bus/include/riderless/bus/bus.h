@@ -63,6 +63,11 @@ struct WriterOptions {
   /// OWNERSHIP_STRENGTH, for topics with exclusive ownership (TopicQos): of the alive writers
   /// of one instance, readers take the strongest one's samples.
   std::int32_t ownership_strength = 0;
+  /// The DDS partition the writer is in (issue 28, docs/fleet.md): "" the default partition,
+  /// where every process of this project still is; otherwise one literal name, printable, no
+  /// `*`, `?`, `[`, `]` or `\` (ValidatePartition). A pattern is refused: the vendors disagree
+  /// on a pattern against a pattern.
+  std::string partition{};
 };
 
 template <typename T>
@@ -101,7 +106,17 @@ struct ReaderFilter {
   /// (Cyclone DDS names a sample's writer by a local handle whose GUID lookup allocates and
   /// locks; Fast DDS's handle is the GUID and needs nothing).
   bool name_writers_ahead = false;
+  /// The DDS partition the reader is in: "" the default one; a literal name; or a pattern with
+  /// `*` and `?` (no `[`, `]`, `\`: Cyclone DDS 0.10 knows only those two), which both vendors
+  /// match against a literal writer's partition alike. A pattern does not match the default
+  /// partition alike (Cyclone DDS: `*` does, Fast DDS: it does not), so a fleet keeps every
+  /// endpoint out of the default partition.
+  std::string partition{};
 };
+
+/// Throws BusError unless `name` is a partition a writer (`for_writer`) or a reader may be in,
+/// as above: at most 128 printable ASCII characters.
+void ValidatePartition(const std::string& name, bool for_writer);
 
 /// A DDS domain participant of one vendor.
 class Participant {

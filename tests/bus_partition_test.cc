@@ -1,0 +1,130 @@
+// DDS partitions between real participants of both vendors (issue 28, docs/fleet.md): a writer
+// in one literal partition reaches a reader in the same name and a reader with a pattern that
+// matches it, never a reader in another name or in the default partition, whichever vendor
+// writes and whichever reads; and the bus refuses what the vendors disagree on. The fleet's
+// mechanism rests on these facts, read in the vendors' sources, checked here on the wire.
+
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "pairings.h"
+#include "riderless/bus/bus.h"
+#include "test_domains.h"
+#include "wait_until.h"
+
+namespace riderless::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+bus::BusOptions Options(const char* middleware, int domain) {
+  bus::BusOptions o;
+  o.middleware = bus::ParseMiddleware(middleware);
+  o.domain_id = domain;
+  return o;
+}
+
+bus::ReaderFilter In(const char* partition) {
+  bus::ReaderFilter f;
+  f.partition = partition;
+  return f;
+}
+
+class BusPartition : public ::testing::TestWithParam<Pairing> {};
+
+TEST_P(BusPartition, AWriterReachesItsPartitionAndItsPatternOnly) {
+  const Pairing p = GetParam();
+  const int domain = kDomainBusPartition + p.index;
+  auto writing = bus::CreateParticipant(Options(p.first, domain));
+  auto reading = bus::CreateParticipant(Options(p.second, domain));
+  auto same = reading->CreateReader<bus::Health>(In("riderless/bicycle/7"));
+  auto fleet = reading->CreateReader<bus::Health>(In("riderless/bicycle/*"));
+  auto one_char = reading->CreateReader<bus::Health>(In("riderless/bicycle/?"));
+  auto other = reading->CreateReader<bus::Health>(In("riderless/bicycle/8"));
+  auto other_pattern = reading->CreateReader<bus::Health>(In("riderless/fleet/*"));
+  auto plain = reading->CreateReader<bus::Health>();
+  bus::WriterOptions wo;
+  wo.partition = "riderless/bicycle/7";
+  auto writer = writing->CreateWriter<bus::Health>(wo);
+  // A reader in the default partition: the control, that the writer's partition is what
+  // keeps the others out (a plain writer beside it reaches the plain reader).
+  auto plain_writer = writing->CreateWriter<bus::Health>();
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        return writer->Status().matched_readers >= 3 && same->Status().matched_writers >= 1 &&
+               fleet->Status().matched_writers >= 1 && one_char->Status().matched_writers >= 1 &&
+               plain->Status().matched_writers >= 1 && plain_writer->Status().matched_readers >= 1;
+      },
+      15s, "the partitioned writer and its three readers, the plain pair, never matched"));
+  for (int i = 0; i < 10; ++i) {
+    bus::Health h;
+    h.bicycle_id = 7;
+    h.value = i;
+    h.rule = "roll";
+    ASSERT_TRUE(writer->Write(h));
+  }
+  bus::Health h;
+  int got_same = 0, got_fleet = 0, got_one_char = 0;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        while (same->Take(h)) ++got_same;
+        while (fleet->Take(h)) ++got_fleet;
+        while (one_char->Take(h)) ++got_one_char;
+        return got_same == 10 && got_fleet == 10 && got_one_char == 10;
+      },
+      15s, "the matching readers did not each get the 10 samples"))
+      << got_same << " " << got_fleet << " " << got_one_char;
+  h.bicycle_id = 0;
+  ASSERT_TRUE(plain_writer->Write(h));
+  ASSERT_TRUE(WaitUntil([&] { return plain->Take(h); }, 15s, "the plain reader got nothing"));
+  // Not synchronisation: the window for a sample the partitions should have kept out (none is
+  // marked); by now the plain pair has carried one, and the matching readers all ten.
+  std::this_thread::sleep_for(200ms);
+  EXPECT_FALSE(other->Take(h));
+  EXPECT_FALSE(other_pattern->Take(h));
+  EXPECT_FALSE(plain->Take(h));  // the plain writer's one sample was taken above
+  EXPECT_EQ(other->Status().matched_writers, 0);
+  EXPECT_EQ(other_pattern->Status().matched_writers, 0);
+  EXPECT_EQ(plain->Status().matched_writers, 1);  // the plain writer only
+  EXPECT_EQ(writer->Status().matched_readers, 3);
+}
+
+TEST(BusPartitionNames, WhatTheVendorsDisagreeOnIsRefused) {
+  for (const char* ok : {"", "riderless/bicycle/7", "a"}) {
+    EXPECT_NO_THROW(bus::ValidatePartition(ok, true)) << ok;
+    EXPECT_NO_THROW(bus::ValidatePartition(ok, false)) << ok;
+  }
+  EXPECT_NO_THROW(bus::ValidatePartition("riderless/bicycle/*", false));
+  EXPECT_NO_THROW(bus::ValidatePartition("riderless/bicycle/?", false));
+  for (const char* pattern : {"riderless/bicycle/*", "riderless/bicycle/?"}) {
+    try {
+      bus::ValidatePartition(pattern, true);
+      ADD_FAILURE() << pattern << " accepted for a writer";
+    } catch (const bus::BusError& e) {
+      EXPECT_NE(std::string(e.what()).find("one literal name"), std::string::npos) << e.what();
+    }
+  }
+  for (const char* bad : {"riderless/bicycle/[78]", "a\\b", "with space", "tab\there"}) {
+    EXPECT_THROW(bus::ValidatePartition(bad, false), bus::BusError) << bad;
+    EXPECT_THROW(bus::ValidatePartition(bad, true), bus::BusError) << bad;
+  }
+  EXPECT_THROW(bus::ValidatePartition(std::string(129, 'a'), false), bus::BusError);
+  // And the participants refuse them before any entity is made, on both vendors.
+  for (const char* vendor : {"cyclonedds", "fastdds"}) {
+    auto participant = bus::CreateParticipant(Options(vendor, kDomainBusPartition + 4));
+    bus::WriterOptions wo;
+    wo.partition = "riderless/bicycle/*";
+    EXPECT_THROW(participant->CreateWriter<bus::Health>(wo), bus::BusError) << vendor;
+    EXPECT_THROW(participant->CreateReader<bus::Health>(In("riderless/[ab]")), bus::BusError) << vendor;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Pairings, BusPartition, AllPairings(), [](const auto& info) {
+  return PairingName(info.param, "writer_", "reader_");
+});
+
+}  // namespace
+}  // namespace riderless::testing

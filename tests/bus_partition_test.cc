@@ -80,8 +80,8 @@ TEST_P(BusPartition, AWriterReachesItsPartitionAndItsPatternOnly) {
   h.bicycle_id = 0;
   ASSERT_TRUE(plain_writer->Write(h));
   ASSERT_TRUE(WaitUntil([&] { return plain->Take(h); }, 15s, "the plain reader got nothing"));
-  // Not synchronisation: the window for a sample the partitions should have kept out (none is
-  // marked); by now the plain pair has carried one, and the matching readers all ten.
+  // By now the plain pair has carried one sample and the matching readers all ten.
+  // Not synchronisation: the window for a sample the partitions should have kept out (none is marked).
   std::this_thread::sleep_for(200ms);
   EXPECT_FALSE(other->Take(h));
   EXPECT_FALSE(other_pattern->Take(h));

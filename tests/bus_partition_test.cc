@@ -86,6 +86,9 @@ TEST_P(BusPartition, AWriterReachesItsPartitionAndItsPatternOnly) {
   EXPECT_FALSE(other->Take(h));
   EXPECT_FALSE(other_pattern->Take(h));
   EXPECT_FALSE(plain->Take(h));  // the plain writer's one sample was taken above
+  EXPECT_FALSE(fleet->Take(h));  // nor did the plain writer's sample reach a pattern
+  EXPECT_FALSE(one_char->Take(h));
+  EXPECT_FALSE(same->Take(h));
   EXPECT_EQ(other->Status().matched_writers, 0);
   EXPECT_EQ(other_pattern->Status().matched_writers, 0);
   EXPECT_EQ(plain->Status().matched_writers, 1);  // the plain writer only
@@ -112,6 +115,16 @@ TEST(BusPartitionNames, WhatTheVendorsDisagreeOnIsRefused) {
     EXPECT_THROW(bus::ValidatePartition(bad, true), bus::BusError) << bad;
   }
   EXPECT_THROW(bus::ValidatePartition(std::string(129, 'a'), false), bus::BusError);
+  // Stars alone match the default partition on Cyclone DDS and not on Fast DDS.
+  EXPECT_THROW(bus::ValidatePartition("*", false), bus::BusError);
+  EXPECT_THROW(bus::ValidatePartition("**", false), bus::BusError);
+  // A byte outside printable ASCII is named, not echoed (the message stays valid text).
+  try {
+    bus::ValidatePartition("riderless/\xff", false);
+    ADD_FAILURE() << "a byte 0xff accepted";
+  } catch (const bus::BusError& e) {
+    EXPECT_NE(std::string(e.what()).find("\\xff"), std::string::npos) << e.what();
+  }
   // And the participants refuse them before any entity is made, on both vendors.
   for (const char* vendor : {"cyclonedds", "fastdds"}) {
     auto participant = bus::CreateParticipant(Options(vendor, kDomainBusPartition + 4));

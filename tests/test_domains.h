@@ -60,8 +60,8 @@ enum TestDomain : int {
   kDomainGainSampleCap = 73,      // +pairing (4): 73..76
 
 
-  // Issue 28 (a fleet on one domain): explicit ids 65–69, after kDomainNextFree's block.
-  kDomainBusPartition = 65,  // +pairing: 65..68
+  // Issue 28 (a fleet on one domain): explicit ids 65–69, from kDomainNextFree on.
+  kDomainBusPartition = 65,  // +pairing: 65..68; 69 the names test's
 
   // Issue 13 (the hardware gateway through the board emulator): explicit ids in 125–139.
   kDomainHardwareControlled = 125,
@@ -108,5 +108,7 @@ enum TestDomain : int {
   kDomainReadmeSoak = 219,
   kDomainOwnershipStock = 214,       // +pairing (214–217: ids issue 29's range left free)  // tests/readme_test.sh soak group (an id issue 29's range left free)
 };
+
+static_assert(kDomainNextFree <= kDomainBusPartition, "issue 28's ids overlap the enum's own");
 
 }  // namespace riderless::testing

@@ -508,13 +508,15 @@ SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions&
   SynthesisResult result;
   double total_seconds = 0.0;
   for (int round = 0;; ++round) {
+    solver = MakeSdpSolver(o.solver);  // the chosen one each round; the fallback only where it fails
     StepTime build;
     const LmiProblem p = BuildRound(model, speeds, o, *solver, round, &build);
     std::vector<double> x;
     SolveRecord rec = SolveOnce(p, *solver, o, build, &x);
     total_seconds += rec.solution.seconds;
     ReportSolve(o, *solver, rec);
-    if (!Usable(rec, o.margin) && solver->name() != kFallbackSdpSolver) {
+    // Only from the default solver: one asked for by name is what the user wants judged.
+    if (!Usable(rec, o.margin) && o.solver == kDefaultSdpSolver && solver->name() != kFallbackSdpSolver) {
       // One solver's failure proves nothing. Measured (issue 29): SDPA 7 stops without
       // converging on the robust designs (the rate LMIs repeated per true speed or model
       // vertex, nearly alike), and reports the nominal design on [0.2, 2] m/s, N = 10,
@@ -523,6 +525,7 @@ SynthesisResult Synthesize(const model::LpvModel& model, const SynthesisOptions&
       Progress(o, std::string("  ") + solver->name() + " found no solution (" + ToString(rec.solution.status) +
                       ", " + rec.solution.native_status + "); solving the same LMIs with " + kFallbackSdpSolver);
       solver = MakeSdpSolver(kFallbackSdpSolver);
+      result.solves.push_back(rec);  // the failed attempt stays on record (--json's rounds)
       rec = SolveOnce(p, *solver, o, build, &x);
       total_seconds += rec.solution.seconds;
       ReportSolve(o, *solver, rec);

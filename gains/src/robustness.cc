@@ -262,23 +262,24 @@ ClampedSpeeds ClampedStability(const GainSchedule& schedule, const model::LpvMod
     const model::DiscreteModel d = model::DiscretizeZoh(bicycle, v, period_s);
     return SpectralRadius(d.Ad + d.Bd * eval.Evaluate(v).K) < 1.0;
   };
-  ClampedSpeeds out{edge, edge, limit};
+  ClampedSpeeds out{edge, std::numeric_limits<double>::quiet_NaN(), limit};
   constexpr double kStep = 0.005;
   const double dir = limit < edge ? -1.0 : 1.0;
-  if (!stable(edge)) return out;
+  if (!stable(edge)) return out;  // NaN: not stable even at the edge
   for (int i = 1;; ++i) {
-    const double v = edge + dir * kStep * i;
-    if (dir * (v - limit) >= 0) {
-      out.stable_to = stable(limit) ? limit : edge + dir * kStep * (i - 1);
-      return out;
-    }
+    const double inside = edge + dir * kStep * (i - 1);
+    const double v = dir * (edge + dir * kStep * i - limit) >= 0 ? limit : edge + dir * kStep * i;
     if (!stable(v)) {
-      double a = edge + dir * kStep * (i - 1), b = v;  // stable at a, not at b
+      double a = inside, b = v;  // stable at a, not at b
       while (std::abs(b - a) > 1e-4) {
         const double m = 0.5 * (a + b);
         (stable(m) ? a : b) = m;
       }
       out.stable_to = a;
+      return out;
+    }
+    if (v == limit) {
+      out.stable_to = limit;
       return out;
     }
   }
@@ -311,6 +312,20 @@ namespace {
 
 nlohmann::ordered_json Num(double x) {
   return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
+}
+
+}  // namespace
+
+namespace {
+
+// {below, above}; null for a schedule certified nowhere; stable_*_to null where the loop is
+// not stable even at the edge.
+nlohmann::ordered_json OutsideRangeJson(const RobustnessReport& report) {
+  if (!(report.above.edge > 0)) return nullptr;
+  return {{"below", {{"edge", report.below.edge}, {"stable_down_to", Num(report.below.stable_to)},
+                     {"scanned_to", report.below.scanned_to}}},
+          {"above", {{"edge", report.above.edge}, {"stable_up_to", Num(report.above.stable_to)},
+                     {"scanned_to", report.above.scanned_to}}}};
 }
 
 }  // namespace
@@ -356,11 +371,7 @@ nlohmann::ordered_json RobustnessToJson(const RobustnessReport& report) {
           {"actuator_limit_Nm", report.actuator_limit},
           {"loop", "sampled (zero-order hold), frozen speed, u = sat(K(r·v)·x)"},
           {"speeds", speeds},
-          {"outside_range",
-           {{"below", {{"edge", report.below.edge}, {"stable_down_to", report.below.stable_to},
-                       {"scanned_to", report.below.scanned_to}}},
-            {"above", {{"edge", report.above.edge}, {"stable_up_to", report.above.stable_to},
-                       {"scanned_to", report.above.scanned_to}}}}}};
+          {"outside_range", OutsideRangeJson(report)}};
 }
 
 namespace {
@@ -390,16 +401,16 @@ void FormatModelTermsAndEdges(const RobustnessReport& report, std::ostream& os) 
     if (s.offset_held_deg > 90) held << "> 90"; else held << s.offset_held_deg;
     os << std::setprecision(2) << std::setw(10) << s.offset_lean_per_deg << std::setw(11) << held.str() << "°\n";
   }
-  if (report.below.edge > 0) {
-    os << std::setprecision(3) << "  below " << report.below.edge << " m/s the gains stay K(" << report.below.edge
-       << "): stable down to " << report.below.stable_to << " m/s"
-       << (report.below.stable_to <= report.below.scanned_to ? " (and at standstill)" : "") << "\n";
-  }
-  if (report.above.edge > 0) {
-    os << std::setprecision(3) << "  above " << report.above.edge << " m/s the gains stay K(" << report.above.edge
-       << "): stable up to " << report.above.stable_to << " m/s"
-       << (report.above.stable_to >= report.above.scanned_to ? " (as far as scanned)" : "") << "\n";
-  }
+  auto edge = [&](const ClampedSpeeds& c, const char* side, const char* dir, const char* all) {
+    os << std::setprecision(3) << "  " << side << " " << c.edge << " m/s the gains stay K(" << c.edge << "): ";
+    if (std::isnan(c.stable_to)) {
+      os << "not stable even at the edge\n";
+    } else {
+      os << "stable " << dir << " to " << c.stable_to << " m/s" << (c.stable_to == c.scanned_to ? all : "") << "\n";
+    }
+  };
+  if (report.below.edge > 0) edge(report.below, "below", "down", " (and at standstill)");
+  if (report.above.edge > 0) edge(report.above, "above", "up", " (as far as scanned)");
 }
 
 }  // namespace

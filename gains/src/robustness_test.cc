@@ -155,6 +155,8 @@ TEST(RobustnessTest, ThePlotDrawsEverySpeedOfEverySchedule) {
 namespace riderless::gains {
 namespace {
 
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
 const SpeedRobustness& At(const RobustnessReport& r, double v) {
   for (const auto& sp : r.speeds) {
     if (std::abs(sp.v - v) < 1e-9) return sp;
@@ -238,8 +240,14 @@ TEST(RobustnessTest, TheLoopBelowTheRangeIsStableDownToWhereTheReportSays) {
   // speed; the figure is what it says: the steady state's torque per degree times it is the limit.
   EXPECT_LT(At(r, 0.2).offset_held_deg, 0.2);
   EXPECT_GT(At(r, 3.0).offset_held_deg, 5.0);
+  // The figures are the steady turn's: with the lean and steer they give (rates zero) and the
+  // torque they say, A·x + B·u = 0 and u = K·(x + e) for e = 1° of roll offset.
+  const GainScheduleEvaluator e(s);
   for (const auto& sp : r.speeds) {
-    EXPECT_NEAR(std::abs(sp.offset_torque_per_deg) * sp.offset_held_deg, 1.5, 1e-9) << sp.v;
+    const Vector4 x(sp.offset_lean_per_deg * kDegToRad, sp.offset_steer_per_deg * kDegToRad, 0, 0);
+    const double u = sp.offset_torque_per_deg;
+    EXPECT_LT((s.model.A(sp.v) * x + s.model.B() * u).norm(), 1e-9 * (1 + std::abs(u))) << sp.v;
+    EXPECT_NEAR((e.Evaluate(sp.v).K * (x + Vector4(kDegToRad, 0, 0, 0)))(0), u, 1e-9 * (1 + std::abs(u))) << sp.v;
   }
   EXPECT_TRUE(j["speeds"][0]["roll_offset"].contains("held_deg"));
 }

@@ -97,6 +97,7 @@ struct CommandLine {
   bool one_sided = false;
   bool grid_points_only = false;
   bool json = false;
+  bool no_cost = false;
 };
 
 // Declares every option on `app`, bound to the fields of `c` (which must outlive the parse);
@@ -140,6 +141,9 @@ void DeclareOptions(CLI::App& app, CommandLine* c) {
                  "robust to model errors: TERM=W,... with TERM gravity (A0's lower-left), damping "
                  "(A1's lower-right), stiffness (A2's lower-left) or input (B), each scaled by a "
                  "factor in [1-W, 1+W]: the rate LMIs (8) at every corner of the box");
+  app.add_flag("--no-robustness-cost", c->no_cost,
+               "with --speed-error or --model-box, do not solve the nominal design beside it to "
+               "print what the robustness costs in gain (halves the time)");
   app.add_option("--trace-weight", o.trace_weight, "mu of the objective's trace term")
       ->capture_default_str();
   app.add_flag("--one-sided-rate", c->one_sided,
@@ -206,27 +210,39 @@ int PrintResult(const gains::SynthesisResult& r, const std::string& out) {
 // of the same options, solved beside it, over the certified range. {} for a nominal design.
 nlohmann::ordered_json RobustnessCost(const CommandLine& c, const model::LpvModel& bicycle,
                                       const gains::GainSchedule& robust) {
-  if (c.o.speed_error == 0 && c.o.model_box.empty()) return nullptr;
+  if ((c.o.speed_error == 0 && c.o.model_box.empty()) || c.no_cost) return nullptr;
   gains::SynthesisOptions nominal = c.o;
   nominal.speed_error = 0;
   nominal.model_box = {};
   nominal.progress = nullptr;
-  const gains::SynthesisResult n = gains::Synthesize(bicycle, nominal);
+  gains::SynthesisResult n;
+  try {  // the robust file is written: a failing comparison must not fail the design
+    n = gains::Synthesize(bicycle, nominal);
+  } catch (const std::exception& e) {
+    return {{"unknown", std::string("the nominal design failed: ") + e.what()}};
+  }
   const gains::GainScheduleEvaluator a(robust), b(n.schedule);
   double lo = INFINITY, hi = 0, v_lo = 0, v_hi = 0;
   const double v0 = robust.certified_range[0], v1 = robust.certified_range[1];
   for (int i = 0; i <= 200; ++i) {
     const double v = v0 + (v1 - v0) * i / 200;
-    const double ratio = a.Evaluate(v).K.norm() / b.Evaluate(v).K.norm();
+    const double nominal_norm = b.Evaluate(v).K.norm();
+    if (!(nominal_norm > 0)) continue;
+    const double ratio = a.Evaluate(v).K.norm() / nominal_norm;
     if (ratio < lo) lo = ratio, v_lo = v;
     if (ratio > hi) hi = ratio, v_hi = v;
   }
+  if (!(hi > 0)) return {{"unknown", "the nominal design's gains are zero throughout"}};
   return {{"gain_ratio", {{"min", lo}, {"v_at_min", v_lo}, {"max", hi}, {"v_at_max", v_hi}}},
           {"nominal_schedule_id", n.schedule.schedule_id}};
 }
 
 void PrintRobustnessCost(const nlohmann::ordered_json& cost) {
   if (cost.is_null()) return;
+  if (cost.contains("unknown")) {
+    std::printf("cost of robustness unknown: %s\n", cost["unknown"].get<std::string>().c_str());
+    return;
+  }
   std::printf("cost of robustness: |K(v)| %.2f to %.2f times the nominal design's (least at %.2f m/s, "
               "most at %.2f m/s; the nominal design solved beside it)\n",
               cost["gain_ratio"]["min"].get<double>(), cost["gain_ratio"]["max"].get<double>(),

@@ -1,8 +1,9 @@
 #include "riderless/model/model_box.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <system_error>
 #include <stdexcept>
 
 namespace riderless::model {
@@ -43,6 +44,7 @@ ModelBox ParseModelBox(std::string_view spec) {
     const std::string_view item = rest.substr(0, comma);
     rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
     if (comma != std::string_view::npos && rest.empty()) Refuse(spec, "a trailing comma");
+    if (item.empty()) Refuse(spec, "an empty item");
     const size_t eq = item.find('=');
     if (eq == std::string_view::npos) Refuse(spec, "'" + std::string(item) + "' has no '='");
     const std::string_view name = item.substr(0, eq);
@@ -54,10 +56,11 @@ ModelBox ParseModelBox(std::string_view spec) {
     if (seen[term]) Refuse(spec, "'" + std::string(name) + "' twice");
     seen[term] = true;
     const std::string value(item.substr(eq + 1));
-    char* end = nullptr;
-    const double w = value.empty() ? NAN : std::strtod(value.c_str(), &end);
-    if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(w) || w < 0 ||
-        w >= kMaxModelBoxHalfWidth) {
+    // from_chars: plain decimal only (no spaces, sign, hex or locale), the whole value.
+    double w = NAN;
+    const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), w);
+    if (value.empty() || ec != std::errc() || end != value.data() + value.size() || !std::isfinite(w) ||
+        w < 0 || w >= kMaxModelBoxHalfWidth) {
       Refuse(spec, std::string(name) + "'s half-width '" + value + "'");
     }
     box.half_width[term] = w;

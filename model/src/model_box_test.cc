@@ -23,7 +23,8 @@ TEST(ModelBox, ParsesEachTermOnce) {
 TEST(ModelBox, RefusesWhatIsNotABoxAndSaysTheForm) {
   for (const char* bad : {"gravity", "gravity=", "gravity=0.5", "gravity=-0.1", "gravity=nan",
                           "gravity=0.1x", "mass=0.1", "gravity=0.1,gravity=0.2", "gravity=0.1,",
-                          ",gravity=0.1", "gravity=inf"}) {
+                          ",gravity=0.1", "gravity=inf", "gravity=0.1,,stiffness=0.2",
+                          "gravity= 0.1", "gravity=+0.1", "gravity=0x0.1"}) {
     try {
       ParseModelBox(bad);
       ADD_FAILURE() << bad << " was accepted";

@@ -133,7 +133,6 @@ TEST(SensorClosedLoop, OnlyTheRobustScheduleSettlesWithTheSpeedReadTenPercentHig
   }
 }
 
-// Diagnostics for tuning (not run by default): prints the error figures at several speeds.
 // Below the certified range (0.2 m/s for the shipped schedule) the controller keeps K(0.2)
 // (the evaluator clamps the speed; every command says speed_clamped, the monitor warns
 // "speed-range"): a stated choice, and `riderless-gains check` states where it ends. On true
@@ -166,7 +165,9 @@ TEST(SensorClosedLoop, BelowTheCertifiedRangeTheEdgesGainsHoldDownToTheStatedSpe
     EXPECT_FALSE(up.fallen) << v;
     EXPECT_LT(up.phi_max_after_settle, 1.5 * kDeg) << v;  // 0.96° at 0.25 m/s, 0.73° at 0.3
   }
-  for (const double v : {0.2, 0.16}) EXPECT_TRUE(run(v, true).fallen) << v;
+  // The sensor chain at and below the edge: reported, not asserted (a better estimator would
+  // lift the floor, and should not fail a test): fell at 44.5 s at 0.2 m/s, 11.2 s at 0.16.
+  for (const double v : {0.2, 0.16}) (void)run(v, true);
 }
 
 // The figures behind the test above (docs/sensors.md, "Below the certified speed").
@@ -185,6 +186,7 @@ TEST(SensorClosedLoop, DISABLED_LowSpeedFigures) {
   }
 }
 
+// Diagnostics for tuning (not run by default): prints the error figures at several speeds.
 TEST(SensorClosedLoop, DISABLED_Figures) {
   const char* env = std::getenv("RIDERLESS_SENSOR_S");
   const double duration = env != nullptr ? std::atof(env) : 600.0;

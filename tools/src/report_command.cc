@@ -311,7 +311,9 @@ void RobustnessFigure(const fs::path& dir, const PaperEvidence& e, ReportPage& p
     for (const auto& s : r.speeds) {
       if (std::abs(s.v - v) < 1e-9) return s;
     }
-    return gains::SpeedRobustness{};
+    // The sentence quotes these speeds: a schedule not certified there has no figure to quote.
+    throw std::runtime_error("riderless report: no robustness figures at " + std::to_string(v) +
+                             " m/s (outside a schedule's certified range)");
   };
   const auto gravity = [&](const gains::RobustnessReport& r) {
     return at(r, 2.1).model_terms[static_cast<int>(model::ModelTerm::kGravity)].hi;

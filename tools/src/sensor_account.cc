@@ -60,6 +60,9 @@ SensorRunStats MeasureSensorRun(const plant::Record& record, double settle_s, do
   s.bias_end_deg_s = rows.back().gyro_bias * kDeg;
   s.bias_error_end_deg_s = (rows.back().gyro_bias_hat - rows.back().gyro_bias) * kDeg;
   s.max_phi_after_late_deg = s.t_end >= late_s ? 0.0 : NAN;
+  // A run that ended before settle_s has no figures "after settling" (NaN, null in JSON).
+  const bool settled = s.t_end >= settle_s;
+  if (!settled) s.max_phi_after_settle_deg = NAN;
   const plant::RecordRow* at_settle = &rows.front();
   Spread error, rate, steer_rate, bias_late;
   double late_sum = 0.0;
@@ -72,7 +75,7 @@ SensorRunStats MeasureSensorRun(const plant::Record& record, double settle_s, do
     if (r.v > 0) s.speed_error_max_pct = std::max(s.speed_error_max_pct, 100 * std::abs(r.v_hat - r.v) / r.v);
     s.torque_max = std::max(s.torque_max, std::abs(r.u_applied));
     if (std::abs(r.t - settle_s) < std::abs(at_settle->t - settle_s)) at_settle = &r;
-    if (r.t >= settle_s) {
+    if (settled && r.t >= settle_s) {
       s.max_phi_after_settle_deg = std::max(s.max_phi_after_settle_deg, std::abs(r.phi) * kDeg);
       bias_late.Add((r.gyro_bias_hat - r.gyro_bias) * kDeg);
       if (std::isfinite(e)) {
@@ -82,7 +85,7 @@ SensorRunStats MeasureSensorRun(const plant::Record& record, double settle_s, do
     }
     if (r.t >= late_s) s.max_phi_after_late_deg = std::max(s.max_phi_after_late_deg, std::abs(r.phi) * kDeg);
   }
-  s.phi_at_settle_deg = at_settle->phi * kDeg;
+  s.phi_at_settle_deg = settled ? at_settle->phi * kDeg : NAN;
   s.error_rms_deg = error.Rms();
   s.error_max_deg = error.max_abs;
   s.error_mean_late_deg = late_n ? late_sum / static_cast<double>(late_n) : NAN;

@@ -38,16 +38,25 @@ void ValidatePartition(const std::string& name, bool for_writer) {
     throw BusError(std::string(what) + " of " + std::to_string(name.size()) +
                    " characters; at most 128 (e.g. riderless/bicycle/7)");
   }
-  for (const char c : name) {
+  for (const char ch : name) {
+    const auto c = static_cast<unsigned char>(ch);
     const bool pattern = c == '*' || c == '?';
     if (c < 0x21 || c > 0x7e || c == '[' || c == ']' || c == '\\' || (for_writer && pattern)) {
-      throw BusError(std::string(what) + " '" + name + "' holds '" + std::string(1, c) + "'; " +
+      char shown[8];  // the byte as it is if printable, else \xNN: the message stays text
+      if (c >= 0x21 && c <= 0x7e) std::snprintf(shown, sizeof shown, "%c", c);
+      else std::snprintf(shown, sizeof shown, "\\x%02x", c);
+      throw BusError(std::string(what) + " holds '" + shown + "'; " +
                      (for_writer ? "a writer's is one literal name (no * or ?: the vendors "
                                    "disagree on a pattern against a pattern)"
                                  : "a reader's is a name or a pattern with * and ? only (Cyclone "
                                    "DDS 0.10 knows no other)") +
                      ", printable ASCII without spaces");
     }
+  }
+  // A pattern of stars alone matches the default partition on Cyclone DDS and not on Fast DDS.
+  if (!name.empty() && name.find_first_not_of('*') == std::string::npos) {
+    throw BusError(std::string(what) + " '" + name + "' matches the default partition on Cyclone "
+                   "DDS and not on Fast DDS; name a prefix (e.g. riderless/bicycle/*)");
   }
 }
 

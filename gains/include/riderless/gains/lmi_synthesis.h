@@ -101,6 +101,9 @@ struct SynthesisOptions {
   /// condition and K are unchanged by the scaling (it is a similarity/congruence). The file
   /// stores Y, K̄ for the unscaled state: Y = T Ỹ T, K̄ = K̃̄ T, T = diag(1, 1, s, s).
   double state_scale = 10.0;
+  /// With the default, a round the solver finds no solution for goes to kFallbackSdpSolver
+  /// before anything is called infeasible (SDPA's failures are no proof: gains/README.md); a
+  /// solver asked for by name is judged alone.
   std::string solver = kDefaultSdpSolver;
   std::string label = "schedule";
   /// Rounds of "check on the fine grid, halve the failing segments, solve again".

@@ -35,12 +35,12 @@
 ///    refined by bisection (below: down to 0; above: up to 3·v_max).
 /// Not for the real-time path.
 
+#include <array>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include <array>
 
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/model/lpv_model.h"
@@ -95,6 +95,7 @@ struct SpeedRobustness {
 struct ClampedSpeeds {
   double edge = 0;       ///< v_min or v_max of the certified range, m/s
   double stable_to = 0;  ///< the farthest speed from the edge with every speed between stable
+                         ///< (NaN: not stable even at the edge)
   double scanned_to = 0; ///< how far the scan went (stable_to == scanned_to: stable throughout)
 };
 

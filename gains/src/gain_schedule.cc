@@ -221,17 +221,14 @@ model::ModelBox ReadModelBox(const Reader& r, const Json& j, const std::string& 
   if (!j.is_object()) Fail(source, "design.model_box", "found " + Describe(j), "an object of terms");
   model::ModelBox box;
   for (const auto& [name, value] : j.items()) {
-    int term = -1;
-    for (int t = 0; t < model::kModelTerms; ++t) {
-      if (name == model::ToString(static_cast<model::ModelTerm>(t))) term = t;
-    }
+    const std::optional<model::ModelTerm> term = model::ParseModelTerm(name);
     const std::string path = "design.model_box." + name;
-    if (term < 0) Fail(source, path, "an unknown term", "gravity, damping, stiffness or input");
+    if (!term) Fail(source, path, "an unknown term", "gravity, damping, stiffness or input");
     const double w = r.Number(value, path);
     if (!(w >= 0 && w < model::kMaxModelBoxHalfWidth)) {
       Fail(source, path, "found " + std::to_string(w), "a relative half-width in [0, 0.5)");
     }
-    box.half_width[term] = w;
+    box[*term] = w;
   }
   return box;
 }

@@ -28,6 +28,13 @@ const char* ToString(ModelTerm term) {
   return "?";
 }
 
+std::optional<ModelTerm> ParseModelTerm(std::string_view name) {
+  for (int t = 0; t < kModelTerms; ++t) {
+    if (name == ToString(static_cast<ModelTerm>(t))) return static_cast<ModelTerm>(t);
+  }
+  return std::nullopt;
+}
+
 bool ModelBox::empty() const {
   for (const double w : half_width) {
     if (w != 0.0) return false;
@@ -48,11 +55,9 @@ ModelBox ParseModelBox(std::string_view spec) {
     const size_t eq = item.find('=');
     if (eq == std::string_view::npos) Refuse(spec, "'" + std::string(item) + "' has no '='");
     const std::string_view name = item.substr(0, eq);
-    int term = -1;
-    for (int t = 0; t < kModelTerms; ++t) {
-      if (name == ToString(static_cast<ModelTerm>(t))) term = t;
-    }
-    if (term < 0) Refuse(spec, "no term called '" + std::string(name) + "'");
+    const std::optional<ModelTerm> parsed = ParseModelTerm(name);
+    if (!parsed) Refuse(spec, "no term called '" + std::string(name) + "'");
+    const int term = static_cast<int>(*parsed);
     if (seen[term]) Refuse(spec, "'" + std::string(name) + "' twice");
     seen[term] = true;
     const std::string value(item.substr(eq + 1));

@@ -13,6 +13,7 @@
 /// box: the synthesis imposes its rate condition (8) at every vertex.
 
 #include <array>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +27,8 @@ inline constexpr int kModelTerms = 4;
 
 /// "gravity", "damping", "stiffness", "input".
 const char* ToString(ModelTerm term);
+/// The term ToString names `name`; nullopt for any other.
+std::optional<ModelTerm> ParseModelTerm(std::string_view name);
 
 /// The relative half-width of each term's box, indexed by ModelTerm: factor ∈ [1 − w, 1 + w].
 struct ModelBox {

@@ -388,26 +388,29 @@ class FastParticipant final : public Participant {
   // The default partition's publisher and subscriber (as before partitions), else this
   // partition's, made once; deleted with the participant.
   dds::Publisher* PublisherFor(const std::string& partition) {
-    ValidatePartition(partition, true);
-    if (partition.empty()) return publisher_;
-    if (auto it = publishers_.find(partition); it != publishers_.end()) return it->second;
-    dds::PublisherQos qos = dds::PUBLISHER_QOS_DEFAULT;
-    qos.partition().push_back(partition.c_str());
-    dds::Publisher* p = participant_->create_publisher(qos);
-    if (p == nullptr) throw BusError("Fast DDS: creating the publisher of partition " + partition + " failed");
-    publishers_.emplace(partition, p);
-    return p;
+    return GroupFor(partition, true, publisher_, publishers_, dds::PUBLISHER_QOS_DEFAULT,
+                    [this](const dds::PublisherQos& q) { return participant_->create_publisher(q); });
   }
   dds::Subscriber* SubscriberFor(const std::string& partition) {
-    ValidatePartition(partition, false);
-    if (partition.empty()) return subscriber_;
-    if (auto it = subscribers_.find(partition); it != subscribers_.end()) return it->second;
-    dds::SubscriberQos qos = dds::SUBSCRIBER_QOS_DEFAULT;
+    return GroupFor(partition, false, subscriber_, subscribers_, dds::SUBSCRIBER_QOS_DEFAULT,
+                    [this](const dds::SubscriberQos& q) { return participant_->create_subscriber(q); });
+  }
+  template <typename Group, typename Qos, typename Create>
+  static Group* GroupFor(const std::string& partition, bool for_writer, Group* default_group,
+                         std::unordered_map<std::string, Group*>& groups, const Qos& base,
+                         Create create) {
+    ValidatePartition(partition, for_writer);
+    if (partition.empty()) return default_group;
+    if (auto it = groups.find(partition); it != groups.end()) return it->second;
+    Qos qos = base;
     qos.partition().push_back(partition.c_str());
-    dds::Subscriber* s = participant_->create_subscriber(qos);
-    if (s == nullptr) throw BusError("Fast DDS: creating the subscriber of partition " + partition + " failed");
-    subscribers_.emplace(partition, s);
-    return s;
+    Group* g = create(qos);
+    if (g == nullptr) {
+      throw BusError(std::string("Fast DDS: creating the ") + (for_writer ? "publisher" : "subscriber") +
+                     " of partition " + partition + " failed");
+    }
+    groups.emplace(partition, g);
+    return g;
   }
 
   template <typename T>

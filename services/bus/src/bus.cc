@@ -147,7 +147,11 @@ std::string CycloneConfigXml(const BusOptions& o) {
   // No sample bigger than a gain document may be (plus its header) is ever deserialized:
   // without this Cyclone reassembles and allocates whatever a peer announces (up to 2 GiB).
   x << "</Peers></Discovery><Internal><MaxSampleSize>" << kMaxGainSampleBytes
-    << "B</MaxSampleSize></Internal></Domain></CycloneDDS>";
+    << "B</MaxSampleSize></Internal>";
+  // Receive buffers of a quarter of the default: what a receive thread keeps between two of
+  // its buffers' rollovers is resident memory (kCycloneReceiveBufferBytes).
+  x << "<Sizing><ReceiveBufferSize>" << kCycloneReceiveBufferBytes
+    << "B</ReceiveBufferSize></Sizing></Domain></CycloneDDS>";
   return x.str();
 }
 }  // namespace riderless::bus

@@ -1,6 +1,7 @@
 #include "riderless/bus/options.h"
 
 #include <cstdlib>
+#include <string>
 
 #include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
@@ -30,6 +31,16 @@ TEST(BusOptions, RejectsOutOfRangeDomainAndBadAddresses) {
   EXPECT_THROW(Validate(o), std::invalid_argument);
   o.peers = {};
   EXPECT_THROW(Validate(o), std::invalid_argument);
+}
+
+TEST(BusOptions, CycloneReceiveBuffersAreBounded) {
+  // Cyclone keeps every discovery message in its receive buffer until the buffer is full: the
+  // buffer's size is how far a service's memory rises between two rollovers.
+  const std::string xml = CycloneConfigXml(BusOptions{});
+  EXPECT_NE(xml.find("<Sizing><ReceiveBufferSize>262144B</ReceiveBufferSize></Sizing>"),
+            std::string::npos)
+      << xml;
+  EXPECT_EQ(kCycloneReceiveBufferBytes, 256u * 1024);
 }
 
 TEST(BusOptions, CommandLineSetsEveryField) {

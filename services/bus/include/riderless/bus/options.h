@@ -5,6 +5,7 @@
 /// way by every executable (AddBusOptions), so `--middleware`, `--domain`, `--peers` and
 /// `--interface` mean the same everywhere.
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -86,9 +87,20 @@ void CheckSecurity(const BusOptions& options);
 /// Checks ranges and addresses; throws std::invalid_argument with what and what is accepted.
 void Validate(const BusOptions& options);
 
+/// The size of one of Cyclone DDS's receive buffers (Sizing/ReceiveBufferSize; its default
+/// 1 MiB). Each receive thread fills its buffer front to back with every message it keeps past
+/// its own processing (all discovery messages, handed to a delivery thread) and never reuses
+/// that space: when less than a chunk (ReceiveBufferChunkSize, 128 KiB) is left it allocates a
+/// new buffer and frees the old one once its last message is released. A service's resident
+/// memory therefore rose by up to a whole buffer between two rollovers (the monitor's 1 MB
+/// sawtooth in an hour's soak, docs/failover.md), and by a whole buffer at once under --rt
+/// (mlockall locks each new one in full). 256 KiB holds 128 KiB of kept messages, minutes of a
+/// soak's discovery, and bounds that to a quarter; a chunk still takes the largest datagram.
+inline constexpr std::size_t kCycloneReceiveBufferBytes = 256 * 1024;
+
 /// Cyclone DDS's XML for Network::kConfigured (bind to the interface, multicast off, unicast
-/// peers, the sample size limit): what the bus gives Cyclone, and what a tool gives Cyclone's
-/// own programs (ddsperf) so that they discover the same way.
+/// peers, the sample size limit, the receive buffers' size): what the bus gives Cyclone, and
+/// what a tool gives Cyclone's own programs (ddsperf) so that they discover the same way.
 std::string CycloneConfigXml(const BusOptions& options);
 
 }  // namespace riderless::bus

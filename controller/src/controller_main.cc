@@ -9,8 +9,11 @@
 #include "riderless/model/model_loader.h"
 #include "riderless/process/cli.h"
 #include "riderless/process/data_dir.h"
+#include "riderless/process/memory.h"
 
 int main(int argc, char** argv) {
+  // Freed receive buffers go back to the system, also under --rt (process/memory.h).
+  riderless::process::PinMallocThresholds();
   return riderless::process::RunMain("riderless-controller", [&] {
     using namespace riderless;
     CLI::App app{

@@ -26,6 +26,7 @@
 #include "riderless/monitor/output.h"
 #include "riderless/process/watchdog.h"
 #include "riderless/process/cli.h"
+#include "riderless/process/memory.h"
 #include "riderless/process/shutdown.h"
 
 namespace {
@@ -193,6 +194,8 @@ int Finish(const Options& o, const monitor::Summary& sum, std::int64_t start,
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Freed receive buffers go back to the system (process/memory.h).
+  process::PinMallocThresholds();
   return process::RunMain("riderless-monitor", [&] {
     CLI::App app{
         "riderless-monitor: listens to state, plant status, command and gain acknowledgements, "

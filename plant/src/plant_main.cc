@@ -38,6 +38,7 @@
 #include "riderless/bus/options.h"
 #include "riderless/live/http_server.h"
 #include "riderless/process/cli.h"
+#include "riderless/process/memory.h"
 #include "riderless/process/realtime.h"
 #include "riderless/process/shutdown.h"
 #include "hardware_service.h"
@@ -356,6 +357,8 @@ void AddLinkOptions(CLI::App& app, Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Freed receive buffers go back to the system, also under --rt (process/memory.h).
+  riderless::process::PinMallocThresholds();
   CLI::App app{"riderless-plant: the simulated riderless bicycle (Cerone et al. 2010)", "riderless-plant"};
   app.footer("Exit status: 0 the run ended (upright or fallen: the plant reports, `riderless run` "
              "judges); 1 an error (said on stderr); 2 usage. Logs go to stderr; stdout carries the "

@@ -2,11 +2,12 @@
 # command line and exit codes (cli), signals (shutdown), real-time scheduling (realtime),
 # child processes (child_process), the stall witness that tells the machine's stalls
 # from a service's missed periods (stall_witness), where the shipped data is (data_dir),
-# drawing with gnuplot (gnuplot) and systemd's notification and watchdog (watchdog).
+# drawing with gnuplot (gnuplot), systemd's notification and watchdog (watchdog) and how
+# the allocator gives memory back (memory).
 
 riderless_library(riderless_process
   SOURCES src/cli.cc src/shutdown.cc src/child_process.cc src/realtime.cc src/stall_witness.cc
-    src/data_dir.cc src/gnuplot.cc src/watchdog.cc
+    src/data_dir.cc src/gnuplot.cc src/watchdog.cc src/memory.cc
   DEPS CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
   PRIVATE_DEPS PkgConfig::libsystemd riderless_input)
 # The version every --version prints; the source tree, where a build tree finds the shipped
@@ -20,3 +21,5 @@ riderless_test(stall_witness_test SOURCES src/stall_witness_test.cc DEPS riderle
 # The watchdog against a notification socket of the test's own (timing: alone).
 riderless_test(watchdog_test SOURCES src/watchdog_test.cc DEPS riderless_process
   LABELS realtime TIMEOUT 30 SERIAL)
+# glibc's malloc thresholds against a receive buffer rolled over as Cyclone DDS's is.
+riderless_test(memory_test SOURCES src/memory_test.cc DEPS riderless_process)

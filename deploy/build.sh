@@ -21,6 +21,10 @@ command -v ninja >/dev/null && generator=(-G Ninja)
 # ccache, where the machine has it, makes a rebuild in a fresh clone take minutes less.
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+# A clone anywhere shares one cache: paths under the clone are hashed relative to it and its
+# directory is left out of the hash (ccache's base_dir and hash_dir; the user's own settings win).
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$top}"
+export CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"
 cmake -S . -B build "${generator[@]}" "${launcher[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@"
 targets=()
 if [ "${RIDERLESS_BUILD_FOR:-}" = run ]; then

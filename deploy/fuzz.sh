@@ -10,6 +10,10 @@ seconds=${1:-8}
 shift || true
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+# A clone anywhere shares one cache: paths under the clone are hashed relative to it and its
+# directory is left out of the hash (ccache's base_dir and hash_dir; the user's own settings win).
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$top}"
+export CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"
 cmake -S "$top" -B "$top/build-fuzz" -G Ninja "${launcher[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 -DRIDERLESS_FUZZ=ON \
   -DRIDERLESS_BUILD_TESTS=OFF -DRIDERLESS_BUILD_BENCHMARKS=OFF >/dev/null

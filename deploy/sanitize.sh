@@ -7,6 +7,10 @@ set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+# A clone anywhere shares one cache: paths under the clone are hashed relative to it and its
+# directory is left out of the hash (ccache's base_dir and hash_dir; the user's own settings win).
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$top}"
+export CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"
 cmake -S "$top" -B "$top/build-asan" -G Ninja "${launcher[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DRIDERLESS_SANITIZE=ON -DRIDERLESS_BUILD_BENCHMARKS=OFF \
   "-DRIDERLESS_COMPONENTS=services/check;services/input;idl;services/security;services/bus;services/stats;services/process;services/live;model;board;gains;plant;controller;monitor;bench;tools;fuzz" \

@@ -135,6 +135,46 @@ TEST(BusPartitionNames, WhatTheVendorsDisagreeOnIsRefused) {
   }
 }
 
+// Partitions::kPerBicycle (--partitions bicycle): each endpoint goes where its bicycle says,
+// the readers of all bicycles to the fleet's pattern; a writer for no bicycle is refused, not
+// left in the default partition where nothing of the fleet would hear it. Off, nothing moves.
+TEST(BusPartitionNames, PerBicycleModePutsEachEndpointInItsBicyclesPartition) {
+  using bus::Partitions;
+  EXPECT_EQ(bus::BicyclePartition(7), "riderless/bicycle/7");
+  EXPECT_EQ(bus::PartitionedWriter(Partitions::kPerBicycle, {.bicycle_id = 7}).partition,
+            "riderless/bicycle/7");
+  EXPECT_EQ(bus::PartitionedWriter(Partitions::kPerBicycle, {.bicycle_id = 0}).partition,
+            "riderless/bicycle/0");  // a monitor's Health for the whole domain
+  EXPECT_EQ(bus::PartitionedReader(Partitions::kPerBicycle, {.bicycle_id = 7}).partition,
+            "riderless/bicycle/7");
+  EXPECT_EQ(bus::PartitionedReader(Partitions::kPerBicycle, {}).partition, bus::kFleetPartition);
+  EXPECT_EQ(bus::PartitionedReader(Partitions::kPerBicycle, In("mine")).partition, "mine");
+  EXPECT_THROW(bus::PartitionedWriter(Partitions::kPerBicycle, {}), bus::BusError);
+  EXPECT_EQ(bus::PartitionedWriter(Partitions::kDefault, {.bicycle_id = 7}).partition, "");
+  EXPECT_EQ(bus::PartitionedReader(Partitions::kDefault, {.bicycle_id = 7}).partition, "");
+  // Through a participant: bicycle 7's writer reaches bicycle 7's reader and the fleet's, not
+  // bicycle 8's, and a plain participant's default-partition reader hears nothing of it.
+  for (const char* vendor : {"cyclonedds", "fastdds"}) {
+    bus::BusOptions o = Options(vendor, kDomainBusPartition + 4);
+    o.partitions = Partitions::kPerBicycle;
+    auto fleet = bus::CreateParticipant(o);
+    auto plain = bus::CreateParticipant(Options(vendor, kDomainBusPartition + 4));
+    EXPECT_THROW(fleet->CreateWriter<bus::Health>(), bus::BusError) << vendor;
+    auto writer = fleet->CreateWriter<bus::Health>({.bicycle_id = 7});
+    auto seven = fleet->CreateReader<bus::Health>({.bicycle_id = 7});
+    auto eight = fleet->CreateReader<bus::Health>({.bicycle_id = 8});
+    auto all = fleet->CreateReader<bus::Health>();
+    auto outside = plain->CreateReader<bus::Health>();
+    EXPECT_TRUE(WaitUntil([&] { return writer->Status().matched_readers >= 2; }, 20s,
+                          "bicycle 7's writer never matched its two readers", 20ms))
+        << vendor;
+    std::this_thread::sleep_for(500ms);  // not synchronisation: time for a wrong match to show
+    EXPECT_EQ(writer->Status().matched_readers, 2) << vendor;
+    EXPECT_EQ(eight->Status().matched_writers, 0) << vendor;
+    EXPECT_EQ(outside->Status().matched_writers, 0) << vendor;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Pairings, BusPartition, AllPairings(), [](const auto& info) {
   return PairingName(info.param, "writer_", "reader_");
 });

@@ -37,15 +37,18 @@ nlohmann::json LastJson(const Process& p) {
   return nlohmann::json::parse(lines.back());
 }
 
-TEST(ManyBicycles, ThreeBicyclesOnOneDomainBalanceIndependently) {
-  const std::string domain = std::to_string(kDomainManyBicycles);
+// Three bicycles of mixed vendors on `domain_id`, every process with `partitions`
+// (--partitions), watched by one monitor of all of them: each balances on its own.
+void ThreeBicyclesBalanceIndependently(int domain_id, const std::string& partitions) {
+  const std::string domain = std::to_string(domain_id);
   const std::vector<Bicycle> bicycles = {
       {1, "fastdds", "cyclonedds"}, {2, "cyclonedds", "fastdds"}, {3, "cyclonedds", "cyclonedds"}};
   const std::string gains = SourceDir() + "/gains/schedules/paper-prototype.json";
 
-  const int port = MonitorHttpPort(kDomainManyBicycles);  // /metrics: whom the monitor hears
+  const int port = MonitorHttpPort(domain_id);  // /metrics: whom the monitor hears
   Process monitor({BinDir() + "/riderless-monitor", "--domain", domain, "--bicycle-id", "0",
-                   "--lockstep", "--json", "--http", "127.0.0.1:" + std::to_string(port)});
+                   "--partitions", partitions, "--lockstep", "--json", "--http",
+                   "127.0.0.1:" + std::to_string(port)});
   // Plants first: each waits for its controller (the handshake), and meanwhile the monitor
   // discovers them, so it sees every run whole — a lockstep run lasts a fraction of a
   // second, about as long as Fast DDS → Cyclone discovery takes.
@@ -53,8 +56,8 @@ TEST(ManyBicycles, ThreeBicyclesOnOneDomainBalanceIndependently) {
   for (const auto& b : bicycles) {
     plants.push_back(std::make_unique<Process>(std::vector<std::string>{
         BinDir() + "/riderless-plant", "--middleware", b.plant_mw, "--domain", domain,
-        "--bicycle-id", std::to_string(b.id), "--scenario", "paper-controlled", "--mode",
-        "lockstep", "--json"}));
+        "--partitions", partitions, "--bicycle-id", std::to_string(b.id), "--scenario",
+        "paper-controlled", "--mode", "lockstep", "--json"}));
   }
   // Each repeats its first state until its controller answers: the monitor has found a plant
   // once it counts a state of that bicycle.
@@ -70,7 +73,8 @@ TEST(ManyBicycles, ThreeBicyclesOnOneDomainBalanceIndependently) {
   for (const auto& b : bicycles) {
     controllers.push_back(std::make_unique<Process>(std::vector<std::string>{
         BinDir() + "/riderless-controller", "--middleware", b.controller_mw, "--domain", domain,
-        "--bicycle-id", std::to_string(b.id), "--gains", gains, "--json"}));
+        "--partitions", partitions, "--bicycle-id", std::to_string(b.id), "--gains", gains,
+        "--json"}));
   }
   std::vector<nlohmann::json> plant_summary;
   for (auto& p : plants) {
@@ -112,6 +116,16 @@ TEST(ManyBicycles, ThreeBicyclesOnOneDomainBalanceIndependently) {
   const auto end = EventsAfterTheEnd(events, {1, 2, 3});
   EXPECT_TRUE(end.not_ended.empty()) << monitor.Stdout();
   EXPECT_TRUE(end.alarms.empty()) << nlohmann::json(end.alarms).dump(2);
+}
+
+TEST(ManyBicycles, ThreeBicyclesOnOneDomainBalanceIndependently) {
+  ThreeBicyclesBalanceIndependently(kDomainManyBicycles, "default");
+}
+
+// Issue 28: each plant and controller in its bicycle's partition, the monitor in the fleet's
+// pattern, across both vendors (a literal writer against a pattern reader matches alike).
+TEST(ManyBicycles, EachInItsOwnPartitionAndTheMonitorWatchingAllAcrossVendors) {
+  ThreeBicyclesBalanceIndependently(kDomainManyBicyclesPartitioned, "bicycle");
 }
 
 }  // namespace

@@ -110,6 +110,9 @@ enum TestDomain : int {
   // Issue 26 (a link like a real one): 178..182.
   kDomainLinkEmulator = 178,  // +pairing
   kDomainLinkLockstep = 182,
+
+  // Issue 28 (a fleet): the three bicycles again, each in its own partition: 205.
+  kDomainManyBicyclesPartitioned = 205,
 };
 
 static_assert(kDomainNextFree <= kDomainBusPartition, "issue 28's ids overlap the enum's own");

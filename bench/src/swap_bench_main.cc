@@ -282,9 +282,9 @@ int Run(const Options& o) {
   process::ChildProcess plant_p(children.plant);
 
   auto participant = bus::CreateParticipant(o.bus);
-  auto pushes = participant->CreateWriter<bus::GainSchedule>();
-  auto acks = participant->CreateReader<bus::GainScheduleAck>();
-  auto commands = participant->CreateReader<bus::Command>();
+  auto pushes = participant->CreateWriter<bus::GainSchedule>({.bicycle_id = 1});
+  auto acks = participant->CreateReader<bus::GainScheduleAck>({.bicycle_id = 1});
+  auto commands = participant->CreateReader<bus::Command>({.bicycle_id = 1});
   AwaitCommands(*commands, plant_p);
   std::this_thread::sleep_for(500ms);
   const std::int64_t quiet_begin = bus::MonotonicNowNs();

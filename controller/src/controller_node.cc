@@ -33,9 +33,10 @@ ControllerNode::ControllerNode(ControllerOptions options, ScheduleLoader loader)
   // the 10 ms loop wakes for its own states alone.
   states_ = participant_->CreateReader<bus::State>({options_.bicycle_id});
   statuses_ = participant_->CreateReader<bus::PlantStatus>({options_.bicycle_id});
-  commands_ = participant_->CreateWriter<bus::Command>({options_.ownership_strength});
+  commands_ = participant_->CreateWriter<bus::Command>(
+      {.ownership_strength = options_.ownership_strength, .bicycle_id = options_.bicycle_id});
   pushes_ = participant_->CreateReader<bus::GainSchedule>({options_.bicycle_id});
-  acks_ = participant_->CreateWriter<bus::GainScheduleAck>();
+  acks_ = participant_->CreateWriter<bus::GainScheduleAck>({.bicycle_id = options_.bicycle_id});
   loop_inputs_ = std::make_unique<BusLoopInputs>(*states_);
   loop_outputs_ = std::make_unique<BusLoopOutputs>(*commands_);
   loop_ = std::make_unique<ControllerLoop>(

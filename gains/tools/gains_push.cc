@@ -55,8 +55,8 @@ int Push(const PushArgs& a) {
   msg.request_id = (static_cast<std::uint64_t>(rd()) << 32 | rd()) | 1u;
 
   auto participant = bus::CreateParticipant(a.bus);
-  auto writer = participant->CreateWriter<bus::GainSchedule>();
-  auto acks = participant->CreateReader<bus::GainScheduleAck>();
+  auto writer = participant->CreateWriter<bus::GainSchedule>({.bicycle_id = a.bicycle_id});
+  auto acks = participant->CreateReader<bus::GainScheduleAck>({.bicycle_id = a.bicycle_id});
   using Clock = std::chrono::steady_clock;
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                       std::chrono::duration<double>(a.timeout_s));

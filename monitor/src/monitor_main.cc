@@ -131,7 +131,9 @@ int Run(const Options& o) {
   auto commands = p->CreateReader<bus::Command>(only);
   auto acks = p->CreateReader<bus::GainScheduleAck>(only);
   std::unique_ptr<bus::Writer<bus::Health>> health;
-  if (o.publish_health) health = p->CreateWriter<bus::Health>();
+  // Health for every bicycle watched: with per-bicycle partitions in the watched bicycle's, or
+  // riderless/bicycle/0 when watching all (docs/fleet.md).
+  if (o.publish_health) health = p->CreateWriter<bus::Health>({.bicycle_id = o.bicycle_id});
   const std::uint32_t source_id = process::ProcessSourceId();
 
   LiveServer live_server;

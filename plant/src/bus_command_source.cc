@@ -15,8 +15,8 @@ BusCommandSource::BusCommandSource(bus::Participant& participant, const Plant& p
         c.late_max_age_periods = deadline.late_max_age_periods(0.0);
         return c;
       }()),
-      states_(participant.CreateWriter<bus::State>()),
-      statuses_(participant.CreateWriter<bus::PlantStatus>()),
+      states_(participant.CreateWriter<bus::State>({.bicycle_id = bicycle_id})),
+      statuses_(participant.CreateWriter<bus::PlantStatus>({.bicycle_id = bicycle_id})),
       // Only this bicycle's commands, each with its writer, named ahead of the loop's takes.
       commands_(participant.CreateReader<bus::Command>(
           {.bicycle_id = bicycle_id, .name_writers_ahead = true})),

@@ -31,6 +31,26 @@ DomainSnapshot Discover(const BusOptions& options, std::chrono::milliseconds lis
              : internal::DiscoverCyclone(options, secure, listen);
 }
 
+std::string BicyclePartition(std::uint32_t bicycle_id) {
+  return "riderless/bicycle/" + std::to_string(bicycle_id);
+}
+
+WriterOptions PartitionedWriter(Partitions mode, WriterOptions o) {
+  if (mode != Partitions::kPerBicycle || !o.partition.empty()) return o;
+  if (!o.bicycle_id) {
+    throw BusError("per-bicycle partitions (--partitions bicycle): a writer that names no "
+                   "bicycle has no partition to be in (WriterOptions::bicycle_id)");
+  }
+  o.partition = BicyclePartition(*o.bicycle_id);
+  return o;
+}
+
+ReaderFilter PartitionedReader(Partitions mode, ReaderFilter f) {
+  if (mode != Partitions::kPerBicycle || !f.partition.empty()) return f;
+  f.partition = f.bicycle_id ? BicyclePartition(*f.bicycle_id) : std::string(kFleetPartition);
+  return f;
+}
+
 void ValidatePartition(const std::string& name, bool for_writer) {
   constexpr std::size_t kMax = 128;
   const char* what = for_writer ? "a writer's partition" : "a reader's partition";

@@ -67,7 +67,19 @@ bool IsLocalRunningAddress(const std::string& address) {
 
 }  // namespace
 
+namespace {
+// The permissions `riderless security init` writes name no partitions, which both vendors read
+// as the default partition only (docs/fleet.md): a partitioned endpoint would be refused, by
+// each vendor in its own words or not at all.
+constexpr const char* kSecurePartitionsRefusal =
+    "--partitions bicycle with --security: the permissions riderless security init writes name "
+    "no partitions yet, so every endpoint would be refused (issue 28); use --partitions default";
+}  // namespace
+
 void Validate(const BusOptions& o) {
+  if (o.partitions == Partitions::kPerBicycle && !o.security.directory.empty()) {
+    throw std::invalid_argument(kSecurePartitionsRefusal);
+  }
   if (o.domain_id < 0 || o.domain_id > kMaxDomainId) {
     throw std::invalid_argument("domain id " + std::to_string(o.domain_id) +
                                 " out of range: expected 0.." + std::to_string(kMaxDomainId));
@@ -147,6 +159,18 @@ void AddBusOptions(CLI::App& app, BusOptions& options, std::string_view identity
                  "highest participant index probed per peer (default 15)")
       ->check(CLI::Range(0, 119))
       ->group("Bus");
+  app.add_option_function<std::string>(
+         "--partitions",
+         [&options](const std::string& v) {
+           options.partitions = v == "bicycle" ? Partitions::kPerBicycle : Partitions::kDefault;
+         },
+         "default: every endpoint in the DDS default partition (as before, and stock tools); "
+         "bicycle: each in riderless/bicycle/<id>, readers of all bicycles in "
+         "riderless/bicycle/* (a fleet; every process of the domain must say the same) "
+         "(default: $RIDERLESS_PARTITIONS, else default)")
+      ->envname("RIDERLESS_PARTITIONS")
+      ->check(CLI::IsMember({"default", "bicycle"}))
+      ->group("Bus");
   app.add_option("--security", options.security.directory,
                  "DDS Security: a directory made by `riderless security init` (default: "
                  "$RIDERLESS_SECURITY, else plain DDS)")
@@ -164,6 +188,9 @@ void AddBusOptions(CLI::App& app, BusOptions& options, std::string_view identity
   // Up front, with the option errors: a bad file is the user's to fix, and the vendors' own
   // failures later would be vague (or, for some faults, none at all).
   app.parse_complete_callback([&options] {
+    if (options.partitions == Partitions::kPerBicycle && !options.security.directory.empty()) {
+      throw CLI::ValidationError(kSecurePartitionsRefusal);
+    }
     const bool missing = options.security.required && options.security.directory.empty();
     try {
       CheckSecurity(options);

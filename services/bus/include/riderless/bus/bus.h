@@ -68,6 +68,10 @@ struct WriterOptions {
   /// `*`, `?`, `[`, `]` or `\` (ValidatePartition). A pattern is refused: the vendors disagree
   /// on a pattern against a pattern.
   std::string partition{};
+  /// The bicycle the writer writes for (0: the whole domain, e.g. a monitor's Health for every
+  /// bicycle). With Partitions::kPerBicycle a writer with no explicit partition is put in
+  /// BicyclePartition(bicycle_id); one that names neither is refused. Ignored otherwise.
+  std::optional<std::uint32_t> bicycle_id{};
 };
 
 template <typename T>
@@ -114,6 +118,18 @@ struct ReaderFilter {
   std::string partition{};
 };
 
+/// `riderless/bicycle/<id>`: the partition of one bicycle's endpoints (Partitions::kPerBicycle).
+std::string BicyclePartition(std::uint32_t bicycle_id);
+/// `riderless/bicycle/*`: the pattern of a reader of every bicycle.
+inline constexpr const char* kFleetPartition = "riderless/bicycle/*";
+
+/// The options a writer or reader is created with under `mode` (Participant::CreateWriter and
+/// CreateReader apply them): an explicit partition stays; with kPerBicycle a writer goes to
+/// its bicycle's partition (BusError if it names no bicycle), a reader of one bicycle to that
+/// bicycle's, a reader of all to kFleetPartition.
+WriterOptions PartitionedWriter(Partitions mode, WriterOptions options);
+ReaderFilter PartitionedReader(Partitions mode, ReaderFilter filter);
+
 /// Throws BusError unless `name` is a partition a writer (`for_writer`) or a reader may be in,
 /// as above: at most 128 printable ASCII characters.
 void ValidatePartition(const std::string& name, bool for_writer);
@@ -128,11 +144,11 @@ class Participant {
 
   template <typename T>
   std::unique_ptr<Writer<T>> CreateWriter(const WriterOptions& options = {}) {
-    return DoCreateWriter(static_cast<const T*>(nullptr), options);
+    return DoCreateWriter(static_cast<const T*>(nullptr), PartitionedWriter(options_.partitions, options));
   }
   template <typename T>
   std::unique_ptr<Reader<T>> CreateReader(const ReaderFilter& filter = {}) {
-    return DoCreateReader(static_cast<const T*>(nullptr), filter);
+    return DoCreateReader(static_cast<const T*>(nullptr), PartitionedReader(options_.partitions, filter));
   }
 
  protected:

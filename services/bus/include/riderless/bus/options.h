@@ -52,6 +52,12 @@ struct SecurityOptions {
   bool required = false;
 };
 
+/// Where each process's endpoints are (issue 28, docs/fleet.md): in the default partition
+/// (every process of this project until now, and what stock tools use), or each writer and
+/// reader in its bicycle's partition `riderless/bicycle/<id>` and the readers of every bicycle
+/// in `riderless/bicycle/*`, so that endpoints of other bicycles never match.
+enum class Partitions { kDefault, kPerBicycle };
+
 struct BusOptions {
   Middleware middleware = Middleware::kCycloneDds;
   /// DDS domain id. The RTPS port mapping allows 0..232 with the default port parameters.
@@ -64,6 +70,7 @@ struct BusOptions {
   /// Highest participant index probed on each peer; bounds the number of participants per
   /// host and domain (plant, controller, monitor, tools, ...).
   std::int32_t max_participant_index = 15;
+  Partitions partitions = Partitions::kDefault;
   SecurityOptions security;
 };
 

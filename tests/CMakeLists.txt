@@ -133,6 +133,15 @@ if(TARGET many_bicycles_test)
   add_dependencies(many_bicycles_test riderless-plant riderless-controller riderless-monitor)
 endif()
 
+# riderless run --bicycles: twelve bicycles in real time (issue 28).
+riderless_test(fleet_run_test
+  SOURCES fleet_run_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS realtime TIMEOUT 150 SERIAL)
+if(TARGET fleet_run_test)
+  add_dependencies(fleet_run_test riderless riderless-plant riderless-controller riderless-monitor)
+endif()
+
 # Readers for one bicycle (bus::ReaderFilter), across both vendors, in one process.
 riderless_test(bus_filter_test
   SOURCES bus_filter_test.cc

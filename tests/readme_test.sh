@@ -84,6 +84,7 @@ riderless run --scenario paper-slap --mode lockstep --record slap.csv --plot sla
 riderless plot slap.csv --out slap.svg
 riderless-gains show gains/schedules/paper-prototype.json --plot schedule.png
 riderless-bench-link --delays 20,60 --losses 0 --pairings cyclonedds:cyclonedds --out sweep.json --plot sweep.png
+riderless run --bicycles 4 --mixed-vendors --mode lockstep
 riderless run --scenario paper-controlled --mode lockstep --link delay=30,jitter=15,loss=0.05,burst=3
 EOF
     ;;
@@ -210,7 +211,10 @@ PY
     ;;
   pictures)
     ln -s "$src/gains" gains
-    while IFS= read -r cmd; do run 0 "$cmd"; done < <(commands pictures)
+    while IFS= read -r cmd; do
+      run 0 "$cmd"
+      case $cmd in *--bicycles*) expect_in "$tmp/out" "4 bicycles on domain $domain: 4 of 4 as expected" ;; esac
+    done < <(commands pictures)
     expect_file slap.png
     expect_file slap.svg
     expect_file schedule.png

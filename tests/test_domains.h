@@ -113,6 +113,7 @@ enum TestDomain : int {
 
   // Issue 28 (a fleet): the three bicycles again, each in its own partition: 205.
   kDomainManyBicyclesPartitioned = 205,
+  kDomainFleetRun = 206,  // riderless run --bicycles
 };
 
 static_assert(kDomainNextFree <= kDomainBusPartition, "issue 28's ids overlap the enum's own");

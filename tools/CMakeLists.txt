@@ -5,7 +5,7 @@
 # share, and what is unit-tested, is riderless_tools.
 
 riderless_library(riderless_tools
-  SOURCES src/verdict.cc src/run_plot.cc src/record_figures.cc src/paper_claims.cc src/report_html.cc
+  SOURCES src/verdict.cc src/fleet_verdict.cc src/run_plot.cc src/record_figures.cc src/paper_claims.cc src/report_html.cc
     src/slap_account.cc src/sensor_account.cc
   DEPS riderless_plant_sim riderless_gains riderless_process nlohmann_json::nlohmann_json)
 
@@ -16,7 +16,7 @@ riderless_executable(riderless
   DEPS riderless_tools riderless_gains_plot riderless_gains_robustness riderless_model riderless_bus riderless_process riderless_security
     nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::CPP_HTTPLIB)
 
-riderless_test(riderless_tools_test SOURCES src/verdict_test.cc src/slap_account_test.cc
+riderless_test(riderless_tools_test SOURCES src/verdict_test.cc src/fleet_verdict_test.cc src/slap_account_test.cc
   src/sensor_account_test.cc
   DEPS riderless_tools LABELS tools)
 if(TARGET riderless_tools_test)

@@ -35,6 +35,7 @@
 #include "riderless/process/shutdown.h"
 #include "run_plot.h"
 #include "subcommand.h"
+#include "fleet_verdict.h"
 #include "verdict.h"
 
 namespace riderless::tools {
@@ -67,7 +68,27 @@ struct RunOptions {
   bool hardware_emulator = false;  // the plant as the gateway to an emulated board on a pty
   int baud = 460800;
   std::vector<std::string> plant_args, controller_args, monitor_args, board_args;
+  int bicycles = 1;            ///< --bicycles N: a fleet on one domain (issue 28)
+  bool mixed_vendors = false;  ///< with N > 1: the four vendor pairings in turn
+  std::string partitions = "bicycle";  ///< with N > 1: every service's --partitions
 };
+
+// RTPS gives a host at most 120 participants per domain (its port numbering).
+constexpr int kMaxParticipantsPerHost = 120;
+
+// A fleet's participants on this host: per bicycle a plant, a controller and perhaps a
+// standby, and the monitor.
+int FleetParticipants(const RunOptions& o) { return o.bicycles * (o.standby ? 3 : 2) + 1; }
+
+// What a service of bicycle `id` (0: the monitor of all) is told beside Common() in a fleet;
+// nothing for a run of one, whose command lines stay as they were.
+std::vector<std::string> FleetArgs(const RunOptions& o, int id) {
+  if (o.bicycles <= 1) return {};
+  // Room for the tools a user points at the fleet (echo, topics, gains push) too.
+  const int max_index = std::min(FleetParticipants(o) + 3, kMaxParticipantsPerHost) - 1;
+  return {"--bicycle-id", std::to_string(id), "--partitions", o.partitions, "--max-participants",
+          std::to_string(max_index)};
+}
 
 // The last non-empty stdout line of a service, which by contract is its JSON summary.
 // A service's stdout as JSON lines (what does not parse, e.g. a stray log line, is passed
@@ -167,6 +188,8 @@ std::unique_ptr<ChildProcess> StartBoard(const RunOptions& o, const std::string&
 std::unique_ptr<ChildProcess> StartMonitor(const RunOptions& o, const std::string& dir,
                                            const std::string& monitor_mw, bool controlled) {
   auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain, o.security);
+  const auto fleet = FleetArgs(o, 0);
+  argv.insert(argv.end(), fleet.begin(), fleet.end());
   argv.push_back("--json");
   if (!controlled) argv.push_back("--no-controller");
   if (o.mode == "lockstep") argv.push_back("--lockstep");
@@ -193,8 +216,10 @@ std::unique_ptr<ChildProcess> StartMonitor(const RunOptions& o, const std::strin
 // The controller, and with --standby its hot standby.
 void StartControllers(const RunOptions& o, const std::string& dir, const std::string& controller_mw,
                       std::unique_ptr<ChildProcess>& controller,
-                      std::unique_ptr<ChildProcess>& standby) {
+                      std::unique_ptr<ChildProcess>& standby, int bicycle_id = 1) {
   auto argv = Common(dir + "/riderless-controller", controller_mw, o.domain, o.security);
+  const auto fleet = FleetArgs(o, bicycle_id);
+  argv.insert(argv.end(), fleet.begin(), fleet.end());
   argv.push_back("--json");
   if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
   if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
@@ -214,8 +239,11 @@ void StartControllers(const RunOptions& o, const std::string& dir, const std::st
 // says when it is over), else the scenario simulated.
 std::unique_ptr<ChildProcess> StartPlant(const RunOptions& o, const std::string& dir,
                                          const std::string& plant_mw, bool controlled,
-                                         const std::string& record, const std::string& link) {
+                                         const std::string& record, const std::string& link,
+                                         int bicycle_id = 1) {
   auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain, o.security);
+  const auto fleet = FleetArgs(o, bicycle_id);
+  argv.insert(argv.end(), fleet.begin(), fleet.end());
   if (!link.empty()) {
     argv.insert(argv.end(), {"--hardware", link, "--baud", std::to_string(o.baud), "--json"});
   } else {
@@ -287,7 +315,104 @@ int WaitForPlant(ChildProcess& plant, ChildProcess* controller, ChildProcess* st
   return plant_rc;
 }
 
+// --bicycles N: one monitor of all of them, then per bicycle its controller (and standby) and
+// its plant; the run ends when every plant has. Each bicycle is judged as a run of one on its
+// share of the summary, and the fleet by them all (fleet_verdict.h).
+int RunFleet(const RunOptions& o, const std::string& dir, const std::string& plant_mw,
+             const std::string& controller_mw, const std::string& monitor_mw, bool controlled) {
+  static const std::pair<const char*, const char*> kPairings[] = {
+      {"cyclonedds", "cyclonedds"}, {"cyclonedds", "fastdds"}, {"fastdds", "cyclonedds"}, {"fastdds", "fastdds"}};
+  riderless::process::InstallShutdownHandlers();
+  struct Member {
+    int id;
+    std::string plant_mw, controller_mw;
+    std::unique_ptr<ChildProcess> controller, standby, plant;
+    int plant_rc = -1;
+  };
+  std::vector<Member> fleet;
+  for (int id = 1; id <= o.bicycles; ++id) {
+    const auto& pairing = kPairings[(id - 1) % 4];
+    fleet.push_back({id, o.mixed_vendors ? pairing.first : plant_mw,
+                     o.mixed_vendors ? pairing.second : controller_mw, nullptr, nullptr, nullptr});
+  }
+  std::unique_ptr<ChildProcess> monitor;
+  if (!o.no_monitor) monitor = StartMonitor(o, dir, monitor_mw, controlled);
+  for (auto& m : fleet) {
+    if (controlled) StartControllers(o, dir, m.controller_mw, m.controller, m.standby, m.id);
+  }
+  for (auto& m : fleet) m.plant = StartPlant(o, dir, m.plant_mw, controlled, "", "", m.id);
+  bool interrupted = false;
+  for (bool running = true; running;) {
+    running = false;
+    for (auto& m : fleet) {
+      if (m.plant_rc == -1) m.plant_rc = m.plant->Wait(running ? 0ms : 20ms);
+      running = running || m.plant_rc == -1;
+    }
+    if (running && riderless::process::ShutdownRequested()) {
+      interrupted = true;
+      for (auto& m : fleet) {
+        if (m.plant_rc == -1) m.plant_rc = m.plant->Stop(SIGINT, 5s);
+      }
+      running = false;
+    }
+  }
+  if (monitor) ::kill(monitor->pid(), SIGINT);
+  for (auto& m : fleet) {
+    for (auto* c : {m.controller.get(), m.standby.get()}) {
+      if (c) ::kill(c->pid(), SIGINT);
+    }
+  }
+  nlohmann::json bicycles = nlohmann::json::array();
+  for (auto& m : fleet) {
+    nlohmann::json codes = {{"plant", m.plant_rc}, {"controller", m.controller ? m.controller->Stop(SIGINT, 5s) : 0}};
+    if (m.standby) codes["standby"] = m.standby->Stop(SIGINT, 5s);
+    bicycles.push_back({{"id", m.id},
+                        {"middleware", {{"plant", m.plant_mw}, {"controller", controlled ? nlohmann::json(m.controller_mw) : nullptr}}},
+                        {"plant", LastJsonLine(*m.plant)},
+                        {"controller", m.controller ? LastJsonLine(*m.controller) : nullptr},
+                        {"standby", m.standby ? LastJsonLine(*m.standby) : nullptr},
+                        {"exit_codes", std::move(codes)}});
+  }
+  const int monitor_rc = monitor ? monitor->Stop(SIGINT, 5s) : 0;
+  nlohmann::json summary = {{"scenario", o.scenario},
+                            {"mode", o.mode},
+                            {"domain", o.domain},
+                            {"partitions", o.partitions},
+                            {"participants", FleetParticipants(o)},
+                            {"monitor_middleware", o.no_monitor ? nlohmann::json(nullptr) : nlohmann::json(monitor_mw)},
+                            {"monitor", monitor ? LastJsonLine(*monitor) : nullptr},
+                            {"monitor_events", monitor ? EventLines(*monitor) : nullptr},
+                            {"exit_codes", {{"monitor", monitor_rc}}},
+                            {"interrupted", interrupted},
+                            {"bicycles", std::move(bicycles)}};
+  const FleetVerdict verdict = JudgeFleet(summary);
+  summary["verdict"] = verdict.ToJson();
+  if (o.json) {
+    std::cout << summary.dump() << std::endl;
+  } else {
+    std::cout << FormatFleetVerdict(summary, verdict) << std::flush;
+  }
+  return verdict.exit_code;
+}
+
+// What a fleet run does not do yet; "" when `o` is fine.
+std::string FleetProblem(const RunOptions& o) {
+  if (o.bicycles <= 1) return "";
+  if (FleetParticipants(o) > kMaxParticipantsPerHost) {
+    return std::to_string(o.bicycles) + " bicycles are " + std::to_string(FleetParticipants(o)) +
+           " participants; RTPS allows 120 per host and domain: run them on more hosts or domains";
+  }
+  if (!o.security.empty()) return "--bicycles with --security is not built yet (issue 28: permissions with partitions)";
+  if (o.hardware_emulator) return "--bicycles with --hardware-emulator: one board, one bicycle";
+  if (!o.plot.empty() || !o.record.empty()) return "--bicycles with --plot or --record is not built yet";
+  return "";
+}
+
 int Run(const RunOptions& o) {
+  if (const std::string problem = FleetProblem(o); !problem.empty()) {
+    std::cerr << "riderless run: " << problem << "\n";
+    return 2;
+  }
   const std::string dir = riderless::process::ExecutableDir();
   const std::string default_mw(riderless::bus::ToString(riderless::bus::DefaultMiddleware()));
   const std::string plant_mw = o.plant_mw.empty() ? default_mw : o.plant_mw;
@@ -301,6 +426,7 @@ int Run(const RunOptions& o) {
   if (controlled && o.standby) roles.emplace_back("standby", controller_mw);
   if (!o.no_monitor) roles.emplace_back("monitor", monitor_mw);
   CheckSecurityUpFront(o, roles);
+  if (o.bicycles > 1) return RunFleet(o, dir, plant_mw, controller_mw, monitor_mw, controlled);
   // A picture needs the record: the user's, or one of our own for the time of the run.
   const std::string record = !o.record.empty() || o.plot.empty() ? o.record : TemporaryRecordPath();
   riderless::process::InstallShutdownHandlers();
@@ -434,6 +560,19 @@ Subcommand AddRun(CLI::App& riderless) {
   run->add_flag("--standby", o->standby,
                 "also start a hot standby controller (riderless-controller --standby): it takes "
                 "over when the primary stops");
+  run->add_option("--bicycles", o->bicycles,
+                  "a fleet on one domain: N bicycles (ids 1..N, a plant and a controller each, "
+                  "and a standby with --standby) and one monitor of all; a verdict line per "
+                  "bicycle and one for the fleet (docs/fleet.md)")
+      ->check(CLI::Range(1, 59))
+      ->capture_default_str();
+  run->add_flag("--mixed-vendors", o->mixed_vendors,
+                "with --bicycles: the four plant:controller vendor pairings in turn");
+  run->add_option("--partitions", o->partitions,
+                  "with --bicycles: default | bicycle (each bicycle's endpoints in its own DDS "
+                  "partition; the default for a fleet)")
+      ->check(CLI::IsMember({"default", "bicycle"}))
+      ->capture_default_str();
   run->add_flag("--rt", o->rt, "plant and controller loops ask for SCHED_FIFO and locked memory");
   run->add_option("--plant-arg", o->plant_args, "extra argument for riderless-plant (repeatable)");
   run->add_option("--controller-arg", o->controller_args, "extra argument for riderless-controller (repeatable)");

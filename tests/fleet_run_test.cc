@@ -1,0 +1,75 @@
+// riderless run --bicycles N (issue 28): a fleet on one domain, every bicycle's endpoints in
+// its own DDS partition, one monitor of all; twelve bicycles of the four vendor pairings in
+// real time on this 2-core machine, and what a fleet run refuses.
+
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "process.h"
+#include "test_domains.h"
+
+namespace riderless::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+nlohmann::json RunFleet(std::vector<std::string> args, int expected_rc) {
+  std::vector<std::string> argv = {BinDir() + "/riderless", "run", "--json"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  Process run(argv);
+  EXPECT_EQ(run.Wait(100s), expected_rc) << run.Describe();
+  const auto lines = run.StdoutLines();
+  if (lines.empty()) return nullptr;
+  return nlohmann::json::parse(lines.back());
+}
+
+TEST(FleetRun, TwelveBicyclesOfMixedVendorsStayUpInRealTime) {
+  const auto s = RunFleet({"--bicycles", "12", "--mixed-vendors", "--domain",
+                           std::to_string(kDomainFleetRun)},
+                          0);
+  ASSERT_TRUE(s.is_object());
+  EXPECT_EQ(s["partitions"], "bicycle");
+  EXPECT_EQ(s["participants"], 25);
+  ASSERT_EQ(s["bicycles"].size(), 12u) << s.dump(2);
+  EXPECT_EQ(s["monitor"]["bicycles"], 12) << s["monitor"].dump(2);
+  int pairing = 0;
+  for (const auto& b : s["bicycles"]) {
+    SCOPED_TRACE("bicycle " + b["id"].dump());
+    const auto& p = b["plant"];
+    ASSERT_TRUE(p.is_object()) << b.dump(2);
+    EXPECT_FALSE(p["fallen"].get<bool>());
+    EXPECT_LT(std::abs(p["phi_final_rad"].get<double>()), 0.5 * kDeg);
+    EXPECT_EQ(p["foreign_commands"], 0) << p.dump(2);
+    EXPECT_EQ(b["controller"]["foreign_states"], 0) << b["controller"].dump(2);
+    // The four pairings in turn: plant cyclonedds/fastdds, controller likewise.
+    const bool plant_fast = pairing / 2 % 2 == 1, controller_fast = pairing % 2 == 1;
+    EXPECT_EQ(b["middleware"]["plant"], plant_fast ? "fastdds" : "cyclonedds");
+    EXPECT_EQ(b["middleware"]["controller"], controller_fast ? "fastdds" : "cyclonedds");
+    pairing = (pairing + 1) % 4;
+  }
+  EXPECT_EQ(s["verdict"]["exit_code"], 0) << s["verdict"].dump(2);
+  for (const auto& v : s["verdict"]["bicycles"]) EXPECT_TRUE(v["as_expected"].get<bool>()) << v.dump();
+}
+
+TEST(FleetRun, WhatAFleetRunCannotDoIsRefusedBeforeAnythingStarts) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--bicycles", "40", "--standby"},  // 121 participants
+        std::vector<std::string>{"--bicycles", "2", "--security", "/nonexistent"},
+        std::vector<std::string>{"--bicycles", "2", "--hardware-emulator"},
+        std::vector<std::string>{"--bicycles", "2", "--plot", "x.png"}}) {
+    std::vector<std::string> argv = {BinDir() + "/riderless", "run", "--domain",
+                                     std::to_string(kDomainFleetRun)};
+    argv.insert(argv.end(), args.begin(), args.end());
+    Process run(argv);
+    EXPECT_EQ(run.Wait(20s), 2) << run.Describe();
+    EXPECT_NE(run.Stderr().find("riderless run: "), std::string::npos) << run.Describe();
+  }
+}
+
+}  // namespace
+}  // namespace riderless::testing

@@ -84,45 +84,29 @@ TEST(BusOptions, OutOfRangeDomainOnTheCommandLineIsAParseError) {
   EXPECT_THROW(app.parse(3, const_cast<char**>(argv)), CLI::ValidationError);
 }
 
+// The options `args` (after the program name) parse to; throws what the parse throws.
+BusOptions Parsed(std::vector<const char*> args) {
+  args.insert(args.begin(), "t");
+  CLI::App app{"t"};
+  BusOptions o;
+  AddBusOptions(app, o);
+  app.parse(static_cast<int>(args.size()), const_cast<char**>(args.data()));
+  return o;
+}
+
 // Issue 28: --partitions (and $RIDERLESS_PARTITIONS) choose where the endpoints are; the
 // default stays the DDS default partition; with --security the per-bicycle mode is refused
 // (its permissions name no partitions yet), not left to fail inside a vendor.
 TEST(BusOptions, PartitionsFromTheCommandLineOrTheEnvironmentAndNotWithSecurity) {
   ::unsetenv("RIDERLESS_PARTITIONS");
   ::unsetenv("RIDERLESS_SECURITY");
-  {
-    CLI::App app{"t"};
-    BusOptions o;
-    AddBusOptions(app, o);
-    const char* argv[] = {"t"};
-    app.parse(1, const_cast<char**>(argv));
-    EXPECT_EQ(o.partitions, Partitions::kDefault);
-  }
-  {
-    CLI::App app{"t"};
-    BusOptions o;
-    AddBusOptions(app, o);
-    const char* argv[] = {"t", "--partitions", "bicycle"};
-    app.parse(3, const_cast<char**>(argv));
-    EXPECT_EQ(o.partitions, Partitions::kPerBicycle);
-  }
-  {
-    ::setenv("RIDERLESS_PARTITIONS", "bicycle", 1);
-    CLI::App app{"t"};
-    BusOptions o;
-    AddBusOptions(app, o);
-    const char* argv[] = {"t"};
-    app.parse(1, const_cast<char**>(argv));
-    EXPECT_EQ(o.partitions, Partitions::kPerBicycle);
-    ::unsetenv("RIDERLESS_PARTITIONS");
-  }
-  {
-    CLI::App app{"t"};
-    BusOptions o;
-    AddBusOptions(app, o);
-    const char* argv[] = {"t", "--partitions", "fleet"};
-    EXPECT_THROW(app.parse(3, const_cast<char**>(argv)), CLI::ValidationError);
-  }
+  EXPECT_EQ(Parsed({}).partitions, Partitions::kDefault);
+  EXPECT_EQ(Parsed({"--partitions", "bicycle"}).partitions, Partitions::kPerBicycle);
+  ::setenv("RIDERLESS_PARTITIONS", "bicycle", 1);
+  EXPECT_EQ(Parsed({}).partitions, Partitions::kPerBicycle);
+  ::unsetenv("RIDERLESS_PARTITIONS");
+  EXPECT_THROW(Parsed({"--partitions", "fleet"}), CLI::ValidationError);
+  EXPECT_THROW(Parsed({"--partitions", "bicycle", "--security", "/nonexistent"}), CLI::ValidationError);
   BusOptions o;
   o.partitions = Partitions::kPerBicycle;
   o.security.directory = "/nonexistent";
@@ -131,13 +115,6 @@ TEST(BusOptions, PartitionsFromTheCommandLineOrTheEnvironmentAndNotWithSecurity)
     ADD_FAILURE() << "per-bicycle partitions accepted with --security";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("--partitions default"), std::string::npos) << e.what();
-  }
-  {
-    CLI::App app{"t"};
-    BusOptions p;
-    AddBusOptions(app, p);
-    const char* argv[] = {"t", "--partitions", "bicycle", "--security", "/nonexistent"};
-    EXPECT_THROW(app.parse(5, const_cast<char**>(argv)), CLI::ValidationError);
   }
 }
 

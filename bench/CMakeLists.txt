@@ -59,6 +59,12 @@ riderless_executable(riderless-link
   DEPS riderless_link_model riderless_plant_sim riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json
     Threads::Threads)
 
+# What one bicycle costs as the fleet on its domain grows (issue 28).
+riderless_executable(riderless-bench-fleet
+  SOURCES src/fleet_bench_main.cc src/fleet_bench.cc
+  DEPS riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_dependencies(riderless-bench-fleet riderless-plant riderless-controller)
+
 # The paper's run across a grid of modelled links, plain and predicted (issue 26).
 riderless_executable(riderless-bench-link
   SOURCES src/link_sweep_main.cc src/link_sweep.cc

@@ -139,7 +139,8 @@ riderless_test(fleet_run_test
   DEPS riderless_test_support nlohmann_json::nlohmann_json
   LABELS realtime TIMEOUT 150 SERIAL)
 if(TARGET fleet_run_test)
-  add_dependencies(fleet_run_test riderless riderless-plant riderless-controller riderless-monitor)
+  add_dependencies(fleet_run_test riderless riderless-plant riderless-controller riderless-monitor
+    riderless-bench-fleet)
 endif()
 
 # Readers for one bicycle (bus::ReaderFilter), across both vendors, in one process.

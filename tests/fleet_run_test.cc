@@ -71,5 +71,29 @@ TEST(FleetRun, WhatAFleetRunCannotDoIsRefusedBeforeAnythingStarts) {
   }
 }
 
+// riderless-bench-fleet: per fleet size the figures docs/fleet.md tables, and the ratios to
+// the first size; every bicycle stays up while it measures.
+TEST(FleetBench, OneAndTwoBicyclesGiveEveryFigureAndTheRatios) {
+  Process bench({BinDir() + "/riderless-bench-fleet", "--bicycles", "1,2", "--duration", "5",
+                 "--json", "--domain", std::to_string(kDomainFleetBench)});
+  ASSERT_EQ(bench.Wait(120s), 0) << bench.Describe();
+  const auto lines = bench.StdoutLines();
+  ASSERT_FALSE(lines.empty()) << bench.Describe();
+  const auto r = nlohmann::json::parse(lines.back());
+  ASSERT_EQ(r["runs"].size(), 2u) << r.dump(2);
+  for (const auto& run : r["runs"]) {
+    SCOPED_TRACE("N = " + run["bicycles"].dump());
+    EXPECT_GT(run["cpu_pct"]["controller"]["mean"].get<double>(), 0.0);
+    EXPECT_GT(run["cpu_pct"]["plant"]["mean"].get<double>(), 0.0);
+    EXPECT_GT(run["rss_kb"]["controller"]["max"].get<double>(), 1000.0);
+    EXPECT_GT(run["discovery_s"].get<double>(), 0.0);
+    EXPECT_LT(run["discovery_s"].get<double>(), 30.0);
+    EXPECT_GT(run["latency_us"]["p99_worst"].get<double>(), 0.0);
+    EXPECT_EQ(run["fallen"], 0);
+  }
+  EXPECT_FALSE(r["runs"][0].contains("ratio_to_first"));
+  EXPECT_GT(r["runs"][1]["ratio_to_first"]["cpu_controller"].get<double>(), 0.0);
+}
+
 }  // namespace
 }  // namespace riderless::testing

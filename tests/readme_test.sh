@@ -107,6 +107,7 @@ EOF
 riderless-bench --all-pairings --cycles 500 --period-ms 10 --json --plot out.png
 riderless-bench-swaps --swaps 20 --rt
 riderless-bench --pairing cyclonedds:cyclonedds --rounds 3 --cycles 900 --period-ms 2 --out rounds.json
+riderless-bench-fleet --bicycles 1,2 --duration 5
 EOF
     ;;
     security) cat <<'EOF'
@@ -302,6 +303,7 @@ PY
     expect_file rounds.json
     expect_in rounds.json '"latency_p50_to_raw_rtt_p50"'
     expect_in rounds.json '"round": 3'
+    expect_in "$tmp/out" "fleet on one host, cyclonedds, partitions bicycle"
     ;;
   security)
     # docs/security.md's path, as it shows it; this test owns it for its run.

@@ -114,6 +114,7 @@ enum TestDomain : int {
   // Issue 28 (a fleet): the three bicycles again, each in its own partition: 205.
   kDomainManyBicyclesPartitioned = 205,
   kDomainFleetRun = 206,  // riderless run --bicycles
+  kDomainFleetBench = 207,  // riderless-bench-fleet
 };
 
 static_assert(kDomainNextFree <= kDomainBusPartition, "issue 28's ids overlap the enum's own");

@@ -1,0 +1,36 @@
+#pragma once
+
+/// @file
+/// riderless-bench-fleet (issue 28): N bicycles on one domain and one host, a plant and a
+/// controller each in their bicycle's partition, the paper's controlled run in real time; per
+/// N the cost of one bicycle (CPU and resident memory per process), the time to every bicycle
+/// controlled, and its command latency and misses. The figures per N read against N = the
+/// first of the list, so that growth with the fleet shows as a ratio.
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace riderless::bench {
+
+struct FleetBenchOptions {
+  std::vector<int> bicycles{1, 12};
+  double duration_s = 20.0;        ///< each plant's run
+  std::string middleware = "cyclonedds";
+  std::string partitions = "bicycle";
+  int domain = 0;
+  std::string bin_dir;             ///< where riderless-plant and riderless-controller are
+};
+
+/// Runs every N of options.bicycles in turn and returns {"runs": [per N], "options": …}.
+/// Per N: "cpu_pct" and "rss_kb" per role {"controller": {mean, max}, "plant": …} sampled over
+/// the middle of the run, "discovery_s" (plants started to every plant controlled),
+/// "latency_us" {p50_median, p99_median, p99_worst}, "missing_worst", "fallen", and
+/// "ratio_to_first" {cpu_controller, p99_median}. Throws std::runtime_error when a run fails.
+nlohmann::ordered_json RunFleetBench(const FleetBenchOptions& options);
+
+/// The runs as a table for people.
+std::string FormatFleetBench(const nlohmann::ordered_json& result);
+
+}  // namespace riderless::bench

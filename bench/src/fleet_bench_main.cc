@@ -1,0 +1,50 @@
+// riderless-bench-fleet: what one bicycle costs as the fleet on its domain grows (issue 28).
+// See fleet_bench.h and docs/fleet.md.
+
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "fleet_bench.h"
+#include "riderless/process/child_process.h"
+#include "riderless/process/cli.h"
+
+int main(int argc, char** argv) {
+  using namespace riderless;
+  return process::RunMain("riderless-bench-fleet", [&] {
+    CLI::App app{"riderless-bench-fleet: N bicycles (a plant and a controller each) on one domain "
+                 "and this host, the paper's controlled run in real time, for each N of a list: "
+                 "CPU and resident memory per process, time to every bicycle controlled, "
+                 "command latency and misses, and the ratios to the first N",
+                 "riderless-bench-fleet"};
+    app.footer("Exit status: 0 every run ran (a fall is reported, not a failure); 1 a run failed; 2 usage.");
+    bench::FleetBenchOptions o;
+    bool json = false;
+    app.add_option("--bicycles", o.bicycles, "fleet sizes, in turn")
+        ->delimiter(',')
+        ->check(CLI::Range(1, 57))
+        ->capture_default_str();
+    app.add_option("--duration", o.duration_s, "each plant's run, s")
+        ->check(CLI::Range(5.0, 3600.0))
+        ->capture_default_str();
+    app.add_option("--middleware", o.middleware, "every process's: cyclonedds | fastdds")
+        ->check(CLI::IsMember({"cyclonedds", "fastdds"}))
+        ->capture_default_str();
+    app.add_option("--partitions", o.partitions, "bicycle | default (every process's --partitions)")
+        ->check(CLI::IsMember({"bicycle", "default"}))
+        ->capture_default_str();
+    app.add_option("--domain", o.domain, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
+        ->envname("RIDERLESS_DOMAIN")
+        ->check(CLI::Range(0, 232));
+    app.add_flag("--json", json, "one JSON object instead of the table");
+    process::ParseOrExit(app, argc, argv);
+    o.bin_dir = process::ExecutableDir();
+    const auto result = bench::RunFleetBench(o);
+    if (json) {
+      std::cout << result.dump() << std::endl;
+    } else {
+      std::cout << bench::FormatFleetBench(result);
+    }
+    return 0;
+  });
+}

@@ -17,6 +17,7 @@ separate_arguments(RIDERLESS_SDPA_LINK UNIX_COMMAND "${_sdpa_libs}")
 riderless_library(riderless_gains
   SOURCES
     src/gain_schedule.cc
+    src/require_same_model.cc
     src/atomic_write.cc
     src/gain_schedule_evaluator.cc
     src/bounded_matrix.cc
@@ -37,6 +38,7 @@ riderless_library(riderless_gains_synth
     src/dsdp_solver.cc
     src/stdout_capture.cc
     src/lmi_synthesis.cc
+    src/held_input_design.cc
   DEPS riderless_gains riderless_model Eigen3::Eigen
   PRIVATE_DEPS Threads::Threads
     ${CSDP_LIBRARY} ${DSDP_LIBRARY} ${RIDERLESS_SDPA_LINK} ${LAPACK_LIBRARIES})
@@ -76,6 +78,7 @@ riderless_test(riderless_gains_test
     src/segment_proof_test.cc
     src/paper_schedule_test.cc
     src/delay_margin_test.cc
+    src/held_input_design_test.cc
   DEPS riderless_gains_synth nlohmann_json::nlohmann_json
   LABELS gains)
 if(TARGET riderless_gains_test)

@@ -23,6 +23,15 @@ std::string Schedule(const SweepOptions& o) {
   return o.gains.empty() ? process::DataFile("gains/schedules/paper-prototype.json") : o.gains;
 }
 
+bool HasDesigned(const SweepOptions& o) {
+  return std::find(o.variants.begin(), o.variants.end(), "designed") != o.variants.end();
+}
+
+// The schedule a variant's controller runs.
+std::string ScheduleOf(const SweepOptions& o, const std::string& variant) {
+  return variant == "designed" ? o.delay_design : Schedule(o);
+}
+
 std::string Num(double v) {
   std::ostringstream os;
   os << v;
@@ -40,7 +49,7 @@ SweepPoint RunPoint(const SweepOptions& o, const std::string& pairing, const std
       "lockstep", "--link", spec, "--staleness-budget-ms", Num(o.staleness_budget_ms),
       "--plant-middleware", pairing.substr(0, colon), "--controller-middleware",
       pairing.substr(colon + 1), "--domain", std::to_string(o.domain), "--no-monitor", "--json",
-      "--gains", Schedule(o)};
+      "--gains", ScheduleOf(o, variant)};
   if (variant == "predict") argv.push_back("--controller-arg=--predict");
   // A bicycle past saying (a steer beyond 90°) gets no answer: in lockstep each such period
   // would wait the plant's whole timeout (1 s) before counting its command missing.
@@ -62,6 +71,9 @@ SweepPoint RunPoint(const SweepOptions& o, const std::string& pairing, const std
 }  // namespace
 
 std::vector<SweepPoint> RunSweep(const SweepOptions& o, void (*progress)(const SweepPoint&)) {
+  if (HasDesigned(o) && o.delay_design.empty()) {
+    throw std::invalid_argument("--variants designed: needs --delay-design FILE (riderless-synth --delay-ms)");
+  }
   std::vector<SweepPoint> out;
   for (const auto& pairing : o.pairings) {
     if (pairing.find(':') == std::string::npos) {
@@ -79,18 +91,20 @@ std::vector<SweepPoint> RunSweep(const SweepOptions& o, void (*progress)(const S
   return out;
 }
 
-double SweepMarginMs(const SweepOptions& o) {
-  const gains::GainSchedule s = gains::ParseGainScheduleFile(Schedule(o));
+double SweepMarginMs(const SweepOptions& o, bool designed) {
+  const std::string file = designed ? o.delay_design : Schedule(o);
+  const gains::GainSchedule s = gains::ParseGainScheduleFile(file);
   const auto margins = gains::ScheduleDelayMargin(s, s.model);
   const plant::Scenario scenario = plant::LoadScenario(o.scenario);
   std::vector<double> speeds;
   for (double t = 0; t <= scenario.duration; t += 0.05) speeds.push_back(scenario.speed.At(t));
   const auto least = gains::LeastDelayMargin(margins, speeds);
-  if (!least) throw std::invalid_argument(Schedule(o) + ": no delay margin at the run's speeds");
+  if (!least) throw std::invalid_argument(file + ": no delay margin at the run's speeds");
   return least->delay_ms;
 }
 
-nlohmann::json SweepJson(const SweepOptions& o, const std::vector<SweepPoint>& points, double margin_ms) {
+nlohmann::json SweepJson(const SweepOptions& o, const std::vector<SweepPoint>& points, double margin_ms,
+                         double designed_margin_ms) {
   nlohmann::json runs = nlohmann::json::array();
   for (const auto& p : points) {
     runs.push_back({{"pairing", p.pairing}, {"variant", p.variant}, {"delay_ms", p.delay_ms},
@@ -117,19 +131,24 @@ nlohmann::json SweepJson(const SweepOptions& o, const std::vector<SweepPoint>& p
       region[pairing][variant] = per_loss;
     }
   }
-  return {{"tool", "riderless-bench-link"},
-          {"scenario", o.scenario},
-          {"schedule", Schedule(o)},
-          {"jitter_fraction", o.jitter_fraction},
-          {"burst", o.burst},
-          {"staleness_budget_ms", o.staleness_budget_ms},
-          {"delay_margin_ms", margin_ms},
-          {"up_to_one_way_ms", region},
-          {"runs", runs}};
+  nlohmann::json j = {{"tool", "riderless-bench-link"},
+                      {"scenario", o.scenario},
+                      {"schedule", Schedule(o)},
+                      {"jitter_fraction", o.jitter_fraction},
+                      {"burst", o.burst},
+                      {"staleness_budget_ms", o.staleness_budget_ms},
+                      {"delay_margin_ms", margin_ms},
+                      {"up_to_one_way_ms", region},
+                      {"runs", runs}};
+  if (designed_margin_ms >= 0) {
+    j["delay_design"] = o.delay_design;
+    j["designed_delay_margin_ms"] = designed_margin_ms;
+  }
+  return j;
 }
 
 void DrawSweep(const std::vector<SweepPoint>& points, const SweepOptions& o, double margin_ms,
-               const std::string& path) {
+               double designed_margin_ms, const std::string& path) {
   std::ostringstream g;
   g << process::GnuplotTerminal(path, 1400, 900, "--plot " + path);
   g << "set multiplot layout 2,2 title " << process::GnuplotQuote(
@@ -141,12 +160,19 @@ void DrawSweep(const std::vector<SweepPoint>& points, const SweepOptions& o, dou
     g << "set arrow 1 from " << margin_ms / 2 << ", graph 0 to " << margin_ms / 2
       << ", graph 1 nohead dt 2 lc rgb 'black'\n";
     g << "set label 1 'margin/2' at " << margin_ms / 2 << ", graph 1.03 center\n";
+    if (designed_margin_ms >= 0) {
+      g << "set arrow 2 from " << designed_margin_ms / 2 << ", graph 0 to " << designed_margin_ms / 2
+        << ", graph 1 nohead dt 2 lc rgb '#2ca02c'\n";
+      g << "set label 2 'designed margin/2' at " << designed_margin_ms / 2
+        << ", graph 1.03 center tc rgb '#2ca02c'\n";
+    }
     g << "plot ";
     bool first = true;
     for (const auto& variant : o.variants) {
       for (const bool up : {true, false}) {
         g << (first ? "" : ", ") << "'-' using 1:2 with points pt " << (up ? 7 : 6) << " ps 1.4 lc "
-          << (variant == "plain" ? "rgb '#1f77b4'" : "rgb '#d62728'") << " title "
+          << (variant == "plain" ? "rgb '#1f77b4'" : variant == "predict" ? "rgb '#d62728'" : "rgb '#2ca02c'")
+          << " title "
           << process::GnuplotQuote(variant + (up ? " up" : " fell"));
         first = false;
       }
@@ -154,8 +180,8 @@ void DrawSweep(const std::vector<SweepPoint>& points, const SweepOptions& o, dou
     g << "\n";
     int k = 0;
     for (const auto& variant : o.variants) {
-      // The variants a little apart, so that both show at one point.
-      const double dy = (k++ == 0 ? -0.006 : 0.006);
+      // The variants a little apart, so that all show at one point.
+      const double dy = 0.006 * (k++ - 0.5 * (static_cast<double>(o.variants.size()) - 1));
       for (const bool up : {true, false}) {
         bool any = false;
         for (const auto& p : points) {

@@ -2,7 +2,8 @@
 
 // riderless-bench-link (issue 26, item 7): the paper's run through the real services across a
 // grid of links — one-way delay × loss, jitter a share of the delay — in every vendor pairing,
-// plain and with the controller's --predict; each point one `riderless run --mode lockstep
+// plain, with the controller's --predict, and with a schedule designed for a delay
+// (`riderless-synth --delay-ms`, variant "designed"); each point one `riderless run --mode lockstep
 // --link SPEC`, where the link is the only latency the bicycle feels. Drawn as the region
 // where the bicycle stays up, against the schedule's delay margin. Private to bench/.
 
@@ -23,6 +24,9 @@ struct SweepOptions {
   std::vector<std::string> variants = {"plain", "predict"};
   std::string scenario = "paper-controlled";
   std::string gains;  ///< the controllers' schedule; empty: the shipped one
+  /// Variant "designed": the schedule of `riderless-synth --delay-ms` the controller runs
+  /// (plain, no --predict); required when the variant is listed.
+  std::string delay_design;
   int domain = 0;
   double staleness_budget_ms = 310;  ///< the plant's: wide, so the loop's own limit shows
 };
@@ -38,14 +42,18 @@ struct SweepPoint {
 /// Runs every point (`riderless` from this executable's folder); `progress` after each.
 std::vector<SweepPoint> RunSweep(const SweepOptions& o, void (*progress)(const SweepPoint&));
 
-/// The delay margin of the schedule at the scenario's slowest speed, ms (round trip).
-double SweepMarginMs(const SweepOptions& o);
+/// The delay margin of the schedule at the scenario's slowest speed, ms (round trip); of the
+/// variant "designed"'s schedule with `designed`.
+double SweepMarginMs(const SweepOptions& o, bool designed = false);
 
-nlohmann::json SweepJson(const SweepOptions& o, const std::vector<SweepPoint>& points, double margin_ms);
+/// `designed_margin_ms` < 0: no "designed" variant (the key is left out).
+nlohmann::json SweepJson(const SweepOptions& o, const std::vector<SweepPoint>& points, double margin_ms,
+                         double designed_margin_ms = -1);
 
 /// One panel per pairing: delay against loss, each point up or fallen, plain and predicted
-/// apart, the margin's one-way half as a line. PNG or SVG by extension.
+/// apart, the margin's one-way half as a line (and the designed schedule's). PNG or SVG by
+/// extension.
 void DrawSweep(const std::vector<SweepPoint>& points, const SweepOptions& o, double margin_ms,
-               const std::string& path);
+               double designed_margin_ms, const std::string& path);
 
 }  // namespace riderless::bench

@@ -3,6 +3,7 @@
 //
 //   riderless-bench-link --delays 0,20,40,60 --losses 0,0.1 --plot sweep.png --out sweep.json
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -32,8 +33,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--pairings", o.pairings, "plant:controller vendor pairings")->delimiter(',')
       ->capture_default_str();
-  app.add_option("--variants", o.variants, "plain | predict (the controller's --predict)")
-      ->delimiter(',')->check(CLI::IsMember({"plain", "predict"}))->capture_default_str();
+  app.add_option("--variants", o.variants,
+                 "plain | predict (the controller's --predict) | designed (the schedule of "
+                 "--delay-design; default with it: all three)")
+      ->delimiter(',')->check(CLI::IsMember({"plain", "predict", "designed"}))->capture_default_str();
+  app.add_option("--delay-design", o.delay_design,
+                 "variant designed: a schedule designed for a delay (riderless-synth --delay-ms)")
+      ->check(CLI::ExistingFile);
   app.add_option("--scenario", o.scenario, "the run")->capture_default_str();
   app.add_option("--gains", o.gains, "the controllers' schedule (default: the shipped one)")
       ->check(CLI::ExistingFile);
@@ -47,22 +53,29 @@ int main(int argc, char** argv) {
   app.add_option("--plot", plot, "draw the region to FILE.png or FILE.svg");
   app.add_flag("--json", json, "the sweep as one JSON object on stdout");
   process::ParseOrExit(app, argc, argv);
+  if (!o.delay_design.empty() && app.count("--variants") == 0) o.variants.push_back("designed");
   try {
     const double margin = bench::SweepMarginMs(o);
+    const bool designed = std::find(o.variants.begin(), o.variants.end(), "designed") != o.variants.end();
+    const double designed_margin = designed && !o.delay_design.empty() ? bench::SweepMarginMs(o, true) : -1;
     const auto points = bench::RunSweep(o, [](const bench::SweepPoint& p) {
       std::fprintf(stderr, "  %-22s %-8s delay %5.1f ms loss %.2f: %s (|phi| max %.2f°, p99 %.1f ms)\n",
                    p.pairing.c_str(), p.variant.c_str(), p.delay_ms, p.loss, p.up ? "up" : "FELL",
                    p.phi_max_deg, p.latency_p99_ms);
     });
-    const nlohmann::json j = bench::SweepJson(o, points, margin);
+    const nlohmann::json j = bench::SweepJson(o, points, margin, designed_margin);
     if (!out.empty()) std::ofstream(out) << j.dump(2) << "\n";
-    if (!plot.empty()) bench::DrawSweep(points, o, margin, plot);
+    if (!plot.empty()) bench::DrawSweep(points, o, margin, designed_margin, plot);
     if (json) {
       std::cout << j.dump() << std::endl;
     } else {
       std::printf("delay margin at the run's slowest speed %.1f ms round trip (%.1f one way); "
                   "largest one-way delay with the bicycle up at every delay up to it:\n",
                   margin, margin / 2);
+      if (designed_margin >= 0) {
+        std::printf("the designed schedule's (variant designed) %.1f ms round trip (%.1f one way)\n",
+                    designed_margin, designed_margin / 2);
+      }
       for (const auto& [pairing, variants] : j["up_to_one_way_ms"].items()) {
         for (const auto& [variant, per_loss] : variants.items()) {
           std::printf("  %-22s %-8s", pairing.c_str(), variant.c_str());

@@ -22,21 +22,34 @@ bool GainScheduledController::Update(const ControlInput& in, ControlOutput& out)
     // way, the blended gain applied last period. Either is frozen from here on.
     k_from_ = blend_left_ > 0 ? k_last_ : k_before;
     blend_left_ = blend_periods_;
+    held_from_ = held_last_;  // the held gains in force (last update's: the speed barely moved)
   }
 
   const gains::GainAt g = active->evaluator.Evaluate(in.speed);
   gains::RowVector4 k = g.K;
+  // A design for a delay feeds back the commands in flight (held_input_design.h); a plain one
+  // has none, so a swap either way blends them in or out like K.
+  std::array<double, gains::kMaxHeldInputs> held{};
+  active->evaluator.EvaluateHeld(in.speed, &held);
   if (blend_left_ > 0) {
     const double alpha =
         1.0 - static_cast<double>(blend_left_) / static_cast<double>(blend_periods_ + 1);
     k = (1.0 - alpha) * k_from_ + alpha * g.K;
+    for (std::size_t i = 0; i < held.size(); ++i) held[i] = (1.0 - alpha) * held_from_[i] + alpha * held[i];
     --blend_left_;
     out.blending = true;
   }
   k_last_ = k;
+  held_last_ = held;
   model::Vector4 x(in.phi, in.delta, in.phi_dot, in.delta_dot);
-  if (in.predict_s > 0) x = Predict(active->model, x, in.speed, in.predict_s);
-  const double u = k(0) * x(0) + k(1) * x(1) + k(2) * x(2) + k(3) * x(3);
+  // A design for a delay already acts on the commands in flight: no prediction on top.
+  if (in.predict_s > 0 && active->evaluator.held_count() == 0) {
+    x = Predict(active->model, x, in.speed, in.predict_s);
+  }
+  double u = k(0) * x(0) + k(1) * x(1) + k(2) * x(2) + k(3) * x(3);
+  for (int i = 1; i <= static_cast<int>(held.size()) && i <= n_sent_; ++i) {
+    u += held[static_cast<std::size_t>(i - 1)] * Sent(i);
+  }
   const double limit = active->actuator_limit;
   out.torque_unsaturated = u;
   out.torque = std::clamp(u, -limit, limit);
@@ -50,6 +63,10 @@ bool GainScheduledController::Update(const ControlInput& in, ControlOutput& out)
   return true;
 }
 
+double GainScheduledController::Sent(int j) const noexcept {
+  return j <= n_sent_ ? sent_[static_cast<std::size_t>((next_sent_ - j + kHistory) % kHistory)] : 0.0;
+}
+
 model::Vector4 GainScheduledController::Predict(const model::LpvModel& model,
                                                const model::Vector4& x, double v,
                                                double tau_s) const noexcept {
@@ -58,10 +75,7 @@ model::Vector4 GainScheduledController::Predict(const model::LpvModel& model,
   // the conversion, which would be undefined for a huge one.
   const int whole = static_cast<int>(std::min(tau_s / period_s_, static_cast<double>(kHistory - 1)));
   const double part = std::min(tau_s - whole * period_s_, period_s_);
-  // The torque given j updates ago (j = 1: the last); 0 before the first.
-  const auto given = [&](int j) {
-    return j <= n_sent_ ? sent_[static_cast<std::size_t>((next_sent_ - j + kHistory) % kHistory)] : 0.0;
-  };
+  const auto given = [&](int j) { return Sent(j); };
   model::Vector4 y = x;
   model::DiscreteModel d;
   // From the sampling until τ: the answer to the state `whole + 1` back holds for the

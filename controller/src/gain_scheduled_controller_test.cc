@@ -134,3 +134,56 @@ TEST(GainScheduledController, PredictsOverTheLatencyWithTheTorquesAlreadyGiven) 
 
 }  // namespace
 }  // namespace riderless::controller
+
+namespace riderless::controller {
+namespace {
+
+// A schedule designed for a delay (issue 26): its held gains act on the torques this law gave
+// the last updates, u_k = K x_k + Σ held_i u_{k−i}; --predict adds nothing on top of them.
+TEST(GainScheduledController, FeedsBackTheCommandsInFlightOfADesignForADelay) {
+  gains::GainSchedule s = testing::ConstantSchedule("held", gains::RowVector4(-10, 0, 0, 0));
+  s.interpolation = gains::Interpolation::kLinearK;
+  s.held = {{0.5, -0.25}, {0.5, -0.25}};
+  GainScheduledController c(0, 0.01);
+  c.Publish(std::make_unique<ActiveSchedule>(s, 1.5));
+  ControlOutput out;
+  ASSERT_TRUE(c.Update({0.01, 0, 0, 0, 2.0}, out));
+  const double u1 = -0.1;
+  EXPECT_NEAR(out.torque, u1, 1e-12);
+  ASSERT_TRUE(c.Update({0.02, 0, 0, 0, 2.0}, out));
+  const double u2 = -0.2 + 0.5 * u1;
+  EXPECT_NEAR(out.torque, u2, 1e-12);
+  ControlInput in{-0.01, 0, 0, 0, 2.0};
+  in.predict_s = 0.025;
+  ASSERT_TRUE(c.Update(in, out));
+  EXPECT_NEAR(out.torque, 0.1 + 0.5 * u2 - 0.25 * u1, 1e-12);
+}
+
+// A swap from a plain schedule to one for a delay blends the held gains in like K: no step.
+TEST(GainScheduledController, BlendsTheHeldGainsInOnASwap) {
+  GainScheduledController c(4, 0.01);
+  c.Publish(Active("plain", gains::RowVector4(-10, 0, 0, 0)));
+  ControlOutput out;
+  const ControlInput x{0.01, 0, 0, 0, 2.0};
+  ASSERT_TRUE(c.Update(x, out));
+  ASSERT_TRUE(c.Update(x, out));
+  gains::GainSchedule s = testing::ConstantSchedule("held", gains::RowVector4(-10, 0, 0, 0));
+  s.interpolation = gains::Interpolation::kLinearK;
+  s.held = {{0.8}, {0.8}};
+  c.Reclaim();
+  c.Publish(std::make_unique<ActiveSchedule>(s, 1.5));
+  // −0.1 before; unblended the first update would jump by 0.8 × −0.1 = 0.08 N·m, blended the
+  // steps are 0.016, 0.021, 0.029 and 0.040 N·m.
+  double previous = out.torque;
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(c.Update(x, out));
+    EXPECT_TRUE(out.blending);
+    EXPECT_LE(std::abs(out.torque - previous), 0.05) << i;
+    previous = out.torque;
+  }
+  ASSERT_TRUE(c.Update(x, out));
+  EXPECT_FALSE(out.blending);
+}
+
+}  // namespace
+}  // namespace riderless::controller

@@ -1,6 +1,7 @@
 #include "riderless/gains/delay_margin.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -97,6 +98,11 @@ DelayedDiscretization DiscretizeDelayed(const Matrix4& a, const Vector4& b, doub
 
 Eigen::MatrixXd DelayedClosedLoop(const Matrix4& a, const Vector4& b, const RowVector4& k,
                                   double period_s, double tau_s) {
+  return DelayedClosedLoop(a, b, k, {}, period_s, tau_s);
+}
+
+Eigen::MatrixXd DelayedClosedLoop(const Matrix4& a, const Vector4& b, const RowVector4& k,
+                                  const std::vector<double>& held, double period_s, double tau_s) {
   if (!(tau_s >= 0) || !std::isfinite(tau_s)) {
     throw std::invalid_argument("DelayedClosedLoop: tau = " + Num(tau_s) +
                                 " s; expected a finite delay >= 0");
@@ -105,24 +111,35 @@ Eigen::MatrixXd DelayedClosedLoop(const Matrix4& a, const Vector4& b, const RowV
   double tau_f = 0.0;
   SplitDelay(tau_s, period_s, &d, &tau_f);
   const DelayedDiscretization dd = DiscretizeDelayed(a, b, period_s, tau_f);
-  // State z_k = [x_k, u_{k−1}, u_{k−2}, …, u_{k−d−1}]: index 4 + i holds u_{k−1−i}.
-  const int n = 4 + d + 1;
+  // State z_k = [x_k, u_{k−1}, u_{k−2}, …]: index 4 + i holds u_{k−1−i}; as many held inputs
+  // as the delay needs (d + 1) or the feedback reads, whichever is more.
+  const int h = std::max(d + 1, static_cast<int>(held.size()));
+  const int n = 4 + h;
   Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, n);
+  // The command computed now: u_k = K x_k + Σ held[i−1] u_{k−i}.
+  Eigen::RowVectorXd command = Eigen::RowVectorXd::Zero(n);
+  command.head<4>() = k;
+  for (std::size_t i = 0; i < held.size(); ++i) command(4 + static_cast<int>(i)) = held[i];
   m.topLeftCorner<4, 4>() = dd.Phi;
   if (d == 0) {
-    m.topLeftCorner<4, 4>() += dd.Gamma0 * k;  // this period's own command, u_k = K x_k
+    m.topRows<4>() += dd.Gamma0 * command;  // this period's own command
   } else {
     m.block<4, 1>(0, 4 + d - 1) = dd.Gamma0;  // u_{k−d}
   }
   m.block<4, 1>(0, 4 + d) += dd.Gamma1;  // u_{k−d−1}
-  m.block<1, 4>(4, 0) = k;               // the command computed now joins the queue
-  for (int i = 1; i <= d; ++i) m(4 + i, 4 + i - 1) = 1.0;  // and the queue shifts by one
+  m.row(4) = command;                    // the command computed now joins the queue
+  for (int i = 1; i < h; ++i) m(4 + i, 4 + i - 1) = 1.0;  // and the queue shifts by one
   return m;
 }
 
 double DelayedSpectralRadius(const Matrix4& a, const Vector4& b, const RowVector4& k,
                              double period_s, double tau_s) {
-  const Eigen::MatrixXd m = DelayedClosedLoop(a, b, k, period_s, tau_s);
+  return DelayedSpectralRadius(a, b, k, {}, period_s, tau_s);
+}
+
+double DelayedSpectralRadius(const Matrix4& a, const Vector4& b, const RowVector4& k,
+                             const std::vector<double>& held, double period_s, double tau_s) {
+  const Eigen::MatrixXd m = DelayedClosedLoop(a, b, k, held, period_s, tau_s);
   Eigen::EigenSolver<Eigen::MatrixXd> es(m, false);
   if (es.info() != Eigen::Success) {
     throw std::runtime_error("DelayedSpectralRadius: the eigenvalues did not converge");
@@ -132,8 +149,15 @@ double DelayedSpectralRadius(const Matrix4& a, const Vector4& b, const RowVector
 
 std::optional<double> DelayMargin(const Matrix4& a, const Vector4& b, const RowVector4& k,
                                   const DelayMarginOptions& o) {
+  return DelayMargin(a, b, k, {}, o);
+}
+
+std::optional<double> DelayMargin(const Matrix4& a, const Vector4& b, const RowVector4& k,
+                                  const std::vector<double>& held, const DelayMarginOptions& o) {
   ValidateDelayMarginOptions(o);
-  auto stable = [&](double tau) { return DelayedSpectralRadius(a, b, k, o.period_s, tau) < 1.0; };
+  auto stable = [&](double tau) {
+    return DelayedSpectralRadius(a, b, k, held, o.period_s, tau) < 1.0;
+  };
   if (!stable(0.0)) return 0.0;
   // Scan up from 0 rather than bisect over [0, cap]: the stable set in τ need not be an
   // interval (a loop can regain stability at a larger delay), and the margin is the first loss.
@@ -157,6 +181,12 @@ std::optional<double> DelayMargin(const Matrix4& a, const Vector4& b, const RowV
 
 std::optional<int> LostPeriods(const Matrix4& a, const Vector4& b, const RowVector4& k,
                                double actuator_limit, const DelayMarginOptions& o) {
+  return LostPeriods(a, b, k, {}, actuator_limit, o);
+}
+
+std::optional<int> LostPeriods(const Matrix4& a, const Vector4& b, const RowVector4& k,
+                               const std::vector<double>& held, double actuator_limit,
+                               const DelayMarginOptions& o) {
   ValidateDelayMarginOptions(o);
   if (!(actuator_limit > 0)) {
     throw std::invalid_argument("LostPeriods: actuator limit " + Num(actuator_limit) +
@@ -167,22 +197,40 @@ std::optional<int> LostPeriods(const Matrix4& a, const Vector4& b, const RowVect
   const double fall = o.fall_roll_deg * kPi / 180.0;
   const double done = o.recovered_fraction * x0.norm();
   const int horizon = static_cast<int>(std::lround(o.recovery_time_s / o.period_s));
-  // From sample `start` at state x, normal control until the bicycle falls or has recovered.
-  auto recovers = [&](Vector4 x, int start) {
+  // The controller's side: its own last commands (sent, whether they arrived or not), newest
+  // first, and the command it computes from them.
+  struct Loop {
+    Vector4 x;
+    std::vector<double> sent;
+  };
+  auto command = [&](Loop& s) {
+    double u = k * s.x;
+    for (std::size_t i = 0; i < held.size(); ++i) u += held[i] * s.sent[i];
+    u = std::clamp(u, -actuator_limit, actuator_limit);
+    if (!s.sent.empty()) {
+      std::rotate(s.sent.rbegin(), s.sent.rbegin() + 1, s.sent.rend());
+      s.sent.front() = u;
+    }
+    return u;
+  };
+  // From sample `start`, normal control until the bicycle falls or has recovered.
+  auto recovers = [&](Loop s, int start) {
     for (int i = start; i < horizon; ++i) {
-      if (!(std::abs(x(0)) < fall)) return false;
-      if (x.norm() < done) return true;
-      const double u = std::clamp(static_cast<double>(k * x), -actuator_limit, actuator_limit);
-      x = dd.Phi * x + dd.Gamma0 * u;
+      if (!(std::abs(s.x(0)) < fall)) return false;
+      if (s.x.norm() < done) return true;
+      const double u = command(s);
+      s.x = dd.Phi * s.x + dd.Gamma0 * u;
     }
     return false;
   };
   // The lost commands leave the torque at 0, its value before the first command, so the first
-  // N periods are the open loop; its state is carried from one N to the next.
-  Vector4 x_lost = x0;
+  // N periods are the open loop; its state (and what the controller sent) is carried from one
+  // N to the next.
+  Loop lost{x0, std::vector<double>(held.size(), 0.0)};
   for (int n = 0; n <= o.max_lost_periods; ++n) {
-    if (!(std::abs(x_lost(0)) < fall) || !recovers(x_lost, n)) return n - 1;
-    x_lost = dd.Phi * x_lost;
+    if (!(std::abs(lost.x(0)) < fall) || !recovers(lost, n)) return n - 1;
+    command(lost);
+    lost.x = dd.Phi * lost.x;
   }
   return std::nullopt;
 }
@@ -206,13 +254,16 @@ std::vector<DelayMarginAt> ScheduleDelayMargin(const GainSchedule& schedule,
   std::vector<DelayMarginAt> out;
   for (double v : speeds) {
     const RowVector4 k = eval.EvaluateOnGrid(v).K;
+    std::array<double, kMaxHeldInputs> held_at{};
+    const int h = eval.EvaluateHeld(v, &held_at);
+    const std::vector<double> held(held_at.begin(), held_at.begin() + h);  // a design for a delay's
     DelayMarginAt m;
     m.v = v;
     // In ms, cut to 1 µs (86.56250000000001 → 86.5625): down, so the figure stays a stable delay.
-    if (const auto tau = DelayMargin(model.A(v), model.B(), k, o)) {
+    if (const auto tau = DelayMargin(model.A(v), model.B(), k, held, o)) {
       m.delay_ms = std::floor(*tau * 1e6) / 1e3;
     }
-    m.lost_periods = LostPeriods(model.A(v), model.B(), k, schedule.design.actuator_limit, o);
+    m.lost_periods = LostPeriods(model.A(v), model.B(), k, held, schedule.design.actuator_limit, o);
     out.push_back(m);
   }
   return out;

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "riderless/gains/gain_schedule_evaluator.h"
+#include "riderless/gains/held_input_design.h"
 #include "riderless/gains/schedule_check.h"
 #include "riderless/model/discretize.h"
 
@@ -56,20 +57,24 @@ struct TimeRun {
 };
 
 TimeRun SimulateDelayedLoop(const Matrix4& a, const Vector4& b, const RowVector4& k, double tau,
-                            double duration, double limit = 0.0, int lost = 0, double h = 1e-4) {
+                            double duration, double limit = 0.0, int lost = 0, double h = 1e-4,
+                            const std::vector<double>& held = {}) {
   const int per_sample = static_cast<int>(std::lround(kT / h));
   const long delay_steps = std::lround(tau / h);
   const long steps = std::lround(duration / h);
   Vector4 x(-2.25 * kPi / 180.0, 0.0, 0.0, 0.0);
   double u = 0.0;
   std::deque<std::pair<long, double>> in_flight;  // (step it acts from, torque)
+  std::deque<double> sent;  // the controller's own last commands, newest first (held gains)
   TimeRun run;
   for (long i = 0; i < steps; ++i) {
     if (i % per_sample == 0) {
       run.norm_at_sample.push_back(x.norm());
       const long sample = i / per_sample;
       double cmd = k * x;
+      for (std::size_t j = 0; j < held.size() && j < sent.size(); ++j) cmd += held[j] * sent[j];
       if (limit > 0) cmd = std::clamp(cmd, -limit, limit);
+      sent.push_front(cmd);
       if (sample >= lost) in_flight.push_back({i + delay_steps, cmd});
     }
     while (!in_flight.empty() && in_flight.front().first <= i) {
@@ -199,6 +204,25 @@ TEST(DelayMarginTest, ReportedMarginAgreesWithTimeSimulation) {
       EXPECT_EQ(simulated > 0, side > 0) << "v " << at.v << " tau " << tau << " simulated "
                                          << simulated << " predicted " << predicted;
       EXPECT_NEAR(simulated, predicted, 0.05 * std::abs(predicted)) << "v " << at.v << " tau " << tau;
+    }
+  }
+}
+
+// A design for a delay (held_input_design.h): its margin, with the commands in flight fed
+// back, against the time simulation as above (2.5 % below decays, 2.5 % above grows).
+TEST(DelayMarginTest, HeldGainsMarginAgreesWithTimeSimulation) {
+  const model::LpvModel m = model::PaperPrototype();
+  HeldInputDesignOptions o;
+  o.delay_s = 0.06;
+  o.delay_step_s = 0.01;
+  const HeldInputDesign d = DesignHeldInputFeedback(m, {1.0, 1.7}, o);
+  for (const HeldInputGains& g : d.gains) {
+    const double margin = DelayMargin(m.A(g.v), m.B(), g.k, g.held, {}).value();
+    for (double side : {-1.0, 1.0}) {
+      const double tau = std::round(margin * (1.0 + side * 0.025) * 1e4) * 1e-4;
+      const double simulated = GrowthPerSample(
+          SimulateDelayedLoop(m.A(g.v), m.B(), g.k, tau, 120.0, 0.0, 0, 1e-4, g.held), 1000);
+      EXPECT_EQ(simulated > 0, side > 0) << "v " << g.v << " tau " << tau << " margin " << margin;
     }
   }
 }

@@ -261,6 +261,7 @@ Json ToJsonUnchecked(const GainSchedule& s) {
                  {"iterations", d.iterations},
                  {"solve_time_s", d.solve_time_s},
                  {"refinements", d.refinements}};
+  if (d.delay_ms > 0) j["design"]["delay_ms"] = d.delay_ms;  // issue 26; absent: a plain design
   if (!d.model_box.empty()) {  // issue 29; written only for a box, so other files keep their form
     Json box = Json::object();
     for (int t = 0; t < model::kModelTerms; ++t) {
@@ -285,6 +286,7 @@ Json ToJsonUnchecked(const GainSchedule& s) {
   j["K"] = std::move(k);
   j["Y"] = std::move(y);
   j["Kbar"] = std::move(kbar);
+  if (!s.held.empty()) j["held_gains"] = s.held;
   return j;
 }
 
@@ -309,6 +311,21 @@ void Validate(const GainSchedule& s, const std::string& source) {
   length("K", s.K.size());
   length("Y", s.Y.size());
   length("Kbar", s.Kbar.size());
+  if (!s.held.empty()) {
+    length("held_gains", s.held.size());
+    const std::size_t h = s.held.front().size();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (s.held[i].size() != h || h == 0 || h > kMaxHeldInputs) {
+        Fail(source, "held_gains[" + std::to_string(i) + "]",
+             "found " + std::to_string(s.held[i].size()) + " entries",
+             "1.." + std::to_string(kMaxHeldInputs) + " gains, as many at every speed");
+      }
+    }
+    if (s.interpolation != Interpolation::kLinearK) {
+      Fail(source, "interpolation", "found \"paper\" with held_gains",
+           "\"linear-K\" (a design for a delay is linear in v between its grid points)");
+    }
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const std::string key = "Y[" + std::to_string(i) + "]";
     const Matrix4& y = s.Y[i];
@@ -417,6 +434,12 @@ DesignParameters ReadDesign(const Reader& r, const Json& d) {
       Fail(source, "design.speed_error", "found " + std::to_string(p.speed_error), "0 <= speed_error < 0.5");
     }
   }
+  if (d.contains("delay_ms")) {  // issue 26; absent: a plain design
+    p.delay_ms = r.Number(d["delay_ms"], "design.delay_ms");
+    if (!(p.delay_ms >= 0 && p.delay_ms <= 1000)) {
+      Fail(source, "design.delay_ms", "found " + std::to_string(p.delay_ms), "0 <= delay_ms <= 1000");
+    }
+  }
   if (d.contains("model_box")) p.model_box = ReadModelBox(r, d["model_box"], source);
   p.trace_weight = r.Number(r.Member(d, "design", "trace_weight"), "design.trace_weight");
   p.state_scale =
@@ -468,6 +491,21 @@ void ReadGrid(const Reader& r, const Json& root, GainSchedule* s) {
                               "speeds [lo, hi] in m/s");
   s->certified_range = {r.Number(range[0], "certified_range[0]"),
                         r.Number(range[1], "certified_range[1]")};
+  if (!root.contains("held_gains")) return;  // issue 26; absent: the paper's u = K·x
+  const Json& held = r.Array(root["held_gains"], "held_gains", n, "rows of held gains (one per speed)");
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string path = "held_gains[" + std::to_string(i) + "]";
+    const Json& row = r.Array(held[i], path, 0, "numbers");
+    if (row.empty() || row.size() > kMaxHeldInputs) {
+      Fail(r.source, path, "found " + std::to_string(row.size()) + " entries",
+           "1.." + std::to_string(kMaxHeldInputs) + " gains");
+    }
+    std::vector<double> gains;
+    for (std::size_t k = 0; k < row.size(); ++k) {
+      gains.push_back(r.Number(row[k], path + "[" + std::to_string(k) + "]"));
+    }
+    s->held.push_back(std::move(gains));
+  }
 }
 
 }  // namespace
@@ -531,34 +569,6 @@ void WriteGainScheduleFile(const GainSchedule& schedule, const std::string& path
   WriteFileAtomically(path, SerializeGainSchedule(schedule));
 }
 
-void RequireSameModel(const GainSchedule& s, const model::LpvModel& bicycle,
-                      const std::string& source, double tol) {
-  if (s.model.SameAs(bicycle, tol)) return;
-  std::ostringstream found, expected;
-  found << "the schedule was designed for model '" << s.model.name() << "'";
-  if (s.model.name() == bicycle.name()) {
-    const std::pair<const char*, std::pair<const Matrix4*, const Matrix4*>> mats[] = {
-        {"A0", {&s.model.A0(), &bicycle.A0()}},
-        {"A1", {&s.model.A1(), &bicycle.A1()}},
-        {"A2", {&s.model.A2(), &bicycle.A2()}}};
-    bool named = false;
-    for (const auto& [name, pair] : mats) {
-      for (int i = 0; i < 4 && !named; ++i) {
-        for (int j = 0; j < 4 && !named; ++j) {
-          if (std::abs((*pair.first)(i, j) - (*pair.second)(i, j)) > tol) {
-            found << " whose " << name << "(" << i << "," << j << ") = " << (*pair.first)(i, j)
-                  << " differs from " << (*pair.second)(i, j);
-            named = true;
-          }
-        }
-      }
-    }
-    if (!named) found << " whose B or E differs";
-  }
-  expected << "a schedule designed for model '" << bicycle.name() << "' (same coefficients)";
-  Fail(source, "model", found.str(), expected.str());
-}
-
 std::string ComputeScheduleId(const GainSchedule& s) {
   std::uint64_t h = 1469598103934665603ull;
   auto mix = [&h](const auto& v) { h = Fnv1a(h, v.data(), sizeof(double) * v.size()); };
@@ -572,6 +582,7 @@ std::string ComputeScheduleId(const GainSchedule& s) {
   for (const auto& k : s.K) mix(k);
   for (const auto& y : s.Y) mix(y);
   for (const auto& k : s.Kbar) mix(k);
+  for (const auto& row : s.held) mix(row);
   const int interp = static_cast<int>(s.interpolation);
   h = Fnv1a(h, &interp, sizeof interp);
   h = Fnv1a(h, s.certified_range.data(), sizeof(double) * 2);

@@ -28,6 +28,23 @@ GainScheduleEvaluator::GainScheduleEvaluator(const GainSchedule& schedule)
                                   schedule.schedule_id + "' are not strictly increasing");
     }
   }
+  if (!schedule.held.empty()) {
+    held_count_ = static_cast<int>(schedule.held.front().size());
+    if (schedule.held.size() != n || held_count_ < 1 ||
+        held_count_ > static_cast<int>(kMaxHeldInputs)) {
+      throw std::invalid_argument("GainScheduleEvaluator: held gains of schedule '" +
+                                  schedule.schedule_id + "' are inconsistent");
+    }
+    for (const std::vector<double>& row : schedule.held) {
+      if (static_cast<int>(row.size()) != held_count_) {
+        throw std::invalid_argument("GainScheduleEvaluator: held gains of schedule '" +
+                                    schedule.schedule_id + "' differ in length");
+      }
+      held_.emplace_back();
+      held_.back().fill(0.0);
+      std::copy(row.begin(), row.end(), held_.back().begin());
+    }
+  }
   const double h = (speeds_.back() - speeds_.front()) / static_cast<double>(n - 1);
   uniform_ = true;
   for (std::size_t i = 0; i < n; ++i) {
@@ -96,6 +113,17 @@ GainAt GainScheduleEvaluator::EvaluateClamped(double v, double lo, double hi) co
     out.K = (1.0 - t) * k_[j] + t * k_[j + 1];
   }
   return out;
+}
+
+int GainScheduleEvaluator::EvaluateHeld(double v,
+                                        std::array<double, kMaxHeldInputs>* held) const noexcept {
+  if (held_count_ == 0) return 0;
+  if (!(v >= lo_)) v = lo_;  // below, or NaN: as Evaluate clamps
+  if (v > hi_) v = hi_;
+  const int j = Segment(v);
+  const double t = (v - speeds_[j]) / (speeds_[j + 1] - speeds_[j]);
+  for (int i = 0; i < held_count_; ++i) (*held)[i] = (1.0 - t) * held_[j][i] + t * held_[j + 1][i];
+  return held_count_;
 }
 
 GainAt GainScheduleEvaluator::Evaluate(double v) const noexcept {

@@ -89,6 +89,50 @@ TEST_F(GainScheduleFileTest, TheModelBoxRoundTripsAndIsWrittenOnlyForABox) {
   ExpectNames(Rejection(j.dump()), "design.model_box");
 }
 
+// Issue 26: a design for a delay's held gains and its delay are in the file, only for one;
+// every bad form is refused with its key.
+TEST_F(GainScheduleFileTest, HeldGainsRoundTripAndAreRefusedWhenMalformed) {
+  EXPECT_FALSE(json().contains("held_gains"));
+  EXPECT_FALSE(json()["design"].contains("delay_ms"));
+  GainSchedule held = schedule_;
+  held.interpolation = Interpolation::kLinearK;
+  held.held = {{0.1, 0.02}, {0.2, 0.03}, {0.3, -0.04}};
+  held.design.delay_ms = 15;
+  held.schedule_id = ComputeScheduleId(held);
+  EXPECT_NE(held.schedule_id, schedule_.schedule_id);
+  const std::string text = SerializeGainSchedule(held);
+  const GainSchedule back = ParseGainSchedule(text, "mem");
+  EXPECT_EQ(back.held, held.held);
+  EXPECT_EQ(back.design.delay_ms, 15.0);
+  EXPECT_EQ(SerializeGainSchedule(back), text);
+  const Json good = Json::parse(text);
+  Json j = good;
+  j["held_gains"].erase(2);
+  ExpectNames(Rejection(j.dump()), "held_gains");
+  j = good;
+  j["held_gains"][1] = Json::array();
+  ExpectNames(Rejection(j.dump()), "held_gains[1]");
+  j = good;
+  j["held_gains"][1].push_back(0.0);  // one row longer than the others
+  ExpectNames(Rejection(j.dump()), "held_gains[1]");
+  j = good;
+  j["held_gains"][0] = std::vector<double>(kMaxHeldInputs + 1, 0.0);
+  ExpectNames(Rejection(j.dump()), "held_gains[0]");
+  j = good;
+  j["held_gains"][2][1] = "NaN";
+  ExpectNames(Rejection(j.dump()), "held_gains[2][1]");
+  j = good;
+  j["held_gains"][2] = 0.5;
+  ExpectNames(Rejection(j.dump()), "held_gains[2]");
+  j = good;
+  j["design"]["delay_ms"] = -1;
+  ExpectNames(Rejection(j.dump()), "design.delay_ms");
+  // Linear in v between grid points is the design's own interpolation; "paper" has no held form.
+  j = Json::parse(SerializeGainSchedule(schedule_));
+  j["held_gains"] = good["held_gains"];
+  ExpectNames(Rejection(j.dump()), "interpolation");
+}
+
 TEST_F(GainScheduleFileTest, RejectsNotJson) {
   const std::string m = Rejection("this is not json");
   EXPECT_NE(m.find("not valid JSON"), std::string::npos) << m;

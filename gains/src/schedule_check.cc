@@ -165,6 +165,26 @@ double RateMaxEig(const GainSchedule& schedule, const Matrix4& l, const Eigen::L
   return rate_max_eig;
 }
 
+// A design for a delay at fine speed v: the sampled loop with the held gains, at every delay
+// from 0 to the design's D in 1 ms steps (its region), and the torque for x0.
+SpeedSample HeldSampleAt(const CheckContext& c, double v, const Matrix4& a, SpeedSample s) {
+  std::array<double, kMaxHeldInputs> held{};
+  const int h = c.eval.EvaluateHeld(std::clamp(v, c.eval.certified_lo(), c.eval.certified_hi()), &held);
+  const std::vector<double> gains(held.begin(), held.begin() + h);
+  const DelayMarginOptions& dm = c.o.delay_margin_options;
+  const int steps = static_cast<int>(std::floor(c.schedule.design.delay_ms + 1e-9));
+  for (int i = 0; i <= steps; ++i) {
+    s.delayed_radius = std::max(s.delayed_radius,
+                                DelayedSpectralRadius(a, c.b, s.K, gains, dm.period_s, i * 1e-3));
+  }
+  s.in_region = s.delayed_radius < 1.0;
+  s.rate_ok = true;  // no rate condition is claimed; the region is the sampled loop's
+  s.rate_max_eig = -std::numeric_limits<double>::infinity();
+  s.worst_unstable_pbh = model::Controllability(c.model, v).worst_unstable_pbh;
+  s.initial_torque = std::abs(s.K * c.x0);
+  return s;
+}
+
 // The closed loop at fine speed v (poles, rate condition (8) over `segments`, controllability,
 // |K·x0|); folds x0ᵀY⁻¹x0 and K·Y·Kᵀ at v into `maxima`.
 SpeedSample SampleAt(const CheckContext& c, double v, const std::vector<int>& segments,
@@ -176,6 +196,7 @@ SpeedSample SampleAt(const CheckContext& c, double v, const std::vector<int>& se
   const Matrix4 a = c.model.A(v);
   const Matrix4 acl = a + c.b * s.K;
   CheckPoles(acl, c.schedule.design.zeta, c.schedule.design.disk_radius, c.o, &s);
+  if (c.eval.held_count() > 0) return HeldSampleAt(c, v, a, s);
 
   // Rate condition (8) with the interpolated Y(v), K̄(v).
   Matrix4 y;
@@ -230,6 +251,7 @@ void RecordExtremes(const SpeedSample& s, CheckReport* rep) {
   }
   KeepMax(s.rate_max_eig, s.v, &rep->max_rate_eig, &rep->max_rate_eig_v);
   KeepMin(s.worst_unstable_pbh, s.v, &rep->min_unstable_pbh, &rep->min_unstable_pbh_v);
+  KeepMax(s.delayed_radius, s.v, &rep->max_delayed_radius, &rep->max_delayed_radius_v);
 }
 
 // The dense-grid sweep: samples every fine speed into `rep` (samples, extremes, failing
@@ -341,17 +363,21 @@ void SimulateFrozenSpeeds(const CheckContext& c, CheckReport* rep) {
 }  // namespace
 
 CheckReport CheckSchedule(const GainSchedule& schedule, const model::LpvModel& model,
-                          const CheckOptions& o) {
-  ValidateOptions(o);
+                          const CheckOptions& options) {
+  ValidateOptions(options);
+  // A design for a delay is judged by its sampled loop; the proof is of the paper's LMIs.
+  CheckOptions o = options;
+  if (!schedule.held.empty()) o.prove = false;
   const GainScheduleEvaluator eval(schedule);
   CheckReport rep = StartReport(schedule, o);
+  rep.design_delay_ms = schedule.held.empty() ? 0.0 : schedule.design.delay_ms;
   if (o.prove) rep.proof = ProveSchedule(schedule, model, o.proof);
   const CheckContext c{schedule, model, eval, o, model.B(),
                        Vector4(o.phi0_deg * kPi / 180.0, 0.0, 0.0, 0.0), rep.proof};
   const LyapunovMaxima maxima = SweepFineGrid(c, &rep);
   AssembleVerdict(o, maxima, &rep);
   RefineWeakestControl(model, o, &rep);
-  SimulateFrozenSpeeds(c, &rep);
+  if (schedule.held.empty()) SimulateFrozenSpeeds(c, &rep);  // the continuous loop's torque
   if (o.delay_margin) {
     rep.delay_margin_options = o.delay_margin_options;
     rep.delay_margin_options.phi0_deg = o.phi0_deg;  // the check's worst initial state
@@ -371,11 +397,39 @@ std::string FormatRanges(const std::vector<SpeedRange>& ranges) {
   return os.str();
 }
 
+namespace {
+
+// A design for a delay: what it is judged by (the sampled loop with its held gains at every
+// delay in [0, D]); the continuous region, the rate condition and the proof are not its claims.
+std::string FormatHeldCheckReport(const CheckReport& r) {
+  std::ostringstream os;
+  os << std::setprecision(4);
+  const double lo = r.samples.empty() ? 0.0 : r.samples.front().v;
+  const double hi = r.samples.empty() ? 0.0 : r.samples.back().v;
+  os << "sampled loop u = K(v) x + held gains on the commands in flight, at " << r.samples.size()
+     << " speeds in [" << lo << ", " << hi << "] m/s and every command delay in [0, "
+     << r.design_delay_ms << "] ms (1 ms steps)\n";
+  os << "  largest spectral radius  " << r.max_delayed_radius << " at v = " << r.max_delayed_radius_v
+     << " m/s (< 1: stable at every delay)\n";
+  os << "  torque for phi0 = " << r.phi0_deg << " deg: initial |K x0| <= " << r.initial_torque
+     << " N·m (v = " << r.initial_torque_v << "); actuator limit " << r.actuator_limit
+     << " N·m\n";
+  os << "  inside design region  " << (r.failing.empty() ? "yes, at every checked speed" : "NO")
+     << "\n  failing speeds        " << FormatRanges(r.failing) << "\n";
+  os << "  certified range       "
+     << (std::isnan(r.certified.first) ? std::string("none") : FormatRanges({r.certified})) << "\n";
+  os << FormatDelayMargin(r.delay_margin, r.delay_margin_options);
+  return os.str();
+}
+
+}  // namespace
+
 std::string FormatCheckReport(const CheckReport& r, bool per_speed) {
   std::ostringstream os;
   os << std::setprecision(4);
   const double lo = r.samples.empty() ? 0.0 : r.samples.front().v;
   const double hi = r.samples.empty() ? 0.0 : r.samples.back().v;
+  if (r.design_delay_ms > 0) return FormatHeldCheckReport(r);
   os << "closed loop A(v) + B K(v) at " << r.samples.size() << " speeds in [" << lo << ", " << hi
      << "] m/s (design region: damping >= " << r.zeta << ", |lambda| <= " << r.disk_radius
      << " rad/s, |dv/dt| <= " << r.rho << " m/s^2)\n";

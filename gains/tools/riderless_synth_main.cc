@@ -4,6 +4,7 @@
 // certified only on part of the range (the check names the rest); 1 infeasible or the
 // solver failed (nothing written); 2 bad options.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 
 #include "riderless/gains/gain_schedule.h"
 #include "riderless/gains/gain_schedule_evaluator.h"
+#include "riderless/gains/held_input_design.h"
 #include "riderless/gains/lmi_synthesis.h"
 #include "riderless/model/model_box.h"
 #include "riderless/model/model_loader.h"
@@ -98,6 +100,10 @@ struct CommandLine {
   bool grid_points_only = false;
   bool json = false;
   bool no_cost = false;
+  double delay_ms = 0.0;       ///< --delay-ms: a design for a command delay (issue 26)
+  double delay_step_ms = 5.0;
+  bool grid_given = false;
+  bool decay_given = false;
 };
 
 // Declares every option on `app`, bound to the fields of `c` (which must outlive the parse);
@@ -158,6 +164,18 @@ void DeclareOptions(CLI::App& app, CommandLine* c) {
                  "rounds of halving the grid where the fine check fails")
       ->capture_default_str();
   app.add_option("--phi0-deg", o.check.phi0_deg, "initial roll for the torque figures, deg")
+      ->capture_default_str();
+  app.add_option("--delay-ms", c->delay_ms,
+                 "design for a command delay: u = K x + held gains on the commands still in "
+                 "flight, stable for every round-trip delay in [0, D] ms (0: the paper's design; "
+                 "--zeta, --omega-n, --y-max, --trace-weight and the paper's refinements do not "
+                 "apply; --grid defaults to one design speed per 0.25 m/s, --decay-rate to 0)")
+      ->check(CLI::Range(0.0, 310.0))
+      ->capture_default_str();
+  app.add_option("--delay-step-ms", c->delay_step_ms,
+                 "with --delay-ms: the delays the design's LMIs are written at, every this many ms "
+                 "from 0 to D (the check then looks at every 1 ms)")
+      ->check(CLI::Range(1.0, 50.0))
       ->capture_default_str();
   app.add_option("--out", c->out, "where to write the schedule (atomically)")->required();
   app.add_option("--label", o.label, "label, the prefix of the schedule id")->capture_default_str();
@@ -249,10 +267,75 @@ void PrintRobustnessCost(const nlohmann::ordered_json& cost) {
               cost["gain_ratio"]["v_at_min"].get<double>(), cost["gain_ratio"]["v_at_max"].get<double>());
 }
 
+// --delay-ms: the held-input design (held_input_design.h) at the grid speeds, checked at every
+// delay in [0, D], written; the margin beside the figures a person compares it with.
+int DesignForDelayAndWrite(const CommandLine& c, const model::LpvModel& bicycle) {
+  gains::HeldInputDesignOptions o;
+  o.delay_s = c.delay_ms / 1e3;
+  o.delay_step_s = std::min(c.delay_step_ms, c.delay_ms) / 1e3;
+  o.rho = c.o.rho;
+  o.decay_rate = c.decay_given ? c.o.decay_rate : 0.0;  // the paper's 0.3 costs ~40 ms of D
+  o.actuator_limit = c.o.actuator_limit;
+  o.state_scale = c.o.state_scale;
+  o.solver = c.o.solver;
+  const int intervals =
+      c.grid_given ? c.o.grid_intervals
+                   : std::max(1, static_cast<int>(std::ceil((c.o.v_max - c.o.v_min) / 0.25 - 1e-9)));
+  std::vector<double> speeds;
+  for (int j = 0; j <= intervals; ++j) speeds.push_back(c.o.v_min + (c.o.v_max - c.o.v_min) * j / intervals);
+  if (c.o.progress) {
+    c.o.progress("design for a delay of " + std::to_string(c.delay_ms) + " ms at " +
+                 std::to_string(speeds.size()) + " speeds, " +
+                 std::to_string(gains::HeldInputCount(o.delay_s, o.period_s)) + " held inputs");
+  }
+  const gains::HeldInputDesign design = gains::DesignHeldInputFeedback(bicycle, speeds, o);
+  gains::CheckReport check;
+  gains::CheckOptions co;
+  const gains::GainSchedule s = gains::HeldInputSchedule(bicycle, design, o, c.o.label, &check);
+  gains::WriteGainScheduleFile(s, c.out);
+  co.delay_margin_options.max_delay_s = 1.0;
+  const auto margins = gains::ScheduleDelayMargin(s, bicycle, co.delay_margin_options);
+  std::cerr << gains::FormatCheckReport(check);
+  if (c.json) {
+    nlohmann::ordered_json m = nlohmann::ordered_json::array();
+    for (const auto& d : margins) {
+      m.push_back({{"v", d.v},
+                   {"delay_ms", d.delay_ms ? nlohmann::ordered_json(*d.delay_ms) : nullptr},
+                   {"lost_periods", d.lost_periods ? nlohmann::ordered_json(*d.lost_periods) : nullptr}});
+    }
+    std::cout << nlohmann::ordered_json{{"out", c.out},
+                                        {"schedule_id", s.schedule_id},
+                                        {"certified_range", s.certified_range},
+                                        {"passed", check.passed},
+                                        {"solver", o.solver},
+                                        {"delay_ms", c.delay_ms},
+                                        {"held_inputs", s.held.front().size()},
+                                        {"status", s.design.status},
+                                        {"solve_time_s", s.design.solve_time_s},
+                                        {"delay_margin", m}}
+                     .dump()
+              << std::endl;
+    return check.passed ? 0 : 3;
+  }
+  std::cout << "solver " << o.solver << ": " << s.design.status << ", "
+            << s.design.iterations << " iterations, " << s.design.solve_time_s << " s on "
+            << speeds.size() << " speeds, " << s.held.front().size() << " held inputs\n";
+  std::cout << "wrote " << c.out << " (schedule_id " << s.schedule_id << "), stable at every delay in [0, "
+            << c.delay_ms << "] ms on " << gains::FormatRanges({check.certified}) << "\n";
+  std::cout << gains::FormatDelayMargin(margins, co.delay_margin_options);
+  if (!check.passed) {
+    std::cout << "WARNING: the check fails at " << gains::FormatRanges(check.failing)
+              << "; the schedule is certified only on the range above\n";
+    return 3;
+  }
+  return 0;
+}
+
 // Everything after the model is loaded: design, write and report. Throws what Synthesize and
 // the writer throw; main turns that into a message and an exit status.
 int SynthesizeAndWrite(const CommandLine& c, const model::LpvModel& bicycle,
                        const gains::StepTime& load, const gains::Stopwatch& since_start) {
+  if (c.delay_ms > 0) return DesignForDelayAndWrite(c, bicycle);
   if (!c.write_sdpa.empty()) {
     const int status = WriteFirstRoundSdpa(bicycle, c.o, c.write_sdpa);
     if (status != 0) return status;
@@ -283,6 +366,8 @@ int main(int argc, char** argv) {
   DeclareOptions(app, &c);
   riderless::process::ParseOrExit(app, argc, argv);
   if (app.count("--disk-radius")) c.o.disk_radius = c.disk_radius;
+  c.grid_given = app.count("--grid") > 0;
+  c.decay_given = app.count("--decay-rate") > 0;
   c.o.two_sided_rate = !c.one_sided;
   c.o.segment_conditions = !c.grid_points_only;
   try {

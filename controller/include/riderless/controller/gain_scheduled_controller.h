@@ -2,7 +2,9 @@
 
 /// @file
 /// The paper's control law: u = K(v)·x with K(v) from the active gain schedule, saturated
-/// at the actuator limit, with lock-free swaps of the schedule between two periods.
+/// at the actuator limit, with lock-free swaps of the schedule between two periods. A
+/// schedule designed for a delay (issue 26) adds Σ held_i(v)·u_{k−i} over the torques this law
+/// gave the last updates (the commands still in flight).
 
 #include <array>
 #include <memory>
@@ -48,13 +50,20 @@ class GainScheduledController final : public ControllerInterface {
                          double tau_s) const noexcept;
 
   static constexpr int kHistory = 32;  ///< torques remembered: τ up to 31 periods
+  static_assert(kHistory >= static_cast<int>(gains::kMaxHeldInputs),
+                "a schedule's held gains read the torques remembered");
 
  private:
+  /// The torque given j updates ago (j = 1: the last); 0 before the first.
+  double Sent(int j) const noexcept;
+
   RealtimeBox<ActiveSchedule> box_;
   int blend_periods_;
   int blend_left_ = 0;
   gains::RowVector4 k_from_ = gains::RowVector4::Zero();  // old gain, frozen at the swap
   gains::RowVector4 k_last_ = gains::RowVector4::Zero();  // the gain applied last update
+  std::array<double, gains::kMaxHeldInputs> held_from_{};  // held gains, as k_from_
+  std::array<double, gains::kMaxHeldInputs> held_last_{};  // and as k_last_
   double period_s_;
   std::array<double, kHistory> sent_{};  // the torques of the last updates, ring
   int n_sent_ = 0, next_sent_ = 0;

@@ -68,12 +68,24 @@ Eigen::MatrixXd DelayedClosedLoop(const Matrix4& a, const Vector4& b, const RowV
 double DelayedSpectralRadius(const Matrix4& a, const Vector4& b, const RowVector4& k,
                              double period_s, double tau_s);
 
+/// The same for a design that feeds back its own commands in flight (held_input_design.h):
+/// u_k = K x_k + Σ held[i−1] u_{k−i}; the state has max(d + 1, held.size()) held inputs.
+/// The held gains act on the last commands whatever the actual delay is.
+Eigen::MatrixXd DelayedClosedLoop(const Matrix4& a, const Vector4& b, const RowVector4& k,
+                                  const std::vector<double>& held, double period_s, double tau_s);
+double DelayedSpectralRadius(const Matrix4& a, const Vector4& b, const RowVector4& k,
+                             const std::vector<double>& held, double period_s, double tau_s);
+
 /// The largest constant delay, s, such that every delay from 0 up to it keeps the loop
 /// stable (the first loss from 0: the loop may regain stability at larger delays, which does
 /// not count), to options.resolution_s below the boundary. 0 if the undelayed loop is
 /// unstable; std::nullopt if stable up to options.max_delay_s.
 std::optional<double> DelayMargin(const Matrix4& a, const Vector4& b, const RowVector4& k,
                                   const DelayMarginOptions& options = {});
+/// With held gains (as DelayedClosedLoop above).
+std::optional<double> DelayMargin(const Matrix4& a, const Vector4& b, const RowVector4& k,
+                                  const std::vector<double>& held,
+                                  const DelayMarginOptions& options);
 
 /// The longest run N of lost commands the saturated sampled loop recovers from, starting at
 /// x0 = [φ0, 0, 0, 0] with no torque applied yet: the first N commands are lost, so the
@@ -84,6 +96,10 @@ std::optional<double> DelayMargin(const Matrix4& a, const Vector4& b, const RowV
 /// to options.max_lost_periods does.
 std::optional<int> LostPeriods(const Matrix4& a, const Vector4& b, const RowVector4& k,
                                double actuator_limit, const DelayMarginOptions& options = {});
+/// With held gains: the controller's own last commands are the ones it sent, lost or not.
+std::optional<int> LostPeriods(const Matrix4& a, const Vector4& b, const RowVector4& k,
+                               const std::vector<double>& held, double actuator_limit,
+                               const DelayMarginOptions& options);
 
 /// Both figures at one speed.
 struct DelayMarginAt {

@@ -31,6 +31,10 @@ inline constexpr std::string_view kGainScheduleFormat = "riderless.gain-schedule
 inline constexpr std::size_t kMaxGainScheduleBytes = 1 << 20;
 inline constexpr std::size_t kMaxGainScheduleSpeeds = 1024;
 
+/// The most commands in flight a schedule's held gains may feed back ("held_gains"): the
+/// controller remembers its last 32 torques, so a design for up to 310 ms at 10 ms.
+inline constexpr std::size_t kMaxHeldInputs = 32;
+
 /// How K(v) is formed between grid points.
 enum class Interpolation {
   kPaper,    ///< "paper": Y(v) and K̄(v) linear in v, K(v) = K̄(v)·Y(v)⁻¹ (the paper's way)
@@ -68,6 +72,9 @@ struct DesignParameters {
   int iterations = 0;            ///< of the last solve
   double solve_time_s = 0.0;     ///< all solves of the run, s
   int refinements = 0;           ///< grid refinement rounds that were needed
+  /// Issue 26: the round-trip command delay D the held gains were designed for: the loop holds
+  /// for every delay in [0, D] (held_input_design.h), ms. 0: a plain design (key absent).
+  double delay_ms = 0.0;
 };
 
 /// A gain schedule as stored in the file. The vectors all have one entry per speed.
@@ -82,6 +89,12 @@ struct GainSchedule {
   std::vector<RowVector4> K;       ///< u = K·x, [N·m/rad, N·m/rad, N·m·s/rad, N·m·s/rad]
   std::vector<Matrix4> Y;          ///< symmetric positive definite
   std::vector<RowVector4> Kbar;    ///< K̄ = K·Y
+  /// A design for a command delay (issue 26, held_input_design.h): the command is
+  /// u_k = K·x_k + Σ_i held[j][i−1]·u_{k−i}, the controller's own last commands fed back; one
+  /// row per speed, all of one length, 1..kMaxHeldInputs. Empty: the paper's u = K·x (the key
+  /// "held_gains" absent). Linear in v between the grid points, as K is with "linear-K",
+  /// the only interpolation such a schedule has.
+  std::vector<std::vector<double>> held;
   Interpolation interpolation = Interpolation::kPaper;
   std::array<double, 2> certified_range{0.0, 0.0};  ///< [lo, hi] ⊆ [speeds.front(), speeds.back()]
 };

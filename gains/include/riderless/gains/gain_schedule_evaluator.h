@@ -3,6 +3,7 @@
 /// @file
 /// K(v) from a gain schedule, for the real-time path.
 
+#include <array>
 #include <vector>
 
 #include "riderless/gains/gain_schedule.h"
@@ -36,6 +37,12 @@ class GainScheduleEvaluator {
   /// certified range: for the check, which also has to look outside the certified range.
   GainAt EvaluateOnGrid(double v) const noexcept;
 
+  /// The held gains at v (gain_schedule.h, "held_gains"), linear between the grid points, v
+  /// clamped to the certified range as Evaluate clamps it: written to held[0..count), the
+  /// count returned (0 for a plain schedule). Real-time safe.
+  int EvaluateHeld(double v, std::array<double, kMaxHeldInputs>* held) const noexcept;
+  /// The number of held gains (0: a plain schedule).
+  int held_count() const { return held_count_; }
   /// Y(v) and K̄(v) as interpolated (for "linear-K", K̄(v) = K(v)·Y(v)), v clamped to the grid.
   void Interpolants(double v, Matrix4* y, RowVector4* kbar) const noexcept;
 
@@ -57,6 +64,8 @@ class GainScheduleEvaluator {
   std::vector<Matrix4> y_;
   std::vector<RowVector4> kbar_;
   std::vector<RowVector4> k_;
+  std::vector<std::array<double, kMaxHeldInputs>> held_;  // per speed; empty: plain
+  int held_count_ = 0;
   double lo_, hi_;
   bool uniform_;
   double inv_h_;  // 1/h of a uniform grid

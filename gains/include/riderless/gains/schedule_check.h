@@ -62,6 +62,10 @@ struct SpeedSample {
   double rate_max_eig = 0.0;
   double worst_unstable_pbh = 0.0;  ///< open-loop controllability of the unstable modes
   double initial_torque = 0.0;      ///< |K(v)·x0|, N·m
+  /// A design for a delay (held gains): the largest spectral radius of the sampled loop
+  /// (delay_margin.h) over the delays 0, 1 ms, …, design.delay_ms; < 1 is its region, and
+  /// in_region says so. 0 for a plain schedule.
+  double delayed_radius = 0.0;
   bool in_region = false;           ///< poles inside the disk ∩ sector
   bool rate_ok = false;             ///< the rate condition (8) holds here
   /// The segment holding v is proved (at a grid point: one of the two); true when the
@@ -121,6 +125,11 @@ struct CheckReport {
   /// lost commands it recovers from (empty otherwise), and the options (caps) they used.
   std::vector<DelayMarginAt> delay_margin;
   DelayMarginOptions delay_margin_options;
+  /// A design for a delay (issue 26): judged by the sampled loop with its held gains at every
+  /// delay in [0, design_delay_ms], not by the continuous region, and not proved between
+  /// samples (the proof is of the paper's LMIs). 0: a plain schedule.
+  double design_delay_ms = 0.0;
+  double max_delayed_radius = 0.0, max_delayed_radius_v = 0.0;
 };
 
 /// Checks `schedule` against the design region it records (design.zeta, design.disk_radius,

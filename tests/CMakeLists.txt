@@ -201,7 +201,7 @@ endif()
 if(RIDERLESS_BUILD_TESTS)
   # group:domain (test_domains.h, kDomainReadme: 148–154, install takes two; security 115, hardware 133, failover 102; live 168, kDomainReadmeLive)
   set(_readme_groups coverage:0 pictures:148 report:149 synth:0 swap:150 install:151 quickstart:153 bench:154
-    security:115 hardware:133 failover:102 soak:219 live:168)
+    security:115 hardware:133 failover:102 soak:219 live:168 delay:209)
   foreach(entry IN LISTS _readme_groups)
     string(REPLACE ":" ";" entry "${entry}")
     list(GET entry 0 group)

@@ -92,6 +92,11 @@ EOF
 riderless report --out report
 EOF
     ;;
+    delay) cat <<'EOF'
+riderless-synth --delay-ms 150 --v-min 1 --v-max 1.7 --grid 3 --delay-step-ms 10 --out delay150.json
+riderless-bench-link --delays 50,60,70 --losses 0 --pairings cyclonedds:cyclonedds --delay-design delay150.json --out designed.json
+EOF
+    ;;
     synth) cat <<'EOF'
 riderless-synth --v-min 0.2 --trace-weight 100 --label paper-gain-size --out gains/schedules/paper-gain-size.json
 EOF
@@ -155,7 +160,7 @@ EOF
     ;;
   esac
 }
-groups="quickstart pictures report synth swap bench security hardware failover soak live install"
+groups="quickstart pictures report synth delay swap bench security hardware failover soak live install"
 
 case $group in
   coverage)
@@ -229,6 +234,23 @@ r = json.load(open(sys.argv[1]))["up_to_one_way_ms"]["cyclonedds:cyclonedds"]
 assert r["plain"]["0"] == 20, r
 assert r["predict"]["0"] == 60, r
 print("ok: the sweep's region: plain up to 20 ms, --predict up to 60 ms one way")
+PY
+    ;;
+  delay)
+    # Issue 26: a schedule designed for a delay widens the sweep's region past the plain
+    # schedule's (its margin 110 ms round trip at 1 m/s), as far as --predict here.
+    while IFS= read -r cmd; do run 0 "$cmd"; done < <(commands delay)
+    run 0 "riderless-gains check delay150.json"
+    expect_in "$tmp/out" "PASS: stable at every delay in [0, 150] ms"
+    python3 - designed.json <<'PY' || fail=1
+import json, sys
+j = json.load(open(sys.argv[1]))
+r = j["up_to_one_way_ms"]["cyclonedds:cyclonedds"]
+assert r["plain"]["0"] == 50, r
+assert r["predict"]["0"] == 70, r
+assert r["designed"]["0"] == 70, r
+assert j["designed_delay_margin_ms"] > j["delay_margin_ms"] + 40, j["designed_delay_margin_ms"]
+print("ok: the sweep's region: plain up to 50 ms, --predict and the design for 150 ms up to 70 ms one way")
 PY
     ;;
   report)

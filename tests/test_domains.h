@@ -115,6 +115,8 @@ enum TestDomain : int {
   kDomainManyBicyclesPartitioned = 205,
   kDomainFleetRun = 206,  // riderless run --bicycles
   kDomainFleetBench = 207,  // riderless-bench-fleet
+  // Issue 26 (a design for a delay).
+  kDomainReadmeDelay = 209,  // tests/readme_test.sh delay group (tests/CMakeLists.txt)
 };
 
 static_assert(kDomainNextFree <= kDomainBusPartition, "issue 28's ids overlap the enum's own");

@@ -164,7 +164,7 @@ void DrawSweep(const std::vector<SweepPoint>& points, const SweepOptions& o, dou
       g << "set arrow 2 from " << designed_margin_ms / 2 << ", graph 0 to " << designed_margin_ms / 2
         << ", graph 1 nohead dt 2 lc rgb '#2ca02c'\n";
       g << "set label 2 'designed margin/2' at " << designed_margin_ms / 2
-        << ", graph 1.03 center tc rgb '#2ca02c'\n";
+        << ", graph 1.09 center tc rgb '#2ca02c'\n";
     }
     g << "plot ";
     bool first = true;

@@ -108,7 +108,7 @@ ordered_json CheckJson(const std::string& file, const gains::GainSchedule& s, co
     failing.push_back({{"v", x.v}, {"min_damping", x.min_damping}, {"max_abs_lambda", x.max_abs_lambda},
                        {"rate_max_eig", x.rate_max_eig}, {"in_region", x.in_region}, {"rate_ok", x.rate_ok}});
   }
-  return {{"file", file},
+  ordered_json j = {{"file", file},
           {"schedule_id", s.schedule_id},
           {"model", s.model.name()},
           {"passed", r.passed},
@@ -130,6 +130,13 @@ ordered_json CheckJson(const std::string& file, const gains::GainSchedule& s, co
           {"proof", ProofJson(r.proof)},
           {"delay_margin", DelayMarginJson(r.delay_margin)},
           {"delay_margin_limits", DelayMarginLimitsJson(r.delay_margin_options)}};
+  if (r.design_delay_ms > 0) {  // issue 26: judged by the sampled loop at every delay in [0, D]
+    j["designed_for_delay"] = {{"delay_ms", r.design_delay_ms},
+                               {"held_inputs", s.held.front().size()},
+                               {"max_spectral_radius", r.max_delayed_radius},
+                               {"v", r.max_delayed_radius_v}};
+  }
+  return j;
 }
 
 // check --proof-only: the proof alone, as text or {"file", "schedule_id", "proof"}.
@@ -203,11 +210,15 @@ void AddCheckCommand(CLI::App& app, Action* action) {
       }
       if (args->proof_only) return ProofOnly(args->file, s, bicycle, args->options.proof, args->json);
       const gains::CheckReport r = gains::CheckSchedule(s, bicycle, args->options);
-      const gains::RobustnessReport robust = gains::ComputeRobustness(s, bicycle);  // issue 29
+      // Issue 29's figures are of the law u = K x; a design for a delay's loop carries the
+      // commands in flight, which they do not model.
+      const bool held = !s.held.empty();
+      const gains::RobustnessReport robust = held ? gains::RobustnessReport{} : gains::ComputeRobustness(s, bicycle);
+      const char* kNoRobustness = "not computed for a design for a delay (the figures are of u = K x)";
       if (args->json) {
         auto j = CheckJson(args->file, s, r);
         j["checked_on_model"] = bicycle.name();
-        j["robustness"] = gains::RobustnessToJson(robust);
+        j["robustness"] = held ? ordered_json{{"skipped", kNoRobustness}} : gains::RobustnessToJson(robust);
         std::cout << j.dump() << std::endl;
         return r.passed ? 0 : 1;
       }
@@ -215,7 +226,14 @@ void AddCheckCommand(CLI::App& app, Action* action) {
                 << "', " << s.speeds.size() << " grid speeds, interpolation "
                 << gains::ToString(s.interpolation) << ", file's certified range ["
                 << s.certified_range[0] << ", " << s.certified_range[1] << "] m/s\n";
-      std::cout << gains::FormatCheckReport(r, args->per_speed) << gains::FormatRobustness(robust);
+      std::cout << gains::FormatCheckReport(r, args->per_speed)
+                << (held ? std::string("robustness            ") + kNoRobustness + "\n"
+                         : gains::FormatRobustness(robust));
+      if (r.passed && held) {
+        std::cout << "PASS: stable at every delay in [0, " << r.design_delay_ms
+                  << "] ms at every checked speed (sampled, 1 ms and 1/10 of a grid interval apart)\n";
+        return 0;
+      }
       if (r.passed) {
         std::cout << "PASS: the whole range is inside the design region, proved on every segment\n";
         return 0;

@@ -94,7 +94,7 @@ EOF
     ;;
     delay) cat <<'EOF'
 riderless-synth --delay-ms 150 --v-min 1 --v-max 1.7 --grid 3 --delay-step-ms 10 --out delay150.json
-riderless-bench-link --delays 50,60,70 --losses 0 --pairings cyclonedds:cyclonedds --delay-design delay150.json --out designed.json
+riderless-bench-link --delays 50,60,70,80 --losses 0 --pairings cyclonedds:cyclonedds --delay-design delay150.json --out designed.json
 EOF
     ;;
     synth) cat <<'EOF'
@@ -238,7 +238,8 @@ PY
     ;;
   delay)
     # Issue 26: a schedule designed for a delay widens the sweep's region past the plain
-    # schedule's (its margin 110 ms round trip at 1 m/s), as far as --predict here.
+    # schedule's (its margin 110 ms round trip at 1 m/s) and falls at 80 ms, where --predict
+    # stays up.
     while IFS= read -r cmd; do run 0 "$cmd"; done < <(commands delay)
     run 0 "riderless-gains check delay150.json"
     expect_in "$tmp/out" "PASS: stable at every delay in [0, 150] ms"
@@ -247,10 +248,10 @@ import json, sys
 j = json.load(open(sys.argv[1]))
 r = j["up_to_one_way_ms"]["cyclonedds:cyclonedds"]
 assert r["plain"]["0"] == 50, r
-assert r["predict"]["0"] == 70, r
 assert r["designed"]["0"] == 70, r
+assert r["predict"]["0"] == 80, r
 assert j["designed_delay_margin_ms"] > j["delay_margin_ms"] + 40, j["designed_delay_margin_ms"]
-print("ok: the sweep's region: plain up to 50 ms, --predict and the design for 150 ms up to 70 ms one way")
+print("ok: the sweep's region: plain up to 50 ms, the design for 150 ms up to 70, --predict 80 (the grid's end) one way")
 PY
     ;;
   report)

@@ -12,7 +12,7 @@ riderless_library(riderless_tools
 file(GLOB riderless_subcommand_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_command.cc)
 riderless_executable(riderless
   SOURCES src/riderless_main.cc src/subcommands.cc ${riderless_subcommand_sources}
-    src/message_json.cc
+    src/message_json.cc src/run_services.cc
   DEPS riderless_tools riderless_gains_plot riderless_gains_robustness riderless_model riderless_bus riderless_process riderless_security
     nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::CPP_HTTPLIB)
 

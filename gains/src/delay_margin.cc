@@ -255,7 +255,7 @@ std::vector<DelayMarginAt> ScheduleDelayMargin(const GainSchedule& schedule,
   for (double v : speeds) {
     const RowVector4 k = eval.EvaluateOnGrid(v).K;
     std::array<double, kMaxHeldInputs> held_at{};
-    const int h = eval.EvaluateHeld(v, &held_at);
+    const int h = eval.EvaluateHeldOnGrid(v, &held_at);
     const std::vector<double> held(held_at.begin(), held_at.begin() + h);  // a design for a delay's
     DelayMarginAt m;
     m.v = v;

@@ -325,6 +325,26 @@ void Validate(const GainSchedule& s, const std::string& source) {
       Fail(source, "interpolation", "found \"paper\" with held_gains",
            "\"linear-K\" (a design for a delay is linear in v between its grid points)");
     }
+    // The delay is what the check certifies the held gains for, and their number follows
+    // from it at the controller's 10 ms; a held design's check costs a spectral radius per
+    // fine speed and delay, so its grid is kept to what a design needs.
+    const double d = s.design.delay_ms;
+    const std::size_t want =
+        d > 0 && d < 1e4 ? static_cast<std::size_t>(std::floor(d / 10.0 + 1e-9)) + 1 : 0;
+    if (!(d > 0 && want <= kMaxHeldInputs)) {
+      Fail(source, "design.delay_ms", "found " + std::to_string(d) + " with held_gains",
+           "0 < delay_ms < " + std::to_string(10 * kMaxHeldInputs));
+    }
+    if (h != want) {
+      Fail(source, "held_gains[0]", "found " + std::to_string(h) + " gains",
+           std::to_string(want) + " for design.delay_ms " + std::to_string(d) + " at 10 ms");
+    }
+    if (n > kMaxHeldScheduleSpeeds) {
+      Fail(source, "speeds", "found " + std::to_string(n) + " speeds with held_gains",
+           "at most " + std::to_string(kMaxHeldScheduleSpeeds) + " for a design for a delay");
+    }
+  } else if (s.design.delay_ms != 0) {
+    Fail(source, "design.delay_ms", "found a delay without held_gains", "no delay_ms in a plain design");
   }
   for (std::size_t i = 0; i < n; ++i) {
     const std::string key = "Y[" + std::to_string(i) + "]";
@@ -583,6 +603,7 @@ std::string ComputeScheduleId(const GainSchedule& s) {
   for (const auto& y : s.Y) mix(y);
   for (const auto& k : s.Kbar) mix(k);
   for (const auto& row : s.held) mix(row);
+  if (!s.held.empty()) h = Fnv1a(h, &s.design.delay_ms, sizeof(double));  // what is certified
   const int interp = static_cast<int>(s.interpolation);
   h = Fnv1a(h, &interp, sizeof interp);
   h = Fnv1a(h, s.certified_range.data(), sizeof(double) * 2);

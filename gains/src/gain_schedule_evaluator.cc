@@ -117,9 +117,19 @@ GainAt GainScheduleEvaluator::EvaluateClamped(double v, double lo, double hi) co
 
 int GainScheduleEvaluator::EvaluateHeld(double v,
                                         std::array<double, kMaxHeldInputs>* held) const noexcept {
+  return EvaluateHeldClamped(v, lo_, hi_, held);
+}
+
+int GainScheduleEvaluator::EvaluateHeldOnGrid(double v,
+                                              std::array<double, kMaxHeldInputs>* held) const noexcept {
+  return EvaluateHeldClamped(v, speeds_.front(), speeds_.back(), held);
+}
+
+int GainScheduleEvaluator::EvaluateHeldClamped(double v, double lo, double hi,
+                                               std::array<double, kMaxHeldInputs>* held) const noexcept {
   if (held_count_ == 0) return 0;
-  if (!(v >= lo_)) v = lo_;  // below, or NaN: as Evaluate clamps
-  if (v > hi_) v = hi_;
+  if (!(v >= lo)) v = lo;  // below, or NaN: as Evaluate clamps
+  if (v > hi) v = hi;
   const int j = Segment(v);
   const double t = (v - speeds_[j]) / (speeds_[j + 1] - speeds_[j]);
   for (int i = 0; i < held_count_; ++i) (*held)[i] = (1.0 - t) * held_[j][i] + t * held_[j + 1][i];

@@ -127,6 +127,20 @@ TEST_F(GainScheduleFileTest, HeldGainsRoundTripAndAreRefusedWhenMalformed) {
   j = good;
   j["design"]["delay_ms"] = -1;
   ExpectNames(Rejection(j.dump()), "design.delay_ms");
+  // What the held gains are certified for is part of them: without it, or with a delay their
+  // number does not fit (2 gains are ⌊15 / 10⌋ + 1), or a delay with no held gains, refused.
+  j = good;
+  j["design"].erase("delay_ms");
+  ExpectNames(Rejection(j.dump()), "design.delay_ms");
+  j = good;
+  j["design"]["delay_ms"] = 35;
+  ExpectNames(Rejection(j.dump()), "held_gains[0]");
+  j = good;
+  j.erase("held_gains");
+  ExpectNames(Rejection(j.dump()), "design.delay_ms");
+  GainSchedule other = held;
+  other.design.delay_ms = 19;
+  EXPECT_NE(ComputeScheduleId(other), held.schedule_id);
   // Linear in v between grid points is the design's own interpolation; "paper" has no held form.
   j = Json::parse(SerializeGainSchedule(schedule_));
   j["held_gains"] = good["held_gains"];

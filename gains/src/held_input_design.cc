@@ -170,18 +170,30 @@ HeldInputDesign DesignHeldInputFeedback(const model::LpvModel& model,
   out.solution = solver->Solve(sdp, {});
   const std::vector<double> x = std::move(out.solution.x);
   out.solution.x.clear();
-  if (static_cast<int>(x.size()) != sdp.num_variables() ||
-      out.solution.status == SdpStatus::kInfeasible) {
+  // Usable as lmi_synthesis.cc judges a solve: converged or feasible, and every LMI holding to
+  // half its margin at the returned point (a stalled solve can return one that does not).
+  const bool solved = out.solution.status == SdpStatus::kOptimal ||
+                      out.solution.status == SdpStatus::kFeasible ||
+                      out.solution.status == SdpStatus::kNotConverged;
+  if (static_cast<int>(x.size()) == sdp.num_variables()) {
+    const auto mins = sdp.BlockMinEigenvalues(x);
+    out.worst_block_violation = -*std::min_element(mins.begin(), mins.end());
+  }
+  if (!solved || static_cast<int>(x.size()) != sdp.num_variables() ||
+      out.worst_block_violation > 0.5 * std::max(o.margin, 1e-9)) {
     throw std::runtime_error("held-input design for " + Num(o.delay_s * 1e3) + " ms on [" +
                              Num(speeds.front()) + ", " + Num(speeds.back()) + "] m/s: " +
                              ToString(out.solution.status) + " (" + out.solution.native_status +
+                             "; worst LMI violation " + Num(out.worst_block_violation) +
                              "); try a shorter delay or a narrower speed range");
   }
-  const auto mins = sdp.BlockMinEigenvalues(x);
-  out.worst_block_violation = -*std::min_element(mins.begin(), mins.end());
   for (int j = 0; j < n_speeds; ++j) {
     const MatrixXd zj = z[j].Evaluate(x), wj = w[j].Evaluate(x);
-    const MatrixXd kaug = zj.llt().solve(wj.transpose()).transpose();  // W Z⁻¹ (Z symmetric)
+    const Eigen::LLT<MatrixXd> llt(zj);
+    if (llt.info() != Eigen::Success) {
+      throw std::runtime_error("held-input design: Z at " + Num(speeds[j]) + " m/s is not positive definite");
+    }
+    const MatrixXd kaug = llt.solve(wj.transpose()).transpose();  // W Z⁻¹ (Z symmetric)
     HeldInputGains g;
     g.v = speeds[j];
     for (int i = 0; i < 4; ++i) g.k(i) = kaug(0, i) / scale(i);  // u = K̃ x̃ = K̃ S⁻¹ x

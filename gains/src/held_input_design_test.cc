@@ -3,6 +3,7 @@
 
 #include "riderless/gains/held_input_design.h"
 
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -48,6 +49,25 @@ TEST(HeldInputDesign, HoldsAtEveryDelayUpToTheDesignsAndWidensTheMargin) {
     const double plain_margin = DelayMargin(m.A(g.v), m.B(), plain.Evaluate(g.v).K).value();
     // Measured: 136–149 ms against the shipped schedule's 110–119 ms.
     EXPECT_GT(held_margin, plain_margin + 0.015) << "v " << g.v << " plain " << plain_margin;
+  }
+}
+
+// The LMIs' one Lyapunov matrix per speed for every delay of the grid: at a design speed the
+// loop decays whichever of the grid's delays each period sees (the model's own switching:
+// each period's command acts at its own τ_k; a real link that delivers two commands in one
+// period is outside it). 3000 periods of delays drawn at random from the 10 ms grid.
+TEST(HeldInputDesign, DecaysWhenTheDelayJumpsAmongTheGridsEveryPeriod) {
+  const model::LpvModel m = model::PaperPrototype();
+  std::mt19937 random(26);
+  std::uniform_int_distribution<int> period(0, 10);
+  for (const HeldInputGains& g : Design().gains) {
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(4 + static_cast<int>(g.held.size()));
+    z(0) = 0.04;
+    const double start = z.norm();
+    for (int k = 0; k < 3000; ++k) {
+      z = DelayedClosedLoop(m.A(g.v), m.B(), g.k, g.held, kT, period(random) * kT) * z;
+    }
+    EXPECT_LT(z.norm(), 1e-3 * start) << "v " << g.v;
   }
 }
 

@@ -169,7 +169,7 @@ double RateMaxEig(const GainSchedule& schedule, const Matrix4& l, const Eigen::L
 // from 0 to the design's D in 1 ms steps (its region), and the torque for x0.
 SpeedSample HeldSampleAt(const CheckContext& c, double v, const Matrix4& a, SpeedSample s) {
   std::array<double, kMaxHeldInputs> held{};
-  const int h = c.eval.EvaluateHeld(std::clamp(v, c.eval.certified_lo(), c.eval.certified_hi()), &held);
+  const int h = c.eval.EvaluateHeldOnGrid(v, &held);  // with K, as EvaluateOnGrid gives it
   const std::vector<double> gains(held.begin(), held.begin() + h);
   const DelayMarginOptions& dm = c.o.delay_margin_options;
   const int steps = static_cast<int>(std::floor(c.schedule.design.delay_ms + 1e-9));

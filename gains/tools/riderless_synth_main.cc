@@ -367,6 +367,18 @@ int main(int argc, char** argv) {
   riderless::process::ParseOrExit(app, argc, argv);
   if (app.count("--disk-radius")) c.o.disk_radius = c.disk_radius;
   c.grid_given = app.count("--grid") > 0;
+  if (c.delay_ms > 0) {  // the paper's design's options have no meaning for a design for a delay
+    for (const char* name : {"--zeta", "--omega-n", "--disk-radius", "--margin", "--y-max",
+                             "--speed-error", "--model-box", "--no-robustness-cost", "--trace-weight",
+                             "--one-sided-rate", "--grid-points-only", "--max-refinements",
+                             "--phi0-deg", "--write-sdpa"}) {
+      if (app.count(name) > 0) {
+        return Usage(std::string("--delay-ms does not take ") + name +
+                     " (a design for a delay has no pole region, no rate LMIs and no grid "
+                     "refinement; see riderless-synth --help)");
+      }
+    }
+  }
   c.decay_given = app.count("--decay-rate") > 0;
   c.o.two_sided_rate = !c.one_sided;
   c.o.segment_conditions = !c.grid_points_only;

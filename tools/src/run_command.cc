@@ -34,6 +34,7 @@
 #include "riderless/process/data_dir.h"
 #include "riderless/process/shutdown.h"
 #include "run_plot.h"
+#include "run_services.h"
 #include "subcommand.h"
 #include "fleet_verdict.h"
 #include "verdict.h"
@@ -43,52 +44,6 @@ namespace {
 
 using riderless::process::ChildProcess;
 using namespace std::chrono_literals;
-
-struct RunOptions {
-  std::string scenario = "paper-controlled";
-  std::string plant_mw, controller_mw, monitor_mw;
-  std::string mode = "realtime";
-  std::string gains;
-  std::string model;
-  std::optional<double> duration;
-  std::string record;
-  bool record_legs = false;
-  bool record_estimate = false;
-  std::string link_spec;  ///< --link: the plant's commands through a modelled link
-  std::optional<double> staleness_budget_ms;
-  std::string plot;
-  int domain = 0;
-  bool json = false;
-  bool no_monitor = false;
-  bool no_controller = false;
-  bool standby = false;  ///< a hot standby controller beside the primary
-  bool rt = false;
-  std::string security;
-  bool require_security = false;  // fail closed: no --security, no run
-  bool hardware_emulator = false;  // the plant as the gateway to an emulated board on a pty
-  int baud = 460800;
-  std::vector<std::string> plant_args, controller_args, monitor_args, board_args;
-  int bicycles = 1;            ///< --bicycles N: a fleet on one domain (issue 28)
-  bool mixed_vendors = false;  ///< with N > 1: the four vendor pairings in turn
-  std::string partitions = "bicycle";  ///< with N > 1: every service's --partitions
-};
-
-// RTPS gives a host at most 120 participants per domain (its port numbering).
-constexpr int kMaxParticipantsPerHost = 120;
-
-// A fleet's participants on this host: per bicycle a plant, a controller and perhaps a
-// standby, and the monitor.
-int FleetParticipants(const RunOptions& o) { return o.bicycles * (o.standby ? 3 : 2) + 1; }
-
-// What a service of bicycle `id` (0: the monitor of all) is told beside Common() in a fleet;
-// nothing for a run of one, whose command lines stay as they were.
-std::vector<std::string> FleetArgs(const RunOptions& o, int id) {
-  if (o.bicycles <= 1) return {};
-  // Room for the tools a user points at the fleet (echo, topics, gains push) too.
-  const int max_index = std::min(FleetParticipants(o) + 3, kMaxParticipantsPerHost) - 1;
-  return {"--bicycle-id", std::to_string(id), "--partitions", o.partitions, "--max-participants",
-          std::to_string(max_index)};
-}
 
 // The last non-empty stdout line of a service, which by contract is its JSON summary.
 // A service's stdout as JSON lines (what does not parse, e.g. a stray log line, is passed
@@ -115,30 +70,6 @@ nlohmann::json EventLines(const ChildProcess& p) {
     if (e.is_object() && e.contains("rule")) events.push_back(std::move(e));
   }
   return events;
-}
-
-std::vector<std::string> Common(const std::string& bin, const std::string& mw, int domain,
-                                const std::string& security) {
-  std::vector<std::string> argv = {bin, "--middleware", mw, "--domain", std::to_string(domain)};
-  if (!security.empty()) argv.insert(argv.end(), {"--security", security});
-  return argv;
-}
-
-// Every service's files checked before any starts: a bad one is this command's error (one
-// line, exit 2), not three services' failures to read.
-void CheckSecurityUpFront(const RunOptions& o,
-                          const std::vector<std::pair<std::string, std::string>>& roles) {
-  try {
-    riderless::security::RefusePlainIfRequired(o.require_security, o.security);
-  } catch (const riderless::security::SecurityError& e) {
-    throw riderless::security::SecurityError(std::string("--require-security: ") + e.what());
-  }
-  if (o.security.empty()) return;
-  riderless::security::CheckOptions check;
-  check.domain_id = o.domain;
-  for (const auto& [identity, vendor] : roles) {
-    riderless::security::CheckIdentity(o.security, identity, vendor, check);
-  }
 }
 
 std::string TemporaryRecordPath() {
@@ -188,7 +119,7 @@ std::unique_ptr<ChildProcess> StartBoard(const RunOptions& o, const std::string&
 std::unique_ptr<ChildProcess> StartMonitor(const RunOptions& o, const std::string& dir,
                                            const std::string& monitor_mw, bool controlled) {
   auto argv = Common(dir + "/riderless-monitor", monitor_mw, o.domain, o.security);
-  const auto fleet = FleetArgs(o, 0);
+  const auto fleet = FleetArgs(o, 0, "monitor");
   argv.insert(argv.end(), fleet.begin(), fleet.end());
   argv.push_back("--json");
   if (!controlled) argv.push_back("--no-controller");
@@ -218,7 +149,7 @@ void StartControllers(const RunOptions& o, const std::string& dir, const std::st
                       std::unique_ptr<ChildProcess>& controller,
                       std::unique_ptr<ChildProcess>& standby, int bicycle_id = 1) {
   auto argv = Common(dir + "/riderless-controller", controller_mw, o.domain, o.security);
-  const auto fleet = FleetArgs(o, bicycle_id);
+  const auto fleet = FleetArgs(o, bicycle_id, "controller");
   argv.insert(argv.end(), fleet.begin(), fleet.end());
   argv.push_back("--json");
   if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
@@ -230,7 +161,10 @@ void StartControllers(const RunOptions& o, const std::string& dir, const std::st
     // The same controller with a lower OWNERSHIP_STRENGTH: it computes every period and
     // the plant takes its commands when the primary stops (docs/failover.md).
     argv.push_back("--standby");
-    if (!o.security.empty()) argv.insert(argv.end(), {"--identity", "standby"});
+    // The last --identity counts (CLI11): the controller's own is overridden.
+    if (!o.security.empty()) {
+      argv.insert(argv.end(), {"--identity", o.bicycles > 1 ? FleetIdentity("standby", bicycle_id) : "standby"});
+    }
     standby = Start(argv, ChildProcess::Stderr::kInherit);
   }
 }
@@ -242,7 +176,7 @@ std::unique_ptr<ChildProcess> StartPlant(const RunOptions& o, const std::string&
                                          const std::string& record, const std::string& link,
                                          int bicycle_id = 1) {
   auto argv = Common(dir + "/riderless-plant", plant_mw, o.domain, o.security);
-  const auto fleet = FleetArgs(o, bicycle_id);
+  const auto fleet = FleetArgs(o, bicycle_id, "plant");
   argv.insert(argv.end(), fleet.begin(), fleet.end());
   if (!link.empty()) {
     argv.insert(argv.end(), {"--hardware", link, "--baud", std::to_string(o.baud), "--json"});
@@ -402,7 +336,6 @@ std::string FleetProblem(const RunOptions& o) {
     return std::to_string(o.bicycles) + " bicycles are " + std::to_string(FleetParticipants(o)) +
            " participants; RTPS allows 120 per host and domain: run them on more hosts or domains";
   }
-  if (!o.security.empty()) return "--bicycles with --security is not built yet (issue 28: permissions with partitions)";
   if (o.hardware_emulator) return "--bicycles with --hardware-emulator: one board, one bicycle";
   if (!o.plot.empty() || !o.record.empty()) return "--bicycles with --plot or --record is not built yet";
   return "";
@@ -421,11 +354,7 @@ int Run(const RunOptions& o) {
   // The scenario says whether it has a controller (a file's "controlled": false too); read
   // here as the plant will, so a bad file stops the run before any service starts.
   const bool controlled = !o.no_controller && riderless::plant::LoadScenario(o.scenario).controlled;
-  std::vector<std::pair<std::string, std::string>> roles = {{"plant", plant_mw}};
-  if (controlled) roles.emplace_back("controller", controller_mw);
-  if (controlled && o.standby) roles.emplace_back("standby", controller_mw);
-  if (!o.no_monitor) roles.emplace_back("monitor", monitor_mw);
-  CheckSecurityUpFront(o, roles);
+  CheckSecurityUpFront(o, SecurityRoles(o, plant_mw, controller_mw, monitor_mw, controlled));
   if (o.bicycles > 1) return RunFleet(o, dir, plant_mw, controller_mw, monitor_mw, controlled);
   // A picture needs the record: the user's, or one of our own for the time of the run.
   const std::string record = !o.record.empty() || o.plot.empty() ? o.record : TemporaryRecordPath();

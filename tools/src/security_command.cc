@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "riderless/bus/bus.h"
 #include "riderless/bus/topics.h"
 #include "riderless/security/deployment.h"
 
@@ -36,13 +37,37 @@ std::vector<sec::RoleSpec> Roles() {
                     command = Name<bus::Command>(), health = Name<bus::Health>(),
                     gains = Name<bus::GainSchedule>(), ack = Name<bus::GainScheduleAck>();
   return {
-      {"plant", {{state, status}, {command}}},
-      {"controller", {{command, ack}, {state, status, gains}}},
-      {"standby", {{command, ack}, {state, status, gains, command}}},
-      {"monitor", {{health}, {state, status, command, health, gains, ack}}},
-      {"operator", {{gains}, {ack, state, status, command, health}}},
-      {"bench", {{state, command}, {state, command}}},
+      // No partitions: the default partition only (a fleet's directory adds them).
+      {"plant", {{state, status}, {command}, {}}, 0},
+      {"controller", {{command, ack}, {state, status, gains}, {}}, 0},
+      {"standby", {{command, ack}, {state, status, gains, command}, {}}, 0},
+      {"monitor", {{health}, {state, status, command, health, gains, ack}, {}}, 0},
+      {"operator", {{gains}, {ack, state, status, command, health}, {}}, 0},
+      {"bench", {{state, command}, {state, command}, {}}, 0},
   };
+}
+
+// A fleet's directory (issue 28, `init --bicycles N`): the bicycle's own roles once per bicycle,
+// `plant.<i>`, `controller.<i>` and `standby.<i>`, each allowed only its bicycle's partition
+// (a stolen plant key cannot command another bicycle); the monitor, the operator and the bench
+// once, in the fleet's pattern (they watch, or push to, any bicycle).
+std::vector<sec::RoleSpec> FleetRoles(std::uint32_t bicycles) {
+  std::vector<sec::RoleSpec> out;
+  for (std::uint32_t i = 1; i <= bicycles; ++i) {
+    for (sec::RoleSpec r : Roles()) {
+      if (r.identity != "plant" && r.identity != "controller" && r.identity != "standby") continue;
+      r.identity += "." + std::to_string(i);
+      r.grant.partitions = {bus::BicyclePartition(i)};
+      r.bicycle_id = i;
+      out.push_back(std::move(r));
+    }
+  }
+  for (sec::RoleSpec r : Roles()) {
+    if (r.identity != "monitor" && r.identity != "operator" && r.identity != "bench") continue;
+    r.grant.partitions = {bus::kFleetPartition};
+    out.push_back(std::move(r));
+  }
+  return out;
 }
 
 std::string Join(const std::vector<std::string>& v) {
@@ -56,6 +81,7 @@ std::string Date(std::time_t t) { return sec::UtcTime(t, "%Y-%m-%d %H:%M UTC"); 
 struct InitArgs {
   std::string directory;
   std::uint32_t bicycle_id = 1;
+  std::uint32_t bicycles = 0;  ///< a fleet's directory, bicycles 1..N (0: one bicycle's)
   int days = 365;
   std::string not_before;
 };
@@ -65,7 +91,7 @@ int Init(const InitArgs& a) {
   o.directory = a.directory;
   o.bicycle_id = a.bicycle_id;
   o.days = a.days;
-  o.roles = Roles();
+  o.roles = a.bicycles > 0 ? FleetRoles(a.bicycles) : Roles();
   if (!a.not_before.empty()) {
     tm parts{};
     if (strptime(a.not_before.c_str(), "%Y-%m-%d", &parts) == nullptr) {
@@ -74,11 +100,19 @@ int Init(const InitArgs& a) {
     o.not_before = timegm(&parts);
   }
   sec::InitDirectory(o);
-  std::cout << "riderless security init: " << a.directory << " for bicycle " << a.bicycle_id
+  std::cout << "riderless security init: " << a.directory << " for "
+            << (a.bicycles > 0 ? "bicycles 1.." + std::to_string(a.bicycles) + ", each in its own partition"
+                               : "bicycle " + std::to_string(a.bicycle_id))
             << ", valid " << a.days << " days\n"
             << "  identity_ca.pem permissions_ca.pem governance.p7s   every host\n";
-  for (const auto& r : o.roles) {
-    std::cout << "  " << r.identity << "/   the host that runs the " << r.identity << "\n";
+  if (a.bicycles > 0) {
+    std::cout << "  plant.<i>/ controller.<i>/ standby.<i>/   the hosts of bicycle i (--identity plant.<i>, "
+                 "--bicycle-id i, --partitions bicycle)\n"
+              << "  monitor/ operator/ bench/   the hosts that watch every bicycle (--partitions bicycle)\n";
+  } else {
+    for (const auto& r : o.roles) {
+      std::cout << "  " << r.identity << "/   the host that runs the " << r.identity << "\n";
+    }
   }
   std::cout << "  ca-keys/   the two CAs' keys: keep them off the hosts\n"
             << "Start every process with --security " << a.directory
@@ -101,6 +135,7 @@ int Check(const std::string& directory, bool json) {
                    {"days_left", (r.not_after - now) / 86400},
                    {"publish", r.grant.publish},
                    {"subscribe", r.grant.subscribe},
+                   {"partitions", r.grant.partitions},
                    {"ok", r.fault.empty()},
                    {"fault", r.fault}});
   }
@@ -113,7 +148,9 @@ int Check(const std::string& directory, bool json) {
     std::cout << r.identity << " (" << r.vendor << ")  " << (r.fault.empty() ? "OK" : "FAULT")
               << "\n  subject    " << r.subject << "\n  expires    " << Date(r.not_after)
               << " (" << (r.not_after - now) / 86400 << " days)\n  publishes  "
-              << Join(r.grant.publish) << "\n  subscribes " << Join(r.grant.subscribe) << "\n";
+              << Join(r.grant.publish) << "\n  subscribes " << Join(r.grant.subscribe)
+              << "\n  partitions " << (r.grant.partitions.empty() ? "the default" : Join(r.grant.partitions))
+              << "\n";
     if (!r.fault.empty()) std::cout << "  fault      " << r.fault << "\n";
   }
   if (reports.empty()) std::cout << directory << ": no identities\n";
@@ -161,6 +198,12 @@ Subcommand AddSecurity(CLI::App& riderless) {
       ->required();
   i->add_option("--bicycle-id", init->bicycle_id, "the bicycle these identities serve (in their names)")
       ->capture_default_str();
+  i->add_option("--bicycles", init->bicycles,
+                "a fleet's directory: identities plant.<i>, controller.<i>, standby.<i> for bicycles "
+                "1..N, each allowed only its bicycle's DDS partition, and monitor, operator, bench "
+                "for all of them (the services then run with --partitions bicycle)")
+      ->check(CLI::Range(1, 60))
+      ->excludes("--bicycle-id");
   i->add_option("--days", init->days, "how long certificates and permissions are valid")
       ->check(CLI::Range(1, 36500))
       ->capture_default_str();

@@ -67,19 +67,8 @@ bool IsLocalRunningAddress(const std::string& address) {
 
 }  // namespace
 
-namespace {
-// The permissions `riderless security init` writes name no partitions, which both vendors read
-// as the default partition only (docs/fleet.md): a partitioned endpoint would be refused, by
-// each vendor in its own words or not at all.
-constexpr const char* kSecurePartitionsRefusal =
-    "--partitions bicycle with --security: the permissions riderless security init writes name "
-    "no partitions yet, so every endpoint would be refused (issue 28); use --partitions default";
-}  // namespace
 
 void Validate(const BusOptions& o) {
-  if (o.partitions == Partitions::kPerBicycle && !o.security.directory.empty()) {
-    throw std::invalid_argument(kSecurePartitionsRefusal);
-  }
   if (o.domain_id < 0 || o.domain_id > kMaxDomainId) {
     throw std::invalid_argument("domain id " + std::to_string(o.domain_id) +
                                 " out of range: expected 0.." + std::to_string(kMaxDomainId));
@@ -116,8 +105,26 @@ std::optional<security::IdentityFiles> CheckedSecurityFiles(const BusOptions& o)
   security::CheckOptions check;
   check.domain_id = o.domain_id;
   check.allow_any_handshake_tier = o.security.allow_any_handshake_tier;
-  return security::CheckIdentity(o.security.directory, o.security.identity,
-                                 ToString(o.middleware), check);
+  security::IdentityFiles f = security::CheckIdentity(o.security.directory, o.security.identity,
+                                                      ToString(o.middleware), check);
+  // Both vendors read permissions without <partitions> as the default partition only, and
+  // refuse an endpoint outside what they name (docs/fleet.md): the mode and the permissions
+  // must agree, or every endpoint would be refused, each vendor in its own words.
+  std::string granted;
+  for (const auto& p : f.partitions) granted += (granted.empty() ? "" : ", ") + p;
+  if (o.partitions == Partitions::kPerBicycle && f.partitions.empty()) {
+    throw security::SecurityError(
+        f.permissions + ": its permissions name no partitions (a directory for one bicycle), "
+        "and --partitions bicycle puts every endpoint in its bicycle's: make the directory with "
+        "`riderless security init DIR --bicycles N`, or run with --partitions default");
+  }
+  if (o.partitions == Partitions::kDefault && !f.partitions.empty()) {
+    throw security::SecurityError(
+        f.permissions + ": its permissions allow only the partitions " + granted +
+        " (a fleet's directory, `security init --bicycles`), and --partitions default uses the "
+        "default partition: run with --partitions bicycle");
+  }
+  return f;
 }
 }  // namespace internal
 
@@ -188,9 +195,6 @@ void AddBusOptions(CLI::App& app, BusOptions& options, std::string_view identity
   // Up front, with the option errors: a bad file is the user's to fix, and the vendors' own
   // failures later would be vague (or, for some faults, none at all).
   app.parse_complete_callback([&options] {
-    if (options.partitions == Partitions::kPerBicycle && !options.security.directory.empty()) {
-      throw CLI::ValidationError(kSecurePartitionsRefusal);
-    }
     const bool missing = options.security.required && options.security.directory.empty();
     try {
       CheckSecurity(options);

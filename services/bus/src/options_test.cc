@@ -1,10 +1,16 @@
 #include "riderless/bus/options.h"
 
+#include <unistd.h>
+
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
+
+#include "riderless/bus/bus.h"
+#include "riderless/security/deployment.h"
 
 namespace riderless::bus {
 namespace {
@@ -95,9 +101,8 @@ BusOptions Parsed(std::vector<const char*> args) {
 }
 
 // Issue 28: --partitions (and $RIDERLESS_PARTITIONS) choose where the endpoints are; the
-// default stays the DDS default partition; with --security the per-bicycle mode is refused
-// (its permissions name no partitions yet), not left to fail inside a vendor.
-TEST(BusOptions, PartitionsFromTheCommandLineOrTheEnvironmentAndNotWithSecurity) {
+// default stays the DDS default partition.
+TEST(BusOptions, PartitionsFromTheCommandLineOrTheEnvironment) {
   ::unsetenv("RIDERLESS_PARTITIONS");
   ::unsetenv("RIDERLESS_SECURITY");
   EXPECT_EQ(Parsed({}).partitions, Partitions::kDefault);
@@ -106,16 +111,42 @@ TEST(BusOptions, PartitionsFromTheCommandLineOrTheEnvironmentAndNotWithSecurity)
   EXPECT_EQ(Parsed({}).partitions, Partitions::kPerBicycle);
   ::unsetenv("RIDERLESS_PARTITIONS");
   EXPECT_THROW(Parsed({"--partitions", "fleet"}), CLI::ValidationError);
-  EXPECT_THROW(Parsed({"--partitions", "bicycle", "--security", "/nonexistent"}), CLI::ValidationError);
-  BusOptions o;
-  o.partitions = Partitions::kPerBicycle;
-  o.security.directory = "/nonexistent";
-  try {
-    Validate(o);
-    ADD_FAILURE() << "per-bicycle partitions accepted with --security";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("--partitions default"), std::string::npos) << e.what();
-  }
+}
+
+// With --security the partition mode and the permissions must agree, or a vendor would refuse
+// every endpoint in its own words: a one-bicycle directory (no <partitions>) serves only the
+// default partition, a fleet's (`security init --bicycles`) only --partitions bicycle; each
+// mismatch is refused up front, saying what to do.
+TEST(BusOptions, ThePartitionModeMustBeWhatThePermissionsAllow) {
+  ::unsetenv("RIDERLESS_PARTITIONS");
+  ::unsetenv("RIDERLESS_SECURITY");
+  const std::string base = ::testing::TempDir() + "partitions-" + std::to_string(::getpid());
+  security::InitOptions one;
+  one.directory = base + "-one";
+  one.roles = {{"plant", {{"riderless/state"}, {"riderless/command"}, {}}, 0}};
+  security::InitDirectory(one);
+  security::InitOptions fleet;
+  fleet.directory = base + "-fleet";
+  fleet.roles = {{"plant.1", {{"riderless/state"}, {"riderless/command"}, {BicyclePartition(1)}}, 1}};
+  security::InitDirectory(fleet);
+  auto refusal = [](std::vector<const char*> args) -> std::string {
+    try {
+      Parsed(std::move(args));
+    } catch (const CLI::ValidationError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  EXPECT_EQ(refusal({"--security", one.directory.c_str(), "--identity", "plant"}), "accepted");
+  EXPECT_NE(refusal({"--partitions", "bicycle", "--security", one.directory.c_str(), "--identity", "plant"})
+                .find("security init DIR --bicycles N"),
+            std::string::npos);
+  EXPECT_EQ(refusal({"--partitions", "bicycle", "--security", fleet.directory.c_str(), "--identity", "plant.1"}),
+            "accepted");
+  EXPECT_NE(refusal({"--security", fleet.directory.c_str(), "--identity", "plant.1"}).find("--partitions bicycle"),
+            std::string::npos);
+  std::filesystem::remove_all(one.directory);
+  std::filesystem::remove_all(fleet.directory);
 }
 
 }  // namespace

@@ -99,7 +99,7 @@ IdentityFiles FilesOf(const std::string& directory, std::string_view identity,
   struct stat st {};
   return {dir + "/identity_ca.pem",    own + "cert.pem",         own + "key.pem",
           dir + "/permissions_ca.pem", dir + "/governance.p7s", own + "permissions.p7s",
-          ::stat(crl.c_str(), &st) == 0 ? crl : ""};
+          ::stat(crl.c_str(), &st) == 0 ? crl : "", {}};
 }
 
 IdentityFiles CheckIdentity(const std::string& directory, std::string_view identity,
@@ -173,7 +173,9 @@ IdentityFiles CheckIdentity(const std::string& directory, std::string_view ident
   if (!documents::Covers(permissions.domains, o.domain_id)) {
     throw SecurityError(f.permissions + ": grants nothing on domain " + std::to_string(o.domain_id));
   }
-  return f;
+  IdentityFiles checked = f;
+  checked.partitions = permissions.grant.partitions;
+  return checked;
 }
 
 void RefusePlainIfRequired(bool required, const std::string& directory) {

@@ -41,8 +41,8 @@ class Deployment : public ::testing::Test {
     InitOptions o;
     o.directory = dir_;
     o.bicycle_id = 7;
-    o.roles = {{"plant", {{"riderless/state"}, {"riderless/command"}}},
-               {"monitor", {{"riderless/health"}, {"riderless/state", "riderless/command"}}}};
+    o.roles = {{"plant", {{"riderless/state"}, {"riderless/command"}, {}}, 0},
+               {"monitor", {{"riderless/health"}, {"riderless/state", "riderless/command"}, {}}, 0}};
     InitDirectory(o);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -205,7 +205,7 @@ class InitDirectoryChecks : public ::testing::Test {
   std::string Refusal(const std::string& dir) {
     InitOptions o;
     o.directory = dir;
-    o.roles = {{"plant", {{"riderless/state"}, {"riderless/command"}}}};
+    o.roles = {{"plant", {{"riderless/state"}, {"riderless/command"}, {}}, 0}};
     try {
       InitDirectory(o);
       return "";

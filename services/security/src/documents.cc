@@ -1,5 +1,6 @@
 #include "documents.h"
 
+#include <algorithm>
 #include <charconv>
 #include <ctime>
 #include <sstream>
@@ -169,7 +170,13 @@ std::string PermissionsXml(std::string_view grant_name, std::string_view subject
     if (topics->empty()) continue;
     x << "        <" << what << ">\n          <topics>\n";
     for (const auto& t : *topics) x << "            <topic>" << t << "</topic>\n";
-    x << "          </topics>\n        </" << what << ">\n";
+    x << "          </topics>\n";
+    if (!grant.partitions.empty()) {  // absent: the default partition only
+      x << "          <partitions>\n";
+      for (const auto& p : grant.partitions) x << "            <partition>" << p << "</partition>\n";
+      x << "          </partitions>\n";
+    }
+    x << "        </" << what << ">\n";
   }
   x << "      </allow_rule>\n      <default>DENY</default>\n    </grant>\n  </permissions>\n</dds>\n";
   return x.str();
@@ -191,11 +198,24 @@ PermissionsView ReadPermissions(std::string_view xml) {
   for (auto rule : Elements(xml, "allow_rule")) {
     auto ranges = RangesIn(rule);
     v.domains.insert(v.domains.end(), ranges.begin(), ranges.end());
+    // The partitions of every publish and subscribe block, each once (init writes the same
+    // list in both).
+    auto partitions = [&v](std::string_view block) {
+      for (auto p : Elements(block, "partition")) {
+        const std::string name(Trim(p));
+        if (std::find(v.grant.partitions.begin(), v.grant.partitions.end(), name) ==
+            v.grant.partitions.end()) {
+          v.grant.partitions.push_back(name);
+        }
+      }
+    };
     for (auto pub : Elements(rule, "publish")) {
       for (auto t : Elements(pub, "topic")) v.grant.publish.emplace_back(Trim(t));
+      partitions(pub);
     }
     for (auto sub : Elements(rule, "subscribe")) {
       for (auto t : Elements(sub, "topic")) v.grant.subscribe.emplace_back(Trim(t));
+      partitions(sub);
     }
   }
   return v;

@@ -60,7 +60,7 @@ void InitDirectory(const InitOptions& o) {
       const std::string own = dir + "/" + role.identity + "/" + std::string(vendor);
       MakeDirectory(own, 0700);
       auto key = pki::NewKey();
-      auto subject = SubjectFor(role.identity, o.bicycle_id, vendor);
+      auto subject = SubjectFor(role.identity, role.bicycle_id != 0 ? role.bicycle_id : o.bicycle_id, vendor);
       auto cert = pki::IssueCertificate(subject.get(), key.get(),
                                         X509_get_subject_name(identity_ca.get()),
                                         identity_ca_key.get(), validity, false);

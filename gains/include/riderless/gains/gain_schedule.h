@@ -34,6 +34,9 @@ inline constexpr std::size_t kMaxGainScheduleSpeeds = 1024;
 /// The most commands in flight a schedule's held gains may feed back ("held_gains"): the
 /// controller remembers its last 32 torques, so a design for up to 310 ms at 10 ms.
 inline constexpr std::size_t kMaxHeldInputs = 32;
+/// The most grid speeds a schedule with held gains may have (its check looks at every delay
+/// up to design.delay_ms at ten fine speeds per interval: bounded to seconds).
+inline constexpr std::size_t kMaxHeldScheduleSpeeds = 128;
 
 /// How K(v) is formed between grid points.
 enum class Interpolation {
@@ -72,8 +75,9 @@ struct DesignParameters {
   int iterations = 0;            ///< of the last solve
   double solve_time_s = 0.0;     ///< all solves of the run, s
   int refinements = 0;           ///< grid refinement rounds that were needed
-  /// Issue 26: the round-trip command delay D the held gains were designed for: the loop holds
-  /// for every delay in [0, D] (held_input_design.h), ms. 0: a plain design (key absent).
+  /// Issue 26: the round-trip command delay D the held gains were designed for (held_input_design.h),
+  /// ms; 0 < D < 320 with held gains, whose number is then ⌊D / 10 ms⌋ + 1. 0: a plain design
+  /// (key absent).
   double delay_ms = 0.0;
 };
 

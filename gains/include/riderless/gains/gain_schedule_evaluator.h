@@ -41,6 +41,8 @@ class GainScheduleEvaluator {
   /// clamped to the certified range as Evaluate clamps it: written to held[0..count), the
   /// count returned (0 for a plain schedule). Real-time safe.
   int EvaluateHeld(double v, std::array<double, kMaxHeldInputs>* held) const noexcept;
+  /// The same with v clamped to the grid, as EvaluateOnGrid (for the check).
+  int EvaluateHeldOnGrid(double v, std::array<double, kMaxHeldInputs>* held) const noexcept;
   /// The number of held gains (0: a plain schedule).
   int held_count() const { return held_count_; }
   /// Y(v) and K̄(v) as interpolated (for "linear-K", K̄(v) = K(v)·Y(v)), v clamped to the grid.
@@ -58,6 +60,8 @@ class GainScheduleEvaluator {
  private:
   int Segment(double v) const noexcept;  // v within the grid; returns j with v ∈ [v_j, v_j+1]
   GainAt EvaluateClamped(double v, double lo, double hi) const noexcept;
+  int EvaluateHeldClamped(double v, double lo, double hi,
+                          std::array<double, kMaxHeldInputs>* held) const noexcept;
 
   Interpolation interpolation_;
   std::vector<double> speeds_;

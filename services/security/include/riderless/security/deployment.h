@@ -60,6 +60,9 @@ struct IdentityFiles {
   /// The identity CA's revocation list (DIR/identity_crl.pem, made by `riderless security
   /// revoke`), or "" when the directory has none.
   std::string crl;
+  /// The partitions its permissions allow (Grant::partitions; empty: the default only). Set
+  /// by CheckIdentity.
+  std::vector<std::string> partitions;
 };
 
 /// Where `identity`'s files for `vendor` are in `directory` (made absolute); nothing checked.
@@ -88,6 +91,10 @@ IdentityFiles CheckIdentity(const std::string& directory, std::string_view ident
 struct Grant {
   std::vector<std::string> publish;
   std::vector<std::string> subscribe;
+  /// The DDS partitions it allows both in (issue 28: a fleet's bicycle's own, or the fleet's
+  /// pattern); names or patterns of * and ?. Empty: no <partitions> element, which both
+  /// vendors read as the default partition only (the form before fleets).
+  std::vector<std::string> partitions;
 };
 
 /// One identity certificate of a directory, as `riderless security check` shows it.
@@ -108,6 +115,8 @@ std::vector<IdentityReport> DescribeDirectory(const std::string& directory);
 struct RoleSpec {
   std::string identity;
   Grant grant;
+  /// The bicycle in its subject's name; 0: InitOptions::bicycle_id.
+  std::uint32_t bicycle_id = 0;
 };
 
 struct InitOptions {

@@ -184,6 +184,15 @@ if(TARGET security_test)
     riderless-gains bus_probe)
 endif()
 
+# A secure fleet (issue 28): identities per bicycle, limited to its partition; four pairings.
+riderless_test(secure_fleet_test
+  SOURCES secure_fleet_test.cc
+  DEPS riderless_test_support nlohmann_json::nlohmann_json
+  LABELS dds TIMEOUT 240)
+if(TARGET secure_fleet_test)
+  add_dependencies(secure_fleet_test riderless riderless-plant riderless-controller riderless-monitor)
+endif()
+
 # What an operator reads and sees: the verdict and exit status of riderless run, logs on
 # stderr only, --version and exit codes in every tool, the pictures (issue 14).
 riderless_test(operator_view_test

@@ -59,7 +59,6 @@ TEST(FleetRun, TwelveBicyclesOfMixedVendorsStayUpInRealTime) {
 TEST(FleetRun, WhatAFleetRunCannotDoIsRefusedBeforeAnythingStarts) {
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"--bicycles", "40", "--standby"},  // 121 participants
-        std::vector<std::string>{"--bicycles", "2", "--security", "/nonexistent"},
         std::vector<std::string>{"--bicycles", "2", "--hardware-emulator"},
         std::vector<std::string>{"--bicycles", "2", "--plot", "x.png"}}) {
     std::vector<std::string> argv = {BinDir() + "/riderless", "run", "--domain",
@@ -69,6 +68,13 @@ TEST(FleetRun, WhatAFleetRunCannotDoIsRefusedBeforeAnythingStarts) {
     EXPECT_EQ(run.Wait(20s), 2) << run.Describe();
     EXPECT_NE(run.Stderr().find("riderless run: "), std::string::npos) << run.Describe();
   }
+  // A secure fleet runs (secure_fleet_test.cc); a missing directory is refused up front like
+  // any run's.
+  Process secure({BinDir() + "/riderless", "run", "--domain", std::to_string(kDomainFleetRun),
+                  "--bicycles", "2", "--security", "/nonexistent"});
+  EXPECT_EQ(secure.Wait(20s), 2) << secure.Describe();
+  EXPECT_NE(secure.Stderr().find("/nonexistent: no such directory"), std::string::npos)
+      << secure.Describe();
 }
 
 // riderless-bench-fleet: per fleet size the figures docs/fleet.md tables, and the ratios to

@@ -124,6 +124,8 @@ riderless security bundle /tmp/riderless-sec plant --out plant-host
 riderless security bundle /tmp/riderless-sec controller --out ctrl-host
 riderless security bundle /tmp/riderless-sec monitor operator --out ops-host
 riderless security revoke /tmp/riderless-sec controller
+riderless security init /tmp/riderless-fleet --bicycles 4
+riderless run --bicycles 4 --mixed-vendors --mode lockstep --security /tmp/riderless-fleet
 EOF
     ;;
     hardware) cat <<'EOF'
@@ -330,10 +332,11 @@ PY
     ;;
   security)
     # docs/security.md's path, as it shows it; this test owns it for its run.
-    rm -rf /tmp/riderless-sec
+    rm -rf /tmp/riderless-sec /tmp/riderless-fleet
     while IFS= read -r cmd; do
       run 0 "$cmd"
       case $cmd in
+        *--bicycles*--security*) expect_in "$tmp/out" "4 bicycles on domain $domain: 4 of 4 as expected" ;;
         'riderless run '*) expect_in "$tmp/out" "UPRIGHT" ;;
         *--compare-plain*) expect_in "$tmp/out" '"security_ratio_p50"' ;;
       esac
@@ -348,7 +351,7 @@ PY
     sed -i '0,/<allow_rule>/s//<allow_rule> /' "$perm"
     run 2 "riderless-plant --middleware fastdds --security /tmp/riderless-sec --scenario paper-controlled"
     expect_in "$tmp/err" "riderless-plant: --security: $perm: signature does not verify against the permissions CA"
-    rm -rf /tmp/riderless-sec
+    rm -rf /tmp/riderless-sec /tmp/riderless-fleet
     ;;
   hardware)
     # docs/board-link.md's three terminals: the board emulator and the controller left running (as

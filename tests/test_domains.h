@@ -117,6 +117,8 @@ enum TestDomain : int {
   kDomainFleetBench = 207,  // riderless-bench-fleet
   // Issue 26 (a design for a delay).
   kDomainReadmeDelay = 209,  // tests/readme_test.sh delay group (tests/CMakeLists.txt)
+  // Issue 28 (a secure fleet).
+  kDomainSecureFleet = 196,  // and 197
 };
 
 static_assert(kDomainNextFree <= kDomainBusPartition, "issue 28's ids overlap the enum's own");

@@ -92,6 +92,7 @@ int Init(const InitArgs& a) {
   o.bicycle_id = a.bicycle_id;
   o.days = a.days;
   o.roles = a.bicycles > 0 ? FleetRoles(a.bicycles) : Roles();
+  if (a.bicycles > 0) o.bicycle_id = 0;  // the monitor's, operator's and bench's: all of them
   if (!a.not_before.empty()) {
     tm parts{};
     if (strptime(a.not_before.c_str(), "%Y-%m-%d", &parts) == nullptr) {

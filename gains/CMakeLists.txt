@@ -18,6 +18,7 @@ riderless_library(riderless_gains
   SOURCES
     src/gain_schedule.cc
     src/require_same_model.cc
+    src/schedule_id.cc
     src/atomic_write.cc
     src/gain_schedule_evaluator.cc
     src/bounded_matrix.cc

@@ -80,7 +80,8 @@ riderless_test(riderless_gains_test
     src/paper_schedule_test.cc
     src/delay_margin_test.cc
     src/held_input_design_test.cc
-  DEPS riderless_gains_synth nlohmann_json::nlohmann_json
+    src/schedule_plot_test.cc
+  DEPS riderless_gains_synth riderless_gains_plot nlohmann_json::nlohmann_json
   LABELS gains)
 if(TARGET riderless_gains_test)
   target_compile_definitions(riderless_gains_test PRIVATE

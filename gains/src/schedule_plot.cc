@@ -22,12 +22,22 @@ std::string Num(double x) {
 // constant command delay at each grid speed, with one period for scale, and on the right axis
 // the run of lost commands the loop recovers from. Figures beyond their caps are not drawn.
 // The key goes in the empty sixth cell of the 3×2 layout, where it hides no curve.
-std::string DelayMarginPanel(const CheckReport& r) {
+std::string DelayMarginPanel(const CheckReport& r, const std::vector<MeasuredLatency>& measured) {
   std::ostringstream g;
   g << "$margin << EOD\n";
   for (const DelayMarginAt& m : r.delay_margin) {
     g << Num(m.v) << ' ' << (m.delay_ms ? Num(*m.delay_ms) : "NaN") << ' '
       << (m.lost_periods ? Num(*m.lost_periods) : "NaN") << '\n';
+  }
+  // Each run's latency as a bar over the speeds it went through, on the margin's axis.
+  std::string runs;
+  for (std::size_t i = 0; i < measured.size(); ++i) {
+    const MeasuredLatency& m = measured[i];
+    if (m.label.empty() || !(m.latency_ms >= 0)) continue;  // a run that measured none
+    g << "EOD\n$run" << i << " << EOD\n"
+      << Num(m.v_min) << ' ' << Num(m.latency_ms) << '\n' << Num(m.v_max) << ' ' << Num(m.latency_ms) << '\n';
+    runs += ", $run" + std::to_string(i) + " using 1:2 with linespoints lw 4 pt 5 ps 0.6 lc rgb '" +
+            (i % 2 == 0 ? "#2ca02c" : "#9467bd") + "' title " + process::GnuplotQuote(m.label);
   }
   const DelayMarginOptions& o = r.delay_margin_options;
   g << "EOD\n"
@@ -41,14 +51,16 @@ std::string DelayMarginPanel(const CheckReport& r) {
     << "set y2label 'lost commands (periods)'\nset y2tics\nset y2range [-2:*]\nset key at screen 0.53, screen 0.25 left top box Left reverse\n"
     << "plot $margin using 1:2 with linespoints lw 2 pt 7 ps 0.4 lc rgb '#1f77b4' title 'delay margin (ms)', "
     << Num(o.period_s * 1e3) << " with lines dt 3 lw 2 lc rgb '#888888' title 'one period', "
-    << "$margin using 1:3 axes x1y2 with steps lw 2 lc rgb '#d62728' title 'lost commands in a row recovered from (right axis)'\n"
+    << "$margin using 1:3 axes x1y2 with steps lw 2 lc rgb '#d62728' title 'lost commands in a row recovered from (right axis)'"
+    << runs << "\n"
     << "unset y2tics\nunset y2label\nunset label 9\n";
   return g.str();
 }
 
 }  // namespace
 
-std::string SchedulePlotScript(const GainSchedule& s, const CheckReport& r, const std::string& path) {
+std::string SchedulePlotScript(const GainSchedule& s, const CheckReport& r, const std::string& path,
+                               const std::vector<MeasuredLatency>& measured) {
   std::ostringstream g;
   const bool margin = !r.delay_margin.empty();
   g << process::GnuplotTerminal(path, 1400, margin ? 1450 : 1000, "--plot " + path);
@@ -125,13 +137,14 @@ std::string SchedulePlotScript(const GainSchedule& s, const CheckReport& r, cons
     << "set ylabel 'max_i |{/Symbol l}_i| (rad/s)'\nset yrange [0:" << 1.15 * radius << "]\n"
     << "plot $fine using 1:7 with lines lw 2 lc rgb '#1f77b4' notitle, "
     << radius << " with lines dt 2 lw 2 lc rgb '#d62728' title 'r = " << Num(radius) << " rad/s'\n";
-  if (margin) g << DelayMarginPanel(r);
+  if (margin) g << DelayMarginPanel(r, measured);
   g << "unset multiplot\n";
   return g.str();
 }
 
-void PlotSchedule(const GainSchedule& s, const CheckReport& r, const std::string& path) {
-  process::RunGnuplot(SchedulePlotScript(s, r, path), "--plot " + path);
+void PlotSchedule(const GainSchedule& s, const CheckReport& r, const std::string& path,
+                  const std::vector<MeasuredLatency>& measured) {
+  process::RunGnuplot(SchedulePlotScript(s, r, path, measured), "--plot " + path);
 }
 
 }  // namespace riderless::gains

@@ -271,6 +271,22 @@ json SensorRunJson(const PaperEvidence& e) {
           {"prototype_chain", {{"fallen", e.prototype_chain.fallen}, {"t_end_s", e.prototype_chain.t_end}}}};
 }
 
+// A run's command latency (p99, round trip) over the speeds it went through, for the delay
+// margin's panel (issue 26: the margin and what a run used of it, on the same axes); a run
+// without the figure is drawn at 0 over no speeds.
+gains::MeasuredLatency RunLatency(const std::string& name, const json& summary, const plant::Record& record) {
+  gains::MeasuredLatency m;
+  const json plant = summary.is_object() ? summary.value("plant", json()) : json();
+  if (!plant.is_object() || !plant.contains("latency_us") || record.rows.empty()) return m;
+  m.v_min = m.v_max = record.rows.front().v;
+  for (const auto& row : record.rows) m.v_min = std::min(m.v_min, row.v), m.v_max = std::max(m.v_max, row.v);
+  m.latency_ms = plant["latency_us"].value("p99", 0.0) / 1e3;
+  char label[96];
+  std::snprintf(label, sizeof label, "%s: command latency p99 %.2f ms", name.c_str(), m.latency_ms);
+  m.label = label;
+  return m;
+}
+
 // The design figures (Figs. 5, 12, 16), one per schedule, after the open loop's.
 void DesignFigures(const fs::path& dir, PaperEvidence& e, ReportPage& page) {
   const char* caption =
@@ -279,18 +295,23 @@ void DesignFigures(const fs::path& dir, PaperEvidence& e, ReportPage& page) {
       "k_φ takes values between −25 [N·m/rad] and −35 [N·m/rad] when the bicycle speed ranges "
       "between 2.1 m/s and 1.6 m/s.” (Fig. 16)";
   auto figure = [&](const gains::GainSchedule& s, const gains::CheckReport& c, const std::string& id,
-                    const std::string& what) {
+                    const std::string& what, const std::vector<gains::MeasuredLatency>& latency) {
     const std::string png = (dir / (id + ".png")).string();
-    gains::PlotSchedule(s, c, png);
+    gains::PlotSchedule(s, c, png, latency);
     return FigurePair{id, "Figs. 5, 12, 16: the gain-scheduled design, " + what, caption, png,
                       "schedule " + s.schedule_id + ", on the check's fine grid; proved on " +
                           std::to_string(c.proof.segments.size() - c.proof.unproved_segments) + " of " +
                           std::to_string(c.proof.segments.size()) + " segments"};
   };
-  page.figures.insert(page.figures.begin() + 1, figure(e.schedule, e.check, "fig5-12", "least gain"));
+  page.figures.insert(page.figures.begin() + 1,
+                      figure(e.schedule, e.check, "fig5-12", "least gain",
+                             {RunLatency("controlled run", e.controlled_summary, e.controlled),
+                              RunLatency("slap", e.slap_summary, e.slap)}));
   page.figures.insert(page.figures.begin() + 2,
                       figure(e.paper_gain_schedule, e.paper_gain_check, "fig5-12-paper-gain-size",
-                             "the paper's gain size"));
+                             "the paper's gain size",
+                             {RunLatency("controlled run", e.controlled_paper_gain_summary, e.controlled_paper_gain),
+                              RunLatency("slap", e.slap_paper_gain_summary, e.slap_paper_gain)}));
 }
 
 // What the closed loop tolerates over speed (issue 29), both schedules in one figure, after
@@ -452,9 +473,11 @@ int Report(const ReportOptions& o) {
                        "v_w ≈ 3.4 m/s. The eigenvalue λ2 … becomes unstable at the critical speed v_c ≈ 4.1 m/s.”",
                        eig_png, "the paper's printed A(v), v from 0 to 10 m/s"});
   e.schedule = sch.least;
-  e.check = gains::CheckSchedule(e.schedule, e.schedule.model);
+  gains::CheckOptions with_margin;  // the margin panel, with the runs' latency (issue 26)
+  with_margin.delay_margin = true;
+  e.check = gains::CheckSchedule(e.schedule, e.schedule.model, with_margin);
   e.paper_gain_schedule = sch.paper;
-  e.paper_gain_check = gains::CheckSchedule(e.paper_gain_schedule, e.paper_gain_schedule.model);
+  e.paper_gain_check = gains::CheckSchedule(e.paper_gain_schedule, e.paper_gain_schedule.model, with_margin);
   DesignFigures(dir, e, page);
   RobustnessFigure(dir, e, page);
   AccountForTheSlap(e);

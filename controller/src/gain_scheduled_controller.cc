@@ -48,7 +48,7 @@ bool GainScheduledController::Update(const ControlInput& in, ControlOutput& out)
   }
   double u = k(0) * x(0) + k(1) * x(1) + k(2) * x(2) + k(3) * x(3);
   // A plain schedule, not blending from a held one: u = K x exactly, as before issue 26.
-  if (active->evaluator.held_count() > 0 || blend_left_ > 0 || out.blending) {
+  if (active->evaluator.held_count() > 0 || out.blending) {
     for (int i = 1; i <= static_cast<int>(held.size()) && i <= n_sent_; ++i) {
       u += held[static_cast<std::size_t>(i - 1)] * Sent(i);
     }

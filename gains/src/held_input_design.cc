@@ -7,7 +7,6 @@
 #include <cstdio>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 #include "riderless/gains/delay_margin.h"
 #include "riderless/gains/sdp_problem.h"
@@ -23,35 +22,25 @@ std::string Num(double x) {
   return buf;
 }
 
-// The open delayed loop z_{k+1} = F z_k + G u_k, z = [x̃, u_{k−1}, …, u_{k−h}], for the delay τ:
-// as delay_margin.h's DelayedClosedLoop, in the scaled state x̃ = S⁻¹x, padded to h held inputs.
+// The open delayed loop z_{k+1} = F z_k + G u_k, z = [x̃, u_{k−1}, …, u_{k−h}], for the delay τ,
+// in the scaled state x̃ = S⁻¹x: taken from delay_margin.h's DelayedClosedLoop, the one
+// description of the delayed loop. With no feedback its matrix is F; feeding u_{k−1} back with
+// gain 1 adds G·e₅ᵀ, so G is the difference in that column.
 struct OpenLoop {
   MatrixXd f, g;
 };
 
 OpenLoop OpenDelayedLoop(const Matrix4& a, const Vector4& b, double period, double tau, int h,
                          const Eigen::Vector4d& scale) {
-  double whole = std::floor(tau / period + 1e-9);
-  double frac = std::max(0.0, tau - whole * period);
-  if (frac >= period * (1.0 - 1e-9)) whole += 1.0, frac = 0.0;
-  const int d = static_cast<int>(whole);
-  if (d + 1 > h) throw std::logic_error("OpenDelayedLoop: the delay needs more held inputs");
-  const DelayedDiscretization dd = DiscretizeDelayed(a, b, period, frac);
-  const int n = 4 + h;
-  OpenLoop p{MatrixXd::Zero(n, n), MatrixXd::Zero(n, 1)};
-  const MatrixXd s_inv = scale.cwiseInverse().asDiagonal();
-  const MatrixXd s = scale.asDiagonal();
-  p.f.topLeftCorner(4, 4) = s_inv * dd.Phi * s;
-  const MatrixXd g0 = s_inv * dd.Gamma0, g1 = s_inv * dd.Gamma1;
-  if (d == 0) {
-    p.g.topRows(4) = g0;  // this period's own command acts from τ_f on
-  } else {
-    p.f.block(0, 4 + d - 1, 4, 1) = g0;  // u_{k−d}
-  }
-  p.f.block(0, 4 + d, 4, 1) += g1;  // u_{k−d−1}, held until τ_f
-  p.g(4, 0) = 1.0;                  // the command computed now joins the queue
-  for (int i = 1; i < h; ++i) p.f(4 + i, 4 + i - 1) = 1.0;
-  return p;
+  std::vector<double> none(static_cast<std::size_t>(h), 0.0), first = none;
+  first[0] = 1.0;
+  const MatrixXd f = DelayedClosedLoop(a, b, RowVector4::Zero(), none, period, tau);
+  if (f.rows() != 4 + h) throw std::logic_error("OpenDelayedLoop: the delay needs more held inputs");
+  const MatrixXd g = DelayedClosedLoop(a, b, RowVector4::Zero(), first, period, tau).col(4) - f.col(4);
+  // x = S x̃ on the first four coordinates; the held inputs are torques, unscaled.
+  Eigen::VectorXd sz = Eigen::VectorXd::Ones(4 + h);
+  sz.head<4>() = scale;
+  return {sz.cwiseInverse().asDiagonal() * f * sz.asDiagonal(), sz.cwiseInverse().asDiagonal() * g};
 }
 
 AffineMatrix SymmetricVariables(int n, SdpProblem* sdp) {

@@ -290,11 +290,10 @@ int DesignForDelayAndWrite(const CommandLine& c, const model::LpvModel& bicycle)
   }
   const gains::HeldInputDesign design = gains::DesignHeldInputFeedback(bicycle, speeds, o);
   gains::CheckReport check;
-  gains::CheckOptions co;
   const gains::GainSchedule s = gains::HeldInputSchedule(bicycle, design, o, c.o.label, &check);
   gains::WriteGainScheduleFile(s, c.out);
-  co.delay_margin_options.max_delay_s = 1.0;
-  const auto margins = gains::ScheduleDelayMargin(s, bicycle, co.delay_margin_options);
+  const gains::DelayMarginOptions margin_options;  // up to 1 s, as riderless-gains check
+  const auto margins = gains::ScheduleDelayMargin(s, bicycle, margin_options);
   std::cerr << gains::FormatCheckReport(check);
   if (c.json) {
     nlohmann::ordered_json m = nlohmann::ordered_json::array();
@@ -322,7 +321,7 @@ int DesignForDelayAndWrite(const CommandLine& c, const model::LpvModel& bicycle)
             << speeds.size() << " speeds, " << s.held.front().size() << " held inputs\n";
   std::cout << "wrote " << c.out << " (schedule_id " << s.schedule_id << "), stable at every delay in [0, "
             << c.delay_ms << "] ms on " << gains::FormatRanges({check.certified}) << "\n";
-  std::cout << gains::FormatDelayMargin(margins, co.delay_margin_options);
+  std::cout << gains::FormatDelayMargin(margins, margin_options);
   if (!check.passed) {
     std::cout << "WARNING: the check fails at " << gains::FormatRanges(check.failing)
               << "; the schedule is certified only on the range above\n";

@@ -10,10 +10,10 @@ riderless_library(riderless_bench
   PRIVATE_DEPS riderless_input)
 
 riderless_executable(riderless-bench
-  SOURCES src/bench_main.cc src/report_table.cc src/security_ratio.cc
+  SOURCES src/bench_main.cc src/report_table.cc src/security_ratio.cc src/fleet_alias.cc
   DEPS riderless_bench riderless_bus riderless_process CLI11::CLI11)
 # --loop runs the real services; the raw-API floor runs beside ddsperf.
-add_dependencies(riderless-bench riderless-plant riderless-controller riderless-raw-cyclonedds
+add_dependencies(riderless-bench riderless-plant riderless-controller riderless-bench-fleet riderless-raw-cyclonedds
   riderless-raw-fastdds)
 
 riderless_test(bench_report_test SOURCES src/report_test.cc DEPS riderless_bench)
@@ -62,7 +62,7 @@ riderless_executable(riderless-link
 # What one bicycle costs as the fleet on its domain grows (issue 28).
 riderless_executable(riderless-bench-fleet
   SOURCES src/fleet_bench_main.cc src/fleet_bench.cc
-  DEPS riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS riderless_bus riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(riderless-bench-fleet riderless-plant riderless-controller)
 
 # The paper's run across a grid of modelled links, plain and predicted (issue 26).

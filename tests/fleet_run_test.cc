@@ -56,6 +56,29 @@ TEST(FleetRun, TwelveBicyclesOfMixedVendorsStayUpInRealTime) {
   for (const auto& v : s["verdict"]["bicycles"]) EXPECT_TRUE(v["as_expected"].get<bool>()) << v.dump();
 }
 
+// A fleet's services discover only their bicycle's others and the monitor; a tool that probes
+// every participant index still finds them: both vendors answer a participant that announces
+// itself. `riderless echo` of each vendor reads a Cyclone DDS plant (bicycle 2) and a Fast DDS
+// one (bicycle 3) while the fleet runs.
+TEST(FleetRun, ToolsOfEitherVendorSeeTheBicyclesOfAFleet) {
+  Process run({BinDir() + "/riderless", "run", "--json", "--bicycles", "4", "--mixed-vendors",
+               "--duration", "20", "--domain", std::to_string(kDomainFleetTools)});
+  for (const char* mw : {"cyclonedds", "fastdds"}) {
+    for (const char* bicycle : {"2", "3"}) {
+      SCOPED_TRACE(std::string(mw) + " echo of bicycle " + bicycle);
+      Process echo({BinDir() + "/riderless", "echo", "riderless/state", "--count", "3", "--json",
+                    "--bicycle-id", bicycle, "--partitions", "bicycle", "--middleware", mw,
+                    "--timeout", "15", "--max-participants", "16", "--domain",
+                    std::to_string(kDomainFleetTools)});
+      ASSERT_EQ(echo.Wait(30s), 0) << echo.Describe();
+      const auto lines = echo.StdoutLines();
+      ASSERT_EQ(lines.size(), 3u) << echo.Describe();
+      EXPECT_EQ(nlohmann::json::parse(lines.back())["bicycle_id"], std::stoi(bicycle)) << lines.back();
+    }
+  }
+  EXPECT_EQ(run.Wait(60s), 0) << run.Describe();
+}
+
 TEST(FleetRun, WhatAFleetRunCannotDoIsRefusedBeforeAnythingStarts) {
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"--bicycles", "40", "--standby"},  // 121 participants

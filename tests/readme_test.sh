@@ -113,6 +113,7 @@ riderless-bench --all-pairings --cycles 500 --period-ms 10 --json --plot out.png
 riderless-bench-swaps --swaps 20 --rt
 riderless-bench --pairing cyclonedds:cyclonedds --rounds 3 --cycles 900 --period-ms 2 --out rounds.json
 riderless-bench-fleet --bicycles 1,2 --duration 5
+riderless-bench --fleet 1,12 --duration 10
 EOF
     ;;
     security) cat <<'EOF'

@@ -119,6 +119,7 @@ enum TestDomain : int {
   kDomainReadmeDelay = 209,  // tests/readme_test.sh delay group (tests/CMakeLists.txt)
   // Issue 28 (a secure fleet).
   kDomainSecureFleet = 196,  // and 197
+  kDomainFleetTools = 198,        // riderless echo against a fleet's services
 };
 
 static_assert(kDomainNextFree <= kDomainBusPartition, "issue 28's ids overlap the enum's own");

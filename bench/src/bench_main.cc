@@ -24,6 +24,7 @@
 #include "riderless/bench/loop_bench.h"
 #include "riderless/bench/ping_pong.h"
 #include "riderless/bench/report.h"
+#include "fleet_alias.h"
 #include "report_table.h"
 #include "security_ratio.h"
 #include "riderless/bus/bus.h"
@@ -513,6 +514,7 @@ int RunPingRole(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (const int rc = bench::ExecFleetBenchIfAsked(argc, argv); rc != 0) return rc;
   return process::RunMain("riderless-bench", [&] {
     CLI::App app{
         "riderless-bench: state/command ping-pong at a fixed period on each middleware and "
@@ -521,7 +523,7 @@ int main(int argc, char** argv) {
         "on the same machine as the floor. See bench/README.md.",
         "riderless-bench"};
     app.footer("Exit status: 0 every pairing ran; 1 a pairing failed to run (said on stderr); 2 usage. "
-               "Deadline misses are reported, not failures.");
+               "Deadline misses are reported, not failures. --fleet N1,N2,...: riderless-bench-fleet.");
     Options o;
     bus::AddBusOptions(app, o.bus, "bench");
     app.add_option("--role", o.role, "ping (measure; the default) | pong (answer; spawned by ping)")

@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "riderless/bus/fleet_layout.h"
+#include "riderless/bus/options.h"
 #include "riderless/process/child_process.h"
 
 namespace riderless::bench {
@@ -56,16 +58,33 @@ double Median(std::vector<double> xs) {
   return xs.size() % 2 ? xs[xs.size() / 2] : 0.5 * (xs[xs.size() / 2 - 1] + xs[xs.size() / 2]);
 }
 
-std::vector<std::string> Common(const FleetBenchOptions& o, int n, int id) {
-  return {"--middleware", o.middleware, "--domain", std::to_string(o.domain), "--partitions",
-          o.partitions, "--max-participants", std::to_string(std::min(2 * n + 4, 119)),
-          "--bicycle-id", std::to_string(id), "--json"};
+// As `riderless run --bicycles` starts them: each in its bicycle's partition, at its fleet
+// participant index, discovering its bicycle's other service only (bus/fleet_layout.h).
+std::vector<std::string> Common(const FleetBenchOptions& o, int n, int id, bus::FleetRole role) {
+  const bus::FleetLayout layout{.bicycles = n};
+  std::vector<std::string> args = {"--middleware", o.middleware, "--domain", std::to_string(o.domain),
+                                   "--partitions", o.partitions, "--bicycle-id", std::to_string(id),
+                                   "--json"};
+  if (o.fleet_discovery) {
+    const auto discovery = bus::FleetDiscoveryArgs(layout, role, id);
+    args.insert(args.end(), discovery.begin(), discovery.end());
+  } else {
+    args.insert(args.end(), {"--max-participants", std::to_string(bus::FleetMaxParticipantIndex(layout))});
+  }
+  return args;
+}
+
+std::vector<std::string> PlantArgs(const FleetBenchOptions& o, int n, int id) {
+  std::vector<std::string> args = {"--scenario", "paper-controlled", "--duration", std::to_string(o.duration_s)};
+  if (o.spread_phases) args.insert(args.end(), {"--phase-ms", std::to_string(bus::FleetPhaseMs({.bicycles = n}, id))});
+  return args;
 }
 
 std::unique_ptr<ChildProcess> Start(const FleetBenchOptions& o, const std::string& program, int n,
                                     int id, std::vector<std::string> extra) {
   std::vector<std::string> argv{o.bin_dir + "/" + program};
-  const auto common = Common(o, n, id);
+  const auto role = program == "riderless-plant" ? bus::FleetRole::kPlant : bus::FleetRole::kController;
+  const auto common = Common(o, n, id, role);
   argv.insert(argv.end(), common.begin(), common.end());
   argv.insert(argv.end(), extra.begin(), extra.end());
   return std::make_unique<ChildProcess>(argv);
@@ -78,7 +97,7 @@ Json RunOne(const FleetBenchOptions& o, int n) {
   const auto started = std::chrono::steady_clock::now();
   for (int id = 1; id <= n; ++id) {
     plants.push_back(Start(o, "riderless-plant", n, id,
-                           {"--scenario", "paper-controlled", "--duration", std::to_string(o.duration_s)}));
+                           PlantArgs(o, n, id)));
   }
   // Discovery: until every plant's controller has answered (the plant says so on stderr).
   double discovery_s = -1;
@@ -156,7 +175,8 @@ Json RunFleetBench(const FleetBenchOptions& o) {
   }
   return {{"options",
            {{"bicycles", o.bicycles}, {"duration_s", o.duration_s}, {"middleware", o.middleware},
-            {"partitions", o.partitions}, {"domain", o.domain}}},
+            {"partitions", o.partitions}, {"discovery", o.fleet_discovery ? "fleet" : "all"},
+            {"phases", o.spread_phases ? "spread" : "free"}, {"domain", o.domain}}},
           {"runs", std::move(runs)}};
 }
 
@@ -164,7 +184,8 @@ std::string FormatFleetBench(const Json& r) {
   std::ostringstream os;
   const auto& o = r["options"];
   os << "fleet on one host, " << o["middleware"].get<std::string>() << ", partitions "
-     << o["partitions"].get<std::string>() << ", the paper's controlled run for "
+     << o["partitions"].get<std::string>() << ", discovery " << o["discovery"].get<std::string>()
+     << ", phases " << o["phases"].get<std::string>() << ", the paper's controlled run for "
      << o["duration_s"].get<double>() << " s in real time\n";
   os << "   N  CPU/controller  CPU/plant  RSS/controller  discovery  latency p50   p99 median/worst  missing  x first (CPU, p99)\n";
   char line[256];

@@ -19,6 +19,13 @@ struct FleetBenchOptions {
   double duration_s = 20.0;        ///< each plant's run
   std::string middleware = "cyclonedds";
   std::string partitions = "bicycle";
+  /// fleet: each process discovers its bicycle's other one only (bus/fleet_layout.h), as
+  /// `riderless run --bicycles` starts them; all: every participant index (the default of a
+  /// process started by hand).
+  bool fleet_discovery = true;
+  /// spread: bicycle i's periods start at (i-1)/N of the period (plant --phase-ms), as
+  /// `riderless run --bicycles` starts them; free: wherever each plant's start fell.
+  bool spread_phases = true;
   int domain = 0;
   std::string bin_dir;             ///< where riderless-plant and riderless-controller are
 };

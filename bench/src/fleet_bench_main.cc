@@ -33,6 +33,16 @@ int main(int argc, char** argv) {
     app.add_option("--partitions", o.partitions, "bicycle | default (every process's --partitions)")
         ->check(CLI::IsMember({"bicycle", "default"}))
         ->capture_default_str();
+    app.add_option_function<std::string>(
+           "--discovery", [&o](const std::string& v) { o.fleet_discovery = v == "fleet"; },
+           "fleet: each process discovers its bicycle's other one only, as `riderless run "
+           "--bicycles` starts them (default); all: every participant index")
+        ->check(CLI::IsMember({"fleet", "all"}));
+    app.add_option_function<std::string>(
+           "--phases", [&o](const std::string& v) { o.spread_phases = v == "spread"; },
+           "spread: bicycle i's periods start (i-1)/N of a period after bicycle 1's, as `riderless "
+           "run --bicycles` starts them (default); free: where each plant's start fell")
+        ->check(CLI::IsMember({"spread", "free"}));
     app.add_option("--domain", o.domain, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
         ->envname("RIDERLESS_DOMAIN")
         ->check(CLI::Range(0, 232));

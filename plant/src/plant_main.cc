@@ -407,6 +407,10 @@ int main(int argc, char** argv) {
   riderless::bus::AddBusOptions(app, o.bus_run.bus, "plant");
   app.add_option("--bicycle-id", o.bus_run.bicycle_id, "this bicycle's id on the domain")
       ->capture_default_str();
+  app.add_option("--phase-ms", o.bus_run.phase_ms,
+                 "real time: start each period at k·10 ms + this on the host's monotonic clock "
+                 "(bicycles of a fleet on one host take turns; `riderless run --bicycles` sets it)")
+      ->check(CLI::Range(0.0, 9.999));
   app.add_option("--wait-for-controller", o.bus_run.wait_for_controller_s,
                  "bus modes: how long to wait for a controller to answer before the run, s")
       ->check(CLI::PositiveNumber)

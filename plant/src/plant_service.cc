@@ -198,6 +198,20 @@ std::int64_t SleepToNextPeriod(std::int64_t next, std::int64_t period_ns, std::u
   return next;
 }
 
+// Real time: the start of the first period, now or with a phase the next instant k·T +
+// phase of the monotonic clock, slept to.
+std::int64_t FirstPeriodStart(std::int64_t period_ns, std::optional<double> phase_ms) {
+  const std::int64_t now = bus::MonotonicNowNs();
+  if (!phase_ms) return now;
+  const auto phase = static_cast<std::int64_t>(*phase_ms * 1e6);
+  const std::int64_t first = ((now - phase) / period_ns + 1) * period_ns + phase;
+  const timespec ts = ToTimespec(first);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    if (process::ShutdownRequested()) break;
+  }
+  return first;
+}
+
 // --link: the commands through a modelled link; null without one.
 std::unique_ptr<LinkCommandSource> MakeLink(CommandSource& source, const BusRunOptions& o,
                                             double period_s) {
@@ -255,7 +269,7 @@ nlohmann::json RunOnBus(BicycleSimulator& sim, const BusRunOptions& o) {
   stats::LatencyHistogram wake_jitter(20'000);  // wake-up lateness against the timer
   std::uint64_t overruns = 0;
   const std::int64_t period_ns = deadline.period_ns;
-  std::int64_t next = bus::MonotonicNowNs();
+  std::int64_t next = o.lockstep ? bus::MonotonicNowNs() : FirstPeriodStart(period_ns, o.phase_ms);
   const std::int64_t run_start = next;
   for (;;) {
     if (process::ShutdownRequested()) break;

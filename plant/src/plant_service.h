@@ -36,6 +36,9 @@ struct BusRunOptions {
   /// The oldest a late command may be and still be applied (--gains's delay margin per
   /// speed, or --staleness-budget-ms).
   StalenessBudget staleness;
+  /// Real time: the periods start at the instants k·T + phase_ms of the host's monotonic
+  /// clock (a fleet's bicycles take turns, bus/fleet_layout.h); none: where the run began.
+  std::optional<double> phase_ms;
 };
 
 /// Runs the scenario already loaded into `sim` over the bus; returns the run summary (the

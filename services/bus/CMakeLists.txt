@@ -25,6 +25,7 @@ riderless_library(riderless_bus
   SOURCES
     src/bus.cc
     src/options.cc
+    src/fleet_layout.cc
     src/writer_id.cc
     src/fastdds/fast_participant.cc
     src/fastdds/fast_participant_factory.cc
@@ -39,3 +40,4 @@ riderless_library(riderless_bus
 
 riderless_test(bus_options_test SOURCES src/options_test.cc DEPS riderless_bus)
 riderless_test(bus_discovery_test SOURCES src/discovery_test.cc DEPS riderless_bus)
+riderless_test(bus_fleet_layout_test SOURCES src/fleet_layout_test.cc DEPS riderless_bus)

@@ -148,25 +148,25 @@ std::unique_ptr<ChildProcess> StartMonitor(const RunOptions& o, const std::strin
 void StartControllers(const RunOptions& o, const std::string& dir, const std::string& controller_mw,
                       std::unique_ptr<ChildProcess>& controller,
                       std::unique_ptr<ChildProcess>& standby, int bicycle_id = 1) {
-  auto argv = Common(dir + "/riderless-controller", controller_mw, o.domain, o.security);
-  const auto fleet = FleetArgs(o, bicycle_id, "controller");
-  argv.insert(argv.end(), fleet.begin(), fleet.end());
-  argv.push_back("--json");
-  if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
-  if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
-  if (o.rt) argv.push_back("--rt");
-  argv.insert(argv.end(), o.controller_args.begin(), o.controller_args.end());
-  controller = Start(argv, ChildProcess::Stderr::kInherit);
-  if (o.standby) {
+  const auto command_line = [&](const std::string& role) {
+    auto argv = Common(dir + "/riderless-controller", controller_mw, o.domain, o.security);
+    const auto fleet = FleetArgs(o, bicycle_id, role);
+    argv.insert(argv.end(), fleet.begin(), fleet.end());
+    argv.push_back("--json");
+    if (!o.gains.empty()) argv.insert(argv.end(), {"--gains", o.gains});
+    if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
+    if (o.rt) argv.push_back("--rt");
     // The same controller with a lower OWNERSHIP_STRENGTH: it computes every period and
     // the plant takes its commands when the primary stops (docs/failover.md).
-    argv.push_back("--standby");
-    // The last --identity counts (CLI11): the controller's own is overridden.
-    if (!o.security.empty()) {
-      argv.insert(argv.end(), {"--identity", o.bicycles > 1 ? FleetIdentity("standby", bicycle_id) : "standby"});
+    if (role == "standby") argv.push_back("--standby");
+    if (role == "standby" && !o.security.empty() && o.bicycles <= 1) {
+      argv.insert(argv.end(), {"--identity", "standby"});
     }
-    standby = Start(argv, ChildProcess::Stderr::kInherit);
-  }
+    argv.insert(argv.end(), o.controller_args.begin(), o.controller_args.end());
+    return argv;
+  };
+  controller = Start(command_line("controller"), ChildProcess::Stderr::kInherit);
+  if (o.standby) standby = Start(command_line("standby"), ChildProcess::Stderr::kInherit);
 }
 
 // The plant: the board's gateway on `link` (the board's clock paces the run and its scenario

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "riderless/bus/fleet_layout.h"
 #include "riderless/security/deployment.h"
 
 namespace riderless::tools {
@@ -9,7 +10,9 @@ namespace riderless::tools {
 
 // A fleet's participants on this host: per bicycle a plant, a controller and perhaps a
 // standby, and the monitor.
-int FleetParticipants(const RunOptions& o) { return o.bicycles * (o.standby ? 3 : 2) + 1; }
+int FleetParticipants(const RunOptions& o) {
+  return bus::FleetParticipants({.bicycles = o.bicycles, .standby = o.standby});
+}
 
 // A fleet's identity of `role` for bicycle `id` (0: the monitor of all, one identity).
 std::string FleetIdentity(const std::string& role, int id) {
@@ -22,11 +25,21 @@ std::string FleetIdentity(const std::string& role, int id) {
 // --bicycles N`): `<role>.<id>`, the monitor `monitor`.
 std::vector<std::string> FleetArgs(const RunOptions& o, int id, const std::string& role) {
   if (o.bicycles <= 1) return {};
-  // Room for the tools a user points at the fleet (echo, topics, gains push) too.
-  const int max_index = std::min(FleetParticipants(o) + 3, kMaxParticipantsPerHost) - 1;
-  std::vector<std::string> args = {"--bicycle-id", std::to_string(id), "--partitions", o.partitions,
-                                   "--max-participants", std::to_string(max_index)};
+  std::vector<std::string> args = {"--bicycle-id", std::to_string(id), "--partitions", o.partitions};
   if (!o.security.empty()) args.insert(args.end(), {"--identity", FleetIdentity(role, id)});
+  // Each service discovers its bicycle's others only, the monitor every index, with room for
+  // the tools a user points at the fleet (echo, topics, gains push) (bus/fleet_layout.h).
+  const bus::FleetRole r = role == "monitor"      ? bus::FleetRole::kMonitor
+                           : role == "plant"      ? bus::FleetRole::kPlant
+                           : role == "controller" ? bus::FleetRole::kController
+                                                  : bus::FleetRole::kStandby;
+  const bus::FleetLayout layout{.bicycles = o.bicycles, .standby = o.standby};
+  const auto discovery = bus::FleetDiscoveryArgs(layout, r, id);
+  args.insert(args.end(), discovery.begin(), discovery.end());
+  // Real time: the bicycles' periods take turns on the host's cores.
+  if (r == bus::FleetRole::kPlant && o.mode != "lockstep") {
+    args.insert(args.end(), {"--phase-ms", std::to_string(bus::FleetPhaseMs(layout, id))});
+  }
   return args;
 }
 

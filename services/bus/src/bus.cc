@@ -160,10 +160,19 @@ std::string CycloneConfigXml(const BusOptions& o) {
   x << "<CycloneDDS><Domain id=\"any\"><General><Interfaces>"
     << "<NetworkInterface address=\"" << o.interface_address << "\"/>"
     << "</Interfaces><AllowMulticast>false</AllowMulticast></General>"
-    << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    << "<Discovery><ParticipantIndex>"
+    << (o.participant_index < 0 ? std::string("auto") : std::to_string(o.participant_index))
+    << "</ParticipantIndex>"
     << "<MaxAutoParticipantIndex>" << o.max_participant_index << "</MaxAutoParticipantIndex>"
     << "<Peers>";
-  for (const auto& p : o.peers) x << "<Peer address=\"" << p << "\"/>";
+  // A peer without a port is every index up to MaxAutoParticipantIndex; with one, that
+  // participant's discovery port only.
+  for (const auto& p : o.peers) {
+    if (o.peer_indices.empty()) x << "<Peer address=\"" << p << "\"/>";
+    for (const std::int32_t i : o.peer_indices) {
+      x << "<Peer address=\"" << p << ":" << internal::MetatrafficUnicastPort(o.domain_id, i) << "\"/>";
+    }
+  }
   // No sample bigger than a gain document may be (plus its header) is ever deserialized:
   // without this Cyclone reassembles and allocates whatever a peer announces (up to 2 GiB).
   x << "</Peers></Discovery><Internal><MaxSampleSize>" << kMaxGainSampleBytes

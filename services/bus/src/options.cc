@@ -4,6 +4,7 @@
 #include <ifaddrs.h>
 #include <net/if.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
@@ -73,10 +74,31 @@ void Validate(const BusOptions& o) {
     throw std::invalid_argument("domain id " + std::to_string(o.domain_id) +
                                 " out of range: expected 0.." + std::to_string(kMaxDomainId));
   }
-  if (o.max_participant_index < 0 || o.max_participant_index > 119) {
+  if (o.max_participant_index < 0 || o.max_participant_index > kMaxParticipantIndex) {
     throw std::invalid_argument("max participant index " +
                                 std::to_string(o.max_participant_index) +
-                                " out of range: expected 0..119");
+                                " out of range: expected 0.." + std::to_string(kMaxParticipantIndex));
+  }
+  // A participant's user port, 7400 + 250 d + 11 + 2 i, must be a port: domain 232 has
+  // room for indices 0..62 only (a larger one wrapped past 65535 into another's ports).
+  const auto fits = [&](std::int32_t i) { return 7400 + 250 * o.domain_id + 11 + 2 * i <= 65535; };
+  const std::int32_t highest = std::max({o.max_participant_index, o.participant_index,
+                                         o.peer_indices.empty() ? 0 : *std::max_element(o.peer_indices.begin(), o.peer_indices.end())});
+  if (highest >= 0 && highest <= kMaxParticipantIndex && !fits(highest)) {
+    throw std::invalid_argument("participant index " + std::to_string(highest) + " on domain " +
+                                std::to_string(o.domain_id) + " has no RTPS port (past 65535): " +
+                                "lower --max-participants or use a lower domain");
+  }
+  const auto index_in_range = [](std::int32_t i) { return i >= 0 && i <= kMaxParticipantIndex; };
+  if (o.participant_index != -1 && !index_in_range(o.participant_index)) {
+    throw std::invalid_argument("participant index " + std::to_string(o.participant_index) +
+                                " out of range: expected 0.." + std::to_string(kMaxParticipantIndex));
+  }
+  for (const std::int32_t i : o.peer_indices) {
+    if (!index_in_range(i)) {
+      throw std::invalid_argument("peer participant index " + std::to_string(i) +
+                                  " out of range: expected 0.." + std::to_string(kMaxParticipantIndex));
+    }
   }
   if (o.network == Network::kConfigured) {
     if (!IsIpv4(o.interface_address)) {
@@ -164,7 +186,17 @@ void AddBusOptions(CLI::App& app, BusOptions& options, std::string_view identity
       ->group("Bus");
   app.add_option("--max-participants", options.max_participant_index,
                  "highest participant index probed per peer (default 15)")
-      ->check(CLI::Range(0, 119))
+      ->check(CLI::Range(0, kMaxParticipantIndex))
+      ->group("Bus");
+  app.add_option("--participant-index", options.participant_index,
+                 "this participant's index, its two unicast ports (default: the lowest free)")
+      ->check(CLI::Range(0, kMaxParticipantIndex))
+      ->group("Bus");
+  app.add_option("--peer-indices", options.peer_indices,
+                 "discover only these participant indices on each peer (default: every one up "
+                 "to --max-participants); `riderless run --bicycles` sets them")
+      ->delimiter(',')
+      ->check(CLI::Range(0, kMaxParticipantIndex))
       ->group("Bus");
   app.add_option_function<std::string>(
          "--partitions",

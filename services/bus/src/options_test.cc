@@ -49,6 +49,50 @@ TEST(BusOptions, CycloneReceiveBuffersAreBounded) {
   EXPECT_EQ(kCycloneReceiveBufferBytes, 256u * 1024);
 }
 
+TEST(BusOptions, NamedPeerIndicesAreTheOnlyDiscoveryPortsCycloneIsGiven) {
+  BusOptions o;
+  o.domain_id = 3;
+  EXPECT_NE(CycloneConfigXml(o).find("<Peer address=\"127.0.0.1\"/>"), std::string::npos);
+  EXPECT_NE(CycloneConfigXml(o).find("<ParticipantIndex>auto</ParticipantIndex>"), std::string::npos);
+  o.participant_index = 4;
+  o.peer_indices = {0, 3};
+  const std::string xml = CycloneConfigXml(o);
+  EXPECT_NE(xml.find("<ParticipantIndex>4</ParticipantIndex>"), std::string::npos) << xml;
+  // 7400 + 250 d + 10 + 2 i
+  EXPECT_NE(xml.find("<Peer address=\"127.0.0.1:8160\"/><Peer address=\"127.0.0.1:8166\"/>"),
+            std::string::npos)
+      << xml;
+  EXPECT_EQ(xml.find("<Peer address=\"127.0.0.1\"/>"), std::string::npos) << xml;
+}
+
+TEST(BusOptions, ParticipantIndicesOutOfRangeAreRefused) {
+  BusOptions o;
+  o.participant_index = 120;
+  EXPECT_THROW(Validate(o), std::invalid_argument);
+  o.participant_index = 119;
+  EXPECT_NO_THROW(Validate(o));
+  o.peer_indices = {0, -1};
+  EXPECT_THROW(Validate(o), std::invalid_argument);
+  // Domain 232's ports end at index 62.
+  BusOptions last;
+  last.domain_id = 232;
+  last.max_participant_index = 62;
+  EXPECT_NO_THROW(Validate(last));
+  last.max_participant_index = 63;
+  EXPECT_THROW(Validate(last), std::invalid_argument);
+  CLI::App app{"t"};
+  BusOptions parsed;
+  AddBusOptions(app, parsed);
+  const char* argv[] = {"t", "--participant-index", "5", "--peer-indices", "0,4,6"};
+  app.parse(5, const_cast<char**>(argv));
+  EXPECT_EQ(parsed.participant_index, 5);
+  EXPECT_EQ(parsed.peer_indices, (std::vector<std::int32_t>{0, 4, 6}));
+  CLI::App bad{"t"};
+  AddBusOptions(bad, parsed);
+  const char* argv2[] = {"t", "--peer-indices", "0,400"};
+  EXPECT_THROW(bad.parse(3, const_cast<char**>(argv2)), CLI::ValidationError);
+}
+
 TEST(BusOptions, CommandLineSetsEveryField) {
   ::unsetenv("RIDERLESS_MIDDLEWARE");
   ::unsetenv("RIDERLESS_DOMAIN");

@@ -65,9 +65,14 @@ dds::DomainParticipantQos ConfiguredQos(const BusOptions& o, std::int32_t index)
   // one small DATA(p) per probed port per period.
   wire.builtin.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, static_cast<std::uint32_t>(
       std::chrono::nanoseconds(kAnnouncementPeriod).count()));
-  // Unicast discovery: every participant index on every peer, like Cyclone does.
+  // Unicast discovery: every participant index on every peer, like Cyclone does, or the
+  // ones named.
+  std::vector<std::int32_t> indices = o.peer_indices;
+  if (o.peer_indices.empty()) {
+    for (std::int32_t i = 0; i <= o.max_participant_index; ++i) indices.push_back(i);
+  }
   for (const auto& peer : o.peers) {
-    for (std::int32_t i = 0; i <= o.max_participant_index; ++i) {
+    for (const std::int32_t i : indices) {
       rtps::Locator_t l;
       rtps::IPLocator::setIPv4(l, peer);
       l.port = MetatrafficUnicastPort(o.domain_id, i);
@@ -92,8 +97,22 @@ dds::DomainParticipant* CreateFastParticipant(const BusOptions& o,
     qos.name(ParticipantName());
     participant = factory->create_participant(o.domain_id, Secured(qos, security), listener, mask);
   } else {
+    if (o.participant_index >= 0) {
+      // Probed first: Fast DDS moves a locator whose port is taken to another port (its
+      // "mutation"), where the peers that name this index would never look.
+      if (FindFreeParticipantIndex(o.interface_address, o.domain_id, o.participant_index,
+                                   o.participant_index) != o.participant_index) {
+        throw BusError("Fast DDS: participant index " + std::to_string(o.participant_index) +
+                       " on domain " + std::to_string(o.domain_id) + " is taken (its ports " +
+                       std::to_string(MetatrafficUnicastPort(o.domain_id, o.participant_index)) +
+                       "/" + std::to_string(UserUnicastPort(o.domain_id, o.participant_index)) +
+                       " are busy): is another fleet running on this domain?");
+      }
+      participant = factory->create_participant(
+          o.domain_id, Secured(ConfiguredQos(o, o.participant_index), security), listener, mask);
+    }
     // Take the lowest free participant index; retry on a race with another process.
-    for (std::int32_t from = 0; participant == nullptr;) {
+    for (std::int32_t from = 0; participant == nullptr && o.participant_index < 0;) {
       const std::int32_t index = FindFreeParticipantIndex(o.interface_address, o.domain_id,
                                                           from, o.max_participant_index);
       if (index < 0) break;

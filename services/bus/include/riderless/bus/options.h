@@ -70,11 +70,23 @@ struct BusOptions {
   /// Highest participant index probed on each peer; bounds the number of participants per
   /// host and domain (plant, controller, monitor, tools, ...).
   std::int32_t max_participant_index = 15;
+  /// This participant's index (its two unicast ports); -1: the lowest free one. A fleet's
+  /// services take fixed indices so that each can name the few it must discover.
+  std::int32_t participant_index = -1;
+  /// The participant indices discovery is sent to on each peer; empty: every one of
+  /// 0..max_participant_index. A fleet's plant names its controller, standby and the monitor
+  /// only, so it never meets (nor, with DDS Security, authenticates with) other bicycles'
+  /// services: discovery per participant stays constant as the fleet grows (docs/fleet.md).
+  /// A participant that names another still answers one that finds it (a tool, the monitor).
+  std::vector<std::int32_t> peer_indices;
   Partitions partitions = Partitions::kDefault;
   SecurityOptions security;
 };
 
 inline constexpr std::int32_t kMaxDomainId = 232;
+/// The highest participant index: RTPS's port numbering gives ~120 per host and domain
+/// (7400 + 250 d + 10 + 2 i stays below the next domain's ports).
+inline constexpr std::int32_t kMaxParticipantIndex = 119;
 
 /// The default middleware: $RIDERLESS_MIDDLEWARE if set (validated), else Cyclone DDS.
 Middleware DefaultMiddleware();

@@ -68,7 +68,7 @@ TEST(FleetRun, ToolsOfEitherVendorSeeTheBicyclesOfAFleet) {
       SCOPED_TRACE(std::string(mw) + " echo of bicycle " + bicycle);
       Process echo({BinDir() + "/riderless", "echo", "riderless/state", "--count", "3", "--json",
                     "--bicycle-id", bicycle, "--partitions", "bicycle", "--middleware", mw,
-                    "--timeout", "15", "--max-participants", "16", "--domain",
+                    "--timeout", "15", "--max-participants", "17", "--domain",
                     std::to_string(kDomainFleetTools)});
       ASSERT_EQ(echo.Wait(30s), 0) << echo.Describe();
       const auto lines = echo.StdoutLines();

@@ -36,7 +36,7 @@ enum TestDomain : int {
   kDomainSecureHandshakeOrder = 111,  // +case (2)
   kDomainSecureBench = 113,
   kDomainSecureRun = 114,
-  kDomainReadmeSecurity = 115,  // tests/readme_test.sh security group (tests/CMakeLists.txt)
+  kDomainReadmeSecurity = 227,  // tests/readme_test.sh security group (a secure fleet: see kDomainFleetRun)
   kDomainSecureTimeZones = 116,  // +zone (3) x pairing (4): 116..127 would pass the block, so
                                  // one domain per zone, the pairings one after the other
   kDomainSecureBundles = 119,
@@ -49,7 +49,8 @@ enum TestDomain : int {
   kDomainRunPlot = 144,
   kDomainReport = 145,
   kDomainInstalled = 146,       // +case (2)
-  kDomainReadme = 148,          // ..154: tests/readme_test.sh's groups (tests/CMakeLists.txt)
+  kDomainReadme = 148,          // ..153: tests/readme_test.sh's groups (tests/CMakeLists.txt)
+  kDomainReadmeBench = 226,     // its bench group (a fleet bench: see kDomainFleetRun)
   // Issue 16's (explicit, inside its range 170-184 while engineers work at once).
   kDomainBenchLoop = 170,
   kDomainBusAllocation = 173,  // +2 x side (plant, controller) + vendor: 173..176
@@ -113,13 +114,16 @@ enum TestDomain : int {
 
   // Issue 28 (a fleet): the three bicycles again, each in its own partition: 205.
   kDomainManyBicyclesPartitioned = 205,
-  kDomainFleetRun = 206,  // riderless run --bicycles
-  kDomainFleetBench = 207,  // riderless-bench-fleet
+  // A fleet's services take fixed participant indices (bus/fleet_layout.h): on the domains
+  // whose RTPS ports lie in Linux's ephemeral range (102–214) another socket can hold one, so
+  // the fleets run on 221 and up.
+  kDomainFleetRun = 221,    // riderless run --bicycles
+  kDomainFleetBench = 222,  // riderless-bench-fleet
   // Issue 26 (a design for a delay).
   kDomainReadmeDelay = 209,  // tests/readme_test.sh delay group (tests/CMakeLists.txt)
   // Issue 28 (a secure fleet).
-  kDomainSecureFleet = 196,  // and 197
-  kDomainFleetTools = 198,        // riderless echo against a fleet's services
+  kDomainSecureFleet = 224,  // and 225
+  kDomainFleetTools = 223,   // riderless echo against a fleet's services
 };
 
 static_assert(kDomainNextFree <= kDomainBusPartition, "issue 28's ids overlap the enum's own");

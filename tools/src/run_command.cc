@@ -22,6 +22,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "riderless/bus/fleet_layout.h"
 #include "riderless/bus/options.h"
 #include "riderless/gains/delay_margin.h"
 #include "riderless/gains/gain_schedule.h"
@@ -269,6 +270,10 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
     fleet.push_back({id, o.mixed_vendors ? pairing.first : plant_mw,
                      o.mixed_vendors ? pairing.second : controller_mw, nullptr, nullptr, nullptr});
   }
+  const bus::FleetLayout layout{.bicycles = o.bicycles, .standby = o.standby};
+  if (const auto w = bus::FleetPortsWarning(o.domain, bus::FleetMaxParticipantIndex(layout)); !w.empty()) {
+    std::cerr << "riderless run: warning: " << w << "\n";
+  }
   std::unique_ptr<ChildProcess> monitor;
   if (!o.no_monitor) monitor = StartMonitor(o, dir, monitor_mw, controlled);
   for (auto& m : fleet) {
@@ -332,9 +337,11 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
 // What a fleet run does not do yet; "" when `o` is fine.
 std::string FleetProblem(const RunOptions& o) {
   if (o.bicycles <= 1) return "";
-  if (FleetParticipants(o) > kMaxParticipantsPerHost) {
+  // RTPS allows 120 per host and domain; a fleet leaves the highest index free (fleet_layout.h).
+  if (FleetParticipants(o) > kMaxParticipantsPerHost - 1) {
     return std::to_string(o.bicycles) + " bicycles are " + std::to_string(FleetParticipants(o)) +
-           " participants; RTPS allows 120 per host and domain: run them on more hosts or domains";
+           " participants; RTPS allows 120 per host and domain, a fleet 119: run them on more "
+           "hosts or domains";
   }
   if (o.hardware_emulator) return "--bicycles with --hardware-emulator: one board, one bicycle";
   if (!o.plot.empty() || !o.record.empty()) return "--bicycles with --plot or --record is not built yet";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <stdexcept>
 
 #include "riderless/bus/options.h"
@@ -23,6 +24,20 @@ void RequireInFleet(const FleetLayout& l, int id) {
 
 int FleetParticipants(const FleetLayout& l) { return l.bicycles * PerBicycle(l) + 1; }
 
+std::string FleetPortsWarning(std::int32_t domain, std::int32_t max_index) {
+  std::ifstream f("/proc/sys/net/ipv4/ip_local_port_range");
+  int low = 0, high = 0;
+  if (!(f >> low >> high)) return "";
+  const int first = 7400 + 250 * domain + 10, last = 7400 + 250 * domain + 11 + 2 * max_index;
+  if (last < low || first > high) return "";
+  return "domain " + std::to_string(domain) + "'s RTPS ports " + std::to_string(first) + "–" +
+         std::to_string(last) + " lie in this host's ephemeral port range " + std::to_string(low) +
+         "–" + std::to_string(high) + ": any socket can take one of the fleet's fixed participant "
+         "ports, and that service then cannot start. Use a domain of 0–101 or 215–232, or reserve "
+         "the ports (sysctl net.ipv4.ip_local_reserved_ports=" + std::to_string(first) + "-" +
+         std::to_string(last) + ")";
+}
+
 double FleetPhaseMs(const FleetLayout& l, int id) {
   RequireInFleet(l, id);
   const double period_ms = std::chrono::duration<double, std::milli>(kControlPeriod).count();
@@ -30,15 +45,17 @@ double FleetPhaseMs(const FleetLayout& l, int id) {
 }
 
 std::int32_t FleetMaxParticipantIndex(const FleetLayout& l) {
-  return std::min(FleetParticipants(l) + kFleetToolIndices, kMaxParticipantIndex + 1) - 1;
+  return std::min(FleetParticipants(l) + kFleetToolIndices, kMaxParticipantIndex);
 }
 
 std::int32_t FleetParticipantIndex(const FleetLayout& l, FleetRole role, int id) {
-  if (FleetParticipants(l) > kMaxParticipantIndex + 1) {
+  if (FleetParticipants(l) > kMaxParticipantIndex) {
     throw std::invalid_argument(std::to_string(FleetParticipants(l)) +
-                                " participants: more than a host has participant indices (120)");
+                                " participants: more than a fleet has participant indices (119)");
   }
-  const int monitor = FleetMaxParticipantIndex(l) + 1 - FleetParticipants(l);
+  // The fleet ends one below the highest index: Cyclone DDS 0.10 probes a peer's indices
+  // 0..MaxAutoParticipantIndex−1 only (q_addrset.c), and a Cyclone tool would miss index M.
+  const int monitor = FleetMaxParticipantIndex(l) - FleetParticipants(l);
   if (role == FleetRole::kMonitor) return monitor;
   RequireInFleet(l, id);
   if (role == FleetRole::kStandby && !l.standby) {

@@ -51,8 +51,8 @@ inline constexpr int kFleetToolIndices = 8;
 std::int32_t FleetMaxParticipantIndex(const FleetLayout& layout);
 
 /// The participant index of `role` of bicycle `id` (1..bicycles; any for the monitor), at
-/// the top of 0..FleetMaxParticipantIndex: the monitor first, then bicycle by bicycle.
-/// Throws std::invalid_argument for an id outside the fleet, or a fleet of more than 120.
+/// the top of 0..FleetMaxParticipantIndex − 1: the monitor first, then bicycle by bicycle.
+/// Throws std::invalid_argument for an id outside the fleet, or a fleet of more than 119.
 std::int32_t FleetParticipantIndex(const FleetLayout& layout, FleetRole role, int id);
 
 /// The indices `role` of bicycle `id` sends discovery to: the monitor and the other
@@ -62,6 +62,12 @@ std::vector<std::int32_t> FleetPeerIndices(const FleetLayout& layout, FleetRole 
 /// The same as bus command-line options (AddBusOptions): `--max-participants M
 /// --participant-index K` and, but for the monitor, `--peer-indices a,b,...`.
 std::vector<std::string> FleetDiscoveryArgs(const FleetLayout& layout, FleetRole role, int id);
+
+/// A warning for a fleet on `domain` whose ports (indices 0..max_index) lie in this host's
+/// ephemeral range (/proc/sys/net/ipv4/ip_local_port_range; Linux's 32768–60999 holds the
+/// ports of domains 102–214): any socket bound to port 0 can take one of a fleet's fixed
+/// ports, and the service at that index then cannot start. Empty when they do not.
+std::string FleetPortsWarning(std::int32_t domain, std::int32_t max_index);
 
 /// Bicycle `id`'s period phase in a fleet of `layout.bicycles`, ms in [0, 10): (id−1)/N of
 /// the period. Throws std::invalid_argument for an id outside the fleet.

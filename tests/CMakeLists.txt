@@ -208,9 +208,9 @@ endif()
 # issue 14; the group coverage reads both). The run.sh, bench, security, hardware and
 # failover groups are real-time runs, so they run alone.
 if(RIDERLESS_BUILD_TESTS)
-  # group:domain (test_domains.h, kDomainReadme: 148–153, install takes two; bench 226, security 227 (their fleets need domains outside the ephemeral ports, test_domains.h), hardware 133, failover 102; live 168, kDomainReadmeLive)
-  set(_readme_groups coverage:0 pictures:148 report:149 synth:0 swap:150 install:151 quickstart:153 bench:226
-    security:227 hardware:133 failover:102 soak:219 live:168 delay:209)
+  # group:domain (test_domains.h, kDomainReadme: 149–153, install takes two; pictures 231, bench 229, security 230 (their fleets need domains outside the ephemeral ports, test_domains.h), hardware 133, failover 102; live 168, kDomainReadmeLive)
+  set(_readme_groups coverage:0 pictures:231 report:149 synth:0 swap:150 install:151 quickstart:153 bench:229
+    security:230 hardware:133 failover:102 soak:219 live:168 delay:209)
   foreach(entry IN LISTS _readme_groups)
     string(REPLACE ":" ";" entry "${entry}")
     list(GET entry 0 group)

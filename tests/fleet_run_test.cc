@@ -91,6 +91,10 @@ TEST(FleetRun, WhatAFleetRunCannotDoIsRefusedBeforeAnythingStarts) {
     EXPECT_EQ(run.Wait(20s), 2) << run.Describe();
     EXPECT_NE(run.Stderr().find("riderless run: "), std::string::npos) << run.Describe();
   }
+  // Domain 232's ports end at participant index 62: thirty bicycles need 69.
+  Process high({BinDir() + "/riderless", "run", "--domain", "232", "--bicycles", "30"});
+  EXPECT_EQ(high.Wait(20s), 2) << high.Describe();
+  EXPECT_NE(high.Stderr().find("which domain 232 has no ports for"), std::string::npos) << high.Describe();
   // A secure fleet runs (secure_fleet_test.cc); a missing directory is refused up front like
   // any run's.
   Process secure({BinDir() + "/riderless", "run", "--domain", std::to_string(kDomainFleetRun),

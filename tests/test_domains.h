@@ -36,7 +36,7 @@ enum TestDomain : int {
   kDomainSecureHandshakeOrder = 111,  // +case (2)
   kDomainSecureBench = 113,
   kDomainSecureRun = 114,
-  kDomainReadmeSecurity = 227,  // tests/readme_test.sh security group (a secure fleet: see kDomainFleetRun)
+  kDomainReadmeSecurity = 230,  // tests/readme_test.sh security group (a secure fleet: see kDomainFleetRun)
   kDomainSecureTimeZones = 116,  // +zone (3) x pairing (4): 116..127 would pass the block, so
                                  // one domain per zone, the pairings one after the other
   kDomainSecureBundles = 119,
@@ -50,7 +50,8 @@ enum TestDomain : int {
   kDomainReport = 145,
   kDomainInstalled = 146,       // +case (2)
   kDomainReadme = 148,          // ..153: tests/readme_test.sh's groups (tests/CMakeLists.txt)
-  kDomainReadmeBench = 226,     // its bench group (a fleet bench: see kDomainFleetRun)
+  kDomainReadmeBench = 229,     // its bench group (a fleet bench: see kDomainFleetRun)
+  kDomainReadmePictures = 231,  // its pictures group (a fleet run: see kDomainFleetRun)
   // Issue 16's (explicit, inside its range 170-184 while engineers work at once).
   kDomainBenchLoop = 170,
   kDomainBusAllocation = 173,  // +2 x side (plant, controller) + vendor: 173..176
@@ -102,7 +103,8 @@ enum TestDomain : int {
   kDomainSensorsBoardV1 = 212,
   kDomainSensorsBoardSpeed = 213,
 
-  // Issue 24 (command arbitration), explicit ids 220–231 (DDS domain ids end at 232).
+  // Issue 24 (command arbitration), explicit ids 220–223 (of its range 220–231; 224–231 went to
+  // issue 28's fleets, whose ports must lie outside the ephemeral range).
   kDomainOwnershipFlood = 220,       // +pairing
   kDomainOwnershipOrder = 188,       // +case (2) x pairing (4): 188..195
   kDomainReadmeSoak = 219,           // tests/readme_test.sh soak group (an id issue 29's range left free)
@@ -116,14 +118,14 @@ enum TestDomain : int {
   kDomainManyBicyclesPartitioned = 205,
   // A fleet's services take fixed participant indices (bus/fleet_layout.h): on the domains
   // whose RTPS ports lie in Linux's ephemeral range (102–214) another socket can hold one, so
-  // the fleets run on 221 and up.
-  kDomainFleetRun = 221,    // riderless run --bicycles
-  kDomainFleetBench = 222,  // riderless-bench-fleet
+  // the fleets run on 224 and up (the readme groups that run fleets too: 229–231).
+  kDomainFleetRun = 224,    // riderless run --bicycles
+  kDomainFleetBench = 225,  // riderless-bench-fleet
   // Issue 26 (a design for a delay).
   kDomainReadmeDelay = 209,  // tests/readme_test.sh delay group (tests/CMakeLists.txt)
   // Issue 28 (a secure fleet).
-  kDomainSecureFleet = 224,  // and 225
-  kDomainFleetTools = 223,   // riderless echo against a fleet's services
+  kDomainSecureFleet = 227,  // and 228
+  kDomainFleetTools = 226,   // riderless echo against a fleet's services
 };
 
 static_assert(kDomainNextFree <= kDomainBusPartition, "issue 28's ids overlap the enum's own");

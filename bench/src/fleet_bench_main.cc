@@ -1,11 +1,13 @@
 // riderless-bench-fleet: what one bicycle costs as the fleet on its domain grows (issue 28).
 // See fleet_bench.h and docs/fleet.md.
 
+#include <algorithm>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
 #include "fleet_bench.h"
+#include "riderless/bus/fleet_layout.h"
 #include "riderless/process/child_process.h"
 #include "riderless/process/cli.h"
 
@@ -49,6 +51,11 @@ int main(int argc, char** argv) {
     app.add_flag("--json", json, "one JSON object instead of the table");
     process::ParseOrExit(app, argc, argv);
     o.bin_dir = process::ExecutableDir();
+    const int largest = *std::max_element(o.bicycles.begin(), o.bicycles.end());
+    if (const auto w = bus::FleetPortsWarning(o.domain, bus::FleetMaxParticipantIndex({.bicycles = largest}));
+        !w.empty()) {
+      std::cerr << "riderless-bench-fleet: warning: " << w << "\n";
+    }
     const auto result = bench::RunFleetBench(o);
     if (json) {
       std::cout << result.dump() << std::endl;

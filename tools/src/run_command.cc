@@ -274,6 +274,9 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
   if (const auto w = bus::FleetPortsWarning(o.domain, bus::FleetMaxParticipantIndex(layout)); !w.empty()) {
     std::cerr << "riderless run: warning: " << w << "\n";
   }
+  std::cerr << "riderless run: " << o.bicycles << " bicycles on domain " << o.domain
+            << "; a tool that watches them (echo, topics, gains push) needs --max-participants "
+            << bus::FleetMaxParticipantIndex(layout) << " --partitions " << o.partitions << "\n";
   std::unique_ptr<ChildProcess> monitor;
   if (!o.no_monitor) monitor = StartMonitor(o, dir, monitor_mw, controlled);
   for (auto& m : fleet) {
@@ -342,6 +345,12 @@ std::string FleetProblem(const RunOptions& o) {
     return std::to_string(o.bicycles) + " bicycles are " + std::to_string(FleetParticipants(o)) +
            " participants; RTPS allows 120 per host and domain, a fleet 119: run them on more "
            "hosts or domains";
+  }
+  const bus::FleetLayout layout{.bicycles = o.bicycles, .standby = o.standby};
+  if (7400 + 250 * o.domain + 11 + 2 * bus::FleetMaxParticipantIndex(layout) > 65535) {
+    return "a fleet of " + std::to_string(o.bicycles) + " bicycles needs participant indices up to " +
+           std::to_string(bus::FleetMaxParticipantIndex(layout)) + ", which domain " +
+           std::to_string(o.domain) + " has no ports for: use a lower domain";
   }
   if (o.hardware_emulator) return "--bicycles with --hardware-emulator: one board, one bicycle";
   if (!o.plot.empty() || !o.record.empty()) return "--bicycles with --plot or --record is not built yet";

@@ -127,6 +127,10 @@ dds::DomainParticipant* CreateFastParticipant(const BusOptions& o,
     throw BusError("Fast DDS: the security plugins refused the files of identity '" +
                    o.security.identity + "' in " + o.security.directory);
   }
+  if (participant == nullptr && o.participant_index >= 0 && o.network != Network::kVendor) {
+    throw BusError("Fast DDS: no participant on domain " + std::to_string(o.domain_id) +
+                   " at participant index " + std::to_string(o.participant_index));
+  }
   if (participant == nullptr) {
     throw BusError("Fast DDS: no participant on domain " + std::to_string(o.domain_id) +
                    (o.network == Network::kVendor

@@ -347,7 +347,7 @@ std::string FleetProblem(const RunOptions& o) {
            "hosts or domains";
   }
   const bus::FleetLayout layout{.bicycles = o.bicycles, .standby = o.standby};
-  if (7400 + 250 * o.domain + 11 + 2 * bus::FleetMaxParticipantIndex(layout) > 65535) {
+  if (!bus::HasRtpsPorts(o.domain, bus::FleetMaxParticipantIndex(layout))) {
     return "a fleet of " + std::to_string(o.bicycles) + " bicycles needs participant indices up to " +
            std::to_string(bus::FleetMaxParticipantIndex(layout)) + ", which domain " +
            std::to_string(o.domain) + " has no ports for: use a lower domain";

@@ -19,13 +19,12 @@ std::unique_ptr<Participant> CreateFastDdsParticipant(const BusOptions& options,
 std::unique_ptr<Participant> CreateCycloneDdsParticipant(const BusOptions& options,
                                                          const security::IdentityFiles* security);
 
-// RTPS well-known ports (DDSI-RTPS 2.x §9.6.1.1, defaults PB=7400, DG=250, PG=2, d1=10,
-// d3=11). Both vendors use them, which is what lets unicast discovery find the other one.
+// The RTPS ports (options.h) as sockets take them; Validate has refused indices without one.
 inline std::uint16_t MetatrafficUnicastPort(std::int32_t domain, std::int32_t index) {
-  return static_cast<std::uint16_t>(7400 + 250 * domain + 10 + 2 * index);
+  return static_cast<std::uint16_t>(RtpsDiscoveryPort(domain, index));
 }
 inline std::uint16_t UserUnicastPort(std::int32_t domain, std::int32_t index) {
-  return static_cast<std::uint16_t>(7400 + 250 * domain + 11 + 2 * index);
+  return static_cast<std::uint16_t>(RtpsUserPort(domain, index));
 }
 
 // The lowest participant index >= `from` whose two unicast ports are free on `address`,

@@ -28,7 +28,7 @@ std::string FleetPortsWarning(std::int32_t domain, std::int32_t max_index) {
   std::ifstream f("/proc/sys/net/ipv4/ip_local_port_range");
   int low = 0, high = 0;
   if (!(f >> low >> high)) return "";
-  const int first = 7400 + 250 * domain + 10, last = 7400 + 250 * domain + 11 + 2 * max_index;
+  const int first = RtpsDiscoveryPort(domain, 0), last = RtpsUserPort(domain, max_index);
   if (last < low || first > high) return "";
   return "domain " + std::to_string(domain) + "'s RTPS ports " + std::to_string(first) + "–" +
          std::to_string(last) + " lie in this host's ephemeral port range " + std::to_string(low) +

@@ -79,12 +79,11 @@ void Validate(const BusOptions& o) {
                                 std::to_string(o.max_participant_index) +
                                 " out of range: expected 0.." + std::to_string(kMaxParticipantIndex));
   }
-  // A participant's user port, 7400 + 250 d + 11 + 2 i, must be a port: domain 232 has
-  // room for indices 0..62 only (a larger one wrapped past 65535 into another's ports).
-  const auto fits = [&](std::int32_t i) { return 7400 + 250 * o.domain_id + 11 + 2 * i <= 65535; };
+  // Domain 232 has room for indices 0..62 only (a larger one wrapped past 65535 into
+  // another's ports).
   const std::int32_t highest = std::max({o.max_participant_index, o.participant_index,
                                          o.peer_indices.empty() ? 0 : *std::max_element(o.peer_indices.begin(), o.peer_indices.end())});
-  if (highest >= 0 && highest <= kMaxParticipantIndex && !fits(highest)) {
+  if (highest >= 0 && highest <= kMaxParticipantIndex && !HasRtpsPorts(o.domain_id, highest)) {
     throw std::invalid_argument("participant index " + std::to_string(highest) + " on domain " +
                                 std::to_string(o.domain_id) + " has no RTPS port (past 65535): " +
                                 "lower --max-participants or use a lower domain");

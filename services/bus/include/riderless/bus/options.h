@@ -88,6 +88,14 @@ inline constexpr std::int32_t kMaxDomainId = 232;
 /// (7400 + 250 d + 10 + 2 i stays below the next domain's ports).
 inline constexpr std::int32_t kMaxParticipantIndex = 119;
 
+/// The RTPS well-known unicast ports of participant index `index` in domain `domain`
+/// (DDSI-RTPS 2.x §9.6.1.1, defaults PB=7400, DG=250, PG=2, d1=10, d3=11): discovery, then
+/// user data. Both vendors use them, which is what lets unicast discovery find the other one.
+/// Plain ints: past 65535 a participant has no port (domain 232 above index 62).
+inline constexpr int RtpsDiscoveryPort(int domain, int index) { return 7400 + 250 * domain + 10 + 2 * index; }
+inline constexpr int RtpsUserPort(int domain, int index) { return RtpsDiscoveryPort(domain, index) + 1; }
+inline constexpr bool HasRtpsPorts(int domain, int index) { return RtpsUserPort(domain, index) <= 65535; }
+
 /// The default middleware: $RIDERLESS_MIDDLEWARE if set (validated), else Cyclone DDS.
 Middleware DefaultMiddleware();
 

@@ -61,7 +61,7 @@ riderless_executable(riderless-link
 
 # What one bicycle costs as the fleet on its domain grows (issue 28).
 riderless_executable(riderless-bench-fleet
-  SOURCES src/fleet_bench_main.cc src/fleet_bench.cc
+  SOURCES src/fleet_bench_main.cc src/fleet_bench.cc src/netns_hosts.cc
   DEPS riderless_bus riderless_process CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(riderless-bench-fleet riderless-plant riderless-controller)
 

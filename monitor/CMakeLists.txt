@@ -17,7 +17,7 @@ target_include_directories(riderless_monitor PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
 # tests and benchmark carry no DDS.
 
 riderless_executable(riderless-monitor
-  SOURCES src/monitor_main.cc src/live_view.cc
+  SOURCES src/monitor_main.cc src/live_view.cc src/health_writers.cc
   DEPS riderless_monitor riderless_gains riderless_bus riderless_process riderless_live Threads::Threads)
 riderless_embed(riderless-monitor ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/index.html kDashboardHtml)
 
@@ -29,6 +29,9 @@ riderless_test(monitor_config_test SOURCES src/config_test.cc DEPS riderless_mon
 # The loop on scripted arrivals: the rule engine and the message structs, nothing of DDS
 # (checked below, so that a bus dependency creeping into riderless_monitor fails here).
 riderless_test(monitor_loop_test SOURCES src/monitor_loop_test.cc DEPS riderless_monitor)
+# The monitor's Health writers, one per bicycle partition (health_writers.h), on recorded writers.
+riderless_test(monitor_health_writers_test SOURCES src/health_writers_test.cc src/health_writers.cc
+  DEPS riderless_bus)
 riderless_benchmark(monitor_rules_benchmark
   SOURCES rules_benchmark.cc
   DEPS riderless_monitor)

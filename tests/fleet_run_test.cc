@@ -2,6 +2,10 @@
 // its own DDS partition, one monitor of all; twelve bicycles of the four vendor pairings in
 // real time on this 2-core machine, and what a fleet run refuses.
 
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -9,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "process.h"
+#include "run_helpers.h"
 #include "test_domains.h"
 
 namespace riderless::testing {
@@ -26,6 +31,20 @@ nlohmann::json RunFleet(std::vector<std::string> args, int expected_rc) {
   const auto lines = run.StdoutLines();
   if (lines.empty()) return nullptr;
   return nlohmann::json::parse(lines.back());
+}
+
+// What every run of riderless-bench-fleet --json must carry.
+void ExpectEveryFigure(const nlohmann::json& r) {
+  for (const auto& run : r["runs"]) {
+    SCOPED_TRACE("N = " + run["bicycles"].dump() + ", domains " + run["domains"].dump());
+    EXPECT_GT(run["cpu_pct"]["controller"]["mean"].get<double>(), 0.0);
+    EXPECT_GT(run["cpu_pct"]["plant"]["mean"].get<double>(), 0.0);
+    EXPECT_GT(run["rss_kb"]["controller"]["max"].get<double>(), 1000.0);
+    EXPECT_GT(run["discovery_s"].get<double>(), 0.0);
+    EXPECT_LT(run["discovery_s"].get<double>(), 30.0);
+    EXPECT_GT(run["latency_us"]["p99_worst"].get<double>(), 0.0);
+    EXPECT_EQ(run["fallen"], 0);
+  }
 }
 
 TEST(FleetRun, TwelveBicyclesOfMixedVendorsStayUpInRealTime) {
@@ -52,6 +71,42 @@ TEST(FleetRun, TwelveBicyclesOfMixedVendorsStayUpInRealTime) {
     EXPECT_EQ(b["middleware"]["controller"], controller_fast ? "fastdds" : "cyclonedds");
     pairing = (pairing + 1) % 4;
   }
+  EXPECT_EQ(s["verdict"]["exit_code"], 0) << s["verdict"].dump(2);
+  for (const auto& v : s["verdict"]["bicycles"]) EXPECT_TRUE(v["as_expected"].get<bool>()) << v.dump();
+}
+
+// The same twelve with DDS Security, every service its own identity of the fleet's
+// (`riderless security init DIR --bicycles 12`), on the default middleware: each plant meets
+// only its controller and the monitor, 36 handshakes. (Mixed vendors: docs/fleet.md.)
+TEST(FleetRun, TwelveSecureBicyclesStayUpInRealTime) {
+  const std::string dir = TempFile("fleet-secure-12", "");
+  Process init({BinDir() + "/riderless", "security", "init", dir, "--bicycles", "12"});
+  ASSERT_EQ(init.Wait(60s), 0) << init.Describe();
+  const auto s = RunFleet({"--bicycles", "12", "--security", dir, "--domain",
+                           std::to_string(kDomainFleetRunSecure)},
+                          0);
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(s.is_object());
+  ASSERT_EQ(s["bicycles"].size(), 12u) << s.dump(2);
+  EXPECT_EQ(s["monitor"]["bicycles"], 12) << s["monitor"].dump(2);
+  for (const auto& b : s["bicycles"]) {
+    SCOPED_TRACE("bicycle " + b["id"].dump());
+    ASSERT_TRUE(b["plant"].is_object()) << b.dump(2);
+    EXPECT_FALSE(b["plant"]["fallen"].get<bool>());
+    EXPECT_EQ(b["plant"]["foreign_commands"], 0) << b["plant"].dump(2);
+  }
+  EXPECT_EQ(s["verdict"]["exit_code"], 0) << s["verdict"].dump(2);
+  for (const auto& v : s["verdict"]["bicycles"]) EXPECT_TRUE(v["as_expected"].get<bool>()) << v.dump();
+}
+
+// A Fast DDS monitor of twelve bicycles: Fast DDS readers keep 10 instances unless told
+// otherwise, which lost three bicycles' states (STALE) before the bus set its own limit.
+TEST(FleetRun, AFastDdsMonitorWatchesTwelveBicycles) {
+  const auto s = RunFleet({"--bicycles", "12", "--monitor-middleware", "fastdds", "--domain",
+                           std::to_string(kDomainFleetRun)},
+                          0);
+  ASSERT_TRUE(s.is_object());
+  EXPECT_EQ(s["monitor"]["bicycles"], 12) << s["monitor"].dump(2);
   EXPECT_EQ(s["verdict"]["exit_code"], 0) << s["verdict"].dump(2);
   for (const auto& v : s["verdict"]["bicycles"]) EXPECT_TRUE(v["as_expected"].get<bool>()) << v.dump();
 }
@@ -104,28 +159,49 @@ TEST(FleetRun, WhatAFleetRunCannotDoIsRefusedBeforeAnythingStarts) {
       << secure.Describe();
 }
 
-// riderless-bench-fleet: per fleet size the figures docs/fleet.md tables, and the ratios to
-// the first size; every bicycle stays up while it measures.
+// riderless-bench-fleet: per fleet size the figures docs/fleet.md tables, the ratios to the
+// first size, and to the same bicycles each on a domain of its own (the floor); every bicycle
+// stays up while it measures.
 TEST(FleetBench, OneAndTwoBicyclesGiveEveryFigureAndTheRatios) {
   Process bench({BinDir() + "/riderless-bench-fleet", "--bicycles", "1,2", "--duration", "5",
-                 "--json", "--domain", std::to_string(kDomainFleetBench)});
-  ASSERT_EQ(bench.Wait(120s), 0) << bench.Describe();
+                 "--domains", "shared,own", "--json", "--domain", std::to_string(kDomainFleetBench)});
+  ASSERT_EQ(bench.Wait(150s), 0) << bench.Describe();
   const auto lines = bench.StdoutLines();
   ASSERT_FALSE(lines.empty()) << bench.Describe();
   const auto r = nlohmann::json::parse(lines.back());
-  ASSERT_EQ(r["runs"].size(), 2u) << r.dump(2);
-  for (const auto& run : r["runs"]) {
-    SCOPED_TRACE("N = " + run["bicycles"].dump());
-    EXPECT_GT(run["cpu_pct"]["controller"]["mean"].get<double>(), 0.0);
-    EXPECT_GT(run["cpu_pct"]["plant"]["mean"].get<double>(), 0.0);
-    EXPECT_GT(run["rss_kb"]["controller"]["max"].get<double>(), 1000.0);
-    EXPECT_GT(run["discovery_s"].get<double>(), 0.0);
-    EXPECT_LT(run["discovery_s"].get<double>(), 30.0);
-    EXPECT_GT(run["latency_us"]["p99_worst"].get<double>(), 0.0);
-    EXPECT_EQ(run["fallen"], 0);
-  }
+  ASSERT_EQ(r["runs"].size(), 4u) << r.dump(2);
+  ExpectEveryFigure(r);
+  // In turn per N: shared, own.
+  const std::vector<std::string> order = {"shared", "own", "shared", "own"};
+  for (std::size_t i = 0; i < order.size(); ++i) EXPECT_EQ(r["runs"][i]["domains"], order[i]);
   EXPECT_FALSE(r["runs"][0].contains("ratio_to_first"));
-  EXPECT_GT(r["runs"][1]["ratio_to_first"]["cpu_controller"].get<double>(), 0.0);
+  EXPECT_FALSE(r["runs"][1].contains("ratio_to_first"));
+  EXPECT_GT(r["runs"][2]["ratio_to_first"]["cpu_controller"].get<double>(), 0.0);
+  EXPECT_GT(r["runs"][3]["ratio_to_first"]["cpu_controller"].get<double>(), 0.0);
+  for (const int shared : {0, 2}) {
+    EXPECT_GT(r["runs"][shared]["ratio_to_own"]["p99_median"].get<double>(), 0.0) << r.dump(2);
+  }
+  EXPECT_FALSE(r["runs"][1].contains("ratio_to_own"));
+}
+
+// The same across hosts: two network namespaces joined by veth to a bridge, each bicycle's
+// plant on one host and its controller on the other, discovery by unicast to the hosts'
+// addresses at the fleet's participant indices.
+TEST(FleetBench, TwoBicyclesAcrossTwoHostsGiveEveryFigure) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root for network namespaces";
+  Process bench({BinDir() + "/riderless-bench-fleet", "--bicycles", "2", "--duration", "5",
+                 "--hosts", "2", "--json", "--domain", std::to_string(kDomainFleetBench)});
+  ASSERT_EQ(bench.Wait(90s), 0) << bench.Describe();
+  const auto lines = bench.StdoutLines();
+  ASSERT_FALSE(lines.empty()) << bench.Describe();
+  const auto r = nlohmann::json::parse(lines.back());
+  EXPECT_EQ(r["options"]["hosts"], 2);
+  ASSERT_EQ(r["runs"].size(), 1u) << r.dump(2);
+  ExpectEveryFigure(r);
+  // Every bicycle's states and commands crossed the switch: 100 of each a second, > 60 B each.
+  EXPECT_GT(r["runs"][0]["link"]["bytes_per_s_per_bicycle"].get<double>(), 2 * 100 * 60.0) << r.dump(2);
+  // Nothing of the bench's namespaces is left behind.
+  EXPECT_EQ(std::system("ip netns list | grep -q 'rl-fleet-'"), 256);
 }
 
 }  // namespace

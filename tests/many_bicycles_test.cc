@@ -81,6 +81,17 @@ void ThreeBicyclesBalanceIndependently(int domain_id, const std::string& partiti
     ASSERT_EQ(p->Wait(90s), 0) << p->Describe();
     plant_summary.push_back(LastJson(*p));
   }
+  if (partitions == "bicycle") {
+    // Whoever watches one bicycle of the fleet reads that bicycle's health from the monitor of
+    // all (it publishes in each bicycle's partition; reliable, transient-local), through the
+    // other vendor.
+    Process echo({BinDir() + "/riderless", "echo", "riderless/health", "--middleware", "fastdds",
+                  "--domain", domain, "--partitions", "bicycle", "--bicycle-id", "2", "--count",
+                  "1", "--json", "--timeout", "20"});
+    ASSERT_EQ(echo.Wait(40s), 0) << echo.Describe() << monitor.Describe();
+    ASSERT_FALSE(echo.StdoutLines().empty()) << echo.Describe();
+    EXPECT_EQ(nlohmann::json::parse(echo.StdoutLines().back())["bicycle_id"], 2) << echo.Stdout();
+  }
   ::kill(monitor.pid(), SIGINT);
   for (auto& c : controllers) ::kill(c->pid(), SIGINT);
   for (auto& c : controllers) ASSERT_EQ(c->Stop(SIGINT, 5s), 0) << c->Describe();
@@ -109,6 +120,9 @@ void ThreeBicyclesBalanceIndependently(int domain_id, const std::string& partiti
   }
   const auto m = LastJson(monitor);
   EXPECT_EQ(m["bicycles"], 3) << m.dump(2);
+  // One Health writer in all, or the watched (fleet's) one and one per bicycle's partition.
+  EXPECT_EQ(m["health_writers"], partitions == "bicycle" ? 4 : 1) << m.dump(2);
+  EXPECT_EQ(m["health_overflowed"], 0) << m.dump(2);
   // The ends of the three runs are orderly: the monitor saw each, and nothing after them
   // (nor about the bus once all three had ended) is an alarm.
   std::vector<nlohmann::json> events;

@@ -120,12 +120,15 @@ enum TestDomain : int {
   // whose RTPS ports lie in Linux's ephemeral range (102–214) another socket can hold one, so
   // the fleets run on 224 and up (the readme groups that run fleets too: 229–231).
   kDomainFleetRun = 224,    // riderless run --bicycles
-  kDomainFleetBench = 225,  // riderless-bench-fleet
+  kDomainFleetBench = 225,  // riderless-bench-fleet (--domains own: 225, 226; the fleet tests run serially)
   // Issue 26 (a design for a delay).
   kDomainReadmeDelay = 209,  // tests/readme_test.sh delay group (tests/CMakeLists.txt)
   // Issue 28 (a secure fleet).
   kDomainSecureFleet = 227,  // and 228
   kDomainFleetTools = 226,   // riderless echo against a fleet's services
+  // Secure deployments live on 0..230 (Fast DDS's governance parser, security/deployment.h);
+  // 218's ports (61900 and up) lie above Linux's ephemeral range.
+  kDomainFleetRunSecure = 218,  // riderless run --bicycles 12 --security
 };
 
 static_assert(kDomainNextFree <= kDomainBusPartition, "issue 28's ids overlap the enum's own");

@@ -13,6 +13,7 @@
 
 #include "riderless/bus/fleet_layout.h"
 #include "riderless/bus/options.h"
+#include "netns_hosts.h"
 #include "riderless/process/child_process.h"
 
 namespace riderless::bench {
@@ -58,18 +59,37 @@ double Median(std::vector<double> xs) {
   return xs.size() % 2 ? xs[xs.size() / 2] : 0.5 * (xs[xs.size() / 2 - 1] + xs[xs.size() / 2]);
 }
 
+// Where one run's processes are: the domain sharing and, with --hosts, the namespaces.
+struct Placement {
+  bool own_domains = false;
+  const NetnsHosts* hosts = nullptr;  ///< nullptr: this host, loopback
+};
+
+int PlantHost(const Placement& at, int id) { return at.hosts ? (id - 1) % at.hosts->count() : 0; }
+int ControllerHost(const Placement& at, int id) {
+  return at.hosts ? id % at.hosts->count() : 0;
+}
+
 // As `riderless run --bicycles` starts them: each in its bicycle's partition, at its fleet
-// participant index, discovering its bicycle's other service only (bus/fleet_layout.h).
-std::vector<std::string> Common(const FleetBenchOptions& o, int n, int id, bus::FleetRole role) {
-  const bus::FleetLayout layout{.bicycles = n};
-  std::vector<std::string> args = {"--middleware", o.middleware, "--domain", std::to_string(o.domain),
+// participant index, discovering its bicycle's other service only (bus/fleet_layout.h). On
+// own domains a bicycle is a fleet of one on its domain.
+std::vector<std::string> Common(const FleetBenchOptions& o, const Placement& at, int n, int id,
+                                bus::FleetRole role) {
+  const bus::FleetLayout layout{.bicycles = at.own_domains ? 1 : n};
+  const int layout_id = at.own_domains ? 1 : id;
+  const int domain = o.domain + (at.own_domains ? id - 1 : 0);
+  std::vector<std::string> args = {"--middleware", o.middleware, "--domain", std::to_string(domain),
                                    "--partitions", o.partitions, "--bicycle-id", std::to_string(id),
                                    "--json"};
   if (o.fleet_discovery) {
-    const auto discovery = bus::FleetDiscoveryArgs(layout, role, id);
+    const auto discovery = bus::FleetDiscoveryArgs(layout, role, layout_id);
     args.insert(args.end(), discovery.begin(), discovery.end());
   } else {
     args.insert(args.end(), {"--max-participants", std::to_string(bus::FleetMaxParticipantIndex(layout))});
+  }
+  if (at.hosts) {
+    const int k = role == bus::FleetRole::kPlant ? PlantHost(at, id) : ControllerHost(at, id);
+    args.insert(args.end(), {"--interface", at.hosts->Address(k), "--peers", at.hosts->Addresses()});
   }
   return args;
 }
@@ -80,24 +100,28 @@ std::vector<std::string> PlantArgs(const FleetBenchOptions& o, int n, int id) {
   return args;
 }
 
-std::unique_ptr<ChildProcess> Start(const FleetBenchOptions& o, const std::string& program, int n,
-                                    int id, std::vector<std::string> extra) {
+std::unique_ptr<ChildProcess> Start(const FleetBenchOptions& o, const Placement& at,
+                                    const std::string& program, int n, int id,
+                                    std::vector<std::string> extra) {
   std::vector<std::string> argv{o.bin_dir + "/" + program};
   const auto role = program == "riderless-plant" ? bus::FleetRole::kPlant : bus::FleetRole::kController;
-  const auto common = Common(o, n, id, role);
+  const auto common = Common(o, at, n, id, role);
   argv.insert(argv.end(), common.begin(), common.end());
   argv.insert(argv.end(), extra.begin(), extra.end());
+  if (at.hosts) {
+    argv = at.hosts->In(role == bus::FleetRole::kPlant ? PlantHost(at, id) : ControllerHost(at, id),
+                        std::move(argv));
+  }
   return std::make_unique<ChildProcess>(argv);
 }
 
-Json RunOne(const FleetBenchOptions& o, int n) {
+Json RunOne(const FleetBenchOptions& o, const Placement& at, int n) {
   std::vector<std::unique_ptr<ChildProcess>> controllers, plants;
-  for (int id = 1; id <= n; ++id) controllers.push_back(Start(o, "riderless-controller", n, id, {}));
+  for (int id = 1; id <= n; ++id) controllers.push_back(Start(o, at, "riderless-controller", n, id, {}));
   std::this_thread::sleep_for(1s);  // not synchronisation: the controllers' own start-up, not timed
   const auto started = std::chrono::steady_clock::now();
   for (int id = 1; id <= n; ++id) {
-    plants.push_back(Start(o, "riderless-plant", n, id,
-                           PlantArgs(o, n, id)));
+    plants.push_back(Start(o, at, "riderless-plant", n, id, PlantArgs(o, n, id)));
   }
   // Discovery: until every plant's controller has answered (the plant says so on stderr).
   double discovery_s = -1;
@@ -119,8 +143,10 @@ Json RunOne(const FleetBenchOptions& o, int n) {
   for (const auto* group : {&controllers, &plants}) {
     for (const auto& p : *group) cpu0.push_back(CpuSeconds(p->pid()));
   }
+  const NetnsHosts::Traffic link0 = at.hosts ? at.hosts->Switched() : NetnsHosts::Traffic{};
   std::this_thread::sleep_for(window);  // not synchronisation: the sampling window itself
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const NetnsHosts::Traffic link1 = at.hosts ? at.hosts->Switched() : NetnsHosts::Traffic{};
   std::vector<double> cpu_c, cpu_p, rss_c, rss_p;
   std::size_t k = 0;
   for (const auto& p : controllers) {
@@ -146,7 +172,8 @@ Json RunOne(const FleetBenchOptions& o, int n) {
     fallen += j["fallen"].get<bool>();
   }
   for (auto& p : controllers) p->Stop(SIGINT, 5s);
-  return {{"bicycles", n},
+  Json result = {{"bicycles", n},
+          {"domains", at.own_domains ? "own" : "shared"},
           {"cpu_pct", {{"controller", MeanMax(cpu_c)}, {"plant", MeanMax(cpu_p)}}},
           {"rss_kb", {{"controller", MeanMax(rss_c)}, {"plant", MeanMax(rss_p)}}},
           {"discovery_s", discovery_s},
@@ -155,53 +182,88 @@ Json RunOne(const FleetBenchOptions& o, int n) {
             {"p99_worst", *std::max_element(p99.begin(), p99.end())}}},
           {"missing_worst", missing_worst},
           {"fallen", fallen}};
+  if (at.hosts) {
+    // Between hosts: each bicycle's states and commands, their acknowledgements and discovery.
+    const double bytes_per_s = (link1.bytes - link0.bytes) / wall;
+    result["link"] = {{"bytes_per_s", bytes_per_s},
+                      {"packets_per_s", (link1.packets - link0.packets) / wall},
+                      {"bytes_per_s_per_bicycle", bytes_per_s / n}};
+  }
+  return result;
+}
+
+Json Ratios(const Json& run, const Json& to) {
+  return {{"cpu_controller", run["cpu_pct"]["controller"]["mean"].get<double>() /
+                                 to["cpu_pct"]["controller"]["mean"].get<double>()},
+          {"p99_median", run["latency_us"]["p99_median"].get<double>() /
+                             to["latency_us"]["p99_median"].get<double>()}};
 }
 
 }  // namespace
 
 Json RunFleetBench(const FleetBenchOptions& o) {
+  std::unique_ptr<NetnsHosts> hosts;
+  if (o.hosts > 1) hosts = std::make_unique<NetnsHosts>("fleet", o.hosts);
   Json runs = Json::array();
+  // Per N each sharing in turn, so that a drift of the machine falls on both alike.
   for (const int n : o.bicycles) {
-    Json run = RunOne(o, n);
-    if (!runs.empty()) {
-      const Json& first = runs.front();
-      run["ratio_to_first"] = {
-          {"cpu_controller", run["cpu_pct"]["controller"]["mean"].get<double>() /
-                                 first["cpu_pct"]["controller"]["mean"].get<double>()},
-          {"p99_median", run["latency_us"]["p99_median"].get<double>() /
-                             first["latency_us"]["p99_median"].get<double>()}};
+    for (const auto& mode : o.domains) {
+      Json run = RunOne(o, {.own_domains = mode == "own", .hosts = hosts.get()}, n);
+      for (const auto& earlier : runs) {
+        if (earlier["domains"] == run["domains"]) {
+          run["ratio_to_first"] = Ratios(run, earlier);
+          break;
+        }
+      }
+      runs.push_back(std::move(run));
     }
-    runs.push_back(std::move(run));
+  }
+  for (auto& run : runs) {
+    for (const auto& own : runs) {
+      if (run["domains"] == "shared" && own["domains"] == "own" && own["bicycles"] == run["bicycles"]) {
+        run["ratio_to_own"] = Ratios(run, own);
+      }
+    }
   }
   return {{"options",
            {{"bicycles", o.bicycles}, {"duration_s", o.duration_s}, {"middleware", o.middleware},
             {"partitions", o.partitions}, {"discovery", o.fleet_discovery ? "fleet" : "all"},
-            {"phases", o.spread_phases ? "spread" : "free"}, {"domain", o.domain}}},
+            {"phases", o.spread_phases ? "spread" : "free"}, {"domains", o.domains},
+            {"hosts", o.hosts}, {"domain", o.domain}}},
           {"runs", std::move(runs)}};
 }
 
 std::string FormatFleetBench(const Json& r) {
   std::ostringstream os;
   const auto& o = r["options"];
-  os << "fleet on one host, " << o["middleware"].get<std::string>() << ", partitions "
+  const int hosts = o.value("hosts", 1);
+  os << "fleet on " << (hosts == 1 ? std::string("one host") : std::to_string(hosts) + " hosts (network namespaces)")
+     << ", " << o["middleware"].get<std::string>() << ", partitions "
      << o["partitions"].get<std::string>() << ", discovery " << o["discovery"].get<std::string>()
      << ", phases " << o["phases"].get<std::string>() << ", the paper's controlled run for "
      << o["duration_s"].get<double>() << " s in real time\n";
-  os << "   N  CPU/controller  CPU/plant  RSS/controller  discovery  latency p50   p99 median/worst  missing  x first (CPU, p99)\n";
+  os << "   N  domains  CPU/controller  CPU/plant  RSS/controller  discovery  latency p50   p99 median/worst  missing  x first (CPU, p99)  x own (CPU, p99)\n";
   char line[256];
+  const auto ratios = [&line](const Json& x) {
+    std::snprintf(line, sizeof line, "  %8.2f, %.2f", x["cpu_controller"].get<double>(), x["p99_median"].get<double>());
+    return std::string(line);
+  };
   for (const auto& run : r["runs"]) {
     const auto& l = run["latency_us"];
-    std::snprintf(line, sizeof line, "%4d  %12.2f %%  %7.2f %%  %11.1f MB  %7.2f s  %8.0f us  %7.0f / %5.0f us  %7d",
-                  run["bicycles"].get<int>(), run["cpu_pct"]["controller"]["mean"].get<double>(),
+    std::snprintf(line, sizeof line, "%4d  %-7s  %12.2f %%  %7.2f %%  %11.1f MB  %7.2f s  %8.0f us  %7.0f / %5.0f us  %7d",
+                  run["bicycles"].get<int>(), run.value("domains", "shared").c_str(),
+                  run["cpu_pct"]["controller"]["mean"].get<double>(),
                   run["cpu_pct"]["plant"]["mean"].get<double>(),
                   run["rss_kb"]["controller"]["mean"].get<double>() / 1024.0,
                   run["discovery_s"].get<double>(), l["p50_median"].get<double>(),
                   l["p99_median"].get<double>(), l["p99_worst"].get<double>(),
                   run["missing_worst"].get<int>());
     os << line;
-    if (run.contains("ratio_to_first")) {
-      std::snprintf(line, sizeof line, "  %.2f, %.2f", run["ratio_to_first"]["cpu_controller"].get<double>(),
-                    run["ratio_to_first"]["p99_median"].get<double>());
+    os << (run.contains("ratio_to_first") ? ratios(run["ratio_to_first"]) + "        " : std::string(20, ' '));
+    if (run.contains("ratio_to_own")) os << ratios(run["ratio_to_own"]);
+    if (run.contains("link")) {
+      std::snprintf(line, sizeof line, "  link %.1f kB/s per bicycle",
+                    run["link"]["bytes_per_s_per_bicycle"].get<double>() / 1000.0);
       os << line;
     }
     if (run["fallen"].get<int>() > 0) os << "  (" << run["fallen"].get<int>() << " FELL)";

@@ -1,11 +1,14 @@
 #pragma once
 
 /// @file
-/// riderless-bench-fleet (issue 28): N bicycles on one domain and one host, a plant and a
-/// controller each in their bicycle's partition, the paper's controlled run in real time; per
-/// N the cost of one bicycle (CPU and resident memory per process), the time to every bicycle
-/// controlled, and its command latency and misses. The figures per N read against N = the
-/// first of the list, so that growth with the fleet shows as a ratio.
+/// riderless-bench-fleet (issue 28): N bicycles on one domain, a plant and a controller each in
+/// their bicycle's partition, the paper's controlled run in real time, on this host or on H
+/// network-namespace hosts; per N the cost of one bicycle (CPU and resident memory per
+/// process), the time to every bicycle controlled, and its command latency and misses. The
+/// figures per N read against N = the first of the list, so that growth with the fleet shows
+/// as a ratio; and, with --domains shared,own, against the same N bicycles each on a domain of
+/// its own (nothing shared but the machine), so that what sharing the domain costs shows apart
+/// from what sharing two cores does.
 
 #include <string>
 #include <vector>
@@ -26,6 +29,13 @@ struct FleetBenchOptions {
   /// spread: bicycle i's periods start at (i-1)/N of the period (plant --phase-ms), as
   /// `riderless run --bicycles` starts them; free: wherever each plant's start fell.
   bool spread_phases = true;
+  /// Each N runs once per entry, in turn: "shared" every bicycle on `domain`; "own" bicycle i
+  /// on domain `domain` + i - 1 (the floor: a fleet that shares no DDS domain).
+  std::vector<std::string> domains{"shared"};
+  /// 1: this host, on loopback. 2..3: that many network namespaces joined by veth to a bridge
+  /// (netns_hosts.h); bicycle i's plant on host (i-1) mod H, its controller on the next one, so
+  /// that every state and command crosses a link. Needs root.
+  int hosts = 1;
   int domain = 0;
   std::string bin_dir;             ///< where riderless-plant and riderless-controller are
 };
@@ -34,7 +44,11 @@ struct FleetBenchOptions {
 /// Per N: "cpu_pct" and "rss_kb" per role {"controller": {mean, max}, "plant": …} sampled over
 /// the middle of the run, "discovery_s" (plants started to every plant controlled),
 /// "latency_us" {p50_median, p99_median, p99_worst}, "missing_worst", "fallen", and
-/// "ratio_to_first" {cpu_controller, p99_median}. Throws std::runtime_error when a run fails.
+/// "ratio_to_first" {cpu_controller, p99_median} (to the first run of the same "domains"), and
+/// on a shared run whose N also ran on own domains "ratio_to_own" {cpu_controller, p99_median};
+/// across hosts "link" {bytes_per_s, packets_per_s, bytes_per_s_per_bicycle}: what the switch
+/// carried over the sampling window.
+/// Throws std::runtime_error when a run fails.
 nlohmann::ordered_json RunFleetBench(const FleetBenchOptions& options);
 
 /// The runs as a table for people.

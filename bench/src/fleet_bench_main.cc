@@ -14,8 +14,8 @@
 int main(int argc, char** argv) {
   using namespace riderless;
   return process::RunMain("riderless-bench-fleet", [&] {
-    CLI::App app{"riderless-bench-fleet: N bicycles (a plant and a controller each) on one domain "
-                 "and this host, the paper's controlled run in real time, for each N of a list: "
+    CLI::App app{"riderless-bench-fleet: N bicycles (a plant and a controller each) on one domain, "
+                 "on this host or on network-namespace hosts, the paper's controlled run in real time, for each N of a list: "
                  "CPU and resident memory per process, time to every bicycle controlled, "
                  "command latency and misses, and the ratios to the first N",
                  "riderless-bench-fleet"};
@@ -45,6 +45,17 @@ int main(int argc, char** argv) {
            "spread: bicycle i's periods start (i-1)/N of a period after bicycle 1's, as `riderless "
            "run --bicycles` starts them (default); free: where each plant's start fell")
         ->check(CLI::IsMember({"spread", "free"}));
+    app.add_option("--domains", o.domains,
+                   "per N, in turn: shared (every bicycle on --domain) and/or own (bicycle i on "
+                   "domain --domain + i - 1: the floor, a fleet that shares no DDS domain)")
+        ->delimiter(',')
+        ->check(CLI::IsMember({"shared", "own"}))
+        ->capture_default_str();
+    app.add_option("--hosts", o.hosts,
+                   "1: this host, loopback; 2..3: network namespaces joined by veth to a bridge, "
+                   "bicycle i's plant on host (i-1) mod H and its controller on the next (root)")
+        ->check(CLI::Range(1, 3))
+        ->capture_default_str();
     app.add_option("--domain", o.domain, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
         ->envname("RIDERLESS_DOMAIN")
         ->check(CLI::Range(0, 232));
@@ -52,6 +63,14 @@ int main(int argc, char** argv) {
     process::ParseOrExit(app, argc, argv);
     o.bin_dir = process::ExecutableDir();
     const int largest = *std::max_element(o.bicycles.begin(), o.bicycles.end());
+    const bool own = std::find(o.domains.begin(), o.domains.end(), "own") != o.domains.end();
+    if (own && o.domain + largest - 1 > 232) {
+      std::cerr << "riderless-bench-fleet: error: --domains own puts bicycle " << largest
+                << " on domain " << o.domain + largest - 1
+                << ", past the last DDS domain id 232; give a --domain of at most "
+                << 233 - largest << "\n";
+      return 2;
+    }
     if (const auto w = bus::FleetPortsWarning(o.domain, bus::FleetMaxParticipantIndex({.bicycles = largest}));
         !w.empty()) {
       std::cerr << "riderless-bench-fleet: warning: " << w << "\n";

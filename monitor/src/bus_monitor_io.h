@@ -1,7 +1,7 @@
 #pragma once
 
 // The monitor loop's inputs and outputs in riderless-monitor (private to it): the bus's
-// readers and Health writer, the log and the live view.
+// readers and Health writers, the log and the live view.
 //
 // Threads: one per reader, each blocked in Reader::Wait on our own thread (never a DDS
 // listener thread), taking every sample the moment it arrives (state and command are
@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "health_writers.h"
 #include "live_view.h"
 #include "riderless/bus/bus.h"
 #include "riderless/monitor/monitor_loop.h"
@@ -114,8 +115,7 @@ class BusMonitorInputs final : public MonitorInputs {
 /// null), and Health on the bus (null with --no-health: nothing is sent, nothing dropped).
 class ProcessMonitorOutputs final : public MonitorOutputs {
  public:
-  ProcessMonitorOutputs(bool json, std::int64_t start_ns, bus::Writer<bus::Health>* health,
-                        LiveView* view)
+  ProcessMonitorOutputs(bool json, std::int64_t start_ns, HealthWriters* health, LiveView* view)
       : json_(json), start_ns_(start_ns), health_(health), view_(view) {}
 
   void OnPeriod(const MonitorPeriod& p) override {
@@ -142,7 +142,7 @@ class ProcessMonitorOutputs final : public MonitorOutputs {
  private:
   bool json_;
   std::int64_t start_ns_;
-  bus::Writer<bus::Health>* health_;
+  HealthWriters* health_;
   LiveView* view_;
 };
 

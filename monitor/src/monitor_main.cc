@@ -31,6 +31,9 @@
 
 namespace {
 
+// The states the monitor's reader keeps per bicycle (see Run).
+constexpr std::int32_t kStateHistoryPeriods = 10;
+
 using namespace riderless;
 
 constexpr int kExitMonitorFailed = 4;
@@ -105,7 +108,7 @@ LiveServer StartLiveView(const std::string& address, std::int64_t period_ns) {
 }
 
 int Finish(const Options& o, const monitor::Summary& sum, std::int64_t start,
-           std::uint64_t health_dropped);
+           std::uint64_t health_dropped, const monitor::HealthWriters* health);
 
 int Run(const Options& o) {
   const monitor::MonitorConfig config = ConfigFor(o);
@@ -126,14 +129,25 @@ int Run(const Options& o) {
   // Watching one bicycle: the middleware drops the others' samples (0: every bicycle).
   bus::ReaderFilter only;
   if (o.bicycle_id != 0) only.bicycle_id = o.bicycle_id;
-  auto states = p->CreateReader<bus::State>(only);
+  // The monitor is not a real-time process: on a busy host its reader thread can be late by
+  // a period or more (measured: a twelve-bicycle secure fleet on two cores, ~13 ms, while
+  // the kernel's DAMON reclaim thread held a CPU), and the topic's keep-last-1 would then lose
+  // each bicycle's older state to the newer one, which the deadline rule reads as the plant's
+  // gap. Ten periods per bicycle keep what arrived; a real gap is still one.
+  bus::ReaderFilter deep = only;
+  deep.history_depth = kStateHistoryPeriods;
+  auto states = p->CreateReader<bus::State>(deep);
   auto statuses = p->CreateReader<bus::PlantStatus>(only);
   auto commands = p->CreateReader<bus::Command>(only);
   auto acks = p->CreateReader<bus::GainScheduleAck>(only);
-  std::unique_ptr<bus::Writer<bus::Health>> health;
-  // Health for every bicycle watched: with per-bicycle partitions in the watched bicycle's, or
-  // riderless/bicycle/0 when watching all (docs/fleet.md).
-  if (o.publish_health) health = p->CreateWriter<bus::Health>({.bicycle_id = o.bicycle_id});
+  // Health: with per-bicycle partitions each bicycle's in its own partition, a monitor of
+  // one bicycle's in that one's (health_writers.h, docs/fleet.md).
+  std::unique_ptr<monitor::HealthWriters> health;
+  if (o.publish_health) {
+    health = std::make_unique<monitor::HealthWriters>(
+        [&p](std::uint32_t id) { return p->CreateWriter<bus::Health>({.bicycle_id = id}); },
+        o.bicycle_id != 0 || o.bus.partitions != bus::Partitions::kPerBicycle, o.bicycle_id);
+  }
   const std::uint32_t source_id = process::ProcessSourceId();
 
   LiveServer live_server;
@@ -174,13 +188,13 @@ int Run(const Options& o) {
 
   if (live_server.http) live_server.http->Stop();
   inputs.Stop();
-  return Finish(o, loop.summary(), start, loop.health_dropped());
+  return Finish(o, loop.summary(), start, loop.health_dropped(), health.get());
 }
 
 // The run's summary: a human line (unless --json), then the JSON summary, always the last
 // line of stdout (riderless run --json reads it); the exit code from the worst level.
 int Finish(const Options& o, const monitor::Summary& sum, std::int64_t start,
-           std::uint64_t health_dropped) {
+           std::uint64_t health_dropped, const monitor::HealthWriters* health) {
   const double duration = static_cast<double>(bus::MonotonicNowNs() - start) / 1e9;
   if (!o.json) {
     std::cerr << "riderless-monitor: " << sum.states << " states, " << sum.commands
@@ -189,6 +203,10 @@ int Finish(const Options& o, const monitor::Summary& sum, std::int64_t start,
   }
   auto summary = monitor::SummaryJson(sum, duration);
   summary["health_dropped"] = health_dropped;  // level changes the bus refused to publish
+  // Writers of Health, one per bicycle partition (health_writers.h), and the verdicts that
+  // went through the watched bicycle's instead (past the limit, or a writer refused).
+  summary["health_writers"] = health != nullptr ? health->writers() : 0;
+  summary["health_overflowed"] = health != nullptr ? health->overflowed() : 0;
   std::cout << summary.dump() << std::endl;
   return monitor::ExitCode(sum.worst);
 }

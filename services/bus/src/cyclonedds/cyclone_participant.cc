@@ -291,6 +291,10 @@ class CycloneReader final : public Reader<T> {
       topic = t;
     }
     QosPtr qos(MakeQos(Topic<T>::kSpec.qos));
+    const std::int32_t depth = filter.history_depth > 0 ? filter.history_depth : Topic<T>::kSpec.qos.history_depth;
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, depth);
+    // Instances as on Fast DDS (topics.h): Cyclone's default is no limit.
+    dds_qset_resource_limits(qos.get(), kMaxReaderInstances * depth, kMaxReaderInstances, depth);
     dds_entity_t r = dds_create_reader(parent, topic, qos.get(), nullptr);
     Check(r, "creating the reader of " + std::string(Topic<T>::kSpec.name));
     reader_ = Entity(r);

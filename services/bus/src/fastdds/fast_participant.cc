@@ -136,9 +136,16 @@ dds::DataWriterQos WriterQos(const TopicQos& q, const WriterOptions& o) {
   return qos;
 }
 
-dds::DataReaderQos ReaderQos(const TopicQos& q) {
+dds::DataReaderQos ReaderQos(const TopicQos& q, std::int32_t history_depth) {
   dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
   ApplyCommon(q, qos);
+  const std::int32_t depth = history_depth > 0 ? history_depth : q.history_depth;
+  qos.history().depth = depth;
+  // Fast DDS keeps 10 instances by default (SubscriberHistory::find_key refuses an eleventh
+  // while the ten hold samples): a fleet's monitor needs one per bicycle.
+  qos.resource_limits().max_instances = kMaxReaderInstances;
+  qos.resource_limits().max_samples_per_instance = depth;
+  qos.resource_limits().max_samples = kMaxReaderInstances * depth;
   qos.type_consistency().representation.m_value.assign({dds::XCDR_DATA_REPRESENTATION});
   if (q.writer_liveliness_lease.count() > 0) {
     qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
@@ -154,7 +161,7 @@ dds::DataReaderQos ReaderQos(const TopicQos& q) {
     qos.resource_limits().allocated_samples = 1;
     qos.resource_limits().max_samples = kBoundedReaderSamples;
     qos.resource_limits().max_instances = kBoundedReaderSamples;
-    qos.resource_limits().max_samples_per_instance = q.history_depth;
+    qos.resource_limits().max_samples_per_instance = depth;
   }
   return qos;
 }
@@ -283,7 +290,8 @@ class FastReader final : public Reader<T> {
       }
       description = filtered_;
     }
-    reader_ = subscriber->create_datareader(description, ReaderQos(Topic<T>::kSpec.qos));
+    reader_ = subscriber->create_datareader(description,
+                                             ReaderQos(Topic<T>::kSpec.qos, filter.history_depth));
     if (reader_ == nullptr) {
       if (filtered_ != nullptr) participant_->delete_contentfilteredtopic(filtered_);
       throw BusError("Fast DDS: creating the reader of " + std::string(Topic<T>::kSpec.name) +

@@ -116,6 +116,11 @@ struct ReaderFilter {
   /// partition alike (Cyclone DDS: `*` does, Fast DDS: it does not), so a fleet keeps every
   /// endpoint out of the default partition.
   std::string partition{};
+  /// KEEP_LAST depth per instance instead of the topic's (0: the topic's). History is not a
+  /// matched QoS: a reader that may be late to take (a monitor on a busy host, not real time)
+  /// keeps more of each bicycle's best-effort stream than the topic's 1 rather than losing
+  /// the older sample to the newer one.
+  std::int32_t history_depth = 0;
 };
 
 /// `riderless/bicycle/<id>`: the partition of one bicycle's endpoints (Partitions::kPerBicycle).

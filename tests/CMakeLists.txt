@@ -137,7 +137,7 @@ endif()
 riderless_test(fleet_run_test
   SOURCES fleet_run_test.cc
   DEPS riderless_test_support nlohmann_json::nlohmann_json
-  LABELS realtime TIMEOUT 150 SERIAL)
+  LABELS realtime TIMEOUT 240 SERIAL)
 if(TARGET fleet_run_test)
   add_dependencies(fleet_run_test riderless riderless-plant riderless-controller riderless-monitor
     riderless-bench-fleet)

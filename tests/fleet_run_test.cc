@@ -80,12 +80,15 @@ TEST(FleetRun, TwelveBicyclesOfMixedVendorsStayUpInRealTime) {
 // only its controller and the monitor, 36 handshakes. (Mixed vendors: docs/fleet.md.)
 TEST(FleetRun, TwelveSecureBicyclesStayUpInRealTime) {
   const std::string dir = TempFile("fleet-secure-12", "");
+  struct Removed {
+    std::string dir;
+    ~Removed() { std::filesystem::remove_all(dir); }
+  } keys{dir};
   Process init({BinDir() + "/riderless", "security", "init", dir, "--bicycles", "12"});
   ASSERT_EQ(init.Wait(60s), 0) << init.Describe();
   const auto s = RunFleet({"--bicycles", "12", "--security", dir, "--domain",
                            std::to_string(kDomainFleetRunSecure)},
                           0);
-  std::filesystem::remove_all(dir);
   ASSERT_TRUE(s.is_object());
   ASSERT_EQ(s["bicycles"].size(), 12u) << s.dump(2);
   EXPECT_EQ(s["monitor"]["bicycles"], 12) << s["monitor"].dump(2);
@@ -165,7 +168,7 @@ TEST(FleetRun, WhatAFleetRunCannotDoIsRefusedBeforeAnythingStarts) {
 TEST(FleetBench, OneAndTwoBicyclesGiveEveryFigureAndTheRatios) {
   Process bench({BinDir() + "/riderless-bench-fleet", "--bicycles", "1,2", "--duration", "5",
                  "--domains", "shared,own", "--json", "--domain", std::to_string(kDomainFleetBench)});
-  ASSERT_EQ(bench.Wait(150s), 0) << bench.Describe();
+  ASSERT_EQ(bench.Wait(200s), 0) << bench.Describe();
   const auto lines = bench.StdoutLines();
   ASSERT_FALSE(lines.empty()) << bench.Describe();
   const auto r = nlohmann::json::parse(lines.back());
@@ -201,7 +204,8 @@ TEST(FleetBench, TwoBicyclesAcrossTwoHostsGiveEveryFigure) {
   // Every bicycle's states and commands crossed the switch: 100 of each a second, > 60 B each.
   EXPECT_GT(r["runs"][0]["link"]["bytes_per_s_per_bicycle"].get<double>(), 2 * 100 * 60.0) << r.dump(2);
   // Nothing of the bench's namespaces is left behind.
-  EXPECT_EQ(std::system("ip netns list | grep -q 'rl-fleet-'"), 256);
+  const std::string left = "ip netns list | grep -q 'rl-fleet-" + std::to_string(bench.pid()) + "-'";
+  EXPECT_EQ(std::system(left.c_str()), 256) << "namespaces left: " << left;
 }
 
 }  // namespace

@@ -259,7 +259,7 @@ std::string FormatFleetBench(const Json& r) {
                   l["p99_median"].get<double>(), l["p99_worst"].get<double>(),
                   run["missing_worst"].get<int>());
     os << line;
-    os << (run.contains("ratio_to_first") ? ratios(run["ratio_to_first"]) + "        " : std::string(20, ' '));
+    os << (run.contains("ratio_to_first") ? ratios(run["ratio_to_first"]) + "  " : std::string(18, ' '));
     if (run.contains("ratio_to_own")) os << ratios(run["ratio_to_own"]);
     if (run.contains("link")) {
       std::snprintf(line, sizeof line, "  link %.1f kB/s per bicycle",

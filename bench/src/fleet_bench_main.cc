@@ -75,6 +75,13 @@ int main(int argc, char** argv) {
         !w.empty()) {
       std::cerr << "riderless-bench-fleet: warning: " << w << "\n";
     }
+    // On own domains every bicycle is a fleet of one; their ports rise with the domain id.
+    if (own) {
+      if (const auto w = bus::FleetPortsWarning(o.domain + largest - 1, bus::FleetMaxParticipantIndex({.bicycles = 1}));
+          !w.empty()) {
+        std::cerr << "riderless-bench-fleet: warning: --domains own: " << w << "\n";
+      }
+    }
     const auto result = bench::RunFleetBench(o);
     if (json) {
       std::cout << result.dump() << std::endl;

@@ -4,7 +4,9 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -22,6 +24,7 @@ void Run(const std::string& cmd) {
 
 NetnsHosts::NetnsHosts(const std::string& tag, int count) {
   if (count < 1 || count > 8) throw std::invalid_argument("NetnsHosts: 1..8 hosts");
+  SweepDead(tag);
   const std::string base = "rl-" + tag + "-" + std::to_string(::getpid());
   // A veth's name has at most 15 characters.
   const std::string dev = "rlf" + std::to_string(::getpid() % 100000);
@@ -95,8 +98,21 @@ NetnsHosts::Traffic NetnsHosts::Switched() const {
   return t;
 }
 
-bool NetnsHosts::Available() {
-  return ::geteuid() == 0 && std::system("ip netns list >/dev/null 2>&1") == 0;
+void NetnsHosts::SweepDead(const std::string& tag) {
+  std::FILE* f = ::popen("ip netns list 2>/dev/null", "r");
+  if (f == nullptr) return;
+  const std::string prefix = "rl-" + tag + "-";
+  std::vector<std::string> dead;
+  char line[256];
+  while (std::fgets(line, sizeof line, f) != nullptr) {
+    const std::string name(line, std::strcspn(line, " \n"));
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string pid = name.substr(prefix.size(), name.find('-', prefix.size()) - prefix.size());
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (::access(("/proc/" + pid).c_str(), F_OK) != 0) dead.push_back(name);
+  }
+  ::pclose(f);
+  for (const auto& ns : dead) std::system(("ip netns del " + ns + " 2>/dev/null").c_str());
 }
 
 }  // namespace riderless::bench

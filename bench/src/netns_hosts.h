@@ -14,8 +14,9 @@ namespace riderless::bench {
 class NetnsHosts {
  public:
   /// Creates `count` hosts (1..8) named after `tag` and this process; host k (0-based) has
-  /// 10.79.0.(k+1)/24, only ever inside these namespaces. Throws std::runtime_error naming the
-  /// command that failed (not root, no iproute2, a name taken).
+  /// 10.79.0.(k+1)/24, only ever inside these namespaces. First deletes the namespaces of an
+  /// earlier run with this tag whose process is gone (killed before its destructor ran).
+  /// Throws std::runtime_error naming the command that failed (not root, no iproute2).
   NetnsHosts(const std::string& tag, int count);
   ~NetnsHosts();  ///< deletes the namespaces, and with them the veths and the bridge
   NetnsHosts(const NetnsHosts&) = delete;
@@ -36,11 +37,9 @@ class NetnsHosts {
   };
   Traffic Switched() const;
 
-  /// Whether this process may create namespaces (root, and `ip` present).
-  static bool Available();
-
  private:
   void Delete();
+  static void SweepDead(const std::string& tag);
 
   std::vector<std::string> hosts_;
   std::string switch_, dev_;

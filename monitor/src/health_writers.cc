@@ -14,7 +14,7 @@ HealthWriters::HealthWriters(Factory make, bool one_writer, std::uint32_t watche
 bus::Writer<bus::Health>* HealthWriters::WriterFor(std::uint32_t bicycle_id) {
   if (one_writer_) bicycle_id = watched_;
   if (const auto it = writers_.find(bicycle_id); it != writers_.end()) return it->second.get();
-  if (writers_.size() >= kMaxWriters) {
+  if (writers_.size() >= kMaxWriters || refused_.contains(bicycle_id)) {
     ++overflowed_;
     return writers_.at(watched_).get();
   }
@@ -25,7 +25,8 @@ bus::Writer<bus::Health>* HealthWriters::WriterFor(std::uint32_t bicycle_id) {
     return writers_.emplace(bicycle_id, make_(bicycle_id)).first->second.get();
   } catch (const bus::BusError&) {
     // Refused (by DDS Security's permissions, say): the verdict still goes out, in the
-    // watched partition, rather than not at all.
+    // watched partition, rather than not at all; not asked again for this bicycle.
+    if (refused_.size() < kMaxWriters) refused_.insert(bicycle_id);
     ++overflowed_;
     return writers_.at(watched_).get();
   }

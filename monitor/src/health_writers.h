@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 
 #include "riderless/bus/bus.h"
 
@@ -43,6 +44,7 @@ class HealthWriters {
   bool one_writer_;
   std::uint32_t watched_;
   std::map<std::uint32_t, std::unique_ptr<bus::Writer<bus::Health>>> writers_;
+  std::set<std::uint32_t> refused_;  ///< bicycles whose writer the middleware refused
   std::uint64_t overflowed_ = 0;
 };
 

@@ -27,9 +27,13 @@ class Recorded final : public bus::Writer<bus::Health> {
 struct Fixture {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> written;  // (writer's bicycle, sample's)
   std::vector<std::uint32_t> made;
+  int refusals = 0;
   HealthWriters::Factory Make(std::uint32_t refuse = 0) {
     return [this, refuse](std::uint32_t id) -> std::unique_ptr<bus::Writer<bus::Health>> {
-      if (refuse != 0 && id == refuse) throw bus::BusError("not allowed by security");
+      if (refuse != 0 && id == refuse) {
+        ++refusals;
+        throw bus::BusError("not allowed by security");
+      }
       made.push_back(id);
       return std::make_unique<Recorded>(written, id);
     };
@@ -69,10 +73,12 @@ TEST(HealthWriters, HostileIdsDoNotMakeWritersWithoutBound) {
   Fixture f;
   HealthWriters w(f.Make(/*refuse=*/99999), false, 0);
   EXPECT_TRUE(w.Write(Of(99999)));
-  EXPECT_EQ(w.overflowed(), 1u);
+  EXPECT_TRUE(w.Write(Of(99999)));
+  EXPECT_EQ(w.overflowed(), 2u);
+  EXPECT_EQ(f.refusals, 1) << "a refused bicycle is not asked for again";
   for (std::uint32_t id = 1; id <= 1000; ++id) EXPECT_TRUE(w.Write(Of(id)));
   EXPECT_EQ(w.writers(), HealthWriters::kMaxWriters);
-  EXPECT_EQ(w.overflowed(), 1u + 1000u - (HealthWriters::kMaxWriters - 1));
+  EXPECT_EQ(w.overflowed(), 2u + 1000u - (HealthWriters::kMaxWriters - 1));
   EXPECT_EQ(f.written.back(), (std::pair<std::uint32_t, std::uint32_t>{0, 1000}));
 }
 

@@ -41,3 +41,4 @@ riderless_library(riderless_bus
 riderless_test(bus_options_test SOURCES src/options_test.cc DEPS riderless_bus)
 riderless_test(bus_discovery_test SOURCES src/discovery_test.cc DEPS riderless_bus)
 riderless_test(bus_fleet_layout_test SOURCES src/fleet_layout_test.cc DEPS riderless_bus)
+riderless_test(bus_reader_history_test SOURCES src/reader_history_test.cc DEPS riderless_bus)

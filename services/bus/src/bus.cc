@@ -51,6 +51,18 @@ ReaderFilter PartitionedReader(Partitions mode, ReaderFilter f) {
   return f;
 }
 
+std::int32_t ReaderHistoryDepth(const TopicQos& topic, const ReaderFilter& filter) {
+  if (filter.history_depth == 0) return topic.history_depth;
+  if (filter.history_depth < 0 || filter.history_depth > kMaxReaderHistoryDepth) {
+    throw BusError("a reader's history depth of " + std::to_string(filter.history_depth) +
+                   "; give 1.." + std::to_string(kMaxReaderHistoryDepth) + " (0: the topic's)");
+  }
+  if (topic.max_sample_bytes > 0) {
+    throw BusError("a reader of a topic with a sample size limit keeps the topic's history depth");
+  }
+  return filter.history_depth;
+}
+
 void ValidatePartition(const std::string& name, bool for_writer) {
   constexpr std::size_t kMax = 128;
   const char* what = for_writer ? "a writer's partition" : "a reader's partition";

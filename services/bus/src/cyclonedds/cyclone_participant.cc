@@ -291,10 +291,15 @@ class CycloneReader final : public Reader<T> {
       topic = t;
     }
     QosPtr qos(MakeQos(Topic<T>::kSpec.qos));
-    const std::int32_t depth = filter.history_depth > 0 ? filter.history_depth : Topic<T>::kSpec.qos.history_depth;
+    const std::int32_t depth = ReaderHistoryDepth(Topic<T>::kSpec.qos, filter);
     dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, depth);
-    // Instances as on Fast DDS (topics.h): Cyclone's default is no limit.
-    dds_qset_resource_limits(qos.get(), kMaxReaderInstances * depth, kMaxReaderInstances, depth);
+    // Instances as on Fast DDS (topics.h), on best-effort readers only: there a sample for an
+    // instance past the limit is dropped, where a reliable Cyclone 0.10 reader's refusal is
+    // retried by the receive thread until it is taken (ddsi_deliver_locally.c), stalling
+    // every topic of the process; those keep Cyclone's default, no limit.
+    if (Topic<T>::kSpec.qos.reliability == Reliability::kBestEffort) {
+      dds_qset_resource_limits(qos.get(), kMaxReaderInstances * depth, kMaxReaderInstances, depth);
+    }
     dds_entity_t r = dds_create_reader(parent, topic, qos.get(), nullptr);
     Check(r, "creating the reader of " + std::string(Topic<T>::kSpec.name));
     reader_ = Entity(r);

@@ -136,13 +136,13 @@ dds::DataWriterQos WriterQos(const TopicQos& q, const WriterOptions& o) {
   return qos;
 }
 
-dds::DataReaderQos ReaderQos(const TopicQos& q, std::int32_t history_depth) {
+dds::DataReaderQos ReaderQos(const TopicQos& q, std::int32_t depth) {
   dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
   ApplyCommon(q, qos);
-  const std::int32_t depth = history_depth > 0 ? history_depth : q.history_depth;
   qos.history().depth = depth;
-  // Fast DDS keeps 10 instances by default (SubscriberHistory::find_key refuses an eleventh
-  // while the ten hold samples): a fleet's monitor needs one per bicycle.
+  // Fast DDS keeps 10 instances by default and reuses one only once its writers are gone
+  // (DataReaderHistory::find_key): a fleet's monitor of twelve lost three bicycles to it. A
+  // sample refused for want of an instance is dropped (reliable: marked irrelevant).
   qos.resource_limits().max_instances = kMaxReaderInstances;
   qos.resource_limits().max_samples_per_instance = depth;
   qos.resource_limits().max_samples = kMaxReaderInstances * depth;
@@ -291,7 +291,8 @@ class FastReader final : public Reader<T> {
       description = filtered_;
     }
     reader_ = subscriber->create_datareader(description,
-                                             ReaderQos(Topic<T>::kSpec.qos, filter.history_depth));
+                                             ReaderQos(Topic<T>::kSpec.qos,
+                                                       ReaderHistoryDepth(Topic<T>::kSpec.qos, filter)));
     if (reader_ == nullptr) {
       if (filtered_ != nullptr) participant_->delete_contentfilteredtopic(filtered_);
       throw BusError("Fast DDS: creating the reader of " + std::string(Topic<T>::kSpec.name) +

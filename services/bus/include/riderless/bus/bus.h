@@ -123,6 +123,13 @@ struct ReaderFilter {
   std::int32_t history_depth = 0;
 };
 
+/// The KEEP_LAST depth a reader of `topic` gets under `filter` (both backends ask here):
+/// the topic's, or filter.history_depth in 1..kMaxReaderHistoryDepth. BusError for a depth
+/// out of range or for one on a topic with a sample size limit, whose readers' memory is
+/// bounded by sample count (topics.h, max_sample_bytes).
+std::int32_t ReaderHistoryDepth(const TopicQos& topic, const ReaderFilter& filter);
+inline constexpr std::int32_t kMaxReaderHistoryDepth = 64;
+
 /// `riderless/bicycle/<id>`: the partition of one bicycle's endpoints (Partitions::kPerBicycle).
 std::string BicyclePartition(std::uint32_t bicycle_id);
 /// `riderless/bicycle/*`: the pattern of a reader of every bicycle.

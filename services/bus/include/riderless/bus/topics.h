@@ -63,10 +63,13 @@ inline constexpr std::size_t kMaxGainDocumentBytes = (1 << 20) + (128 << 10);
 /// A GainSchedule sample's serialized size at most: the document and room for the rest.
 inline constexpr std::size_t kMaxGainSampleBytes = kMaxGainDocumentBytes + 1024;
 
-/// The instances (bicycles) a reader keeps at once, on both vendors. A reader of every
-/// bicycle (a fleet's monitor, `riderless echo`) takes a fleet of up to this many; a writer of
-/// many made-up bicycle ids gets no memory beyond it. (Fast DDS 2.9's default is 10: a Fast
-/// DDS monitor of twelve bicycles lost three of them to it; Cyclone DDS's is unlimited.)
+/// The instances (bicycles) a reader keeps at once: every Fast DDS reader, and Cyclone DDS's
+/// best-effort ones (State, Command). A reader of every bicycle (a fleet's monitor, `riderless
+/// echo`) takes a fleet of up to this many. (Fast DDS 2.9's default is 10: a Fast DDS monitor
+/// of twelve bicycles lost three of them to it.) A writer of as many made-up live bicycle ids
+/// fills them and later bicycles' samples are dropped; a reliable Cyclone reader keeps no
+/// limit, because its refusal would stall the process's receive thread
+/// (cyclone_participant.cc).
 inline constexpr std::int32_t kMaxReaderInstances = 256;
 
 /// The control period the whole system is built around (the paper's 10 ms).

@@ -77,7 +77,10 @@ TEST(FleetRun, TwelveBicyclesOfMixedVendorsStayUpInRealTime) {
 
 // The same twelve with DDS Security, every service its own identity of the fleet's
 // (`riderless security init DIR --bicycles 12`), on the default middleware: each plant meets
-// only its controller and the monitor, 36 handshakes. (Mixed vendors: docs/fleet.md.)
+// only its controller and the monitor, 36 handshakes. With --rt: on this VM the kernel's DAMON
+// reclaim thread takes a core for up to 13 ms every 0.5 s, and the secure fleet's ordinary
+// tasks then wait behind it; real-time loops preempt it (docs/fleet.md, "DDS Security").
+// (Mixed vendors: docs/fleet.md.)
 TEST(FleetRun, TwelveSecureBicyclesStayUpInRealTime) {
   const std::string dir = TempFile("fleet-secure-12", "");
   struct Removed {
@@ -86,7 +89,7 @@ TEST(FleetRun, TwelveSecureBicyclesStayUpInRealTime) {
   } keys{dir};
   Process init({BinDir() + "/riderless", "security", "init", dir, "--bicycles", "12"});
   ASSERT_EQ(init.Wait(60s), 0) << init.Describe();
-  const auto s = RunFleet({"--bicycles", "12", "--security", dir, "--domain",
+  const auto s = RunFleet({"--bicycles", "12", "--security", dir, "--rt", "--domain",
                            std::to_string(kDomainFleetRunSecure)},
                           0);
   ASSERT_TRUE(s.is_object());

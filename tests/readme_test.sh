@@ -113,9 +113,9 @@ riderless-bench --all-pairings --cycles 500 --period-ms 10 --json --plot out.png
 riderless-bench-swaps --swaps 20 --rt
 riderless-bench --pairing cyclonedds:cyclonedds --rounds 3 --cycles 900 --period-ms 2 --out rounds.json
 riderless-bench-fleet --bicycles 1,2 --duration 5
-riderless-bench --fleet 1,12 --duration 10
 riderless-bench-fleet --bicycles 2 --duration 5 --domains shared,own
 riderless-bench-fleet --bicycles 2 --duration 5 --hosts 2
+riderless-bench --fleet 1,12 --duration 10
 EOF
     ;;
     security) cat <<'EOF'

@@ -130,10 +130,11 @@ int Run(const Options& o) {
   bus::ReaderFilter only;
   if (o.bicycle_id != 0) only.bicycle_id = o.bicycle_id;
   // The monitor is not a real-time process: on a busy host its reader thread can be late by
-  // a period or more (measured: a twelve-bicycle secure fleet on two cores, ~13 ms, while
-  // the kernel's DAMON reclaim thread held a CPU), and the topic's keep-last-1 would then lose
-  // each bicycle's older state to the newer one, which the deadline rule reads as the plant's
-  // gap. Ten periods per bicycle keep what arrived; a real gap is still one.
+  // a period or more (measured: a twelve-bicycle secure fleet with --rt on two cores, where all
+  // twelve bicycles lost one state at the same instant as the first plants ended), and the
+  // topic's keep-last-1 would then lose each bicycle's older state to the newer one, which the
+  // deadline rule reads as the plant's gap. Ten periods per bicycle keep what arrived; a real
+  // gap is still one.
   bus::ReaderFilter deep = only;
   deep.history_depth = kStateHistoryPeriods;
   auto states = p->CreateReader<bus::State>(deep);

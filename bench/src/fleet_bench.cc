@@ -65,9 +65,11 @@ struct Placement {
   const NetnsHosts* hosts = nullptr;  ///< nullptr: this host, loopback
 };
 
-int PlantHost(const Placement& at, int id) { return at.hosts ? (id - 1) % at.hosts->count() : 0; }
-int ControllerHost(const Placement& at, int id) {
-  return at.hosts ? id % at.hosts->count() : 0;
+// Bicycle `id`'s plant on host (id-1) mod H, its controller on the next: every state and
+// command crosses the switch.
+int HostOf(const Placement& at, bus::FleetRole role, int id) {
+  if (!at.hosts) return 0;
+  return (id - 1 + (role == bus::FleetRole::kPlant ? 0 : 1)) % at.hosts->count();
 }
 
 // As `riderless run --bicycles` starts them: each in its bicycle's partition, at its fleet
@@ -88,8 +90,8 @@ std::vector<std::string> Common(const FleetBenchOptions& o, const Placement& at,
     args.insert(args.end(), {"--max-participants", std::to_string(bus::FleetMaxParticipantIndex(layout))});
   }
   if (at.hosts) {
-    const int k = role == bus::FleetRole::kPlant ? PlantHost(at, id) : ControllerHost(at, id);
-    args.insert(args.end(), {"--interface", at.hosts->Address(k), "--peers", at.hosts->Addresses()});
+    args.insert(args.end(), {"--interface", at.hosts->Address(HostOf(at, role, id)), "--peers",
+                             at.hosts->Addresses()});
   }
   return args;
 }
@@ -109,8 +111,7 @@ std::unique_ptr<ChildProcess> Start(const FleetBenchOptions& o, const Placement&
   argv.insert(argv.end(), common.begin(), common.end());
   argv.insert(argv.end(), extra.begin(), extra.end());
   if (at.hosts) {
-    argv = at.hosts->In(role == bus::FleetRole::kPlant ? PlantHost(at, id) : ControllerHost(at, id),
-                        std::move(argv));
+    argv = at.hosts->In(HostOf(at, role, id), std::move(argv));
   }
   return std::make_unique<ChildProcess>(argv);
 }

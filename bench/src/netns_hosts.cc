@@ -4,9 +4,8 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
+#include <sstream>
 #include <stdexcept>
-#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -18,6 +17,17 @@ void Run(const std::string& cmd) {
     throw std::runtime_error("riderless-bench-fleet: network namespace setup failed: " + cmd +
                              " (--hosts needs root and iproute2)");
   }
+}
+
+// What `cmd` prints on stdout ("" when it cannot run).
+std::string Output(const std::string& cmd) {
+  std::FILE* f = ::popen((cmd + " 2>/dev/null").c_str(), "r");
+  if (f == nullptr) return "";
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) out.append(buf, n);
+  ::pclose(f);
+  return out;
 }
 
 }  // namespace
@@ -83,12 +93,8 @@ std::vector<std::string> NetnsHosts::In(int k, std::vector<std::string> argv) co
 }
 
 NetnsHosts::Traffic NetnsHosts::Switched() const {
-  std::FILE* f = ::popen(("ip -n " + switch_ + " -s -j link show 2>/dev/null").c_str(), "r");
-  if (f == nullptr) throw std::runtime_error("riderless-bench-fleet: cannot run ip -s link");
-  std::string out;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) out.append(buf, n);
-  ::pclose(f);
+  const std::string out = Output("ip -n " + switch_ + " -s -j link show");
+  if (out.empty()) throw std::runtime_error("riderless-bench-fleet: ip -s link printed nothing");
   Traffic t;
   for (const auto& link : nlohmann::json::parse(out)) {
     if (link.value("ifname", "").rfind(dev_ + "s", 0) != 0) continue;
@@ -99,20 +105,17 @@ NetnsHosts::Traffic NetnsHosts::Switched() const {
 }
 
 void NetnsHosts::SweepDead(const std::string& tag) {
-  std::FILE* f = ::popen("ip netns list 2>/dev/null", "r");
-  if (f == nullptr) return;
   const std::string prefix = "rl-" + tag + "-";
-  std::vector<std::string> dead;
-  char line[256];
-  while (std::fgets(line, sizeof line, f) != nullptr) {
-    const std::string name(line, std::strcspn(line, " \n"));
+  std::istringstream lines(Output("ip netns list"));
+  for (std::string line; std::getline(lines, line);) {
+    const std::string name = line.substr(0, line.find(' '));  // "NAME (id: K)"
     if (name.rfind(prefix, 0) != 0) continue;
     const std::string pid = name.substr(prefix.size(), name.find('-', prefix.size()) - prefix.size());
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    if (::access(("/proc/" + pid).c_str(), F_OK) != 0) dead.push_back(name);
+    if (::access(("/proc/" + pid).c_str(), F_OK) != 0) {
+      std::system(("ip netns del " + name + " 2>/dev/null").c_str());
+    }
   }
-  ::pclose(f);
-  for (const auto& ns : dead) std::system(("ip netns del " + ns + " 2>/dev/null").c_str());
 }
 
 }  // namespace riderless::bench

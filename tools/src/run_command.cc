@@ -270,7 +270,7 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
     fleet.push_back({id, o.mixed_vendors ? pairing.first : plant_mw,
                      o.mixed_vendors ? pairing.second : controller_mw, nullptr, nullptr, nullptr});
   }
-  const bus::FleetLayout layout{.bicycles = o.bicycles, .standby = o.standby};
+  const bus::FleetLayout layout = FleetLayoutOf(o);
   if (const auto w = bus::FleetPortsWarning(o.domain, bus::FleetMaxParticipantIndex(layout)); !w.empty()) {
     std::cerr << "riderless run: warning: " << w << "\n";
   }
@@ -320,7 +320,7 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
                             {"mode", o.mode},
                             {"domain", o.domain},
                             {"partitions", o.partitions},
-                            {"participants", FleetParticipants(o)},
+                            {"participants", bus::FleetParticipants(FleetLayoutOf(o))},
                             {"monitor_middleware", o.no_monitor ? nlohmann::json(nullptr) : nlohmann::json(monitor_mw)},
                             {"monitor", monitor ? LastJsonLine(*monitor) : nullptr},
                             {"monitor_events", monitor ? EventLines(*monitor) : nullptr},
@@ -340,13 +340,12 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
 // What a fleet run does not do yet; "" when `o` is fine.
 std::string FleetProblem(const RunOptions& o) {
   if (o.bicycles <= 1) return "";
-  // RTPS allows 120 per host and domain; a fleet leaves the highest index free (fleet_layout.h).
-  if (FleetParticipants(o) > kMaxParticipantsPerHost - 1) {
-    return std::to_string(o.bicycles) + " bicycles are " + std::to_string(FleetParticipants(o)) +
+  const bus::FleetLayout layout = FleetLayoutOf(o);
+  if (bus::FleetParticipants(layout) > bus::kMaxFleetParticipants) {
+    return std::to_string(o.bicycles) + " bicycles are " + std::to_string(bus::FleetParticipants(layout)) +
            " participants; RTPS allows 120 per host and domain, a fleet 119: run them on more "
            "hosts or domains";
   }
-  const bus::FleetLayout layout{.bicycles = o.bicycles, .standby = o.standby};
   if (!bus::HasRtpsPorts(o.domain, bus::FleetMaxParticipantIndex(layout))) {
     return "a fleet of " + std::to_string(o.bicycles) + " bicycles needs participant indices up to " +
            std::to_string(bus::FleetMaxParticipantIndex(layout)) + ", which domain " +

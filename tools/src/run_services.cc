@@ -8,10 +8,8 @@
 namespace riderless::tools {
 
 
-// A fleet's participants on this host: per bicycle a plant, a controller and perhaps a
-// standby, and the monitor.
-int FleetParticipants(const RunOptions& o) {
-  return bus::FleetParticipants({.bicycles = o.bicycles, .standby = o.standby});
+bus::FleetLayout FleetLayoutOf(const RunOptions& o) {
+  return {.bicycles = o.bicycles, .standby = o.standby};
 }
 
 // A fleet's identity of `role` for bicycle `id` (0: the monitor of all, one identity).
@@ -33,7 +31,7 @@ std::vector<std::string> FleetArgs(const RunOptions& o, int id, const std::strin
                            : role == "plant"      ? bus::FleetRole::kPlant
                            : role == "controller" ? bus::FleetRole::kController
                                                   : bus::FleetRole::kStandby;
-  const bus::FleetLayout layout{.bicycles = o.bicycles, .standby = o.standby};
+  const bus::FleetLayout layout = FleetLayoutOf(o);
   const auto discovery = bus::FleetDiscoveryArgs(layout, r, id);
   args.insert(args.end(), discovery.begin(), discovery.end());
   // Real time: the bicycles' periods take turns on the host's cores.

@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "riderless/bus/fleet_layout.h"
+
 namespace riderless::tools {
 
 struct RunOptions {
@@ -40,12 +42,9 @@ struct RunOptions {
   std::string partitions = "bicycle";  ///< with N > 1: every service's --partitions
 };
 
-// RTPS gives a host at most 120 participants per domain (its port numbering).
-inline constexpr int kMaxParticipantsPerHost = 120;
-
-/// A fleet's participants on this host: per bicycle a plant, a controller and perhaps a
-/// standby, and the monitor.
-int FleetParticipants(const RunOptions& o);
+/// The fleet `o` runs: per bicycle a plant, a controller and perhaps a standby, and the
+/// monitor (bus/fleet_layout.h: its participants, indices and discovery).
+bus::FleetLayout FleetLayoutOf(const RunOptions& o);
 
 /// A fleet's identity of `role` for bicycle `id` (0: the monitor of all, one identity):
 /// `<role>.<id>`, as `riderless security init --bicycles N` makes them.

@@ -49,7 +49,7 @@ std::int32_t FleetMaxParticipantIndex(const FleetLayout& l) {
 }
 
 std::int32_t FleetParticipantIndex(const FleetLayout& l, FleetRole role, int id) {
-  if (FleetParticipants(l) > kMaxParticipantIndex) {
+  if (FleetParticipants(l) > kMaxFleetParticipants) {
     throw std::invalid_argument(std::to_string(FleetParticipants(l)) +
                                 " participants: more than a fleet has participant indices (119)");
   }

@@ -29,6 +29,8 @@
 #include <string>
 #include <vector>
 
+#include "riderless/bus/options.h"
+
 namespace riderless::bus {
 
 enum class FleetRole { kMonitor, kPlant, kController, kStandby };
@@ -45,6 +47,10 @@ int FleetParticipants(const FleetLayout& layout);
 /// Indices below the fleet's for the tools a user points at it (echo, topics, gains push),
 /// as far as the 120 per host allow.
 inline constexpr int kFleetToolIndices = 8;
+
+/// The most participants a fleet has on one host and domain: RTPS numbers 120 (0..119,
+/// options.h) and a fleet leaves the highest free (a Cyclone DDS 0.10 tool probes 0..M−1).
+inline constexpr int kMaxFleetParticipants = kMaxParticipantIndex;
 
 /// The highest participant index of the fleet: every service's `--max-participants`, and
 /// what a tool pointed at the fleet needs to find every bicycle.

@@ -27,10 +27,21 @@ nlohmann::json RunFleet(std::vector<std::string> args, int expected_rc) {
   std::vector<std::string> argv = {BinDir() + "/riderless", "run", "--json"};
   argv.insert(argv.end(), args.begin(), args.end());
   Process run(argv);
-  EXPECT_EQ(run.Wait(100s), expected_rc) << run.Describe();
+  const int rc = run.Wait(100s);
   const auto lines = run.StdoutLines();
-  if (lines.empty()) return nullptr;
-  return nlohmann::json::parse(lines.back());
+  nlohmann::json summary = lines.empty() ? nlohmann::json(nullptr)
+                                         : nlohmann::json::parse(lines.back(), nullptr, false);
+  // The verdict's reasons first: CI shows only the head of a failure's output, and the whole
+  // summary is one long JSON line.
+  EXPECT_EQ(rc, expected_rc) << "verdict failures: "
+                             << (summary.is_object()
+                                     ? summary.value("verdict", nlohmann::json::object())
+                                           .value("failures", nlohmann::json::array())
+                                           .dump(1)
+                                     : std::string("no summary"))
+                             << "\n" << run.Describe();
+  if (summary.is_discarded()) return nullptr;
+  return summary;
 }
 
 // What every run of riderless-bench-fleet --json must carry.

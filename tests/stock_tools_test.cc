@@ -5,11 +5,15 @@
 #include <signal.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "process.h"
+#include "run_helpers.h"
 #include "running_services.h"
 #include "test_domains.h"
 
@@ -52,6 +56,37 @@ TEST(StockTools, NetworkVendorWithTheShippedFilesMatchesTheDefaults) {
     ASSERT_EQ(echo.Wait(40s), 0) << mw << ": " << echo.Describe();
     EXPECT_EQ(echo.StdoutLines().size(), 3u) << mw;
   }
+}
+
+// `--network configured` (the default) builds Cyclone's configuration itself; a user's
+// CYCLONEDDS_URI still reaches it, after ours: here its tracing, the way one finds out why a
+// participant or a secure match fails, while our interface and peers still hold.
+TEST(StockTools, TheUsersCycloneddsUriReachesAConfiguredProcess) {
+  const int domain = kDomainCycloneUri;
+  RunningServices s(domain, "cyclonedds", "cyclonedds");
+  const std::string dir = TempFile("cyclone-trace", "");
+  std::filesystem::create_directories(dir);
+  // As docs/bus.md shows it: Cyclone expands ${CYCLONEDDS_PID} itself.
+  Process echo({BinDir() + "/riderless", "echo", "riderless/state", "--count", "3", "--json",
+                "--timeout", "30", "--middleware", "cyclonedds", "--domain", std::to_string(domain)},
+               {{"CYCLONEDDS_URI", "<Tracing><Verbosity>finest</Verbosity><OutputFile>" + dir +
+                                       "/cdds-${CYCLONEDDS_PID}.log</OutputFile></Tracing>"}});
+  ASSERT_EQ(echo.Wait(40s), 0) << echo.Describe();
+  EXPECT_EQ(echo.StdoutLines().size(), 3u);
+  const std::string trace = dir + "/cdds-" + std::to_string(echo.pid()) + ".log";
+  std::ifstream in(trace);
+  ASSERT_TRUE(in) << "no trace at " << trace;
+  bool multicast_off = false, matched = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("General/AllowMulticast") != std::string::npos) {
+      multicast_off = line.find("false") != std::string::npos;
+    }
+    // finest: the match of our reader with the plant's State writer is in it.
+    matched = matched || line.find("reader_add_connection") != std::string::npos;
+  }
+  EXPECT_TRUE(multicast_off) << "our AllowMulticast=false lost under the user's configuration";
+  EXPECT_TRUE(matched) << "no reader_add_connection in " << trace;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

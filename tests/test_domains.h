@@ -129,6 +129,8 @@ enum TestDomain : int {
   // Secure deployments live on 0..230 (Fast DDS's governance parser, security/deployment.h);
   // 218's ports (61900 and up) lie above Linux's ephemeral range.
   kDomainFleetRunSecure = 218,  // riderless run --bicycles 12 --security
+  // The user's CYCLONEDDS_URI in a configured process (three participants: 232 fits 62).
+  kDomainCycloneUri = 232,
 };
 
 static_assert(kDomainNextFree <= kDomainBusPartition, "issue 28's ids overlap the enum's own");

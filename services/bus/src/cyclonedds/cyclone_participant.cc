@@ -513,7 +513,13 @@ std::int32_t EnsureCycloneDomain(const BusOptions& o) {
   (void)registered;
   dds_entity_t d = 0;
   if (o.network == Network::kConfigured) {
-    const std::string xml = CycloneConfigXml(o);
+    // Cyclone reads a list of sources, each adding to and overriding the ones before: the
+    // user's own CYCLONEDDS_URI after ours, so that its tracing (or anything else it sets)
+    // reaches a configured process as it reaches every other Cyclone DDS program.
+    std::string xml = CycloneConfigXml(o);
+    if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
+      xml += std::string(",") + uri;
+    }
     d = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
     Check(d, "creating domain " + std::to_string(o.domain_id) + " on " + o.interface_address);
   }
@@ -536,7 +542,9 @@ std::int32_t CreateCycloneParticipantEntity(const BusOptions& o,
     // The files passed our checks, so the plugins refused something we do not check.
     throw BusError("Cyclone DDS: the security plugins refused the files of identity '" +
                    o.security.identity + "' in " + o.security.directory + ": " +
-                   dds_strretcode(p) + " (run with CYCLONEDDS_URI tracing for the reason)");
+                   dds_strretcode(p) +
+                   " (the reason is in Cyclone's trace: CYCLONEDDS_URI='<Tracing><Verbosity>finest"
+                   "</Verbosity><OutputFile>cdds.log</OutputFile></Tracing>')");
   }
   Check(p, "creating a participant on domain " + std::to_string(o.domain_id) +
                (o.network == Network::kVendor ? " (CYCLONEDDS_URI)" : ""));

@@ -65,6 +65,7 @@ TEST(FleetRun, TwelveBicyclesOfMixedVendorsStayUpInRealTime) {
   ASSERT_TRUE(s.is_object());
   EXPECT_EQ(s["partitions"], "bicycle");
   EXPECT_EQ(s["participants"], 25);
+  EXPECT_EQ(s["start_gap_ms"], 0);  // plain: every bicycle at once
   ASSERT_EQ(s["bicycles"].size(), 12u) << s.dump(2);
   EXPECT_EQ(s["monitor"]["bicycles"], 12) << s["monitor"].dump(2);
   int pairing = 0;
@@ -86,23 +87,18 @@ TEST(FleetRun, TwelveBicyclesOfMixedVendorsStayUpInRealTime) {
   for (const auto& v : s["verdict"]["bicycles"]) EXPECT_TRUE(v["as_expected"].get<bool>()) << v.dump();
 }
 
-// The same twelve with DDS Security, every service its own identity of the fleet's
-// (`riderless security init DIR --bicycles 12`), on the default middleware: each plant meets
-// only its controller and the monitor, 36 handshakes. With --rt: on this VM the kernel's DAMON
-// reclaim thread takes a core for up to 13 ms every 0.5 s, and the secure fleet's ordinary
-// tasks then wait behind it; real-time loops preempt it (docs/fleet.md, "DDS Security").
-// (Mixed vendors: docs/fleet.md.)
-TEST(FleetRun, TwelveSecureBicyclesStayUpInRealTime) {
-  const std::string dir = TempFile("fleet-secure-12", "");
-  struct Removed {
-    std::string dir;
-    ~Removed() { std::filesystem::remove_all(dir); }
-  } keys{dir};
-  Process init({BinDir() + "/riderless", "security", "init", dir, "--bicycles", "12"});
-  ASSERT_EQ(init.Wait(60s), 0) << init.Describe();
-  const auto s = RunFleet({"--bicycles", "12", "--security", dir, "--rt", "--domain",
-                           std::to_string(kDomainFleetRunSecure)},
-                          0);
+// A secure fleet's key directory (`riderless security init DIR --bicycles 12`: every service
+// its own identity), removed however the test ends.
+struct FleetKeys {
+  explicit FleetKeys(const std::string& tag) : dir(TempFile(tag, "")) {
+    Process init({BinDir() + "/riderless", "security", "init", dir, "--bicycles", "12"});
+    EXPECT_EQ(init.Wait(60s), 0) << init.Describe();
+  }
+  ~FleetKeys() { std::filesystem::remove_all(dir); }
+  std::string dir;
+};
+
+void ExpectEveryBicycleUp(const nlohmann::json& s) {
   ASSERT_TRUE(s.is_object());
   ASSERT_EQ(s["bicycles"].size(), 12u) << s.dump(2);
   EXPECT_EQ(s["monitor"]["bicycles"], 12) << s["monitor"].dump(2);
@@ -114,6 +110,32 @@ TEST(FleetRun, TwelveSecureBicyclesStayUpInRealTime) {
   }
   EXPECT_EQ(s["verdict"]["exit_code"], 0) << s["verdict"].dump(2);
   for (const auto& v : s["verdict"]["bicycles"]) EXPECT_TRUE(v["as_expected"].get<bool>()) << v.dump();
+}
+
+// The same twelve with DDS Security, on the default middleware: each plant meets only its
+// controller and the monitor, 36 handshakes. With --rt: on this VM the kernel's DAMON reclaim
+// thread takes a core for up to 13 ms every 0.5 s, and the secure fleet's ordinary tasks then
+// wait behind it; real-time loops preempt it (docs/fleet.md, "DDS Security").
+TEST(FleetRun, TwelveSecureBicyclesStayUpInRealTime) {
+  const FleetKeys keys("fleet-secure-12");
+  ExpectEveryBicycleUp(RunFleet({"--bicycles", "12", "--security", keys.dir, "--rt", "--domain",
+                                 std::to_string(kDomainFleetRunSecure)},
+                                0));
+}
+
+// And of the four vendor pairings, the monitor on Cyclone DDS: twelve handshakes of a Cyclone
+// DDS initiator with a Fast DDS replier beside the pairs' own. Started all at once, one to
+// three of them never ended (the monitor never heard that service, STALE) in 8 of 10 runs,
+// 250 ms apart in 3 of 13; the secure fleet starts its bicycles 500 ms apart (docs/fleet.md,
+// "DDS Security").
+TEST(FleetRun, TwelveSecureBicyclesOfMixedVendorsStayUpInRealTime) {
+  const FleetKeys keys("fleet-secure-mixed-12");
+  const auto s = RunFleet({"--bicycles", "12", "--mixed-vendors", "--security", keys.dir, "--rt",
+                           "--domain", std::to_string(kDomainFleetRunSecureMixed)},
+                          0);
+  ASSERT_TRUE(s.is_object());
+  EXPECT_EQ(s["start_gap_ms"], 500);
+  ExpectEveryBicycleUp(s);
 }
 
 // A Fast DDS monitor of twelve bicycles: Fast DDS readers keep 10 instances unless told

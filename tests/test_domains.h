@@ -129,6 +129,9 @@ enum TestDomain : int {
   // Secure deployments live on 0..230 (Fast DDS's governance parser, security/deployment.h);
   // 218's ports (61900 and up) lie above Linux's ephemeral range.
   kDomainFleetRunSecure = 218,  // riderless run --bicycles 12 --security
+  // The same of mixed vendors: no secure id above the ephemeral range is left (215-231 taken),
+  // and ids below 102 have their ports below it: one from issue 10's free 77-84.
+  kDomainFleetRunSecureMixed = 77,
   // The user's CYCLONEDDS_URI in a configured process (three participants: 232 fits 62).
   kDomainCycloneUri = 232,
 };

@@ -279,10 +279,16 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
             << bus::FleetMaxParticipantIndex(layout) << " --partitions " << o.partitions << "\n";
   std::unique_ptr<ChildProcess> monitor;
   if (!o.no_monitor) monitor = StartMonitor(o, dir, monitor_mw, controlled);
+  // Secure, the bicycles start in turn: DDS Security handshakes started all at once on a
+  // loaded host lose some Cyclone DDS 0.10 -> Fast DDS 2.9 pairs for good (the final message
+  // not taken, Cyclone's side already done: docs/fleet.md, "DDS Security").
+  const auto gap = std::chrono::milliseconds(
+      o.start_gap_ms.value_or(o.security.empty() ? 0 : kSecureFleetStartGapMs));
   for (auto& m : fleet) {
+    if (gap.count() > 0 && m.id > 1) std::this_thread::sleep_for(gap);
     if (controlled) StartControllers(o, dir, m.controller_mw, m.controller, m.standby, m.id);
+    m.plant = StartPlant(o, dir, m.plant_mw, controlled, "", "", m.id);
   }
-  for (auto& m : fleet) m.plant = StartPlant(o, dir, m.plant_mw, controlled, "", "", m.id);
   bool interrupted = false;
   for (bool running = true; running;) {
     running = false;
@@ -321,6 +327,7 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
                             {"domain", o.domain},
                             {"partitions", o.partitions},
                             {"participants", bus::FleetParticipants(FleetLayoutOf(o))},
+                            {"start_gap_ms", gap.count()},
                             {"monitor_middleware", o.no_monitor ? nlohmann::json(nullptr) : nlohmann::json(monitor_mw)},
                             {"monitor", monitor ? LastJsonLine(*monitor) : nullptr},
                             {"monitor_events", monitor ? EventLines(*monitor) : nullptr},
@@ -512,6 +519,10 @@ Subcommand AddRun(CLI::App& riderless) {
       ->capture_default_str();
   run->add_flag("--mixed-vendors", o->mixed_vendors,
                 "with --bicycles: the four plant:controller vendor pairings in turn");
+  run->add_option("--start-gap-ms", o->start_gap_ms,
+                  "with --bicycles: ms between one bicycle's start and the next's (default 0, with "
+                  "--security " + std::to_string(kSecureFleetStartGapMs) + ")")
+      ->check(CLI::Range(0, 10000));
   run->add_option("--partitions", o->partitions,
                   "with --bicycles: default | bicycle (each bicycle's endpoints in its own DDS "
                   "partition; the default for a fleet)")

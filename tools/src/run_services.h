@@ -40,7 +40,13 @@ struct RunOptions {
   int bicycles = 1;            ///< --bicycles N: a fleet on one domain (issue 28)
   bool mixed_vendors = false;  ///< with N > 1: the four vendor pairings in turn
   std::string partitions = "bicycle";  ///< with N > 1: every service's --partitions
+  /// With N > 1: the time between one bicycle's start and the next's; unset, 0 ms plain and
+  /// kSecureFleetStartGapMs with --security (RunFleet says why).
+  std::optional<int> start_gap_ms;
 };
+
+/// The secure fleet's default gap between bicycles' starts (issue 28, docs/fleet.md).
+inline constexpr int kSecureFleetStartGapMs = 500;
 
 /// The fleet `o` runs: per bicycle a plant, a controller and perhaps a standby, and the
 /// monitor (bus/fleet_layout.h: its participants, indices and discovery).

@@ -65,7 +65,7 @@ TEST(FleetRun, TwelveBicyclesOfMixedVendorsStayUpInRealTime) {
   ASSERT_TRUE(s.is_object());
   EXPECT_EQ(s["partitions"], "bicycle");
   EXPECT_EQ(s["participants"], 25);
-  EXPECT_EQ(s["start_gap_ms"], 0);  // plain: every bicycle at once
+  EXPECT_EQ(s.value("start_gap_ms", -1), 0);  // plain: every bicycle at once
   ASSERT_EQ(s["bicycles"].size(), 12u) << s.dump(2);
   EXPECT_EQ(s["monitor"]["bicycles"], 12) << s["monitor"].dump(2);
   int pairing = 0;
@@ -92,10 +92,12 @@ TEST(FleetRun, TwelveBicyclesOfMixedVendorsStayUpInRealTime) {
 struct FleetKeys {
   explicit FleetKeys(const std::string& tag) : dir(TempFile(tag, "")) {
     Process init({BinDir() + "/riderless", "security", "init", dir, "--bicycles", "12"});
-    EXPECT_EQ(init.Wait(60s), 0) << init.Describe();
+    made = init.Wait(60s) == 0;
+    EXPECT_TRUE(made) << init.Describe();
   }
   ~FleetKeys() { std::filesystem::remove_all(dir); }
   std::string dir;
+  bool made = false;
 };
 
 void ExpectEveryBicycleUp(const nlohmann::json& s) {
@@ -118,6 +120,7 @@ void ExpectEveryBicycleUp(const nlohmann::json& s) {
 // wait behind it; real-time loops preempt it (docs/fleet.md, "DDS Security").
 TEST(FleetRun, TwelveSecureBicyclesStayUpInRealTime) {
   const FleetKeys keys("fleet-secure-12");
+  ASSERT_TRUE(keys.made);
   ExpectEveryBicycleUp(RunFleet({"--bicycles", "12", "--security", keys.dir, "--rt", "--domain",
                                  std::to_string(kDomainFleetRunSecure)},
                                 0));
@@ -130,11 +133,13 @@ TEST(FleetRun, TwelveSecureBicyclesStayUpInRealTime) {
 // "DDS Security").
 TEST(FleetRun, TwelveSecureBicyclesOfMixedVendorsStayUpInRealTime) {
   const FleetKeys keys("fleet-secure-mixed-12");
-  const auto s = RunFleet({"--bicycles", "12", "--mixed-vendors", "--security", keys.dir, "--rt",
-                           "--domain", std::to_string(kDomainFleetRunSecureMixed)},
+  ASSERT_TRUE(keys.made);
+  const auto s = RunFleet({"--bicycles", "12", "--mixed-vendors", "--monitor-middleware",
+                           "cyclonedds", "--security", keys.dir, "--rt", "--domain",
+                           std::to_string(kDomainFleetRunSecureMixed)},
                           0);
   ASSERT_TRUE(s.is_object());
-  EXPECT_EQ(s["start_gap_ms"], 500);
+  EXPECT_EQ(s.value("start_gap_ms", -1), 500);
   ExpectEveryBicycleUp(s);
 }
 

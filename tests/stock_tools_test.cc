@@ -58,22 +58,28 @@ TEST(StockTools, NetworkVendorWithTheShippedFilesMatchesTheDefaults) {
   }
 }
 
-// `--network configured` (the default) builds Cyclone's configuration itself; a user's
-// CYCLONEDDS_URI still reaches it, after ours: here its tracing, the way one finds out why a
-// participant or a secure match fails, while our interface and peers still hold.
+// `--network configured` (the default) builds Cyclone's configuration itself. A
+// RIDERLESS_CYCLONEDDS_URI still reaches it, after the bus's: here a trace, the way one finds
+// out why a participant or a secure match fails. CYCLONEDDS_URI, which a shell may export for
+// other Cyclone programs, does not: multicast stays off.
 TEST(StockTools, TheUsersCycloneddsUriReachesAConfiguredProcess) {
   const int domain = kDomainCycloneUri;
   RunningServices s(domain, "cyclonedds", "cyclonedds");
-  const std::string dir = TempFile("cyclone-trace", "");
-  std::filesystem::create_directories(dir);
+  struct Scratch {
+    std::string dir = TempFile("cyclone-trace", "");
+    Scratch() { std::filesystem::create_directories(dir); }
+    ~Scratch() { std::filesystem::remove_all(dir); }
+  } scratch;
   // As docs/bus.md shows it: Cyclone expands ${CYCLONEDDS_PID} itself.
   Process echo({BinDir() + "/riderless", "echo", "riderless/state", "--count", "3", "--json",
                 "--timeout", "30", "--middleware", "cyclonedds", "--domain", std::to_string(domain)},
-               {{"CYCLONEDDS_URI", "<Tracing><Verbosity>finest</Verbosity><OutputFile>" + dir +
-                                       "/cdds-${CYCLONEDDS_PID}.log</OutputFile></Tracing>"}});
+               {{"RIDERLESS_CYCLONEDDS_URI",
+                 "<Tracing><Verbosity>finest</Verbosity><OutputFile>" + scratch.dir +
+                     "/cdds-${CYCLONEDDS_PID}.log</OutputFile></Tracing>"},
+                {"CYCLONEDDS_URI", "<General><AllowMulticast>true</AllowMulticast></General>"}});
   ASSERT_EQ(echo.Wait(40s), 0) << echo.Describe();
   EXPECT_EQ(echo.StdoutLines().size(), 3u);
-  const std::string trace = dir + "/cdds-" + std::to_string(echo.pid()) + ".log";
+  const std::string trace = scratch.dir + "/cdds-" + std::to_string(echo.pid()) + ".log";
   std::ifstream in(trace);
   ASSERT_TRUE(in) << "no trace at " << trace;
   bool multicast_off = false, matched = false;
@@ -84,9 +90,8 @@ TEST(StockTools, TheUsersCycloneddsUriReachesAConfiguredProcess) {
     // finest: the match of our reader with the plant's State writer is in it.
     matched = matched || line.find("reader_add_connection") != std::string::npos;
   }
-  EXPECT_TRUE(multicast_off) << "our AllowMulticast=false lost under the user's configuration";
+  EXPECT_TRUE(multicast_off) << "the exported CYCLONEDDS_URI changed the configured network";
   EXPECT_TRUE(matched) << "no reader_add_connection in " << trace;
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 #pragma once
 
 // One DDS domain id per integration test, so `ctest -j` never mixes two tests' traffic.
-// An enum numbers them, which makes a clash impossible; add new tests at the end. Tests
-// with several cases (the four vendor pairings) take a block of ids.
+// An enum numbers them; ids given explicitly can still clash, so each range notes what it
+// lends to another issue. Tests with several cases (the four vendor pairings) take a block.
 
 namespace riderless::testing {
 
@@ -60,6 +60,7 @@ enum TestDomain : int {
   kDomainGainsCliForcePush = 70,  // gains/tools/cli_test.sh: push --force, nobody listening
   kDomainHostileGains = 71,       // +vendor (2)
   kDomainGainSampleCap = 73,      // +pairing (4): 73..76
+  // 77: kDomainFleetRunSecureMixed (issue 28, below); 78..84 free.
 
 
   // Issue 28 (a fleet on one domain): explicit ids 65–69, from kDomainNextFree on.
@@ -130,7 +131,7 @@ enum TestDomain : int {
   // 218's ports (61900 and up) lie above Linux's ephemeral range.
   kDomainFleetRunSecure = 218,  // riderless run --bicycles 12 --security
   // The same of mixed vendors: no secure id above the ephemeral range is left (215-231 taken),
-  // and ids below 102 have their ports below it: one from issue 10's free 77-84.
+  // and ids up to 100 have their ports below it: one from issue 10's free 77-84.
   kDomainFleetRunSecureMixed = 77,
   // The user's CYCLONEDDS_URI in a configured process (three participants: 232 fits 62).
   kDomainCycloneUri = 232,

@@ -250,6 +250,37 @@ int WaitForPlant(ChildProcess& plant, ChildProcess* controller, ChildProcess* st
   return plant_rc;
 }
 
+// One bicycle of a fleet run: its services, and its plant's exit code (-1 while it runs, -2
+// when it was never started: a Ctrl-C during the fleet's start).
+struct FleetMember {
+  int id;
+  std::string plant_mw, controller_mw;
+  std::unique_ptr<ChildProcess> controller, standby, plant;
+  int plant_rc = -1;
+};
+
+// Starts each bicycle's controller (and standby), then its plant, `gap` after the bicycle
+// before; false if a shutdown came first (the bicycles not started keep no plant).
+bool StartBicycles(const RunOptions& o, const std::string& dir, bool controlled,
+                   std::chrono::milliseconds gap, std::vector<FleetMember>& fleet) {
+  for (auto& m : fleet) {
+    // In slices, so that a Ctrl-C during a long start is heard at once.
+    for (auto waited = 0ms; m.id > 1 && waited < gap; waited += 20ms) {
+      if (riderless::process::ShutdownRequested()) break;
+      std::this_thread::sleep_for(std::min<std::chrono::milliseconds>(20ms, gap - waited));
+    }
+    if (riderless::process::ShutdownRequested()) {
+      for (auto& rest : fleet) {
+        if (!rest.plant) rest.plant_rc = -2;
+      }
+      return false;
+    }
+    if (controlled) StartControllers(o, dir, m.controller_mw, m.controller, m.standby, m.id);
+    m.plant = StartPlant(o, dir, m.plant_mw, controlled, "", "", m.id);
+  }
+  return true;
+}
+
 // --bicycles N: one monitor of all of them, then per bicycle its controller (and standby) and
 // its plant; the run ends when every plant has. Each bicycle is judged as a run of one on its
 // share of the summary, and the fleet by them all (fleet_verdict.h).
@@ -258,13 +289,7 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
   static const std::pair<const char*, const char*> kPairings[] = {
       {"cyclonedds", "cyclonedds"}, {"cyclonedds", "fastdds"}, {"fastdds", "cyclonedds"}, {"fastdds", "fastdds"}};
   riderless::process::InstallShutdownHandlers();
-  struct Member {
-    int id;
-    std::string plant_mw, controller_mw;
-    std::unique_ptr<ChildProcess> controller, standby, plant;
-    int plant_rc = -1;
-  };
-  std::vector<Member> fleet;
+  std::vector<FleetMember> fleet;
   for (int id = 1; id <= o.bicycles; ++id) {
     const auto& pairing = kPairings[(id - 1) % 4];
     fleet.push_back({id, o.mixed_vendors ? pairing.first : plant_mw,
@@ -284,12 +309,7 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
   // not taken, Cyclone's side already done: docs/fleet.md, "DDS Security").
   const auto gap = std::chrono::milliseconds(
       o.start_gap_ms.value_or(o.security.empty() ? 0 : kSecureFleetStartGapMs));
-  for (auto& m : fleet) {
-    if (gap.count() > 0 && m.id > 1) std::this_thread::sleep_for(gap);
-    if (controlled) StartControllers(o, dir, m.controller_mw, m.controller, m.standby, m.id);
-    m.plant = StartPlant(o, dir, m.plant_mw, controlled, "", "", m.id);
-  }
-  bool interrupted = false;
+  bool interrupted = !StartBicycles(o, dir, controlled, gap, fleet);
   for (bool running = true; running;) {
     running = false;
     for (auto& m : fleet) {
@@ -316,7 +336,7 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
     if (m.standby) codes["standby"] = m.standby->Stop(SIGINT, 5s);
     bicycles.push_back({{"id", m.id},
                         {"middleware", {{"plant", m.plant_mw}, {"controller", controlled ? nlohmann::json(m.controller_mw) : nullptr}}},
-                        {"plant", LastJsonLine(*m.plant)},
+                        {"plant", m.plant ? LastJsonLine(*m.plant) : nullptr},
                         {"controller", m.controller ? LastJsonLine(*m.controller) : nullptr},
                         {"standby", m.standby ? LastJsonLine(*m.standby) : nullptr},
                         {"exit_codes", std::move(codes)}});

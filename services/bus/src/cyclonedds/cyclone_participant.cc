@@ -514,14 +514,16 @@ std::int32_t EnsureCycloneDomain(const BusOptions& o) {
   dds_entity_t d = 0;
   if (o.network == Network::kConfigured) {
     // Cyclone reads a list of sources, each adding to and overriding the ones before: the
-    // user's own CYCLONEDDS_URI after ours, so that its tracing (or anything else it sets)
-    // reaches a configured process as it reaches every other Cyclone DDS program.
+    // user's RIDERLESS_CYCLONEDDS_URI after ours, so that a trace (or a setting tried on
+    // purpose) reaches a configured process. Not CYCLONEDDS_URI itself: a shell that exports
+    // it for other Cyclone programs would change every service's network unasked.
     std::string xml = CycloneConfigXml(o);
-    if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
-      xml += std::string(",") + uri;
-    }
+    const char* extra = std::getenv(kCycloneExtraConfigVariable);
+    const bool merged = extra != nullptr && *extra != '\0';
+    if (merged) xml += std::string(",") + extra;
     d = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
-    Check(d, "creating domain " + std::to_string(o.domain_id) + " on " + o.interface_address);
+    Check(d, "creating domain " + std::to_string(o.domain_id) + " on " + o.interface_address +
+                 (merged ? std::string(" with ") + kCycloneExtraConfigVariable + " (its XML?)" : ""));
   }
   domains.emplace(o.domain_id, d);
   return d;
@@ -543,8 +545,9 @@ std::int32_t CreateCycloneParticipantEntity(const BusOptions& o,
     throw BusError("Cyclone DDS: the security plugins refused the files of identity '" +
                    o.security.identity + "' in " + o.security.directory + ": " +
                    dds_strretcode(p) +
-                   " (the reason is in Cyclone's trace: CYCLONEDDS_URI='<Tracing><Verbosity>finest"
-                   "</Verbosity><OutputFile>cdds.log</OutputFile></Tracing>')");
+                   " (the reason is in Cyclone's trace: " + kCycloneExtraConfigVariable +
+                   "='<Tracing><Verbosity>finest</Verbosity><OutputFile>cdds.log</OutputFile>"
+                   "</Tracing>')");
   }
   Check(p, "creating a participant on domain " + std::to_string(o.domain_id) +
                (o.network == Network::kVendor ? " (CYCLONEDDS_URI)" : ""));

@@ -125,6 +125,11 @@ void Validate(const BusOptions& options);
 /// soak's discovery, and bounds that to a quarter; a chunk still takes the largest datagram.
 inline constexpr std::size_t kCycloneReceiveBufferBytes = 256 * 1024;
 
+/// The environment variable whose Cyclone DDS sources (XML fragments or file:// URIs, comma
+/// separated, as CYCLONEDDS_URI takes them) a Network::kConfigured process adds after its own:
+/// a trace, or a setting tried on purpose, which then wins over the bus's.
+inline constexpr const char* kCycloneExtraConfigVariable = "RIDERLESS_CYCLONEDDS_URI";
+
 /// Cyclone DDS's XML for Network::kConfigured (bind to the interface, multicast off, unicast
 /// peers, the sample size limit, the receive buffers' size): what the bus gives Cyclone, and
 /// what a tool gives Cyclone's own programs (ddsperf) so that they discover the same way.

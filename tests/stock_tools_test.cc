@@ -94,5 +94,21 @@ TEST(StockTools, TheUsersCycloneddsUriReachesAConfiguredProcess) {
   EXPECT_TRUE(matched) << "no reader_add_connection in " << trace;
 }
 
+// A RIDERLESS_CYCLONEDDS_URI Cyclone cannot read is refused at start, by name, with Cyclone's
+// own reason; nothing runs on a configuration half taken.
+TEST(StockTools, AnUnreadableCycloneddsUriIsRefusedByName) {
+  for (const char* bad : {"<Tracing><Verbosity>bogus</Verbosity>", "file:///nonexistent/cdds.xml",
+                          "<NoSuchSetting>1</NoSuchSetting>"}) {
+    SCOPED_TRACE(bad);
+    Process echo({BinDir() + "/riderless", "echo", "riderless/state", "--count", "1", "--timeout",
+                  "2", "--middleware", "cyclonedds", "--domain", std::to_string(kDomainCycloneUri)},
+                 {{"RIDERLESS_CYCLONEDDS_URI", bad}});
+    const int rc = echo.Wait(20s);
+    EXPECT_NE(rc, 0) << echo.Describe();
+    EXPECT_NE(echo.Stderr().find("with RIDERLESS_CYCLONEDDS_URI"), std::string::npos)
+        << echo.Describe();
+  }
+}
+
 }  // namespace
 }  // namespace riderless::testing

@@ -259,17 +259,21 @@ struct FleetMember {
   int plant_rc = -1;
 };
 
+// Sleeps `gap` in slices, so that a Ctrl-C during a long start is heard at once; false if
+// one came.
+bool SleepUnlessShutdown(std::chrono::milliseconds gap) {
+  for (auto waited = 0ms; waited < gap && !riderless::process::ShutdownRequested(); waited += 20ms) {
+    std::this_thread::sleep_for(std::min<std::chrono::milliseconds>(20ms, gap - waited));
+  }
+  return !riderless::process::ShutdownRequested();
+}
+
 // Starts each bicycle's controller (and standby), then its plant, `gap` after the bicycle
 // before; false if a shutdown came first (the bicycles not started keep no plant).
 bool StartBicycles(const RunOptions& o, const std::string& dir, bool controlled,
                    std::chrono::milliseconds gap, std::vector<FleetMember>& fleet) {
   for (auto& m : fleet) {
-    // In slices, so that a Ctrl-C during a long start is heard at once.
-    for (auto waited = 0ms; m.id > 1 && waited < gap; waited += 20ms) {
-      if (riderless::process::ShutdownRequested()) break;
-      std::this_thread::sleep_for(std::min<std::chrono::milliseconds>(20ms, gap - waited));
-    }
-    if (riderless::process::ShutdownRequested()) {
+    if (!SleepUnlessShutdown(m.id > 1 ? gap : 0ms)) {
       for (auto& rest : fleet) {
         if (!rest.plant) rest.plant_rc = -2;
       }
@@ -346,7 +350,7 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
                             {"mode", o.mode},
                             {"domain", o.domain},
                             {"partitions", o.partitions},
-                            {"participants", bus::FleetParticipants(FleetLayoutOf(o))},
+                            {"participants", bus::FleetParticipants(layout)},
                             {"start_gap_ms", gap.count()},
                             {"monitor_middleware", o.no_monitor ? nlohmann::json(nullptr) : nlohmann::json(monitor_mw)},
                             {"monitor", monitor ? LastJsonLine(*monitor) : nullptr},

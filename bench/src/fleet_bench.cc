@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -47,10 +48,11 @@ double ResidentKb(pid_t pid) {
   return 0.0;
 }
 
+// Over the bicycles, and bicycle 1's apart (the one --cpus first-alone keeps on its own CPU).
 Json MeanMax(const std::vector<double>& xs) {
   double sum = 0, max = 0;
   for (double x : xs) sum += x, max = std::max(max, x);
-  return {{"mean", xs.empty() ? 0.0 : sum / xs.size()}, {"max", max}};
+  return {{"mean", xs.empty() ? 0.0 : sum / xs.size()}, {"max", max}, {"bicycle_1", xs.empty() ? 0.0 : xs[0]}};
 }
 
 double Median(std::vector<double> xs) {
@@ -110,10 +112,13 @@ std::unique_ptr<ChildProcess> Start(const FleetBenchOptions& o, const Placement&
   const auto common = Common(o, at, n, id, role);
   argv.insert(argv.end(), common.begin(), common.end());
   argv.insert(argv.end(), extra.begin(), extra.end());
+  if (o.rt) argv.push_back("--rt");
   if (at.hosts) {
     argv = at.hosts->In(HostOf(at, role, id), std::move(argv));
   }
-  return std::make_unique<ChildProcess>(argv);
+  return std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
+                                        ChildProcess::Stderr::kCapture,
+                                        process::CpusOfBicycle(o.cpus, id, process::AllowedCpus()));
 }
 
 Json RunOne(const FleetBenchOptions& o, const Placement& at, int n) {
@@ -196,6 +201,8 @@ Json RunOne(const FleetBenchOptions& o, const Placement& at, int n) {
 Json Ratios(const Json& run, const Json& to) {
   return {{"cpu_controller", run["cpu_pct"]["controller"]["mean"].get<double>() /
                                  to["cpu_pct"]["controller"]["mean"].get<double>()},
+          {"cpu_controller_bicycle_1", run["cpu_pct"]["controller"]["bicycle_1"].get<double>() /
+                                           to["cpu_pct"]["controller"]["bicycle_1"].get<double>()},
           {"p99_median", run["latency_us"]["p99_median"].get<double>() /
                              to["latency_us"]["p99_median"].get<double>()}};
 }
@@ -230,7 +237,7 @@ Json RunFleetBench(const FleetBenchOptions& o) {
            {{"bicycles", o.bicycles}, {"duration_s", o.duration_s}, {"middleware", o.middleware},
             {"partitions", o.partitions}, {"discovery", o.fleet_discovery ? "fleet" : "all"},
             {"phases", o.spread_phases ? "spread" : "free"}, {"domains", o.domains},
-            {"hosts", o.hosts}, {"domain", o.domain}}},
+            {"hosts", o.hosts}, {"rt", o.rt}, {"cpus", process::ToString(o.cpus)}, {"domain", o.domain}}},
           {"runs", std::move(runs)}};
 }
 
@@ -241,8 +248,9 @@ std::string FormatFleetBench(const Json& r) {
   os << "fleet on " << (hosts == 1 ? std::string("one host") : std::to_string(hosts) + " hosts (network namespaces)")
      << ", " << o["middleware"].get<std::string>() << ", partitions "
      << o["partitions"].get<std::string>() << ", discovery " << o["discovery"].get<std::string>()
-     << ", phases " << o["phases"].get<std::string>() << ", the paper's controlled run for "
-     << o["duration_s"].get<double>() << " s in real time\n";
+     << ", phases " << o["phases"].get<std::string>() << ", CPUs " << o.value("cpus", "any")
+     << ", the paper's controlled run for " << o["duration_s"].get<double>() << " s in real time"
+     << (o.value("rt", false) ? " (--rt)" : "") << "\n";
   os << "   N  domains  CPU/controller  CPU/plant  RSS/controller  discovery  latency p50   p99 median/worst  missing  x first (CPU, p99)  x own (CPU, p99)\n";
   char line[256];
   const auto ratios = [&line](const Json& x) {
@@ -262,6 +270,15 @@ std::string FormatFleetBench(const Json& r) {
     os << line;
     os << (run.contains("ratio_to_first") ? ratios(run["ratio_to_first"]) + "  " : std::string(18, ' '));
     if (run.contains("ratio_to_own")) os << ratios(run["ratio_to_own"]);
+    // first-alone: bicycle 1 had a CPU of its own; its controller against N = 1's.
+    if (o.value("cpus", "any") == "first-alone") {
+      std::snprintf(line, sizeof line, "  bicycle 1 alone: %.2f %%", run["cpu_pct"]["controller"]["bicycle_1"].get<double>());
+      os << line;
+      if (run.contains("ratio_to_first")) {
+        std::snprintf(line, sizeof line, " (%.2fx)", run["ratio_to_first"]["cpu_controller_bicycle_1"].get<double>());
+        os << line;
+      }
+    }
     if (run.contains("link")) {
       std::snprintf(line, sizeof line, "  link %.1f kB/s per bicycle",
                     run["link"]["bytes_per_s_per_bicycle"].get<double>() / 1000.0);

@@ -15,6 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "riderless/process/cpu_placement.h"
+
 namespace riderless::bench {
 
 struct FleetBenchOptions {
@@ -36,15 +38,22 @@ struct FleetBenchOptions {
   /// (netns_hosts.h); bicycle i's plant on host (i-1) mod H, its controller on the next one, so
   /// that every state and command crosses a link. Needs root.
   int hosts = 1;
+  /// Every plant and controller with --rt (SCHED_FIFO, locked memory).
+  bool rt = false;
+  /// Where on this host's CPUs each bicycle's plant and controller run (cpu_placement.h):
+  /// kBicycle as `riderless run --cpus bicycle` places them; kFirstAlone keeps bicycle 1 on a
+  /// CPU of its own, so that its cost at N reads against N = 1 with nothing but the domain
+  /// shared.
+  process::CpuPlacement cpus = process::CpuPlacement::kAny;
   int domain = 0;
   std::string bin_dir;             ///< where riderless-plant and riderless-controller are
 };
 
 /// Runs every N of options.bicycles in turn and returns {"runs": [per N], "options": …}.
-/// Per N: "cpu_pct" and "rss_kb" per role {"controller": {mean, max}, "plant": …} sampled over
-/// the middle of the run, "discovery_s" (plants started to every plant controlled),
+/// Per N: "cpu_pct" and "rss_kb" per role {"controller": {mean, max, bicycle_1}, "plant": …}
+/// sampled over the middle of the run, "discovery_s" (plants started to every plant controlled),
 /// "latency_us" {p50_median, p99_median, p99_worst}, "missing_worst", "fallen", and
-/// "ratio_to_first" {cpu_controller, p99_median} (to the first run of the same "domains"), and
+/// "ratio_to_first" {cpu_controller, cpu_controller_bicycle_1, p99_median} (to the first run of the same "domains"), and
 /// on a shared run whose N also ran on own domains "ratio_to_own" {cpu_controller, p99_median};
 /// across hosts "link" {bytes_per_s, packets_per_s, bytes_per_s_per_bicycle}: what the switch
 /// carried over the sampling window.

@@ -56,6 +56,14 @@ int main(int argc, char** argv) {
                    "bicycle i's plant on host (i-1) mod H and its controller on the next (root)")
         ->check(CLI::Range(1, 3))
         ->capture_default_str();
+    app.add_flag("--rt", o.rt, "every plant and controller with --rt (SCHED_FIFO, locked memory; root)");
+    app.add_option_function<std::string>(
+           "--cpus", [&o](const std::string& v) { o.cpus = process::ParseCpuPlacement(v); },
+           "any: where the scheduler puts each process (default); bicycle: a bicycle's plant and "
+           "controller on one CPU, bicycle i on the ((i-1) mod C)-th usable CPU, as `riderless run "
+           "--cpus bicycle`; first-alone: bicycle 1 alone on the last CPU, the others on the rest "
+           "(its cost at N against N = 1, nothing but the domain shared)")
+        ->check(CLI::IsMember({"any", "bicycle", "first-alone"}));
     app.add_option("--domain", o.domain, "DDS domain id (default: $RIDERLESS_DOMAIN, else 0)")
         ->envname("RIDERLESS_DOMAIN")
         ->check(CLI::Range(0, 232));
@@ -82,6 +90,8 @@ int main(int argc, char** argv) {
         std::cerr << "riderless-bench-fleet: warning: --domains own: " << w << "\n";
       }
     }
+    // Refused here, not after the first fleet started: a placement this host cannot give.
+    (void)process::CpusOfBicycle(o.cpus, 1, process::AllowedCpus());
     const auto result = bench::RunFleetBench(o);
     if (json) {
       std::cout << result.dump() << std::endl;

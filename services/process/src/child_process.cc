@@ -1,6 +1,8 @@
 #include "riderless/process/child_process.h"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -48,10 +50,46 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
+// The calling thread on `cpus` while it lives, then back on the CPUs it had; no-op when empty.
+class ScopedThreadCpus {
+ public:
+  ScopedThreadCpus(const std::vector<int>& cpus, const std::string& program) : active_(!cpus.empty()) {
+    if (!active_) return;
+    if (pthread_getaffinity_np(pthread_self(), sizeof before_, &before_) != 0) {
+      throw std::runtime_error("cannot read this thread's CPUs to start " + program);
+    }
+    cpu_set_t want;
+    CPU_ZERO(&want);
+    for (const int cpu : cpus) {
+      if (cpu < 0 || cpu >= CPU_SETSIZE) {
+        throw std::runtime_error("cannot start " + program + " on CPU " + std::to_string(cpu) + ": no such CPU");
+      }
+      CPU_SET(cpu, &want);
+    }
+    if (const int rc = pthread_setaffinity_np(pthread_self(), sizeof want, &want); rc != 0) {
+      throw std::runtime_error("cannot start " + program + " on CPUs " + CpuList(cpus) + ": " + std::strerror(rc));
+    }
+  }
+  ~ScopedThreadCpus() {
+    if (active_) pthread_setaffinity_np(pthread_self(), sizeof before_, &before_);
+  }
+  ScopedThreadCpus(const ScopedThreadCpus&) = delete;
+  ScopedThreadCpus& operator=(const ScopedThreadCpus&) = delete;
+
+ private:
+  static std::string CpuList(const std::vector<int>& cpus) {
+    std::string s;
+    for (const int cpu : cpus) s += (s.empty() ? "" : ",") + std::to_string(cpu);
+    return s;
+  }
+  bool active_;
+  cpu_set_t before_{};
+};
+
 }  // namespace
 
 ChildProcess::ChildProcess(std::vector<std::string> argv, std::map<std::string, std::string> env,
-                           enum Stderr err)
+                           enum Stderr err, std::vector<int> cpus)
     : argv_(std::move(argv)) {
   out_path_ = TempPath("out");
   if (err == Stderr::kCapture) err_path_ = TempPath("err");
@@ -79,6 +117,10 @@ ChildProcess::ChildProcess(std::vector<std::string> argv, std::map<std::string, 
   for (auto& a : argv_) args.push_back(a.data());
   args.push_back(nullptr);
 
+  // posix_spawn has no affinity attribute; the child's first thread inherits the spawning
+  // thread's mask, and every thread it makes inherits that, so the mask is set here for the
+  // spawn alone: no thread of the child ever runs elsewhere, as one set after the spawn might.
+  const ScopedThreadCpus on(cpus, argv_[0]);
   const int rc = posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) {

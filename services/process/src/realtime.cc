@@ -15,10 +15,14 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "riderless/process/cpu_placement.h"
+
 namespace riderless::process {
 
 nlohmann::json EnterRealtime(const RealtimeRequest& r) {
-  nlohmann::json rt = {{"requested", r.enabled}};
+  // Where the process was started (a fleet's placement: process/cpu_placement.h), read before
+  // --cpu narrows this thread.
+  nlohmann::json rt = {{"requested", r.enabled}, {"cpus_allowed", AllowedCpus()}};
   if (!r.enabled) return rt;
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
     rt["memory_locked"] = true;

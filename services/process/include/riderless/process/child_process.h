@@ -22,9 +22,10 @@ class ChildProcess {
   enum class Stderr { kCapture, kInherit };
 
   /// Starts `argv[0]` (a path) with the rest as arguments and `env` added to this process's
-  /// environment. Throws std::runtime_error if it cannot be started.
+  /// environment; with `cpus`, the child and every thread it makes may run on those CPUs only
+  /// (empty: where the calling thread may). Throws std::runtime_error if it cannot be started.
   ChildProcess(std::vector<std::string> argv, std::map<std::string, std::string> env = {},
-               Stderr err = Stderr::kCapture);
+               Stderr err = Stderr::kCapture, std::vector<int> cpus = {});
   ~ChildProcess();  // kills the process if it is still running, removes the capture files
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

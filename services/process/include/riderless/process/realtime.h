@@ -22,7 +22,8 @@ struct RealtimeRequest {
 
 /// Applies `request` to the calling thread (and locks the process's memory). Never fails:
 /// what is not permitted is logged as a warning and reported as null in the result,
-/// {"requested": bool, "memory_locked": bool, "sched_fifo_priority": n|null, "cpu": n|null}.
+/// {"requested": bool, "cpus_allowed": [the CPUs the process was started on], "memory_locked":
+/// bool, "sched_fifo_priority": n|null, "cpu": n|null}.
 nlohmann::json EnterRealtime(const RealtimeRequest& request);
 
 /// With `request.enabled`: gives every other thread of the process that exists now — the

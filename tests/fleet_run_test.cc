@@ -2,6 +2,7 @@
 // its own DDS partition, one monitor of all; twelve bicycles of the four vendor pairings in
 // real time on this 2-core machine, and what a fleet run refuses.
 
+#include <sched.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -178,6 +179,39 @@ TEST(FleetRun, ToolsOfEitherVendorSeeTheBicyclesOfAFleet) {
   EXPECT_EQ(run.Wait(60s), 0) << run.Describe();
 }
 
+// The CPUs this test may use, ascending: where a placement puts the fleet's processes.
+std::vector<int> UsableCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> cpus;
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+    if (CPU_ISSET(cpu, &set)) cpus.push_back(cpu);
+  }
+  return cpus;
+}
+
+// --cpus bicycle: each bicycle's plant and controller run on one CPU, bicycle i on the
+// ((i-1) mod C)-th; each service says where it was started, and every bicycle stays up.
+TEST(FleetRun, EachBicycleRunsOnItsCpu) {
+  const auto cpus = UsableCpus();
+  ASSERT_FALSE(cpus.empty());
+  const auto s = RunFleet({"--bicycles", "3", "--cpus", "bicycle", "--duration", "5", "--domain",
+                           std::to_string(kDomainFleetRun)},
+                          0);
+  ASSERT_TRUE(s.is_object());
+  EXPECT_EQ(s.value("cpus", ""), "bicycle");
+  ASSERT_EQ(s["bicycles"].size(), 3u) << s.dump(2);
+  for (const auto& b : s["bicycles"]) {
+    SCOPED_TRACE("bicycle " + b["id"].dump());
+    const nlohmann::json on = {cpus[(b["id"].get<std::size_t>() - 1) % cpus.size()]};
+    EXPECT_EQ(b["plant"]["rt"]["cpus_allowed"], on) << b["plant"]["rt"].dump();
+    EXPECT_EQ(b["controller"]["rt"]["cpus_allowed"], on) << b["controller"]["rt"].dump();
+    EXPECT_FALSE(b["plant"]["fallen"].get<bool>());
+  }
+  EXPECT_EQ(s["verdict"]["exit_code"], 0) << s["verdict"].dump(2);
+}
+
 TEST(FleetRun, WhatAFleetRunCannotDoIsRefusedBeforeAnythingStarts) {
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"--bicycles", "40", "--standby"},  // 121 participants
@@ -226,6 +260,40 @@ TEST(FleetBench, OneAndTwoBicyclesGiveEveryFigureAndTheRatios) {
     EXPECT_GT(r["runs"][shared]["ratio_to_own"]["p99_median"].get<double>(), 0.0) << r.dump(2);
   }
   EXPECT_FALSE(r["runs"][1].contains("ratio_to_own"));
+}
+
+// --cpus first-alone: bicycle 1 on a CPU of its own, the others on the rest, so that bicycle
+// 1's cost at N reads against N = 1 with only the domain shared; each plant says where it ran.
+TEST(FleetBench, FirstAloneKeepsBicycleOneOnACpuOfItsOwn) {
+  const auto cpus = UsableCpus();
+  if (cpus.size() < 2) GTEST_SKIP() << "first-alone needs two usable CPUs";
+  Process bench({BinDir() + "/riderless-bench-fleet", "--bicycles", "1,3", "--duration", "5",
+                 "--cpus", "first-alone", "--json", "--domain", std::to_string(kDomainFleetBench)});
+  ASSERT_EQ(bench.Wait(120s), 0) << bench.Describe();
+  const auto lines = bench.StdoutLines();
+  ASSERT_FALSE(lines.empty()) << bench.Describe();
+  const auto r = nlohmann::json::parse(lines.back());
+  EXPECT_EQ(r["options"]["cpus"], "first-alone");
+  ASSERT_EQ(r["runs"].size(), 2u) << r.dump(2);
+  ExpectEveryFigure(r);
+  const nlohmann::json alone = {cpus.back()};
+  for (const auto& run : r["runs"]) {
+    const auto& on = run["plant_cpus"];
+    ASSERT_EQ(on.size(), run["bicycles"].get<std::size_t>()) << run.dump(2);
+    EXPECT_EQ(on[0], alone) << run.dump(2);
+    for (std::size_t i = 1; i < on.size(); ++i) {
+      ASSERT_EQ(on[i].size(), 1u) << run.dump(2);
+      EXPECT_NE(on[i], alone) << "bicycle " << i + 1 << " shares bicycle 1's CPU: " << run.dump(2);
+    }
+    EXPECT_GT(run["cpu_pct"]["controller"]["bicycle_1"].get<double>(), 0.0);
+    EXPECT_GT(run["latency_us"]["p99_bicycle_1"].get<double>(), 0.0);
+  }
+  EXPECT_GT(r["runs"][1]["ratio_to_first"]["cpu_controller_bicycle_1"].get<double>(), 0.0) << r.dump(2);
+  // A host of one CPU cannot keep a bicycle alone: refused before any fleet starts.
+  Process one({"/usr/bin/taskset", "-c", std::to_string(cpus[0]), BinDir() + "/riderless-bench-fleet",
+               "--bicycles", "1", "--cpus", "first-alone", "--domain", std::to_string(kDomainFleetBench)});
+  EXPECT_EQ(one.Wait(20s), 2) << one.Describe();
+  EXPECT_NE(one.Stderr().find("first-alone needs two usable CPUs"), std::string::npos) << one.Describe();
 }
 
 // The same across hosts: two network namespaces joined by veth to a bridge, each bicycle's

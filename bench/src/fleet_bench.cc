@@ -164,6 +164,7 @@ Json RunOne(const FleetBenchOptions& o, const Placement& at, int n) {
     rss_p.push_back(ResidentKb(p->pid()));
   }
   std::vector<double> p50, p99;
+  Json plant_cpus = Json::array();  // where each plant says it ran: the placement as it was
   int missing_worst = 0, fallen = 0;
   for (auto& p : plants) {
     if (p->Wait(std::chrono::milliseconds(static_cast<int>(o.duration_s * 1000) + 30000)) != 0) {
@@ -175,6 +176,7 @@ Json RunOne(const FleetBenchOptions& o, const Placement& at, int n) {
     p50.push_back(j["latency_us"]["p50"].get<double>());
     p99.push_back(j["latency_us"]["p99"].get<double>());
     missing_worst = std::max(missing_worst, j["missing_commands"].get<int>());
+    plant_cpus.push_back(Json(j["rt"].value("cpus_allowed", nlohmann::json::array())));
     fallen += j["fallen"].get<bool>();
   }
   for (auto& p : controllers) p->Stop(SIGINT, 5s);
@@ -185,9 +187,10 @@ Json RunOne(const FleetBenchOptions& o, const Placement& at, int n) {
           {"discovery_s", discovery_s},
           {"latency_us",
            {{"p50_median", Median(p50)}, {"p99_median", Median(p99)},
-            {"p99_worst", *std::max_element(p99.begin(), p99.end())}}},
+            {"p99_worst", *std::max_element(p99.begin(), p99.end())}, {"p99_bicycle_1", p99[0]}}},
           {"missing_worst", missing_worst},
-          {"fallen", fallen}};
+          {"fallen", fallen},
+          {"plant_cpus", std::move(plant_cpus)}};
   if (at.hosts) {
     // Between hosts: each bicycle's states and commands, their acknowledgements and discovery.
     const double bytes_per_s = (link1.bytes - link0.bytes) / wall;
@@ -204,7 +207,9 @@ Json Ratios(const Json& run, const Json& to) {
           {"cpu_controller_bicycle_1", run["cpu_pct"]["controller"]["bicycle_1"].get<double>() /
                                            to["cpu_pct"]["controller"]["bicycle_1"].get<double>()},
           {"p99_median", run["latency_us"]["p99_median"].get<double>() /
-                             to["latency_us"]["p99_median"].get<double>()}};
+                             to["latency_us"]["p99_median"].get<double>()},
+          {"p99_bicycle_1", run["latency_us"]["p99_bicycle_1"].get<double>() /
+                                to["latency_us"]["p99_bicycle_1"].get<double>()}};
 }
 
 }  // namespace
@@ -272,10 +277,13 @@ std::string FormatFleetBench(const Json& r) {
     if (run.contains("ratio_to_own")) os << ratios(run["ratio_to_own"]);
     // first-alone: bicycle 1 had a CPU of its own; its controller against N = 1's.
     if (o.value("cpus", "any") == "first-alone") {
-      std::snprintf(line, sizeof line, "  bicycle 1 alone: %.2f %%", run["cpu_pct"]["controller"]["bicycle_1"].get<double>());
+      std::snprintf(line, sizeof line, "  bicycle 1 alone: %.2f %%, p99 %.0f us",
+                    run["cpu_pct"]["controller"]["bicycle_1"].get<double>(),
+                    run["latency_us"]["p99_bicycle_1"].get<double>());
       os << line;
       if (run.contains("ratio_to_first")) {
-        std::snprintf(line, sizeof line, " (%.2fx)", run["ratio_to_first"]["cpu_controller_bicycle_1"].get<double>());
+        std::snprintf(line, sizeof line, " (%.2fx, %.2fx)", run["ratio_to_first"]["cpu_controller_bicycle_1"].get<double>(),
+                      run["ratio_to_first"]["p99_bicycle_1"].get<double>());
         os << line;
       }
     }

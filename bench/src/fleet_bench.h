@@ -51,12 +51,14 @@ struct FleetBenchOptions {
 
 /// Runs every N of options.bicycles in turn and returns {"runs": [per N], "options": …}.
 /// Per N: "cpu_pct" and "rss_kb" per role {"controller": {mean, max, bicycle_1}, "plant": …}
-/// sampled over the middle of the run, "discovery_s" (plants started to every plant controlled),
-/// "latency_us" {p50_median, p99_median, p99_worst}, "missing_worst", "fallen", and
-/// "ratio_to_first" {cpu_controller, cpu_controller_bicycle_1, p99_median} (to the first run of the same "domains"), and
-/// on a shared run whose N also ran on own domains "ratio_to_own" {cpu_controller, p99_median};
-/// across hosts "link" {bytes_per_s, packets_per_s, bytes_per_s_per_bicycle}: what the switch
-/// carried over the sampling window.
+/// sampled over the middle of the run, "discovery_s" (plants started to every plant
+/// controlled), "latency_us" {p50_median, p99_median, p99_worst, p99_bicycle_1},
+/// "missing_worst", "fallen", "plant_cpus" (the CPUs each plant says it was started on,
+/// bicycle 1 first), and "ratio_to_first" {cpu_controller, cpu_controller_bicycle_1,
+/// p99_median, p99_bicycle_1} (to the first run of the same "domains"), and on a shared run
+/// whose N also ran on own domains "ratio_to_own" {cpu_controller, p99_median}; across hosts
+/// "link" {bytes_per_s, packets_per_s, bytes_per_s_per_bicycle}: what the switch carried
+/// over the sampling window.
 /// Throws std::runtime_error when a run fails.
 nlohmann::ordered_json RunFleetBench(const FleetBenchOptions& options);
 

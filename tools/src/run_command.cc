@@ -97,8 +97,13 @@ bool DrawRun(const nlohmann::json& summary, const std::string& record, const std
 }
 
 std::unique_ptr<ChildProcess> Start(const std::vector<std::string>& argv,
-                                    enum ChildProcess::Stderr err) {
-  return std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{}, err);
+                                    enum ChildProcess::Stderr err, std::vector<int> cpus = {}) {
+  return std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{}, err, std::move(cpus));
+}
+
+// Where bicycle `id`'s services run under --cpus; empty: where this process may.
+std::vector<int> CpusOf(const RunOptions& o, int id) {
+  return riderless::process::CpusOfBicycle(o.cpus, id, riderless::process::AllowedCpus());
 }
 
 // --hardware-emulator: the board first (it makes the pty at `link`), the plant its gateway.
@@ -166,8 +171,8 @@ void StartControllers(const RunOptions& o, const std::string& dir, const std::st
     argv.insert(argv.end(), o.controller_args.begin(), o.controller_args.end());
     return argv;
   };
-  controller = Start(command_line("controller"), ChildProcess::Stderr::kInherit);
-  if (o.standby) standby = Start(command_line("standby"), ChildProcess::Stderr::kInherit);
+  controller = Start(command_line("controller"), ChildProcess::Stderr::kInherit, CpusOf(o, bicycle_id));
+  if (o.standby) standby = Start(command_line("standby"), ChildProcess::Stderr::kInherit, CpusOf(o, bicycle_id));
 }
 
 // The plant: the board's gateway on `link` (the board's clock paces the run and its scenario
@@ -203,7 +208,7 @@ std::unique_ptr<ChildProcess> StartPlant(const RunOptions& o, const std::string&
   if (!o.model.empty()) argv.insert(argv.end(), {"--model", o.model});
   if (o.rt) argv.push_back("--rt");
   argv.insert(argv.end(), o.plant_args.begin(), o.plant_args.end());
-  return Start(argv, ChildProcess::Stderr::kInherit);
+  return Start(argv, ChildProcess::Stderr::kInherit, CpusOf(o, bicycle_id));
 }
 
 // How much of the schedule's delay margin the run's command latency used (issue 26): the
@@ -352,6 +357,7 @@ int RunFleet(const RunOptions& o, const std::string& dir, const std::string& pla
                             {"partitions", o.partitions},
                             {"participants", bus::FleetParticipants(layout)},
                             {"start_gap_ms", gap.count()},
+                            {"cpus", riderless::process::ToString(o.cpus)},
                             {"monitor_middleware", o.no_monitor ? nlohmann::json(nullptr) : nlohmann::json(monitor_mw)},
                             {"monitor", monitor ? LastJsonLine(*monitor) : nullptr},
                             {"monitor_events", monitor ? EventLines(*monitor) : nullptr},
@@ -553,6 +559,12 @@ Subcommand AddRun(CLI::App& riderless) {
       ->check(CLI::IsMember({"default", "bicycle"}))
       ->capture_default_str();
   run->add_flag("--rt", o->rt, "plant and controller loops ask for SCHED_FIFO and locked memory");
+  run->add_option_function<std::string>(
+         "--cpus", [o](const std::string& v) { o->cpus = riderless::process::ParseCpuPlacement(v); },
+         "any: each service where the scheduler puts it (default); bicycle: a bicycle's plant, "
+         "controller and standby on one CPU, bicycle i on the ((i-1) mod C)-th usable CPU (less "
+         "CPU per service; with --rt: docs/fleet.md)")
+      ->check(CLI::IsMember({"any", "bicycle"}));
   run->add_option("--plant-arg", o->plant_args, "extra argument for riderless-plant (repeatable)");
   run->add_option("--controller-arg", o->controller_args, "extra argument for riderless-controller (repeatable)");
   run->add_option("--monitor-arg", o->monitor_args, "extra argument for riderless-monitor (repeatable)");

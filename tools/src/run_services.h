@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "riderless/bus/fleet_layout.h"
+#include "riderless/process/cpu_placement.h"
 
 namespace riderless::tools {
 
@@ -43,6 +44,9 @@ struct RunOptions {
   /// With N > 1: the time between one bicycle's start and the next's; unset, 0 ms plain and
   /// kSecureFleetStartGapMs with --security (RunFleet says why).
   std::optional<int> start_gap_ms;
+  /// --cpus: where each bicycle's plant, controller and standby run on this host's CPUs
+  /// (process/cpu_placement.h); the monitor and a board emulator run where they may.
+  process::CpuPlacement cpus = process::CpuPlacement::kAny;
 };
 
 /// The secure fleet's default gap between bicycles' starts (issue 28, docs/fleet.md).

@@ -85,6 +85,7 @@ riderless plot slap.csv --out slap.svg
 riderless-gains show gains/schedules/paper-prototype.json --plot schedule.png
 riderless-bench-link --delays 20,60 --losses 0 --pairings cyclonedds:cyclonedds --out sweep.json --plot sweep.png
 riderless run --bicycles 4 --mixed-vendors --mode lockstep
+riderless run --bicycles 4 --rt --cpus bicycle
 riderless run --scenario paper-controlled --mode lockstep --link delay=30,jitter=15,loss=0.05,burst=3
 EOF
     ;;
@@ -115,6 +116,7 @@ riderless-bench --pairing cyclonedds:cyclonedds --rounds 3 --cycles 900 --period
 riderless-bench-fleet --bicycles 1,2 --duration 5
 riderless-bench-fleet --bicycles 2 --duration 5 --domains shared,own
 riderless-bench-fleet --bicycles 2 --duration 5 --hosts 2
+riderless-bench-fleet --bicycles 1,3 --duration 5 --rt --cpus first-alone
 riderless-bench --fleet 1,12 --duration 10
 EOF
     ;;

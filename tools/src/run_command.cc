@@ -470,6 +470,33 @@ int Run(const RunOptions& o) {
   return verdict.exit_code;
 }
 
+// --bicycles and what goes with it: a fleet on one domain (issue 28, docs/fleet.md).
+void AddFleetOptions(CLI::App& run, const std::shared_ptr<RunOptions>& o) {
+  run.add_option("--bicycles", o->bicycles,
+                 "a fleet on one domain: N bicycles (ids 1..N, a plant and a controller each, "
+                 "and a standby with --standby) and one monitor of all; a verdict line per "
+                 "bicycle and one for the fleet (docs/fleet.md)")
+      ->check(CLI::Range(1, 59))
+      ->capture_default_str();
+  run.add_flag("--mixed-vendors", o->mixed_vendors,
+               "with --bicycles: the four plant:controller vendor pairings in turn");
+  run.add_option("--start-gap-ms", o->start_gap_ms,
+                 "with --bicycles: ms between one bicycle's start and the next's (default 0, with "
+                 "--security " + std::to_string(kSecureFleetStartGapMs) + ")")
+      ->check(CLI::Range(0, 10000));
+  run.add_option("--partitions", o->partitions,
+                 "with --bicycles: default | bicycle (each bicycle's endpoints in its own DDS "
+                 "partition; the default for a fleet)")
+      ->check(CLI::IsMember({"default", "bicycle"}))
+      ->capture_default_str();
+  run.add_option_function<std::string>(
+         "--cpus", [o](const std::string& v) { o->cpus = riderless::process::ParseCpuPlacement(v); },
+         "any: each service where the scheduler puts it (default); bicycle: a bicycle's plant, "
+         "controller and standby on one CPU, bicycle i on the ((i-1) mod C)-th usable CPU (less "
+         "CPU per service; with --rt: docs/fleet.md)")
+      ->check(CLI::IsMember({"any", "bicycle"}));
+}
+
 }  // namespace
 
 Subcommand AddRun(CLI::App& riderless) {
@@ -541,30 +568,8 @@ Subcommand AddRun(CLI::App& riderless) {
   run->add_flag("--standby", o->standby,
                 "also start a hot standby controller (riderless-controller --standby): it takes "
                 "over when the primary stops");
-  run->add_option("--bicycles", o->bicycles,
-                  "a fleet on one domain: N bicycles (ids 1..N, a plant and a controller each, "
-                  "and a standby with --standby) and one monitor of all; a verdict line per "
-                  "bicycle and one for the fleet (docs/fleet.md)")
-      ->check(CLI::Range(1, 59))
-      ->capture_default_str();
-  run->add_flag("--mixed-vendors", o->mixed_vendors,
-                "with --bicycles: the four plant:controller vendor pairings in turn");
-  run->add_option("--start-gap-ms", o->start_gap_ms,
-                  "with --bicycles: ms between one bicycle's start and the next's (default 0, with "
-                  "--security " + std::to_string(kSecureFleetStartGapMs) + ")")
-      ->check(CLI::Range(0, 10000));
-  run->add_option("--partitions", o->partitions,
-                  "with --bicycles: default | bicycle (each bicycle's endpoints in its own DDS "
-                  "partition; the default for a fleet)")
-      ->check(CLI::IsMember({"default", "bicycle"}))
-      ->capture_default_str();
+  AddFleetOptions(*run, o);
   run->add_flag("--rt", o->rt, "plant and controller loops ask for SCHED_FIFO and locked memory");
-  run->add_option_function<std::string>(
-         "--cpus", [o](const std::string& v) { o->cpus = riderless::process::ParseCpuPlacement(v); },
-         "any: each service where the scheduler puts it (default); bicycle: a bicycle's plant, "
-         "controller and standby on one CPU, bicycle i on the ((i-1) mod C)-th usable CPU (less "
-         "CPU per service; with --rt: docs/fleet.md)")
-      ->check(CLI::IsMember({"any", "bicycle"}));
   run->add_option("--plant-arg", o->plant_args, "extra argument for riderless-plant (repeatable)");
   run->add_option("--controller-arg", o->controller_args, "extra argument for riderless-controller (repeatable)");
   run->add_option("--monitor-arg", o->monitor_args, "extra argument for riderless-monitor (repeatable)");

@@ -118,6 +118,40 @@ TEST_P(BusFilter, TheStateStreamOfOneBicycleReachesItsReaderOnly) {
   EXPECT_EQ(foreign, 0);
 }
 
+// A controller's and a plant's readers request no deadline (ReaderFilter::request_deadline):
+// they match a writer that offers the topic's, take its samples, and count no missed deadline
+// when it stops, where a reader that requests it (the monitor's) counts them.
+TEST_P(BusFilter, AReaderThatRequestsNoDeadlineMatchesTheOfferAndCountsNoMiss) {
+  const Pairing p = GetParam();
+  const int domain = kDomainBusFilter + p.index;
+  auto writing = bus::CreateParticipant(Options(p.first, domain));
+  auto reading = bus::CreateParticipant(Options(p.second, domain));
+  auto counting = reading->CreateReader<bus::State>({3});
+  auto timeless = reading->CreateReader<bus::State>({.bicycle_id = 3, .request_deadline = false});
+  auto writer = writing->CreateWriter<bus::State>();
+  ASSERT_TRUE(WaitForMatch(*writer, 2, *counting, *timeless));
+  bus::State s;
+  s.bicycle_id = 3;
+  int taken = 0;
+  for (std::uint64_t k = 0; k < 20; ++k) {
+    s.sequence_number = k;
+    EXPECT_TRUE(writer->Write(s));
+    std::this_thread::sleep_for(2ms);  // not synchronisation: the stream's pace, within the deadline
+    while (timeless->Take(s)) ++taken;
+  }
+  // The writer falls silent: past its 10 ms deadline the reader that requests it counts.
+  EXPECT_TRUE(WaitUntil([&] { return counting->Status().requested_deadline_missed > 0; }, 5s,
+                        "the reader that requests the deadline never counted a miss"));
+  EXPECT_TRUE(WaitUntil(
+      [&] {
+        while (timeless->Take(s)) ++taken;
+        return taken > 10;
+      },
+      5s, "the reader without a deadline took at most 10 of the 20 states"));
+  EXPECT_EQ(timeless->Status().requested_deadline_missed, 0u);
+  EXPECT_EQ(timeless->Status().matched_writers, 1);
+}
+
 INSTANTIATE_TEST_SUITE_P(Pairings, BusFilter, AllPairings(), [](const auto& info) {
   return PairingName(info.param, "writer_", "reader_");
 });

@@ -31,7 +31,10 @@ ControllerNode::ControllerNode(ControllerOptions options, ScheduleLoader loader)
   participant_ = bus::CreateParticipant(options_.bus);
   // Only this bicycle's states and pushes reach the readers: on a domain of many bicycles
   // the 10 ms loop wakes for its own states alone.
-  states_ = participant_->CreateReader<bus::State>({options_.bicycle_id});
+  // The loop keeps its own time (its wait's timeout, the failsafe); the monitor counts DDS's
+  // deadline misses on readers of its own.
+  states_ = participant_->CreateReader<bus::State>(
+      {.bicycle_id = options_.bicycle_id, .request_deadline = false});
   statuses_ = participant_->CreateReader<bus::PlantStatus>({options_.bicycle_id});
   commands_ = participant_->CreateWriter<bus::Command>(
       {.ownership_strength = options_.ownership_strength, .bicycle_id = options_.bicycle_id});

@@ -17,9 +17,10 @@ BusCommandSource::BusCommandSource(bus::Participant& participant, const Plant& p
       }()),
       states_(participant.CreateWriter<bus::State>({.bicycle_id = bicycle_id})),
       statuses_(participant.CreateWriter<bus::PlantStatus>({.bicycle_id = bicycle_id})),
-      // Only this bicycle's commands, each with its writer, named ahead of the loop's takes.
+      // Only this bicycle's commands, each with its writer, named ahead of the loop's takes;
+      // no DDS deadline (the command window is the loop's own; the monitor counts DDS's).
       commands_(participant.CreateReader<bus::Command>(
-          {.bicycle_id = bicycle_id, .name_writers_ahead = true})),
+          {.bicycle_id = bicycle_id, .name_writers_ahead = true, .request_deadline = false})),
       plant_(plant),
       deadline_(deadline) {
   out_.bicycle_id = bicycle_id;

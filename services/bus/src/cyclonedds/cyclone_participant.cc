@@ -293,6 +293,7 @@ class CycloneReader final : public Reader<T> {
     QosPtr qos(MakeQos(Topic<T>::kSpec.qos));
     const std::int32_t depth = ReaderHistoryDepth(Topic<T>::kSpec.qos, filter);
     dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, depth);
+    if (!filter.request_deadline) dds_qset_deadline(qos.get(), DDS_INFINITY);
     // Instances as on Fast DDS (topics.h), on best-effort readers only: there a sample for an
     // instance past the limit is dropped, where a reliable Cyclone 0.10 reader's refusal is
     // retried by the receive thread until it is taken (ddsi_deliver_locally.c), stalling

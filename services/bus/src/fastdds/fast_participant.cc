@@ -136,10 +136,12 @@ dds::DataWriterQos WriterQos(const TopicQos& q, const WriterOptions& o) {
   return qos;
 }
 
-dds::DataReaderQos ReaderQos(const TopicQos& q, std::int32_t depth) {
+dds::DataReaderQos ReaderQos(const TopicQos& q, const ReaderFilter& filter) {
   dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
   ApplyCommon(q, qos);
+  const std::int32_t depth = ReaderHistoryDepth(q, filter);
   qos.history().depth = depth;
+  if (!filter.request_deadline) qos.deadline() = dds::DeadlineQosPolicy();  // infinite
   // Fast DDS keeps 10 instances by default and reuses one only once its writers are gone
   // (DataReaderHistory::find_key): a fleet's monitor of twelve lost three bicycles to it. A
   // sample refused for want of an instance is dropped (reliable: marked irrelevant).
@@ -291,8 +293,7 @@ class FastReader final : public Reader<T> {
       description = filtered_;
     }
     reader_ = subscriber->create_datareader(description,
-                                             ReaderQos(Topic<T>::kSpec.qos,
-                                                       ReaderHistoryDepth(Topic<T>::kSpec.qos, filter)));
+                                             ReaderQos(Topic<T>::kSpec.qos, filter));
     if (reader_ == nullptr) {
       if (filtered_ != nullptr) participant_->delete_contentfilteredtopic(filtered_);
       throw BusError("Fast DDS: creating the reader of " + std::string(Topic<T>::kSpec.name) +

@@ -121,6 +121,11 @@ struct ReaderFilter {
   /// keeps more of each bicycle's best-effort stream than the topic's 1 rather than losing
   /// the older sample to the newer one.
   std::int32_t history_depth = 0;
+  /// Request the topic's deadline, so that Status() counts missed ones (the monitor's view).
+  /// false: no deadline (it matches every writer's offer) and no middleware timer renewed by
+  /// every sample, for a reader whose taker keeps its own time (a controller's or a plant's
+  /// loop: Cyclone DDS's timed-event thread woke 100 times a second per reader for it).
+  bool request_deadline = true;
 };
 
 /// The KEEP_LAST depth a reader of `topic` gets under `filter` (both backends ask here):

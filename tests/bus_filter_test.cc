@@ -121,9 +121,11 @@ TEST_P(BusFilter, TheStateStreamOfOneBicycleReachesItsReaderOnly) {
 // A controller's and a plant's readers request no deadline (ReaderFilter::request_deadline):
 // they match a writer that offers the topic's, take its samples, and count no missed deadline
 // when it stops, where a reader that requests it (the monitor's) counts them.
-TEST_P(BusFilter, AReaderThatRequestsNoDeadlineMatchesTheOfferAndCountsNoMiss) {
+class BusDeadline : public ::testing::TestWithParam<Pairing> {};
+
+TEST_P(BusDeadline, AReaderThatRequestsNoDeadlineMatchesTheOfferAndCountsNoMiss) {
   const Pairing p = GetParam();
-  const int domain = kDomainBusFilter + p.index;
+  const int domain = kDomainBusNoDeadline + p.index;
   auto writing = bus::CreateParticipant(Options(p.first, domain));
   auto reading = bus::CreateParticipant(Options(p.second, domain));
   auto counting = reading->CreateReader<bus::State>({3});
@@ -139,9 +141,10 @@ TEST_P(BusFilter, AReaderThatRequestsNoDeadlineMatchesTheOfferAndCountsNoMiss) {
     std::this_thread::sleep_for(2ms);  // not synchronisation: the stream's pace, within the deadline
     while (timeless->Take(s)) ++taken;
   }
-  // The writer falls silent: past its 10 ms deadline the reader that requests it counts.
-  EXPECT_TRUE(WaitUntil([&] { return counting->Status().requested_deadline_missed > 0; }, 5s,
-                        "the reader that requests the deadline never counted a miss"));
+  // The writer falls silent: the reader that requests its 10 ms deadline counts three misses,
+  // 30 ms and more of silence in which the other would have counted too.
+  EXPECT_TRUE(WaitUntil([&] { return counting->Status().requested_deadline_missed >= 3; }, 5s,
+                        "the reader that requests the deadline never counted three misses"));
   EXPECT_TRUE(WaitUntil(
       [&] {
         while (timeless->Take(s)) ++taken;
@@ -152,6 +155,9 @@ TEST_P(BusFilter, AReaderThatRequestsNoDeadlineMatchesTheOfferAndCountsNoMiss) {
   EXPECT_EQ(timeless->Status().matched_writers, 1);
 }
 
+INSTANTIATE_TEST_SUITE_P(Pairings, BusDeadline, AllPairings(), [](const auto& info) {
+  return PairingName(info.param, "writer_", "reader_");
+});
 INSTANTIATE_TEST_SUITE_P(Pairings, BusFilter, AllPairings(), [](const auto& info) {
   return PairingName(info.param, "writer_", "reader_");
 });

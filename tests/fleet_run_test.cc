@@ -195,7 +195,7 @@ std::vector<int> UsableCpus() {
 // ((i-1) mod C)-th; each service says where it was started, and every bicycle stays up.
 TEST(FleetRun, EachBicycleRunsOnItsCpu) {
   const auto cpus = UsableCpus();
-  ASSERT_FALSE(cpus.empty());
+  if (cpus.size() < 2) GTEST_SKIP() << "one usable CPU: every placement is the same";
   const auto s = RunFleet({"--bicycles", "3", "--cpus", "bicycle", "--duration", "5", "--domain",
                            std::to_string(kDomainFleetRun)},
                           0);

@@ -60,7 +60,7 @@ enum TestDomain : int {
   kDomainGainsCliForcePush = 70,  // gains/tools/cli_test.sh: push --force, nobody listening
   kDomainHostileGains = 71,       // +vendor (2)
   kDomainGainSampleCap = 73,      // +pairing (4): 73..76
-  // 77: kDomainFleetRunSecureMixed (issue 28, below); 78..84 free.
+  // 77: kDomainFleetRunSecureMixed (issue 28, below); 78..81 kDomainBusNoDeadline; 82..84 free.
 
 
   // Issue 28 (a fleet on one domain): explicit ids 65–69, from kDomainNextFree on.
@@ -133,6 +133,9 @@ enum TestDomain : int {
   // The same of mixed vendors: no secure id above the ephemeral range is left (215-231 taken),
   // and ids up to 100 have their ports below it: one from issue 10's free 77-84.
   kDomainFleetRunSecureMixed = 77,
+  // A reader that requests no deadline, per pairing: a suite of its own, so that another
+  // case's State writer, run beside it by ctest, does not match its readers.
+  kDomainBusNoDeadline = 78,  // +pairing: 78..81
   // The user's CYCLONEDDS_URI in a configured process (three participants: 232 fits 62).
   kDomainCycloneUri = 232,
 };

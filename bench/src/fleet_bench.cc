@@ -104,6 +104,12 @@ std::vector<std::string> PlantArgs(const FleetBenchOptions& o, int n, int id) {
   return args;
 }
 
+// The CPUs this bench may use, read once: every run's bicycles placed from the same set.
+const std::vector<int>& Usable() {
+  static const std::vector<int> usable = process::AllowedCpus();
+  return usable;
+}
+
 std::unique_ptr<ChildProcess> Start(const FleetBenchOptions& o, const Placement& at,
                                     const std::string& program, int n, int id,
                                     std::vector<std::string> extra) {
@@ -118,7 +124,7 @@ std::unique_ptr<ChildProcess> Start(const FleetBenchOptions& o, const Placement&
   }
   return std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
                                         ChildProcess::Stderr::kCapture,
-                                        process::CpusOfBicycle(o.cpus, id, process::AllowedCpus()));
+                                        process::CpusOfBicycle(o.cpus, id, Usable()));
 }
 
 Json RunOne(const FleetBenchOptions& o, const Placement& at, int n) {
@@ -201,15 +207,19 @@ Json RunOne(const FleetBenchOptions& o, const Placement& at, int n) {
   return result;
 }
 
+// `run`'s figures over `to`'s; 0 where `to` has none (a window that saw no CPU time), so
+// that the JSON holds a number and the table can print it.
 Json Ratios(const Json& run, const Json& to) {
-  return {{"cpu_controller", run["cpu_pct"]["controller"]["mean"].get<double>() /
-                                 to["cpu_pct"]["controller"]["mean"].get<double>()},
-          {"cpu_controller_bicycle_1", run["cpu_pct"]["controller"]["bicycle_1"].get<double>() /
-                                           to["cpu_pct"]["controller"]["bicycle_1"].get<double>()},
-          {"p99_median", run["latency_us"]["p99_median"].get<double>() /
-                             to["latency_us"]["p99_median"].get<double>()},
-          {"p99_bicycle_1", run["latency_us"]["p99_bicycle_1"].get<double>() /
-                                to["latency_us"]["p99_bicycle_1"].get<double>()}};
+  const auto ratio = [&](const char* group, const char* role, const char* key) {
+    const Json& a = role ? run[group][role] : run[group];
+    const Json& b = role ? to[group][role] : to[group];
+    const double d = b[key].get<double>();
+    return d > 0 ? a[key].get<double>() / d : 0.0;
+  };
+  return {{"cpu_controller", ratio("cpu_pct", "controller", "mean")},
+          {"cpu_controller_bicycle_1", ratio("cpu_pct", "controller", "bicycle_1")},
+          {"p99_median", ratio("latency_us", nullptr, "p99_median")},
+          {"p99_bicycle_1", ratio("latency_us", nullptr, "p99_bicycle_1")}};
 }
 
 }  // namespace

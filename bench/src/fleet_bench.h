@@ -56,7 +56,7 @@ struct FleetBenchOptions {
 /// "missing_worst", "fallen", "plant_cpus" (the CPUs each plant says it was started on,
 /// bicycle 1 first), and "ratio_to_first" {cpu_controller, cpu_controller_bicycle_1,
 /// p99_median, p99_bicycle_1} (to the first run of the same "domains"), and on a shared run
-/// whose N also ran on own domains "ratio_to_own" {cpu_controller, p99_median}; across hosts
+/// whose N also ran on own domains "ratio_to_own" (the same four); across hosts
 /// "link" {bytes_per_s, packets_per_s, bytes_per_s_per_bicycle}: what the switch carried
 /// over the sampling window.
 /// Throws std::runtime_error when a run fails.

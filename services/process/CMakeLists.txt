@@ -23,5 +23,6 @@ riderless_test(stall_witness_test SOURCES src/stall_witness_test.cc DEPS riderle
 riderless_test(watchdog_test SOURCES src/watchdog_test.cc DEPS riderless_process
   LABELS realtime TIMEOUT 30 SERIAL)
 riderless_test(cpu_placement_test SOURCES src/cpu_placement_test.cc DEPS riderless_process)
+riderless_test(child_process_test SOURCES src/child_process_test.cc DEPS riderless_process)
 # glibc's malloc thresholds against a receive buffer rolled over as Cyclone DDS's is.
 riderless_test(memory_test SOURCES src/memory_test.cc DEPS riderless_process)

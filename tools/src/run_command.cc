@@ -101,9 +101,11 @@ std::unique_ptr<ChildProcess> Start(const std::vector<std::string>& argv,
   return std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{}, err, std::move(cpus));
 }
 
-// Where bicycle `id`'s services run under --cpus; empty: where this process may.
+// Where bicycle `id`'s services run under --cpus; empty: where this process may. The usable
+// CPUs are read once, before the first child: every bicycle is placed from the same set.
 std::vector<int> CpusOf(const RunOptions& o, int id) {
-  return riderless::process::CpusOfBicycle(o.cpus, id, riderless::process::AllowedCpus());
+  static const std::vector<int> usable = riderless::process::AllowedCpus();
+  return riderless::process::CpusOfBicycle(o.cpus, id, usable);
 }
 
 // --hardware-emulator: the board first (it makes the pty at `link`), the plant its gateway.
@@ -492,8 +494,9 @@ void AddFleetOptions(CLI::App& run, const std::shared_ptr<RunOptions>& o) {
   run.add_option_function<std::string>(
          "--cpus", [o](const std::string& v) { o->cpus = riderless::process::ParseCpuPlacement(v); },
          "any: each service where the scheduler puts it (default); bicycle: a bicycle's plant, "
-         "controller and standby on one CPU, bicycle i on the ((i-1) mod C)-th usable CPU (less "
-         "CPU per service; with --rt: docs/fleet.md)")
+         "controller and standby on one CPU, bicycle i on the ((i-1) mod C)-th usable CPU: about "
+         "30 % less CPU per service; pair it with --rt, without which the latency's tail grows "
+         "(docs/fleet.md, \"CPU placement\")")
       ->check(CLI::IsMember({"any", "bicycle"}));
 }
 

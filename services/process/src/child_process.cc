@@ -16,6 +16,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <spdlog/spdlog.h>
+
 extern char** environ;
 
 namespace riderless::process {
@@ -71,7 +73,10 @@ class ScopedThreadCpus {
     }
   }
   ~ScopedThreadCpus() {
-    if (active_) pthread_setaffinity_np(pthread_self(), sizeof before_, &before_);
+    if (active_ && pthread_setaffinity_np(pthread_self(), sizeof before_, &before_) != 0) {
+      // The next child would start on the narrowed mask: said, not thrown from a destructor.
+      spdlog::warn("could not give this thread its CPUs back after starting a child on some");
+    }
   }
   ScopedThreadCpus(const ScopedThreadCpus&) = delete;
   ScopedThreadCpus& operator=(const ScopedThreadCpus&) = delete;
@@ -91,6 +96,11 @@ class ScopedThreadCpus {
 ChildProcess::ChildProcess(std::vector<std::string> argv, std::map<std::string, std::string> env,
                            enum Stderr err, std::vector<int> cpus)
     : argv_(std::move(argv)) {
+  // posix_spawn has no affinity attribute; the child's first thread inherits the spawning
+  // thread's mask and every thread it makes inherits that, so the mask is this thread's for
+  // the spawn (set first: a refusal leaves no file behind). The child starts on `cpus`, and
+  // none of its threads runs elsewhere unless it moves one itself (--rt --cpu).
+  const ScopedThreadCpus on(cpus, argv_[0]);
   out_path_ = TempPath("out");
   if (err == Stderr::kCapture) err_path_ = TempPath("err");
   posix_spawn_file_actions_t fa;
@@ -117,13 +127,11 @@ ChildProcess::ChildProcess(std::vector<std::string> argv, std::map<std::string, 
   for (auto& a : argv_) args.push_back(a.data());
   args.push_back(nullptr);
 
-  // posix_spawn has no affinity attribute; the child's first thread inherits the spawning
-  // thread's mask, and every thread it makes inherits that, so the mask is set here for the
-  // spawn alone: no thread of the child ever runs elsewhere, as one set after the spawn might.
-  const ScopedThreadCpus on(cpus, argv_[0]);
   const int rc = posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) {
+    ::unlink(out_path_.c_str());
+    if (!err_path_.empty()) ::unlink(err_path_.c_str());
     throw std::runtime_error("cannot start " + argv_[0] + ": " + std::strerror(rc));
   }
 }

@@ -35,6 +35,9 @@ TEST(CpuPlacement, FirstAloneKeepsTheLastCpuForBicycleOne) {
   EXPECT_EQ(CpusOfBicycle(CpuPlacement::kFirstAlone, 2, usable), Cpus{0});
   EXPECT_EQ(CpusOfBicycle(CpuPlacement::kFirstAlone, 3, usable), Cpus{1});
   EXPECT_EQ(CpusOfBicycle(CpuPlacement::kFirstAlone, 4, usable), Cpus{0});
+  // Two CPUs, as on the test machine: bicycle 1 on the second, all the others on the first.
+  EXPECT_EQ(CpusOfBicycle(CpuPlacement::kFirstAlone, 1, {0, 1}), Cpus{1});
+  for (int id = 2; id <= 12; ++id) EXPECT_EQ(CpusOfBicycle(CpuPlacement::kFirstAlone, id, {0, 1}), Cpus{0});
   try {
     CpusOfBicycle(CpuPlacement::kFirstAlone, 1, {0});
     FAIL() << "one CPU cannot keep bicycle 1 alone";

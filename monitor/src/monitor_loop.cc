@@ -40,15 +40,21 @@ bool MonitorLoop::RunOnce() {
   next_ns_ += options_.config.period_ns;
   inputs_.SleepUntil(next_ns_);
 
+  // The readers' status before their samples: a writer's last samples reach the reader before
+  // its unmatching does, so a status that says the writer is gone comes with every sample it
+  // sent, the plant's "run ended" among them. Read after the takes, an unmatching that landed
+  // in between (a monitor thread preempted on a busy host) was a liveness WARN for a plant
+  // that had ended its run in order, never cleared before the monitor stopped.
+  const ReaderCounters state_status = inputs_.StateReaderStatus();
+  const ReaderCounters command_status = inputs_.CommandReaderStatus();
   const auto states = inputs_.TakeStates();
   const auto statuses = inputs_.TakeStatuses();
   const auto commands = inputs_.TakeCommands();
   const auto acks = inputs_.TakeAcks();
   Feed(states, statuses, commands, acks);
   const std::int64_t now = inputs_.NowNs();
-  engine_.OnReaderStatus(bus::Topic<bus::State>::kSpec.name, inputs_.StateReaderStatus(), now);
-  engine_.OnReaderStatus(bus::Topic<bus::Command>::kSpec.name, inputs_.CommandReaderStatus(),
-                         now);
+  engine_.OnReaderStatus(bus::Topic<bus::State>::kSpec.name, state_status, now);
+  engine_.OnReaderStatus(bus::Topic<bus::Command>::kSpec.name, command_status, now);
   engine_.Tick(now);
   engine_.TakeEvents(events_);
 

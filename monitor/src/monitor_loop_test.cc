@@ -38,7 +38,15 @@ class ScriptedInputs final : public MonitorInputs {
     sleeps.push_back(t_ns);
     now = std::max(now, t_ns) + wake_late_ns;
   }
-  std::span<const Taken<bus::State>> TakeStates() override { return Due(states, taken_states_); }
+  std::span<const Taken<bus::State>> TakeStates() override {
+    const auto taken = Due(states, taken_states_);
+    if (last_state_after_take) {
+      states.push_front({now + 1, *last_state_after_take});
+      state_status = {};
+      last_state_after_take.reset();
+    }
+    return taken;
+  }
   std::span<const Taken<bus::PlantStatus>> TakeStatuses() override {
     return Due(statuses, taken_statuses_);
   }
@@ -59,6 +67,9 @@ class ScriptedInputs final : public MonitorInputs {
   ReaderCounters state_status, command_status;
   std::int64_t now = kStart;
   std::int64_t wake_late_ns = 0;  ///< how late each sleep wakes
+  /// Arrives just after the next take of states, its writer unmatching with it: a plant's
+  /// last state and its exit as a reader meets them between two reads of one period.
+  std::optional<bus::State> last_state_after_take;
   std::vector<std::int64_t> sleeps;
 
  private:
@@ -380,6 +391,29 @@ TEST_F(MonitorLoopTest, TheStateReadersStatusIsPolledEveryPeriod) {
   const auto dl = Published("deadline", "bus/riderless/command");
   ASSERT_EQ(dl.size(), 1u) << Dump();
   EXPECT_EQ(dl[0].level, Level::kWarn);
+}
+
+// A plant's last state ("run ended") and its writer's unmatching land between the period's
+// take of states and its read of the reader's status. Read in that order, the monitor saw the
+// writer gone before the run's end and warned of a plant that had ended in order (a CI run,
+// Fast DDS plant, Cyclone DDS monitor); the status is read first now.
+TEST_F(MonitorLoopTest, AWriterGoneWithItsLastStateOnItsWayIsNoLivenessFault) {
+  in.state_status.matched_writers = 1;
+  in.state_status.alive_writers = 1;
+  Steps(20);
+  bus::State last;
+  last.bicycle_id = 1;
+  last.source_id = 11;
+  last.sequence_number = 21;
+  last.sample_time_ns = 5'000'000'000 + 21 * kPeriod;
+  last.speed = 1.7;
+  last.command_latency_ns = 400'000;
+  last.run_ended = true;
+  in.last_state_after_take = last;
+  Step();  // period 21, answered; the last state and the unmatching come after its take
+  Silence(100);
+  EXPECT_TRUE(Published("liveness", "bus/riderless/state").empty()) << Dump();
+  EXPECT_TRUE(Alarms().empty()) << Dump();
 }
 
 TEST_F(MonitorLoopTest, SamplesAreFedInArrivalOrderAcrossTopics) {

@@ -104,12 +104,6 @@ std::vector<std::string> PlantArgs(const FleetBenchOptions& o, int n, int id) {
   return args;
 }
 
-// The CPUs this bench may use, read once: every run's bicycles placed from the same set.
-const std::vector<int>& Usable() {
-  static const std::vector<int> usable = process::AllowedCpus();
-  return usable;
-}
-
 std::unique_ptr<ChildProcess> Start(const FleetBenchOptions& o, const Placement& at,
                                     const std::string& program, int n, int id,
                                     std::vector<std::string> extra) {
@@ -124,7 +118,7 @@ std::unique_ptr<ChildProcess> Start(const FleetBenchOptions& o, const Placement&
   }
   return std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{},
                                         ChildProcess::Stderr::kCapture,
-                                        process::CpusOfBicycle(o.cpus, id, Usable()));
+                                        process::CpusOfBicycle(o.cpus, id));
 }
 
 Json RunOne(const FleetBenchOptions& o, const Placement& at, int n) {
@@ -210,16 +204,15 @@ Json RunOne(const FleetBenchOptions& o, const Placement& at, int n) {
 // `run`'s figures over `to`'s; 0 where `to` has none (a window that saw no CPU time), so
 // that the JSON holds a number and the table can print it.
 Json Ratios(const Json& run, const Json& to) {
-  const auto ratio = [&](const char* group, const char* role, const char* key) {
-    const Json& a = role ? run[group][role] : run[group];
-    const Json& b = role ? to[group][role] : to[group];
-    const double d = b[key].get<double>();
-    return d > 0 ? a[key].get<double>() / d : 0.0;
+  const auto ratio = [&](const char* pointer) {
+    const Json::json_pointer at(pointer);
+    const double d = to.at(at).get<double>();
+    return d > 0 ? run.at(at).get<double>() / d : 0.0;
   };
-  return {{"cpu_controller", ratio("cpu_pct", "controller", "mean")},
-          {"cpu_controller_bicycle_1", ratio("cpu_pct", "controller", "bicycle_1")},
-          {"p99_median", ratio("latency_us", nullptr, "p99_median")},
-          {"p99_bicycle_1", ratio("latency_us", nullptr, "p99_bicycle_1")}};
+  return {{"cpu_controller", ratio("/cpu_pct/controller/mean")},
+          {"cpu_controller_bicycle_1", ratio("/cpu_pct/controller/bicycle_1")},
+          {"p99_median", ratio("/latency_us/p99_median")},
+          {"p99_bicycle_1", ratio("/latency_us/p99_bicycle_1")}};
 }
 
 }  // namespace

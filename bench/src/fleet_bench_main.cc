@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
       }
     }
     // Refused here, not after the first fleet started: a placement this host cannot give.
-    (void)process::CpusOfBicycle(o.cpus, 1, process::AllowedCpus());
+    (void)process::CpusOfBicycle(o.cpus, 1);
     const auto result = bench::RunFleetBench(o);
     if (json) {
       std::cout << result.dump() << std::endl;

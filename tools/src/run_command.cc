@@ -101,11 +101,9 @@ std::unique_ptr<ChildProcess> Start(const std::vector<std::string>& argv,
   return std::make_unique<ChildProcess>(argv, std::map<std::string, std::string>{}, err, std::move(cpus));
 }
 
-// Where bicycle `id`'s services run under --cpus; empty: where this process may. The usable
-// CPUs are read once, before the first child: every bicycle is placed from the same set.
+// Where bicycle `id`'s services run under --cpus; empty: where this process may.
 std::vector<int> CpusOf(const RunOptions& o, int id) {
-  static const std::vector<int> usable = riderless::process::AllowedCpus();
-  return riderless::process::CpusOfBicycle(o.cpus, id, usable);
+  return riderless::process::CpusOfBicycle(o.cpus, id);
 }
 
 // --hardware-emulator: the board first (it makes the pty at `link`), the plant its gateway.

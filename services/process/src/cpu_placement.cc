@@ -34,6 +34,11 @@ std::vector<int> AllowedCpus() {
   return cpus;
 }
 
+const std::vector<int>& CpusAtStart() {
+  static const std::vector<int> cpus = AllowedCpus();
+  return cpus;
+}
+
 std::vector<int> CpusOfBicycle(CpuPlacement placement, int bicycle_id, const std::vector<int>& allowed) {
   if (bicycle_id < 1) throw std::invalid_argument("bicycle ids start at 1");
   if (placement == CpuPlacement::kAny) return {};

@@ -62,6 +62,9 @@ TEST(CpuPlacement, ThisThreadMayRunSomewhere) {
   const auto cpus = AllowedCpus();
   ASSERT_FALSE(cpus.empty());
   for (std::size_t i = 1; i < cpus.size(); ++i) EXPECT_LT(cpus[i - 1], cpus[i]);
+  // A launcher's default set is the one found first, and places from it.
+  EXPECT_EQ(CpusAtStart(), cpus);
+  EXPECT_EQ(CpusOfBicycle(CpuPlacement::kBicycle, 1), Cpus{cpus[0]});
 }
 
 }  // namespace

@@ -27,9 +27,15 @@ std::string ToString(CpuPlacement placement);
 /// cpuset already narrows).
 std::vector<int> AllowedCpus();
 
-/// The CPUs bicycle `bicycle_id` (1-based) runs on under `placement`, out of `allowed`;
+/// AllowedCpus() as the first call found it, kept: every child a launcher places is placed
+/// from the one set, whatever the spawning thread's mask is later.
+const std::vector<int>& CpusAtStart();
+
+/// The CPUs bicycle `bicycle_id` (1-based) runs on under `placement`, out of `allowed`
+/// (CpusAtStart() when not given);
 /// empty for kAny (no affinity: where the parent may). Throws std::invalid_argument when the
 /// placement needs more CPUs than `allowed` has (kFirstAlone: two).
-std::vector<int> CpusOfBicycle(CpuPlacement placement, int bicycle_id, const std::vector<int>& allowed);
+std::vector<int> CpusOfBicycle(CpuPlacement placement, int bicycle_id,
+                               const std::vector<int>& allowed = CpusAtStart());
 
 }  // namespace riderless::process
